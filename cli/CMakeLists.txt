@@ -1,0 +1,15 @@
+add_executable(granwave main.c opts.c cmd_info.c cmd_convert.c)
+target_link_libraries(granwave PRIVATE gw_core PkgConfig::CJSON)
+set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# later stages add their subcommands when their libraries are part of the build
+if(TARGET gw_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_sim.c)
+  target_sources(granwave PRIVATE cmd_sim.c)
+  target_compile_definitions(granwave PRIVATE GW_HAVE_SIM)
+  target_link_libraries(granwave PRIVATE gw_sim)
+endif()
+if(TARGET gw_analyze AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_analyze.c)
+  target_sources(granwave PRIVATE cmd_analyze.c cmd_plot.c)
+  target_compile_definitions(granwave PRIVATE GW_HAVE_ANALYZE)
+  target_link_libraries(granwave PRIVATE gw_analyze)
+endif()

@@ -1,0 +1,92 @@
+/* cli/cli.h -- shared pieces of the granwave command line: option parsing,
+ * help text and exit codes.  Each subcommand lives in cli/cmd_<name>.c and is
+ * listed once in the table in cli/main.c.
+ */
+#ifndef GW_CLI_H
+#define GW_CLI_H
+
+#include "gw_core.h"
+
+/* Exit statuses of every subcommand. */
+enum { GW_EXIT_OK = 0, GW_EXIT_RUNTIME = 1, GW_EXIT_USAGE = 2 };
+
+/* One long option of a subcommand; the parser fills value. */
+typedef struct gw_opt {
+  const char *name;   /* long name without the dashes ("amplitude") */
+  char short_name;    /* single-letter alias ('o'), 0 for none */
+  const char *metavar;/* argument name in help ("A"); NULL for a flag */
+  const char *def;    /* default shown in help; NULL for none */
+  const char *help;   /* one line */
+  const char *value;  /* out: the argument, "1" for a flag given, NULL if absent */
+} gw_opt;
+
+/* What a subcommand is, for its --help. */
+typedef struct gw_cmd_info {
+  const char *name;    /* "convert", "sim shake", ... */
+  const char *usage;   /* "[options] FILE" */
+  const char *summary; /* one line */
+  const char *details; /* paragraph after the options, NULL for none */
+} gw_cmd_info;
+
+/* Parse argv[1..argc-1] (argv[0] is the command name).  Options take "--name value",
+ * "--name=value" or "-x value"; "--" ends options.  Positional arguments are moved to
+ * pos[0..*npos-1] (pos must hold argc entries).  Returns -1 to continue, or an exit status
+ * to return at once: GW_EXIT_OK after printing --help, GW_EXIT_USAGE after printing a usage
+ * error (an unknown option names the valid ones). */
+int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv,
+                 int *npos, char **pos);
+
+/* Print a subcommand's help to fp. */
+void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts);
+
+/* The option named name (it must exist in opts). */
+gw_opt *gw_cli_opt(gw_opt *opts, const char *name);
+
+/* Value of option name, or its default, or NULL. */
+const char *gw_cli_str(gw_opt *opts, const char *name);
+
+/* True if flag name was given. */
+int gw_cli_flag(gw_opt *opts, const char *name);
+
+/* Option value (or default) as a finite double into *out; on a bad value prints a usage
+ * error and returns GW_EXIT_USAGE, else -1.  Absent with no default leaves *out alone. */
+int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double *out);
+
+/* As gw_cli_double for integers, with an inclusive range check. */
+int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo,
+                long long hi, long long *out);
+
+/* Print "granwave CMD: message" plus a hint to --help; returns GW_EXIT_USAGE. */
+int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* Print the current core error as "granwave CMD: message"; returns GW_EXIT_RUNTIME,
+ * or GW_EXIT_USAGE when status is GW_ERR_ARG. */
+int gw_cli_fail(const gw_cmd_info *cmd, gw_status status);
+
+/* Add the frame-selection options (--frames, --shake, --amplitude, --branch, --ramp, --tol)
+ * are listed in GW_CLI_SELECT_OPTS; fill s from them (usage error on bad text). */
+#define GW_CLI_SELECT_OPTS                                                                   \
+  {"frames", 0, "I:J[:K]", NULL, "frame index range (0-based, J exclusive)", NULL},         \
+  {"shake", 0, "LIST", NULL, "frames with these shake numbers (comma list)", NULL},         \
+  {"amplitude", 0, "LIST", NULL, "frames nearest these amplitudes A (comma list)", NULL},   \
+  {"branch", 0, "NAME", NULL, "with --amplitude: irreversible or reversible", NULL},        \
+  {"ramp", 0, "DIR", NULL, "with --amplitude: up or down", NULL},                           \
+  {"tol", 0, "DA", "1e-6", "with --amplitude: largest accepted |A - A_frame|", NULL}
+
+/* Fill a selection from the GW_CLI_SELECT_OPTS options; returns -1 or GW_EXIT_USAGE. */
+int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s);
+
+/* The read options (--format, --diameter) listed in GW_CLI_READ_OPTS. */
+#define GW_CLI_READ_OPTS                                                                     \
+  {"format", 0, "FMT", "auto", "input format: auto, xyz or lammps", NULL},                  \
+  {"diameter", 0, "D", NULL, "LAMMPS input: sphere diameter in file units", NULL}
+
+/* Fill read options from GW_CLI_READ_OPTS; returns -1 or GW_EXIT_USAGE. */
+int gw_cli_read_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_read_opts *ro);
+
+/* Subcommands (argv[0] is the subcommand name). */
+int gw_cmd_info_main(int argc, char **argv);
+int gw_cmd_convert_main(int argc, char **argv);
+
+#endif /* GW_CLI_H */

@@ -1,0 +1,71 @@
+/* cli/main.c -- the granwave program: dispatch to one subcommand per stage. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+#ifdef GW_HAVE_SIM
+int gw_cmd_sim_main(int argc, char **argv);
+#endif
+#ifdef GW_HAVE_ANALYZE
+int gw_cmd_analyze_main(int argc, char **argv);
+int gw_cmd_plot_main(int argc, char **argv);
+#endif
+
+typedef struct command {
+  const char *name;
+  int (*run)(int argc, char **argv);
+  const char *summary;
+} command;
+
+static const command commands[] = {
+    {"info", gw_cmd_info_main, "summarise a trajectory: format, frames, N, box, shake and A ranges"},
+    {"convert", gw_cmd_convert_main, "convert LAMMPS dumps or extended XYZ to extended XYZ, selecting frames"},
+#ifdef GW_HAVE_SIM
+    {"sim", gw_cmd_sim_main, "simulate: deposit a loose bed, shake it, anneal it"},
+#endif
+#ifdef GW_HAVE_ANALYZE
+    {"analyze", gw_cmd_analyze_main, "measure: layer profiles, bulk density, fronts, fits, the wave model"},
+    {"plot", gw_cmd_plot_main, "draw PNG figures of analysis tables"},
+#endif
+};
+
+static void usage(FILE *fp)
+{
+  fprintf(fp, "usage: granwave COMMAND [options]\n\n"
+              "Simulate, analyse and draw vibrated beds of hard spheres.\n\ncommands:\n");
+  for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+    fprintf(fp, "  %-10s %s\n", commands[k].name, commands[k].summary);
+  }
+  fprintf(fp, "\noptions:\n  -h, --help     show this help\n  --version      print the version\n"
+              "\nRun 'granwave COMMAND --help' for a command's options.\n"
+              "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2) {
+    usage(stderr);
+    return GW_EXIT_USAGE;
+  }
+  const char *name = argv[1];
+  if (!strcmp(name, "-h") || !strcmp(name, "--help") || !strcmp(name, "help")) {
+    usage(stdout);
+    return GW_EXIT_OK;
+  }
+  if (!strcmp(name, "--version")) {
+    printf("granwave %s\n", gw_version());
+    return GW_EXIT_OK;
+  }
+  for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+    if (!strcmp(name, commands[k].name)) {
+      return commands[k].run(argc - 1, argv + 1);
+    }
+  }
+  fprintf(stderr, "granwave: unknown command '%s' (valid:", name);
+  for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+    fprintf(stderr, " %s", commands[k].name);
+  }
+  fprintf(stderr, "); see 'granwave --help'\n");
+  return GW_EXIT_USAGE;
+}

@@ -1,0 +1,237 @@
+/* cli/opts.c -- long-option parsing and help text shared by every subcommand. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static gw_opt help_opt = {"help", 'h', NULL, NULL, "show this help and exit", NULL};
+
+gw_opt *gw_cli_opt(gw_opt *opts, const char *name)
+{
+  for (gw_opt *o = opts; o->name; o++) {
+    if (!strcmp(o->name, name)) {
+      return o;
+    }
+  }
+  return NULL;
+}
+
+const char *gw_cli_str(gw_opt *opts, const char *name)
+{
+  gw_opt *o = gw_cli_opt(opts, name);
+  return !o ? NULL : (o->value ? o->value : o->def);
+}
+
+int gw_cli_flag(gw_opt *opts, const char *name)
+{
+  gw_opt *o = gw_cli_opt(opts, name);
+  return o && o->value != NULL;
+}
+
+void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts)
+{
+  fprintf(fp, "usage: granwave %s %s\n\n%s\n\noptions:\n", cmd->name, cmd->usage, cmd->summary);
+  for (const gw_opt *o = opts;; o++) {
+    const gw_opt *x = o->name ? o : &help_opt;
+    char left[64];
+    snprintf(left, sizeof left, "%s%c%s--%s%s%s", x->short_name ? "-" : "",
+             x->short_name ? x->short_name : ' ', x->short_name ? ", " : " ", x->name,
+             x->metavar ? " " : "", x->metavar ? x->metavar : "");
+    fprintf(fp, "  %-28s %s", left, x->help);
+    if (x->def) {
+      fprintf(fp, " [default: %s]", x->def);
+    }
+    fputc('\n', fp);
+    if (!o->name) {
+      break;
+    }
+  }
+  if (cmd->details) {
+    fprintf(fp, "\n%s\n", cmd->details);
+  }
+}
+
+int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  fprintf(stderr, "granwave %s: ", cmd->name);
+  vfprintf(stderr, fmt, ap);
+  fprintf(stderr, "\n(see 'granwave %s --help')\n", cmd->name);
+  va_end(ap);
+  return GW_EXIT_USAGE;
+}
+
+static int unknown_option(const gw_cmd_info *cmd, const gw_opt *opts, const char *arg)
+{
+  char valid[1024] = "";
+  size_t len = 0;
+  for (const gw_opt *o = opts; o->name && len < sizeof valid - 64; o++) {
+    len += (size_t)snprintf(valid + len, sizeof valid - len, "%s--%s", len ? ", " : "", o->name);
+  }
+  snprintf(valid + len, sizeof valid - len, "%s--help", len ? ", " : "");
+  return gw_cli_usage_error(cmd, "unknown option %s (valid: %s)", arg, valid);
+}
+
+static gw_opt *lookup(gw_opt *opts, const char *arg, const char **inline_value)
+{
+  *inline_value = NULL;
+  if (arg[1] != '-') { /* -x */
+    for (gw_opt *o = opts; o->name; o++) {
+      if (o->short_name && arg[1] == o->short_name && arg[2] == '\0') {
+        return o;
+      }
+    }
+    return arg[1] == 'h' && arg[2] == '\0' ? &help_opt : NULL;
+  }
+  const char *name = arg + 2;
+  const char *eq = strchr(name, '=');
+  size_t len = eq ? (size_t)(eq - name) : strlen(name);
+  if (eq) {
+    *inline_value = eq + 1;
+  }
+  for (gw_opt *o = opts; o->name; o++) {
+    if (strlen(o->name) == len && !strncmp(o->name, name, len)) {
+      return o;
+    }
+  }
+  return len == 4 && !strncmp(name, "help", 4) ? &help_opt : NULL;
+}
+
+int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
+                 char **pos)
+{
+  *npos = 0;
+  int only_pos = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (only_pos || a[0] != '-' || a[1] == '\0') {
+      pos[(*npos)++] = argv[i];
+      continue;
+    }
+    if (!strcmp(a, "--")) {
+      only_pos = 1;
+      continue;
+    }
+    const char *inl;
+    gw_opt *o = lookup(opts, a, &inl);
+    if (!o) {
+      return unknown_option(cmd, opts, a);
+    }
+    if (o == &help_opt) {
+      gw_cli_help(stdout, cmd, opts);
+      return GW_EXIT_OK;
+    }
+    if (!o->metavar) {
+      if (inl) {
+        return gw_cli_usage_error(cmd, "option --%s takes no value", o->name);
+      }
+      o->value = "1";
+    } else if (inl) {
+      o->value = inl;
+    } else if (i + 1 < argc) {
+      o->value = argv[++i];
+    } else {
+      return gw_cli_usage_error(cmd, "option --%s needs a value (%s)", o->name, o->metavar);
+    }
+  }
+  return -1;
+}
+
+int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double *out)
+{
+  const char *v = gw_cli_str(opts, name);
+  if (!v) {
+    return -1;
+  }
+  if (gw_parse_double(v, out) != GW_OK) {
+    return gw_cli_usage_error(cmd, "--%s needs a finite number, got \"%s\"", name, v);
+  }
+  return -1;
+}
+
+int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo,
+                long long hi, long long *out)
+{
+  const char *v = gw_cli_str(opts, name);
+  long long x;
+  if (!v) {
+    return -1;
+  }
+  if (gw_parse_ll(v, &x) != GW_OK) {
+    return gw_cli_usage_error(cmd, "--%s needs an integer, got \"%s\"", name, v);
+  }
+  if (x < lo || x > hi) {
+    return gw_cli_usage_error(cmd, "--%s must be between %lld and %lld, got %lld", name, lo, hi, x);
+  }
+  *out = x;
+  return -1;
+}
+
+int gw_cli_fail(const gw_cmd_info *cmd, gw_status status)
+{
+  fprintf(stderr, "granwave %s: %s\n", cmd->name, gw_error_message());
+  return status == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
+}
+
+int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s)
+{
+  gw_select_init(s);
+  const char *v;
+  gw_status st = GW_OK;
+  if ((v = gw_cli_str(opts, "frames"))) {
+    st = gw_select_parse_range(s, v);
+  }
+  if (st == GW_OK && (v = gw_cli_str(opts, "shake"))) {
+    st = gw_select_parse_shakes(s, v);
+  }
+  if (st == GW_OK && (v = gw_cli_str(opts, "amplitude"))) {
+    st = gw_select_parse_amps(s, v);
+  }
+  if (st != GW_OK) {
+    return gw_cli_usage_error(cmd, "%s", gw_error_message());
+  }
+  const char *b = gw_cli_str(opts, "branch"), *r = gw_cli_str(opts, "ramp");
+  if (b && strcmp(b, "irreversible") && strcmp(b, "reversible")) {
+    return gw_cli_usage_error(cmd, "--branch must be irreversible or reversible, got \"%s\"", b);
+  }
+  if (r && strcmp(r, "up") && strcmp(r, "down")) {
+    return gw_cli_usage_error(cmd, "--ramp must be up or down, got \"%s\"", r);
+  }
+  snprintf(s->branch, sizeof s->branch, "%s", b ? b : "");
+  snprintf(s->ramp, sizeof s->ramp, "%s", r ? r : "");
+  if (gw_cli_double(cmd, opts, "tol", &s->tol) >= 0) {
+    return GW_EXIT_USAGE;
+  }
+  if (!(s->tol >= 0)) {
+    return gw_cli_usage_error(cmd, "--tol must be >= 0");
+  }
+  if ((b || r) && s->namp == 0) {
+    return gw_cli_usage_error(cmd, "--branch and --ramp only apply with --amplitude");
+  }
+  return -1;
+}
+
+int gw_cli_read_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_read_opts *ro)
+{
+  *ro = gw_read_opts_default();
+  const char *f = gw_cli_str(opts, "format");
+  if (!f || !strcmp(f, "auto")) {
+    ro->format = GW_FORMAT_AUTO;
+  } else if (!strcmp(f, "xyz") || !strcmp(f, "extxyz")) {
+    ro->format = GW_FORMAT_XYZ;
+  } else if (!strcmp(f, "lammps")) {
+    ro->format = GW_FORMAT_LAMMPS;
+  } else {
+    return gw_cli_usage_error(cmd, "--format must be auto, xyz or lammps, got \"%s\"", f);
+  }
+  if (gw_cli_double(cmd, opts, "diameter", &ro->diameter) >= 0) {
+    return GW_EXIT_USAGE;
+  }
+  if (gw_cli_str(opts, "diameter") && !(ro->diameter > 0)) {
+    return gw_cli_usage_error(cmd, "--diameter must be positive");
+  }
+  return -1;
+}

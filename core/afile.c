@@ -1,0 +1,89 @@
+/* core/afile.c -- atomic output: a temporary file beside the target, renamed on success. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "gw_core.h"
+
+/* the temporary lives in the target's folder so rename() never crosses file systems */
+static char *temp_name(const char *path)
+{
+  const char *slash = strrchr(path, '/');
+  size_t dir = slash ? (size_t)(slash - path + 1) : 0;
+  size_t size = strlen(path) + 16;
+  char *t = malloc(size);
+  if (t) {
+    snprintf(t, size, "%.*s.%s.XXXXXX", (int)dir, path, path + dir);
+  }
+  return t;
+}
+
+gw_status gw_afile_open(const char *path, gw_afile *af)
+{
+  memset(af, 0, sizeof *af);
+  if (!strcmp(path, "-")) {
+    af->fp = stdout;
+    return GW_OK;
+  }
+  af->path = strdup(path);
+  af->tmp = temp_name(path);
+  if (!af->path || !af->tmp) {
+    gw_afile_abort(af);
+    return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
+  }
+  int fd = mkstemp(af->tmp);
+  if (fd < 0) {
+    gw_status st = gw_error_at(GW_ERR_IO, path, 0, "cannot create: %s", strerror(errno));
+    free(af->tmp);
+    af->tmp = NULL;
+    gw_afile_abort(af);
+    return st;
+  }
+  /* mkstemp makes 0600; outputs should have the usual permissions */
+  mode_t mask = umask(0);
+  umask(mask);
+  fchmod(fd, 0666 & ~mask);
+  af->fp = fdopen(fd, "wb");
+  if (!af->fp) {
+    close(fd);
+    gw_afile_abort(af);
+    return gw_error_at(GW_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+  }
+  return GW_OK;
+}
+
+gw_status gw_afile_commit(gw_afile *af)
+{
+  if (!af->tmp) { /* standard output */
+    int bad = fflush(af->fp) != 0 || ferror(af->fp);
+    af->fp = NULL;
+    return bad ? gw_error(GW_ERR_IO, "error writing standard output") : GW_OK;
+  }
+  int bad = fflush(af->fp) != 0 || ferror(af->fp);
+  bad |= fclose(af->fp) != 0;
+  af->fp = NULL;
+  if (bad || rename(af->tmp, af->path) != 0) {
+    gw_status st = gw_error_at(GW_ERR_IO, af->path, 0, "cannot write: %s", strerror(errno));
+    gw_afile_abort(af);
+    return st;
+  }
+  free(af->tmp);
+  free(af->path);
+  af->tmp = af->path = NULL;
+  return GW_OK;
+}
+
+void gw_afile_abort(gw_afile *af)
+{
+  if (af->fp && af->fp != stdout) {
+    fclose(af->fp);
+  }
+  if (af->tmp) {
+    unlink(af->tmp);
+  }
+  free(af->tmp);
+  free(af->path);
+  memset(af, 0, sizeof *af);
+}

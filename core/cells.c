@@ -1,0 +1,281 @@
+/* core/cells.c -- a cell list for boxes periodic in x and y and open in z.
+ *
+ * Spheres are threaded through doubly linked lists per cell so one sphere can be
+ * re-filed in O(1) after a move.  The grid grows upward as spheres rise; anything
+ * below z = 0 is filed in the bottom layer, so queries stay correct there too.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gw_core.h"
+
+struct gw_cells {
+  gw_box box;
+  int mx, my, nz;     /* cells along x, y, z */
+  double hx, hy, hz;  /* cell edges, each >= the requested size */
+  size_t n;           /* spheres filed */
+  size_t cap;         /* allocated spheres */
+  const double *pos;  /* n x 3, owned by the caller */
+  long *head;         /* mx x my x nz, first sphere of each cell or -1 */
+  long *next, *prev;  /* n, neighbours in the cell's list or -1 */
+  long *cell;         /* n, the cell each sphere is filed in */
+};
+
+gw_cells *gw_cells_alloc(const gw_box *box, double h)
+{
+  if (!(box->lx > 0 && box->ly > 0 && h > 0 && isfinite(h))) {
+    gw_error(GW_ERR_ARG, "cell list needs a positive box and cell size");
+    return NULL;
+  }
+  gw_cells *c = calloc(1, sizeof *c);
+  if (!c) {
+    gw_error(GW_ERR_NOMEM, "out of memory for a cell list");
+    return NULL;
+  }
+  c->box = *box;
+  c->mx = (int)fmax(1.0, fmin(1024.0, floor(box->lx / h)));
+  c->my = (int)fmax(1.0, fmin(1024.0, floor(box->ly / h)));
+  c->hx = box->lx / c->mx;
+  c->hy = box->ly / c->my;
+  c->hz = h;
+  return c;
+}
+
+void gw_cells_free(gw_cells *c)
+{
+  if (!c) {
+    return;
+  }
+  free(c->head);
+  free(c->next);
+  free(c->prev);
+  free(c->cell);
+  free(c);
+}
+
+static int layer_of(const gw_cells *c, double z)
+{
+  double k = floor(z / c->hz);
+  return k < 0 ? 0 : (k > 1e8 ? 100000000 : (int)k);
+}
+
+static int column_of(double x, double l, double hcell, int m)
+{
+  int k = (int)floor((x - l * floor(x / l)) / hcell);
+  return k < 0 ? 0 : (k >= m ? m - 1 : k);
+}
+
+static long cell_of(const gw_cells *c, const double *p, int iz)
+{
+  int ix = column_of(p[0], c->box.lx, c->hx, c->mx);
+  int iy = column_of(p[1], c->box.ly, c->hy, c->my);
+  return ((long)iz * c->my + iy) * c->mx + ix;
+}
+
+/* make room for layers up to iz; new cells start empty */
+static gw_status grow_layers(gw_cells *c, int iz)
+{
+  if (iz < c->nz) {
+    return GW_OK;
+  }
+  int nz = c->nz ? c->nz : 4;
+  while (nz <= iz) {
+    nz *= 2;
+  }
+  size_t per = (size_t)c->mx * (size_t)c->my;
+  long *h = realloc(c->head, per * (size_t)nz * sizeof *h);
+  if (!h) {
+    return gw_error(GW_ERR_NOMEM, "out of memory growing a cell list to %d layers", nz);
+  }
+  for (size_t k = per * (size_t)c->nz; k < per * (size_t)nz; k++) {
+    h[k] = -1;
+  }
+  c->head = h;
+  c->nz = nz;
+  return GW_OK;
+}
+
+static void link(gw_cells *c, size_t i, long cell)
+{
+  c->cell[i] = cell;
+  c->prev[i] = -1;
+  c->next[i] = c->head[cell];
+  if (c->head[cell] >= 0) {
+    c->prev[c->head[cell]] = (long)i;
+  }
+  c->head[cell] = (long)i;
+}
+
+static void unlink_sphere(gw_cells *c, size_t i)
+{
+  if (c->prev[i] >= 0) {
+    c->next[c->prev[i]] = c->next[i];
+  } else {
+    c->head[c->cell[i]] = c->next[i];
+  }
+  if (c->next[i] >= 0) {
+    c->prev[c->next[i]] = c->prev[i];
+  }
+}
+
+static gw_status file_sphere(gw_cells *c, size_t i)
+{
+  const double *p = c->pos + 3 * i;
+  if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
+    return gw_error(GW_ERR_ARG, "sphere %zu has a non-finite position", i);
+  }
+  int iz = layer_of(c, p[2]);
+  gw_status st = grow_layers(c, iz);
+  if (st == GW_OK) {
+    link(c, i, cell_of(c, p, iz));
+  }
+  return st;
+}
+
+static gw_status reserve(gw_cells *c, size_t n)
+{
+  if (n <= c->cap) {
+    return GW_OK;
+  }
+  size_t cap = n < 2 * c->cap ? 2 * c->cap : n;
+  long *a = realloc(c->next, cap * sizeof *a);
+  if (a) c->next = a;
+  long *b = a ? realloc(c->prev, cap * sizeof *b) : NULL;
+  if (b) c->prev = b;
+  long *d = b ? realloc(c->cell, cap * sizeof *d) : NULL;
+  if (d) c->cell = d;
+  if (!d) {
+    return gw_error(GW_ERR_NOMEM, "out of memory for a cell list of %zu spheres", n);
+  }
+  c->cap = cap;
+  return GW_OK;
+}
+
+gw_status gw_cells_build(gw_cells *c, size_t n, const double *pos)
+{
+  gw_status st = reserve(c, n > 0 ? n : 1);
+  if (st != GW_OK) {
+    return st;
+  }
+  size_t cells = (size_t)c->mx * (size_t)c->my * (size_t)c->nz;
+  for (size_t k = 0; k < cells; k++) {
+    c->head[k] = -1;
+  }
+  c->pos = pos;
+  c->n = 0;
+  return gw_cells_append(c, n, pos);
+}
+
+gw_status gw_cells_append(gw_cells *c, size_t n, const double *pos)
+{
+  if (n < c->n) {
+    return gw_error(GW_ERR_ARG, "gw_cells_append: %zu spheres is fewer than the %zu filed", n, c->n);
+  }
+  gw_status st = reserve(c, n);
+  c->pos = pos;
+  for (size_t i = c->n; st == GW_OK && i < n; i++) {
+    st = file_sphere(c, i);
+    c->n = st == GW_OK ? i + 1 : c->n;
+  }
+  return st;
+}
+
+gw_status gw_cells_update(gw_cells *c, size_t i)
+{
+  const double *p = c->pos + 3 * i;
+  if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
+    return gw_error(GW_ERR_ARG, "sphere %zu has a non-finite position", i);
+  }
+  int iz = layer_of(c, p[2]);
+  gw_status st = grow_layers(c, iz);
+  if (st != GW_OK) {
+    return st;
+  }
+  long cell = cell_of(c, p, iz);
+  if (cell != c->cell[i]) {
+    unlink_sphere(c, i);
+    link(c, i, cell);
+  }
+  return GW_OK;
+}
+
+static gw_status push(gw_nblist *l, size_t j, const double d[3], double r2)
+{
+  if (l->n == l->cap) {
+    size_t cap = l->cap ? 2 * l->cap : 32;
+    size_t *a = realloc(l->idx, cap * sizeof *a);
+    if (a) l->idx = a;
+    double *b = a ? realloc(l->d, cap * 3 * sizeof *b) : NULL;
+    if (b) l->d = b;
+    double *e = b ? realloc(l->r2, cap * sizeof *e) : NULL;
+    if (e) l->r2 = e;
+    if (!e) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for a neighbour list");
+    }
+    l->cap = cap;
+  }
+  l->idx[l->n] = j;
+  memcpy(l->d + 3 * l->n, d, 3 * sizeof *d);
+  l->r2[l->n] = r2;
+  l->n++;
+  return GW_OK;
+}
+
+/* the cells a query covers along one periodic axis: each visited once */
+static void axis_span(double x, double r, double hcell, int m, int *lo, int *count)
+{
+  int a = (int)floor((x - r) / hcell), b = (int)floor((x + r) / hcell);
+  if (b - a + 1 >= m) {
+    *lo = 0;
+    *count = m;
+  } else {
+    *lo = a;
+    *count = b - a + 1;
+  }
+}
+
+gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
+                         gw_nblist *out)
+{
+  out->n = 0;
+  if (!(r >= 0) || r > 0.5 * fmin(c->box.lx, c->box.ly)) {
+    return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r,
+                    c->box.lx, c->box.ly);
+  }
+  double q[3] = {p[0], p[1], p[2]};
+  gw_box_wrap(&c->box, q);
+  int x0, nxs, y0, nys;
+  axis_span(q[0], r, c->hx, c->mx, &x0, &nxs);
+  axis_span(q[1], r, c->hy, c->my, &y0, &nys);
+  int z0 = layer_of(c, q[2] - r), z1 = layer_of(c, q[2] + r);
+  z1 = z1 >= c->nz ? c->nz - 1 : z1;
+  double r2max = r * r;
+  for (int iz = z0; iz <= z1; iz++) {
+    for (int a = 0; a < nys; a++) {
+      int iy = ((y0 + a) % c->my + c->my) % c->my;
+      for (int b = 0; b < nxs; b++) {
+        int ix = ((x0 + b) % c->mx + c->mx) % c->mx;
+        for (long j = c->head[((long)iz * c->my + iy) * c->mx + ix]; j >= 0; j = c->next[j]) {
+          double d[3];
+          double r2 = gw_box_delta(&c->box, q, c->pos + 3 * j, d);
+          if ((size_t)j != skip && r2 <= r2max) {
+            gw_status st = push(out, (size_t)j, d, r2);
+            if (st != GW_OK) {
+              return st;
+            }
+          }
+        }
+      }
+    }
+  }
+  return GW_OK;
+}
+
+void gw_nblist_free(gw_nblist *l)
+{
+  free(l->idx);
+  free(l->d);
+  free(l->r2);
+  memset(l, 0, sizeof *l);
+}

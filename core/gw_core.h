@@ -1,0 +1,377 @@
+/* core/gw_core.h -- granwave core: data model, trajectory formats, cell lists,
+ * errors, random numbers, progress and atomic output.
+ *
+ * Units: lengths in sphere diameters; the box is periodic in x and y and has a
+ * hard base at z = 0 and a free top (DESIGN.md §2).  Every function that can
+ * fail returns a gw_status and leaves a message in gw_error_message(); no
+ * function in this library calls exit().
+ */
+#ifndef GW_CORE_H
+#define GW_CORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------ errors */
+
+typedef enum gw_status {
+  GW_OK = 0,          /* success */
+  GW_END = 1,         /* no more frames: a normal end, not an error */
+  GW_ERR_IO = -1,     /* a file could not be opened, read or written */
+  GW_ERR_FORMAT = -2, /* input is malformed; the message names file and line */
+  GW_ERR_NOMEM = -3,  /* an allocation failed */
+  GW_ERR_ARG = -4,    /* an argument is out of its domain */
+  GW_ERR_RANGE = -5,  /* a request matches nothing (no frame near A, say) */
+  GW_ERR_NUMERIC = -6 /* a computation failed (no convergence, singular) */
+} gw_status;
+
+/* Called on every error with its status and full message. */
+typedef void (*gw_error_handler)(gw_status status, const char *msg, void *user);
+
+/* Record an error (printf-style message) for this thread, call the handler, return status. */
+gw_status gw_error(gw_status status, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* Record an error located at file:line of some input (line 0 omits the line). */
+gw_status gw_error_at(gw_status status, const char *file, long line, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+/* The message of this thread's most recent error ("" if none). */
+const char *gw_error_message(void);
+
+/* Clear this thread's error message. */
+void gw_error_clear(void);
+
+/* Install a handler for all threads (NULL restores the default, which does nothing). */
+void gw_error_set_handler(gw_error_handler handler, void *user);
+
+/* A short name for a status ("format error", ...). */
+const char *gw_status_name(gw_status status);
+
+/* ------------------------------------------------------------ data model */
+
+#define GW_KEY_MAX 64  /* longest key or column name, including the NUL */
+#define GW_STR_MAX 32  /* longest per-sphere string value, including the NUL */
+#define GW_MAX_COLUMNS 48
+
+/* The simulation box: x in [0, lx), y in [0, ly) periodic; base at z = 0. */
+typedef struct gw_box {
+  double lx, ly; /* periodic lateral sizes */
+  double lz;     /* height of the written Lattice; a viewing height only */
+  int pbc[3];    /* periodicity flags as read or to be written (x, y, z) */
+} gw_box;
+
+/* Flags saying which typed metadata fields of a frame are set. */
+enum {
+  GW_META_SHAKE = 1 << 0,
+  GW_META_A = 1 << 1,
+  GW_META_BRANCH = 1 << 2,
+  GW_META_RAMP = 1 << 3,
+  GW_META_REALIZATION = 1 << 4,
+  GW_META_SEED = 1 << 5
+};
+
+/* One key=value pair of a frame header that has no typed field. */
+typedef struct gw_kv {
+  char key[GW_KEY_MAX];
+  char *value; /* owned, NUL-terminated */
+} gw_kv;
+
+/* Frame metadata: typed fields for what granwave uses, the rest kept in order. */
+typedef struct gw_meta {
+  unsigned set;              /* GW_META_* bits of the fields below that are set */
+  long long shake;           /* shake count (time) */
+  double amplitude;          /* shaking amplitude A */
+  char branch[GW_KEY_MAX];   /* "irreversible" or "reversible" */
+  char ramp[GW_KEY_MAX];     /* "up" or "down" */
+  long long realization;     /* index in an ensemble */
+  unsigned long long seed;   /* seed of this realization */
+  int nextra;                /* number of other pairs */
+  int extra_cap;             /* allocated pairs */
+  gw_kv *extra;              /* nextra other pairs, in input order */
+} gw_meta;
+
+/* Element type of a per-sphere column, as spelled in an extended XYZ Properties. */
+typedef enum gw_coltype {
+  GW_COL_REAL = 'R',
+  GW_COL_INT = 'I',
+  GW_COL_STR = 'S',
+  GW_COL_BOOL = 'L'
+} gw_coltype;
+
+/* A per-sphere column other than positions and ids (species, analysis fields). */
+typedef struct gw_column {
+  char name[GW_KEY_MAX];
+  gw_coltype type;
+  int width;            /* components per sphere */
+  double *real;         /* cap x width, type R */
+  long long *integer;   /* cap x width, types I and L (0 or 1) */
+  char *str;            /* cap x width x GW_STR_MAX bytes, type S */
+} gw_column;
+
+/* One configuration of the bed. */
+typedef struct gw_frame {
+  size_t n;       /* number of spheres */
+  size_t cap;     /* allocated spheres */
+  gw_box box;
+  double *pos;    /* n x 3, sphere centres */
+  long long *id;  /* n, sphere ids */
+  gw_meta meta;
+  int ncol;                        /* number of extra columns */
+  gw_column col[GW_MAX_COLUMNS];   /* extra columns, in file order */
+} gw_frame;
+
+/* Allocate an empty frame (n = 0). Returns NULL on failure. */
+gw_frame *gw_frame_alloc(void);
+
+/* Free a frame and everything it owns. NULL is allowed. */
+void gw_frame_free(gw_frame *f);
+
+/* Make room for n spheres in every array, keeping the first f->n. */
+gw_status gw_frame_reserve(gw_frame *f, size_t n);
+
+/* Set the sphere count, reserving as needed; ids default to 0..n-1 for new spheres. */
+gw_status gw_frame_resize(gw_frame *f, size_t n);
+
+/* Deep-copy src into dst (dst keeps its allocations where it can). */
+gw_status gw_frame_copy(gw_frame *dst, const gw_frame *src);
+
+/* Remove all spheres, columns and metadata, keeping allocations. */
+void gw_frame_clear(gw_frame *f);
+
+/* Add a column (data zeroed) and return its index, or a negative status. */
+int gw_frame_add_column(gw_frame *f, const char *name, gw_coltype type, int width);
+
+/* Index of the column with this name, or -1. */
+int gw_frame_find_column(const gw_frame *f, const char *name);
+
+/* Remove the column at index k. */
+void gw_frame_remove_column(gw_frame *f, int k);
+
+/* Pointer to string component c of sphere i in string column k. */
+char *gw_column_str(gw_column *col, size_t i, int c);
+
+/* Set (or replace) an untyped metadata pair. */
+gw_status gw_meta_set(gw_meta *m, const char *key, const char *value);
+
+/* Value of an untyped metadata pair, or NULL. */
+const char *gw_meta_get(const gw_meta *m, const char *key);
+
+/* Release a metadata block's pairs and reset it. */
+void gw_meta_clear(gw_meta *m);
+
+/* Wrap x and y of point p into [0, lx) x [0, ly). */
+void gw_box_wrap(const gw_box *box, double p[3]);
+
+/* Minimum-image separation b - a into d; returns |d|^2. */
+double gw_box_delta(const gw_box *box, const double a[3], const double b[3], double d[3]);
+
+/* ----------------------------------------------------------- trajectories */
+
+typedef enum gw_format {
+  GW_FORMAT_AUTO = 0,
+  GW_FORMAT_XYZ,    /* extended XYZ */
+  GW_FORMAT_LAMMPS  /* LAMMPS text dump */
+} gw_format;
+
+/* Options for opening a trajectory for reading. */
+typedef struct gw_read_opts {
+  gw_format format;  /* GW_FORMAT_AUTO detects from the first line */
+  double diameter;   /* LAMMPS: sphere diameter in file units; 0 = from a column, else 1 */
+} gw_read_opts;
+
+typedef struct gw_reader gw_reader;
+
+/* Default read options (auto format, diameter from the file). */
+gw_read_opts gw_read_opts_default(void);
+
+/* Open a trajectory for streaming; "-" reads standard input. */
+gw_status gw_reader_open(const char *path, const gw_read_opts *opts, gw_reader **out);
+
+/* Read the next frame into f; GW_END when the file is exhausted. */
+gw_status gw_reader_next(gw_reader *r, gw_frame *f);
+
+/* Skip the next frame, parsing only its header into f's box and meta (f->n is set to 0). */
+gw_status gw_reader_skip(gw_reader *r, gw_frame *f);
+
+/* Format of an open reader (after detection). */
+gw_format gw_reader_format(const gw_reader *r);
+
+/* Index of the frame the next call will return (0-based). */
+long gw_reader_index(const gw_reader *r);
+
+/* Close a reader. NULL is allowed. */
+void gw_reader_close(gw_reader *r);
+
+/* Name of a format ("extxyz", "lammps-dump"). */
+const char *gw_format_name(gw_format fmt);
+
+/* Write one frame as extended XYZ (positions with 17 significant digits). */
+gw_status gw_xyz_write(FILE *fp, const gw_frame *f);
+
+/* ------------------------------------------------------- atomic output */
+
+/* A file written under a temporary name beside its target and renamed on commit. */
+typedef struct gw_afile {
+  FILE *fp;     /* write here */
+  char *path;   /* final name */
+  char *tmp;    /* temporary name, NULL for standard output */
+} gw_afile;
+
+/* Open path for writing through a temporary file; "-" writes standard output. */
+gw_status gw_afile_open(const char *path, gw_afile *af);
+
+/* Flush, close and rename into place; on failure the temporary is removed. */
+gw_status gw_afile_commit(gw_afile *af);
+
+/* Close and remove the temporary; the target is left untouched. */
+void gw_afile_abort(gw_afile *af);
+
+/* -------------------------------------------------------- frame selection */
+
+/* Which frames to take from a trajectory; empty parts select nothing of their kind. */
+typedef struct gw_select {
+  int by_index;                 /* use start:stop:step */
+  long start, stop, step;       /* stop < 0 means to the end */
+  int nshake;                   /* shakes to take exactly */
+  long long *shakes;            /* nshake values */
+  int namp;                     /* amplitudes to match (nearest frame) */
+  double *amps;                 /* namp values */
+  char branch[GW_KEY_MAX];      /* required branch for amplitude matches ("" any) */
+  char ramp[GW_KEY_MAX];        /* required ramp for amplitude matches ("" any) */
+  double tol;                   /* largest accepted |A - A_frame| */
+} gw_select;
+
+/* An empty selection (every frame), tolerance 1e-6. */
+void gw_select_init(gw_select *s);
+
+/* Release a selection's lists. */
+void gw_select_free(gw_select *s);
+
+/* Parse "START:STOP[:STEP]", "I" or "START:" into the index range. */
+gw_status gw_select_parse_range(gw_select *s, const char *text);
+
+/* Parse a comma list of shakes. */
+gw_status gw_select_parse_shakes(gw_select *s, const char *text);
+
+/* Parse a comma list of amplitudes. */
+gw_status gw_select_parse_amps(gw_select *s, const char *text);
+
+/* True when s selects every frame. */
+int gw_select_is_all(const gw_select *s);
+
+/* Resolve s against a trajectory file: sorted, unique frame indices into *idx. */
+gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_opts *opts,
+                            long **idx, long *nidx);
+
+/* ------------------------------------------------------------- cell lists */
+
+typedef struct gw_cells gw_cells;
+
+/* Neighbours found by a query: indices, minimum-image separations and distances squared. */
+typedef struct gw_nblist {
+  size_t n, cap;
+  size_t *idx;   /* n */
+  double *d;     /* n x 3, neighbour minus query point (minimum image) */
+  double *r2;    /* n */
+} gw_nblist;
+
+/* A cell list over spheres in box with cells of at least size h (x, y periodic, z open). */
+gw_cells *gw_cells_alloc(const gw_box *box, double h);
+
+/* Free a cell list. NULL is allowed. */
+void gw_cells_free(gw_cells *c);
+
+/* Put n spheres (pos is n x 3, kept by pointer, not copied) into the cells. */
+gw_status gw_cells_build(gw_cells *c, size_t n, const double *pos);
+
+/* File spheres [filed, n) of pos (which may have moved in memory) after an append. */
+gw_status gw_cells_append(gw_cells *c, size_t n, const double *pos);
+
+/* Re-file sphere i after pos[i] changed. */
+gw_status gw_cells_update(gw_cells *c, size_t i);
+
+/* All spheres j != skip with minimum-image distance to p at most r (r <= min(lx,ly)/2). */
+gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
+                         gw_nblist *out);
+
+/* Free a neighbour list's arrays. */
+void gw_nblist_free(gw_nblist *l);
+
+/* -------------------------------------------------------- random numbers */
+
+typedef struct gw_rng gw_rng;
+
+/* A generator of GSL type name ("mt19937", "ranlxd2", ...; NULL = mt19937) seeded with seed. */
+gw_status gw_rng_alloc(const char *name, unsigned long long seed, gw_rng **out);
+
+/* Free a generator. NULL is allowed. */
+void gw_rng_free(gw_rng *r);
+
+/* Uniform double in [0, 1). */
+double gw_rng_uniform(gw_rng *r);
+
+/* Uniform double in (0, 1). */
+double gw_rng_uniform_pos(gw_rng *r);
+
+/* The underlying gsl_rng (as void * so this header needs no GSL). */
+void *gw_rng_gsl(gw_rng *r);
+
+/* Name of the generator type. */
+const char *gw_rng_name(const gw_rng *r);
+
+/* Seed for realization k derived from a master seed (a 64-bit mix; never 0). */
+unsigned long long gw_rng_derive_seed(unsigned long long master, unsigned long long k);
+
+/* Save the exact generator state as one text line ("name hexbytes\n"). */
+gw_status gw_rng_save(const gw_rng *r, FILE *fp);
+
+/* Restore a state written by gw_rng_save into r (which must be of the same type). */
+gw_status gw_rng_load(gw_rng *r, FILE *fp);
+
+/* -------------------------------------------------------------- progress */
+
+/* A progress line on stderr, shown only when stderr is a terminal and not quiet. */
+typedef struct gw_progress {
+  const char *label;
+  double total;     /* units of work expected, 0 if unknown */
+  int enabled;
+  double t0, last;  /* start and last redraw, seconds */
+} gw_progress;
+
+/* Start a progress line; quiet or a non-terminal stderr disables it. */
+void gw_progress_begin(gw_progress *p, const char *label, double total, int quiet);
+
+/* Report done units of work (redrawn at most ten times a second). */
+void gw_progress_update(gw_progress *p, double done);
+
+/* Finish the line. */
+void gw_progress_end(gw_progress *p);
+
+/* Monotonic wall-clock seconds. */
+double gw_clock(void);
+
+/* ------------------------------------------------------------- numbers */
+
+/* Parse a whole string as a finite double; GW_ERR_FORMAT otherwise. */
+gw_status gw_parse_double(const char *s, double *out);
+
+/* Parse a whole string as a long long; GW_ERR_FORMAT otherwise. */
+gw_status gw_parse_ll(const char *s, long long *out);
+
+/* Shortest %.{15,16,17}g text that reads back to exactly x; returns buf. */
+char *gw_format_double(double x, char *buf, size_t size);
+
+/* The granwave version string. */
+const char *gw_version(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GW_CORE_H */
