@@ -1,0 +1,34 @@
+# One test program per module (cmocka), the CLI tests, and the ASE cross-check.
+find_package(Threads REQUIRED)
+set(GW_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+# gw_add_test(name [LIBS lib...]): build tests/<name>.c and register it with ctest.
+function(gw_add_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.c)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} gw_core PkgConfig::CMOCKA Threads::Threads m)
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "GW_TEST_DATA=${GW_TEST_DATA}" TIMEOUT 300)
+endfunction()
+
+gw_add_test(test_errors)
+gw_add_test(test_frame)
+gw_add_test(test_xyz)
+gw_add_test(test_afile)
+include(${CMAKE_CURRENT_SOURCE_DIR}/core_tests.cmake OPTIONAL)
+foreach(stage sim analyze render)
+  if(TARGET gw_${stage})
+    include(${CMAKE_SOURCE_DIR}/${stage}/tests.cmake OPTIONAL)
+  endif()
+endforeach()
+
+# command-line behaviour: exit codes, messages, nothing written on failure
+add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:granwave>
+         ${GW_TEST_DATA})
+set_tests_properties(cli PROPERTIES TIMEOUT 300)
+
+# a real client reads what we write: Debian's python3-ase (the system interpreter)
+find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME ase_reads_our_xyz
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_test.sh $<TARGET_FILE:granwave>
+         ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_check.py ${GW_TEST_DATA})
