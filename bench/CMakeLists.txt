@@ -1,0 +1,4 @@
+# Benchmarks: built with the project, run by `make bench` (bench/run.sh), never by ctest.
+add_executable(bench_xyz bench_xyz.c)
+target_link_libraries(bench_xyz PRIVATE gw_core m)
+set_target_properties(bench_xyz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
