@@ -176,9 +176,8 @@ int gw_cli_fail(const gw_cmd_info *cmd, gw_status status)
   return status == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
 }
 
-int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s)
+static int fill_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s)
 {
-  gw_select_init(s);
   const char *v;
   gw_status st = GW_OK;
   if ((v = gw_cli_str(opts, "frames"))) {
@@ -212,6 +211,16 @@ int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s)
     return gw_cli_usage_error(cmd, "--branch and --ramp only apply with --amplitude");
   }
   return -1;
+}
+
+int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s)
+{
+  gw_select_init(s);
+  int rc = fill_select(cmd, opts, s);
+  if (rc >= 0) {
+    gw_select_free(s);
+  }
+  return rc;
 }
 
 int gw_cli_read_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_read_opts *ro)
