@@ -283,12 +283,13 @@ static void normalise(gw_frame *f, const dump_header *h, double d)
   for (size_t i = 0; i < f->n; i++) {
     double *p = f->pos + 3 * i;
     for (int k = 0; k < 3; k++) {
-      double x = h->scaled ? p[k] * len[k] : p[k] - h->lo[k];
+      /* scale first, wrap after: x / d may round up onto the box edge */
+      double x = (h->scaled ? p[k] * len[k] : p[k] - h->lo[k]) / d, l = len[k] / d;
       if (h->pbc[k]) {
-        x -= len[k] * floor(x / len[k]);
-        x = x >= len[k] ? 0.0 : x;
+        x -= l * floor(x / l);
+        x = x >= l ? 0.0 : x;
       }
-      p[k] = x / d;
+      p[k] = x;
     }
   }
   f->box.lx = len[0] / d;

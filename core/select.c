@@ -108,6 +108,7 @@ gw_status gw_select_parse_shakes(gw_select *s, const char *text)
 {
   free(s->shakes);
   s->shakes = NULL;
+  s->nshake = 0;
   return parse_list(text, 1, (void **)&s->shakes, &s->nshake);
 }
 
@@ -115,6 +116,7 @@ gw_status gw_select_parse_amps(gw_select *s, const char *text)
 {
   free(s->amps);
   s->amps = NULL;
+  s->namp = 0;
   return parse_list(text, 0, (void **)&s->amps, &s->namp);
 }
 
@@ -194,9 +196,10 @@ static gw_status pick_amplitude(const gw_select *s, const char *path, const fram
     return gw_error_at(GW_ERR_RANGE, path, 0, "no frame with an amplitude on branch %s, ramp %s", b, r);
   }
   if (fabs(t[best].a - a) > s->tol) {
+    char near[32];
     return gw_error_at(GW_ERR_RANGE, path, 0,
-                       "no frame within %g of A=%g on branch %s, ramp %s (nearest: A=%.17g, frame %ld)",
-                       s->tol, a, b, r, t[best].a, best);
+                       "no frame within %g of A=%g on branch %s, ramp %s (nearest: A=%s, frame %ld)",
+                       s->tol, a, b, r, gw_format_double(t[best].a, near, sizeof near), best);
   }
   mark[best] = 1;
   return GW_OK;
