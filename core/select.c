@@ -88,9 +88,10 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
   for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
     gw_status st = as_ll ? gw_parse_ll(t, (long long *)v + k) : gw_parse_double(t, (double *)v + k);
     if (st != GW_OK) {
+      st = gw_error(GW_ERR_ARG, "bad number \"%s\" in list \"%s\"", t, text);
       free(v);
       free(copy);
-      return gw_error(GW_ERR_ARG, "bad number \"%s\" in list \"%s\"", t, text);
+      return st;
     }
     k++;
   }
