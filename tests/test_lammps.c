@@ -17,19 +17,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gw_core.h"
+#include "gw_test.h"
 
 #define TOL 1e-12
 
-/* cmocka 1.1 compares floats only: a double comparison that reports both values */
-#define assert_near(a, b, tol)                                                           \
-  do {                                                                                   \
-    double a_ = (a), b_ = (b);                                                           \
-    if (!(fabs(a_ - b_) <= (tol))) {                                                     \
-      print_error("%s = %.17g, expected %.17g (tol %g)\n", #a, a_, b_, (double)(tol));   \
-      fail();                                                                            \
-    }                                                                                    \
-  } while (0)
 
 static char g_path[4096];
 
