@@ -2,3 +2,8 @@
 add_executable(bench_xyz bench_xyz.c)
 target_link_libraries(bench_xyz PRIVATE gw_core m)
 set_target_properties(bench_xyz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# each stage brings its own benchmark when it is part of the build
+if(TARGET gw_analyze)
+  include(${CMAKE_SOURCE_DIR}/analyze/bench.cmake)
+endif()

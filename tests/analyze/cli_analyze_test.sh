@@ -1,0 +1,154 @@
+#!/bin/sh
+# End-to-end tests of granwave analyze and granwave plot on synthetic trajectories with a
+# planted front: exit codes, messages, tables that check out, nothing written on failure.
+# usage: cli_analyze_test.sh GRANWAVE PYTHON3 TESTS_ANALYZE_DIR
+set -u
+G=$1
+PY=$2
+HERE=$3
+T=$(mktemp -d "${TMPDIR:-/tmp}/gwana.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+fails=0
+ok() { echo "ok   $1"; }
+bad() { echo "FAIL $1"; fails=$((fails + 1)); }
+# expect CODE NAME CMD...: run CMD, compare its exit status
+expect() {
+  code=$1; name=$2; shift 2
+  "$@" >"$T/out" 2>"$T/err"
+  rc=$?
+  if [ "$rc" -eq "$code" ]; then ok "$name"; else bad "$name (exit $rc, want $code)"; cat "$T/err"; fi
+}
+# has_msg NAME TEXT: the last stderr mentions TEXT
+has_msg() { if grep -q "$2" "$T/err"; then ok "$1"; else bad "$1 (no '$2' in: $(cat "$T/err"))"; fi; }
+absent() { if [ ! -e "$2" ]; then ok "$1"; else bad "$1 ($2 exists)"; fi; }
+
+cd "$T" || exit 1
+"$PY" "$HERE/make_front_traj.py" run.xyz 40 4 3 || exit 1
+
+# help and usage
+expect 0 "analyze --help" "$G" analyze --help
+for sub in profile bulk front fit model; do
+  expect 0 "analyze $sub --help" "$G" analyze $sub --help
+done
+expect 0 "plot --help" "$G" plot --help
+expect 2 "unknown subcommand" "$G" analyze nonsense
+expect 2 "unknown option" "$G" analyze bulk --in run.xyz -o x.csv --bogus
+expect 2 "missing -o" "$G" analyze profile --in run.xyz
+expect 2 "bad --dz" "$G" analyze profile --in run.xyz --dz -1 -o x.csv
+expect 2 "bad --shape" "$G" analyze front --in run.xyz --shape cubic -o x.csv
+absent "no output after usage errors" x.csv
+
+# profile: every frame's layers hold exactly N pi/6 of sphere volume
+expect 0 "profile" "$G" analyze profile --in run.xyz --dz 0.5 -o profile.csv --json profile.json -q
+"$PY" -c "import json; d = json.load(open('profile.json')); assert d['frames'] == 160 and d['dz'] == 0.5" \
+  && ok "profile JSON" || bad "profile JSON"
+"$PY" - <<'PY' && ok "profile volumes sum to N pi/6" || bad "profile volumes sum to N pi/6"
+import csv, math, collections
+vol = collections.defaultdict(float); cnt = collections.defaultdict(int)
+for r in csv.DictReader(open("profile.csv")):
+    k = (r["frame"])
+    vol[k] += float(r["phi"]) * 10.0 * 8.660254 * (float(r["z_hi"]) - float(r["z_lo"]))
+    cnt[k] += int(r["count"])
+assert len(vol) == 160, len(vol)
+for k in vol:
+    assert abs(vol[k] - 1300 * math.pi / 6) < 1e-8, (k, vol[k])
+    assert cnt[k] == 1300
+PY
+
+# bulk with an ensemble table
+expect 0 "bulk --ensemble" "$G" analyze bulk run.xyz -o bulk.csv --ensemble ens.csv --json bulk.json -q
+"$PY" - <<'PY' && ok "ensemble table" || bad "ensemble table"
+import csv, json
+rows = list(csv.DictReader(open("ens.csv")))
+assert len(rows) == 40 and all(r["count"] == "4" for r in rows)
+assert all(float(r["phi_stderr"]) > 0 for r in rows)
+late = sum(float(r["phiZ_mean"]) for r in rows[-10:]) / 10
+assert abs(float(rows[5]["product_norm"]) - float(rows[5]["phiZ_mean"]) / late) < 1e-12
+s = json.load(open("bulk.json"))
+assert s["frames"] == 160 and s["n"] == 1300 and s["shakes"] == 40
+PY
+expect 0 "bulk --frames" "$G" analyze bulk run.xyz -o sel.csv --frames 0:5 -q
+[ "$(wc -l <sel.csv)" -eq 6 ] && ok "bulk --frames keeps 5 rows" || bad "bulk --frames keeps 5 rows"
+
+# front: planted at h = 2 + 0.02 t moving at 0.02 per shake
+expect 0 "front --ensemble" "$G" analyze front run.xyz --ensemble -o fronte.csv --json fronte.json -q
+"$PY" -c "import json; d = json.load(open('fronte.json')); assert d['rows'] == 40 and d['fronts_fitted'] >= 30" \
+  && ok "front JSON" || bad "front JSON"
+expect 0 "front per frame" "$G" analyze front run.xyz -o front.csv -q
+"$PY" - <<'PY' && ok "front recovered with its errors" || bad "front recovered with its errors"
+import csv
+rows = [r for r in csv.DictReader(open("fronte.csv")) if r["fit_ok"] == "1"]
+assert len(rows) >= 30, len(rows)
+pulls = [(float(r["h"]) - (2 + 0.02 * int(r["shake"]))) / float(r["h_err"]) for r in rows]
+inside = sum(abs(p) < 3 for p in pulls) / len(pulls)
+assert inside > 0.9, inside
+mid = [r for r in rows if int(r["shake"]) >= 100]
+sp = [float(r["speed"]) for r in mid if r["speed"]]
+assert abs(sum(sp) / len(sp) - 0.02) < 0.004, sum(sp) / len(sp)
+PY
+
+# fit and model
+expect 0 "fit" "$G" analyze fit --in ens.csv --sigma phi_stderr -o fit.json --curve curve.csv
+"$PY" -c "import json; d = json.load(open('fit.json')); assert len(d['fits']) == 2 and d['preferred']" \
+  && ok "fit JSON" || bad "fit JSON"
+expect 0 "model vs sim" "$G" analyze model --sim ens.csv --front fronte.csv -o model.csv --json model.json
+"$PY" -c "import json; d = json.load(open('model.json')); assert d['rms_phi'] < 0.05 and d['phimax'] > d['phi0']" \
+  && ok "model JSON" || bad "model JSON"
+expect 0 "model --fit-speed" "$G" analyze model --sim ens.csv --fit-speed -o mf.csv --json mf.json
+"$PY" -c "import json; f = json.load(open('mf.json'))['speed_fit']; assert 0 < f['error'] < f['speed']" \
+  && ok "fitted speed has an error" || bad "fitted speed has an error"
+expect 2 "model --fit-speed needs --sim" "$G" analyze model --phi0 0.55 --phimax 0.6 --z00 14 --fit-speed -o m3.csv
+expect 0 "model phimax = phi0" "$G" analyze model --phi0 0.55 --phimax 0.55 --z00 14 --speed 0.01 -o m.csv
+"$PY" -c "
+import csv
+for r in csv.DictReader(open('m.csv')):
+    assert abs(float(r['product']) - 1) < 1e-12 and r['phi'] != ''" && ok "model finite at phimax = phi0" || bad "model finite at phimax = phi0"
+expect 2 "model needs a front" "$G" analyze model --phi0 0.55 --phimax 0.6 --z00 14 -o m2.csv
+
+# plots
+expect 0 "plot phi" "$G" plot phi -o fig1.png ens.csv bulk.csv --labels "ensemble,frames"
+expect 0 "plot height" "$G" plot fig2 -o fig2.png ens.csv
+expect 0 "plot product" "$G" plot product -o fig3.png ens.csv
+expect 0 "plot anneal" "$G" plot anneal -o fig4.png bulk.csv
+"$PY" -c "
+print('frame,shake,realization,A,branch,ramp,phi')
+rows = [(0.05 + 0.01 * k, 'irreversible', 'up') for k in range(96)]
+rows += [(1.0 - 0.01 * k, 'reversible', 'down') for k in range(96)]
+rows += [(0.05 + 0.01 * k, 'reversible', 'up') for k in range(96)]
+for i, (a, b, r) in enumerate(rows): print('%d,%d,0,%r,%s,%s,%r' % (i, i, a, b, r, 0.55 + 0.05 * a))" >anneal.csv
+expect 0 "plot anneal, three branches" "$G" plot fig4 -o fig4b.png anneal.csv --legend bl
+expect 0 "plot xy" "$G" plot xy --x shake --y h --err h_err -o front.png fronte.csv
+for f in fig1 fig2 fig3 fig4 fig4b front; do
+  "$PY" -c "import sys; assert open('$f.png','rb').read(8) == b'\x89PNG\r\n\x1a\n'" && ok "$f.png is a PNG" || bad "$f.png is a PNG"
+done
+expect 1 "plot product needs an ensemble table" "$G" plot product -o p.png bulk.csv
+has_msg "plot names the missing column" "product_norm"
+absent "no figure after a failed plot" p.png
+expect 2 "plot unknown kind" "$G" plot fig9 -o p.png ens.csv
+
+# bad input: empty trajectory, unequal N in an ensemble, too few points, a non-converging fit
+: >empty.xyz
+expect 1 "empty trajectory" "$G" analyze bulk empty.xyz -o e.csv
+has_msg "empty trajectory message" "no frames"
+absent "no output for an empty trajectory" e.csv
+"$PY" "$HERE/make_front_traj.py" a.xyz 3 1 1 1300 && "$PY" "$HERE/make_front_traj.py" b.xyz 3 1 2 1299
+cat a.xyz b.xyz >unequal.xyz
+expect 0 "unequal N without an ensemble" "$G" analyze bulk unequal.xyz -o u.csv -q
+expect 1 "unequal N in an ensemble" "$G" analyze bulk unequal.xyz -o u2.csv --ensemble ue.csv -q
+has_msg "unequal N message" "has 1299 spheres but earlier frames have 1300"
+absent "no table after unequal N" u2.csv
+absent "no ensemble after unequal N" ue.csv
+head -5 ens.csv >short.csv
+expect 1 "fit with too few points" "$G" analyze fit --in short.csv -o f.json
+has_msg "too few points message" "needs more than 4 points"
+absent "no JSON after a failed fit" f.json
+"$PY" -c "
+print('shake,phi_mean')
+for t in range(50): print('%d,0.58' % t)" >flat.csv
+expect 1 "fit of data with no relaxation" "$G" analyze fit --in flat.csv -o f.json
+has_msg "non-converging fit is reported" "not determined\|did not converge"
+expect 1 "fit of a missing column" "$G" analyze fit --in ens.csv --y nope -o f.json
+has_msg "missing column message" 'no column "nope"'
+
+echo "$fails failure(s)"
+[ "$fails" -eq 0 ]
