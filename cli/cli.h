@@ -7,6 +7,8 @@
 
 #include "gw_core.h"
 
+struct cJSON; /* from <cjson/cJSON.h>, needed only by commands that write JSON */
+
 /* Exit statuses of every subcommand. */
 enum { GW_EXIT_OK = 0, GW_EXIT_RUNTIME = 1, GW_EXIT_USAGE = 2 };
 
@@ -84,6 +86,59 @@ int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s);
 
 /* Fill read options from GW_CLI_READ_OPTS; returns -1 or GW_EXIT_USAGE. */
 int gw_cli_read_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_read_opts *ro);
+
+/* ------------------------------------------------ streaming over selected frames */
+
+/* Where frames come from: an input file, read options and the selected frame indices. */
+typedef struct gw_cli_source {
+  const char *in;
+  gw_read_opts ro;
+  long *idx; /* selected frame indices, NULL for all */
+  long nidx;
+  int quiet;
+} gw_cli_source;
+
+/* Called for every selected frame with its index in the file. */
+typedef gw_status (*gw_cli_visit)(const gw_frame *f, long index, void *ctx);
+
+/* Fill src from --in/FILE, the read options and the selection options; -1 to continue,
+ * else an exit status (a usage error, or 1 when the selection matches nothing). */
+int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos,
+                       gw_cli_source *src);
+
+/* Read every selected frame of src and hand it to fn; errors are prefixed with the frame. */
+gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visit fn, void *ctx,
+                        long *nframes);
+
+/* Print the current error as "granwave CMD: message" and return GW_EXIT_RUNTIME. */
+int gw_cli_runtime_fail(const gw_cmd_info *cmd);
+
+/* Time of a frame: its shake, or its index when the file records none. */
+long long gw_cli_frame_time(const gw_frame *f, long index);
+
+/* Realization of a frame (0 when not recorded). */
+long long gw_cli_frame_realization(const gw_frame *f);
+
+/* Option name as a positive number into *x; -1 to continue or GW_EXIT_USAGE. */
+int gw_cli_positive(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double *x);
+
+/* Write a cJSON document atomically to path. */
+gw_status gw_cli_write_json(const char *path, struct cJSON *root);
+
+/* Add a number to a JSON object, null when it is not finite (JSON has no NaN). */
+void gw_cli_json_num(struct cJSON *o, const char *key, double x);
+
+/* A JSON summary object with command, input, version and frame count. */
+struct cJSON *gw_cli_summary_begin(const char *command, const gw_cli_source *src, long nframes);
+
+/* Write summary o to the --json option's path if given, and free it. */
+gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
+
+/* The options of every streaming subcommand: input, output, reading, selection, quiet. */
+#define GW_CLI_STREAM_OPTS                                                                  \
+  {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},          \
+  {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL}, GW_CLI_READ_OPTS,  \
+  GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress line", NULL}
 
 /* Subcommands (argv[0] is the subcommand name). */
 int gw_cmd_info_main(int argc, char **argv);
