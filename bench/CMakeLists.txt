@@ -7,3 +7,8 @@ set_target_properties(bench_xyz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 if(TARGET gw_analyze)
   include(${CMAKE_SOURCE_DIR}/analyze/bench.cmake)
 endif()
+if(TARGET gw_sim)
+  add_executable(bench_sim bench_sim.c)
+  target_link_libraries(bench_sim PRIVATE gw_sim m)
+  set_target_properties(bench_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endif()

@@ -20,12 +20,23 @@ static char *temp_name(const char *path)
   return t;
 }
 
+/* renaming a temporary over /dev/null or a FIFO would replace the device: write those in place */
+int gw_path_is_special(const char *path)
+{
+  struct stat st;
+  return strcmp(path, "-") != 0 && stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+}
+
 gw_status gw_afile_open(const char *path, gw_afile *af)
 {
   memset(af, 0, sizeof *af);
   if (!strcmp(path, "-")) {
     af->fp = stdout;
     return GW_OK;
+  }
+  if (gw_path_is_special(path)) {
+    af->fp = fopen(path, "wb");
+    return af->fp ? GW_OK : gw_error_at(GW_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
   }
   af->path = strdup(path);
   af->tmp = temp_name(path);
@@ -56,10 +67,13 @@ gw_status gw_afile_open(const char *path, gw_afile *af)
 
 gw_status gw_afile_commit(gw_afile *af)
 {
-  if (!af->tmp) { /* standard output */
+  if (!af->tmp) { /* standard output or a special file, written in place */
     int bad = fflush(af->fp) != 0 || ferror(af->fp);
+    if (af->fp != stdout) {
+      bad |= fclose(af->fp) != 0;
+    }
     af->fp = NULL;
-    return bad ? gw_error(GW_ERR_IO, "error writing standard output") : GW_OK;
+    return bad ? gw_error(GW_ERR_IO, "error writing output") : GW_OK;
   }
   int bad = fflush(af->fp) != 0 || ferror(af->fp);
   bad |= fclose(af->fp) != 0;
@@ -86,4 +100,13 @@ void gw_afile_abort(gw_afile *af)
   free(af->tmp);
   free(af->path);
   memset(af, 0, sizeof *af);
+}
+
+gw_status gw_afile_finish(gw_afile *af, int ok)
+{
+  if (ok) {
+    return gw_afile_commit(af);
+  }
+  gw_afile_abort(af);
+  return GW_OK;
 }

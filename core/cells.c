@@ -222,6 +222,31 @@ static gw_status push(gw_nblist *l, size_t j, const double d[3], double r2)
   return GW_OK;
 }
 
+/* minimum-image separation b - a, or a value above r2max as soon as one axis rules b out;
+ * cheap tests first, since most candidates of a cell search are rejected */
+static double near_delta(const gw_box *box, const double a[3], const double b[3], double r2max,
+                         double d[3])
+{
+  d[2] = b[2] - a[2];
+  double r2 = d[2] * d[2];
+  if (r2 > r2max) {
+    return r2;
+  }
+  d[0] = b[0] - a[0];
+  if (fabs(d[0]) > 0.5 * box->lx) {
+    d[0] -= box->lx * nearbyint(d[0] / box->lx);
+  }
+  r2 += d[0] * d[0];
+  if (r2 > r2max) {
+    return r2;
+  }
+  d[1] = b[1] - a[1];
+  if (fabs(d[1]) > 0.5 * box->ly) {
+    d[1] -= box->ly * nearbyint(d[1] / box->ly);
+  }
+  return r2 + d[1] * d[1];
+}
+
 /* the cells a query covers along one periodic axis: each visited once */
 static void axis_span(double x, double r, double hcell, int m, int *lo, int *count)
 {
@@ -258,7 +283,7 @@ gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t 
         int ix = ((x0 + b) % c->mx + c->mx) % c->mx;
         for (long j = c->head[((long)iz * c->my + iy) * c->mx + ix]; j >= 0; j = c->next[j]) {
           double d[3];
-          double r2 = gw_box_delta(&c->box, q, c->pos + 3 * j, d);
+          double r2 = near_delta(&c->box, q, c->pos + 3 * j, r2max, d);
           if ((size_t)j != skip && r2 <= r2max) {
             gw_status st = push(out, (size_t)j, d, r2);
             if (st != GW_OK) {

@@ -223,7 +223,8 @@ typedef struct gw_afile {
   char *tmp;    /* temporary name, NULL for standard output */
 } gw_afile;
 
-/* Open path for writing through a temporary file; "-" writes standard output. */
+/* Open path for writing through a temporary file; "-" writes standard output, and an existing
+ * non-regular file (/dev/null, a FIFO) is written in place. */
 gw_status gw_afile_open(const char *path, gw_afile *af);
 
 /* Flush, close and rename into place; on failure the temporary is removed. */
@@ -231,6 +232,12 @@ gw_status gw_afile_commit(gw_afile *af);
 
 /* Close and remove the temporary; the target is left untouched. */
 void gw_afile_abort(gw_afile *af);
+
+/* True if path exists and is not a regular file (a device or FIFO; "-" is not). */
+int gw_path_is_special(const char *path);
+
+/* Commit when ok, else abort (returning GW_OK): the one call at the end of a command. */
+gw_status gw_afile_finish(gw_afile *af, int ok);
 
 /* -------------------------------------------------------- frame selection */
 

@@ -89,6 +89,14 @@ expect 0 "$G" convert --in "$DATA/xyz/anneal.xyz" -o - --frames 0
 contains "$T/stdout" "shake=0 A=0.05"
 rm -f "$T/out/"*
 
+# a FIFO (like /dev/null, not a regular file) is written in place, never replaced
+mkfifo "$T/fifo"
+cat "$T/fifo" >"$T/fifo.got" &
+expect 0 "$G" convert --in "$DATA/xyz/anneal.xyz" -o "$T/fifo" -q
+wait
+if [ -p "$T/fifo" ]; then ok; else bad "the FIFO was replaced by a regular file"; fi
+contains "$T/fifo.got" "shake=50"
+
 # no frame near the asked amplitude: an error naming the nearest, nothing written
 expect 1 "$G" convert --in "$DATA/xyz/anneal.xyz" -o "$T/out/none.xyz" --amplitude 0.3 \
   --branch reversible

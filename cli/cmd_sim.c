@@ -1,0 +1,668 @@
+/* cli/cmd_sim.c -- granwave sim deposit|shake|anneal: initial packings and shaking protocols.
+ *
+ * Outputs are never left half-written under their final names: single runs write
+ * OUT.part and rename it at the end (the part file survives an interruption only when a
+ * checkpoint was asked for, so --resume can continue it byte for byte); ensembles write
+ * each realization to a temporary stream and the whole file through gw_afile.
+ */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "gw_sim.h"
+
+static volatile sig_atomic_t g_stop = 0;
+
+static void on_signal(int sig)
+{
+  (void)sig;
+  g_stop = 1;
+}
+
+/* The algorithm knobs every subcommand takes (algorithm.md §3.5). */
+#define SIM_KNOB_OPTS                                                                          \
+  {"delta", 0, "D", "0.02", "recompression: largest move of a sphere per round", NULL},        \
+  {"recompression", 0, "MODE", "cooperative", "cooperative or sequential (the control)", NULL}, \
+  {"sweeps", 0, "K", "1", "Monte Carlo sweeps per shake (step A/sqrt(K))", NULL},              \
+  {"field", 0, "G", "1", "field: upward moves accepted with exp(-G dz/A)", NULL},              \
+  {"eps-c", 0, "E", "1e-6", "centres within 1+E touch", NULL},                                 \
+  {"eps-lat", 0, "E", "0.1", "contacts with n_z >= -E may support", NULL},                     \
+  {"no-wedged", 0, NULL, NULL, "freeze spheres jammed under others instead of resting them", NULL}, \
+  {"max-rounds", 0, "R", "10000", "cap on rounds of one recompression", NULL},                 \
+  {"rng", 0, "NAME", "mt19937", "GSL generator type", NULL},                                   \
+  {"seed", 0, "S", "1", "master seed; realization r uses a seed derived from it", NULL},      \
+  {"realizations", 0, "R", "1", "independent realizations (threads share them)", NULL},        \
+  {"realization", 0, "R", NULL, "run only realization R (same result as in an ensemble)", NULL}, \
+  {"threads", 0, "T", NULL, "threads for an ensemble [default: all cores]", NULL},             \
+  {"check", 0, NULL, NULL, "verify the invariants after every recompression", NULL},           \
+  {"quiet", 'q', NULL, NULL, "no progress line or summary", NULL}
+
+/* What a subcommand parsed. */
+typedef struct sim_cli {
+  const gw_cmd_info *cmd;
+  gw_sim_params p;
+  unsigned long long master;
+  long long r0, count;   /* realizations to run */
+  int threads, quiet;
+  const char *out, *log, *in, *ckpt, *resume;
+  long long ckpt_every;
+  gw_run run;            /* template: schedule, every, at */
+  gw_frame **beds;       /* input frames (shake, anneal) */
+  long nbeds;
+} sim_cli;
+
+static int parse_mode(const gw_cmd_info *cmd, const char *v, gw_recomp_mode *m)
+{
+  if (!strcmp(v, "cooperative")) {
+    *m = GW_RECOMP_COOPERATIVE;
+  } else if (!strcmp(v, "sequential")) {
+    *m = GW_RECOMP_SEQUENTIAL;
+  } else {
+    return gw_cli_usage_error(cmd, "mode must be cooperative or sequential, not '%s'", v);
+  }
+  return -1;
+}
+
+/* The knobs and ensemble options into c. */
+static int parse_knobs(sim_cli *c, gw_opt *o)
+{
+  const gw_cmd_info *cmd = c->cmd;
+  long long sweeps = 1, rounds = 0, seed = 1, count = 1, one = -1, threads = 0;
+  int rc;
+  if ((rc = gw_cli_double(cmd, o, "delta", &c->p.delta)) >= 0 ||
+      (rc = gw_cli_double(cmd, o, "field", &c->p.g_mc)) >= 0 ||
+      (rc = gw_cli_double(cmd, o, "eps-c", &c->p.eps_c)) >= 0 ||
+      (rc = gw_cli_double(cmd, o, "eps-lat", &c->p.eps_lat)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "sweeps", 1, 1000, &sweeps)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "max-rounds", 1, 100000000, &rounds)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "seed", 0, 0x7fffffffffffffffLL, &seed)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "realizations", 1, 100000, &count)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "realization", 0, 100000, &one)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "threads", 1, 4096, &threads)) >= 0 ||
+      (rc = parse_mode(cmd, gw_cli_str(o, "recompression"), &c->p.recomp)) >= 0) {
+    return rc;
+  }
+  c->p.n_sweeps = (int)sweeps;
+  c->p.max_rounds = (long)rounds;
+  c->p.rng_name = gw_cli_str(o, "rng");
+  c->p.wedged = !gw_cli_flag(o, "no-wedged");
+  c->p.check = gw_cli_flag(o, "check");
+  c->master = (unsigned long long)seed;
+  c->r0 = one >= 0 ? one : 0;
+  c->count = one >= 0 ? 1 : count;
+  if (one >= 0 && gw_cli_opt(o, "realizations")->value && one >= count) {
+    return gw_cli_usage_error(cmd, "--realization %lld is not below --realizations %lld", one, count);
+  }
+  c->threads = threads > 0 ? (int)threads : gw_sim_default_threads();
+  c->quiet = gw_cli_flag(o, "quiet");
+  gw_status st = gw_sim_params_check(&c->p);
+  return st == GW_OK ? -1 : gw_cli_fail(cmd, st);
+}
+
+/* "LXxLY" into the box. */
+static int parse_box(const gw_cmd_info *cmd, const char *v, gw_box *box)
+{
+  char buf[128];
+  snprintf(buf, sizeof buf, "%s", v);
+  char *x = strchr(buf, 'x');
+  if (!x) {
+    x = strchr(buf, 'X');
+  }
+  double lx, ly;
+  if (!x) {
+    return gw_cli_usage_error(cmd, "--box wants LXxLY (e.g. 10x8.660254), not '%s'", v);
+  }
+  *x = 0;
+  if (gw_parse_double(buf, &lx) != GW_OK || gw_parse_double(x + 1, &ly) != GW_OK) {
+    return gw_cli_usage_error(cmd, "--box wants LXxLY (e.g. 10x8.660254), not '%s'", v);
+  }
+  if (!(lx >= 2.5 && ly >= 2.5)) {
+    return gw_cli_usage_error(cmd, "box %gx%g is too narrow: each side must be >= 2.5 diameters",
+                              lx, ly);
+  }
+  box->lx = lx;
+  box->ly = ly;
+  return -1;
+}
+
+/* A comma list of doubles. */
+static int parse_list(const gw_cmd_info *cmd, const char *name, const char *v, double *out, int max,
+                      int *n)
+{
+  char buf[4096];
+  snprintf(buf, sizeof buf, "%s", v);
+  *n = 0;
+  for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+    if (*n >= max) {
+      return gw_cli_usage_error(cmd, "--%s: more than %d values", name, max);
+    }
+    if (gw_parse_double(t, &out[*n]) != GW_OK) {
+      return gw_cli_usage_error(cmd, "--%s: '%s' is not a number", name, t);
+    }
+    (*n)++;
+  }
+  if (*n == 0) {
+    return gw_cli_usage_error(cmd, "--%s: empty list", name);
+  }
+  return -1;
+}
+
+/* --------------------------------------------------------------- deposit */
+
+static const gw_cmd_info deposit_cmd = {
+    "sim deposit", "--n N [--box LXxLY] [options] -o BED.xyz",
+    "Build initial loose packings: random sequential addition into a tall gas, then one\n"
+    "cooperative recompression (default), or sequential deposition in which each sphere\n"
+    "falls and rolls to rest before the next (the control, phi near 0.58).",
+    "The central-zone packing fraction reached (between 0.2Z and 1.8Z) is reported on\n"
+    "stderr.  Realizations are frames of one file, in order, each with realization= and\n"
+    "seed= in its header."};
+
+/* Write the bed of one deposit as a frame with its metadata. */
+static gw_status write_bed(const gw_sim_state *s, long long r, unsigned long long seed,
+                           const char *mode, FILE *fp)
+{
+  gw_frame *f = gw_frame_alloc();
+  gw_status st = f ? gw_sim_to_frame(s, f) : GW_ERR_NOMEM;
+  if (st == GW_OK) {
+    char v[32];
+    double Z, phi = gw_sim_central_phi(s, &Z);
+    f->meta.shake = 0;
+    f->meta.realization = r;
+    f->meta.seed = seed;
+    f->meta.set = GW_META_SHAKE | GW_META_REALIZATION | GW_META_SEED;
+    f->box.pbc[0] = f->box.pbc[1] = 1;
+    st = gw_meta_set(&f->meta, "deposit", mode);
+    snprintf(v, sizeof v, "%.6f", phi);
+    if (st == GW_OK) {
+      st = gw_meta_set(&f->meta, "phi_central", v);
+    }
+    if (st == GW_OK) {
+      st = gw_xyz_write(fp, f);
+    }
+  }
+  gw_frame_free(f);
+  return st;
+}
+
+static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  (void)log;
+  const sim_cli *c = ctx;
+  gw_sim_params p = c->p;
+  p.seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
+  gw_sim_state *s = NULL;
+  double t0 = gw_clock();
+  gw_status st = gw_sim_deposit(&p, &s);
+  if (st != GW_OK) {
+    return st;
+  }
+  const char *mode = p.deposit == GW_RECOMP_SEQUENTIAL ? "sequential" : "cooperative";
+  st = write_bed(s, r, p.seed, mode, traj);
+  if (st == GW_OK && !c->quiet) {
+    double Z, phi = gw_sim_central_phi(s, &Z);
+    fprintf(stderr,
+            "granwave sim deposit: realization %lld (%s, seed %llu): N = %zu, central phi = %.4f, "
+            "Z = %.3f, arches %ld, rounds %ld, frozen %ld, %.2f s\n",
+            r, mode, p.seed, s->n, phi, Z, gw_sim_count_arches(s), s->last.rounds, s->last.frozen,
+            gw_clock() - t0);
+  }
+  gw_sim_state_free(s);
+  return st;
+}
+
+static int cmd_deposit(int argc, char **argv)
+{
+  gw_opt opts[] = {{"n", 0, "N", NULL, "number of spheres", NULL},
+                   {"box", 0, "LXxLY", "10x10", "lateral box, periodic", NULL},
+                   {"out", 'o', "FILE", NULL, "output bed, extended XYZ ('-' for stdout)", NULL},
+                   {"mode", 0, "MODE", "cooperative", "cooperative or sequential deposition", NULL},
+                   {"gas-phi", 0, "PHI", "0.2", "packing fraction of the random-addition gas", NULL},
+                   SIM_KNOB_OPTS,
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&deposit_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  sim_cli c;
+  memset(&c, 0, sizeof c);
+  c.cmd = &deposit_cmd;
+  gw_sim_params_default(&c.p);
+  long long n = 0;
+  if (npos > 0) {
+    return gw_cli_usage_error(c.cmd, "unexpected argument '%s'", pos[0]);
+  }
+  if (!gw_cli_opt(opts, "n")->value) {
+    return gw_cli_usage_error(c.cmd, "missing --n N");
+  }
+  if ((rc = gw_cli_long(c.cmd, opts, "n", 1, 100000000, &n)) >= 0 ||
+      (rc = parse_box(c.cmd, gw_cli_str(opts, "box"), &c.p.box)) >= 0 ||
+      (rc = gw_cli_double(c.cmd, opts, "gas-phi", &c.p.gas_phi)) >= 0 ||
+      (rc = parse_mode(c.cmd, gw_cli_str(opts, "mode"), &c.p.deposit)) >= 0 ||
+      (rc = parse_knobs(&c, opts)) >= 0) {
+    return rc;
+  }
+  c.p.n = (size_t)n;
+  c.out = gw_cli_str(opts, "out");
+  if (!c.out) {
+    return gw_cli_usage_error(c.cmd, "missing -o OUT");
+  }
+  gw_afile af;
+  gw_status st = gw_afile_open(c.out, &af);
+  if (st == GW_OK) {
+    st = gw_sim_ensemble(c.r0, c.count, c.threads, deposit_one, &c, af.fp, NULL);
+    gw_status sc = gw_afile_finish(&af, st == GW_OK);
+    st = st == GW_OK ? sc : st;
+  }
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c.cmd, st);
+}
+
+/* ------------------------------------------------------------ shake, anneal */
+
+/* Read every frame of the input bed file. */
+static gw_status read_beds(sim_cli *c)
+{
+  gw_reader *r = NULL;
+  gw_read_opts ro = gw_read_opts_default();
+  gw_status st = gw_reader_open(c->in, &ro, &r);
+  while (st == GW_OK) {
+    gw_frame *f = gw_frame_alloc();
+    gw_frame **grown = f ? realloc(c->beds, (size_t)(c->nbeds + 1) * sizeof *grown) : NULL;
+    if (!grown) {
+      gw_frame_free(f);
+      st = gw_error(GW_ERR_NOMEM, "out of memory reading %s", c->in);
+      break;
+    }
+    c->beds = grown;
+    st = gw_reader_next(r, f);
+    if (st != GW_OK) {
+      gw_frame_free(f);
+      break;
+    }
+    c->beds[c->nbeds++] = f;
+  }
+  gw_reader_close(r);
+  if (st == GW_END) {
+    st = c->nbeds > 0 ? GW_OK : gw_error_at(GW_ERR_ARG, c->in, 0, "no frames in the input bed");
+  }
+  return st;
+}
+
+static void free_beds(sim_cli *c)
+{
+  for (long k = 0; k < c->nbeds; k++) {
+    gw_frame_free(c->beds[k]);
+  }
+  free(c->beds);
+}
+
+/* The input frame of realization r: its own if the input has one per realization. */
+static const gw_frame *bed_of(const sim_cli *c, long long r)
+{
+  return c->nbeds > 1 ? c->beds[r] : c->beds[0];
+}
+
+/* The state of realization r at the start of its run (from the input bed). */
+static gw_status start_state(const sim_cli *c, long long r, gw_sim_params *p, gw_sim_state **s,
+                             gw_run *run)
+{
+  *p = c->p;
+  p->seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
+  const gw_frame *f = bed_of(c, r);
+  p->box.lx = f->box.lx;
+  p->box.ly = f->box.ly;
+  gw_status st = gw_sim_from_frame(p, f, s);
+  *run = c->run;
+  run->realization = r;
+  run->seed = p->seed;
+  return st;
+}
+
+static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  const sim_cli *c = ctx;
+  gw_sim_params p;
+  gw_sim_state *s = NULL;
+  gw_run run;
+  gw_status st = start_state(c, r, &p, &s, &run);
+  if (st == GW_OK) {
+    run.traj = traj;
+    run.log = log;
+    run.log_header = 0;
+    run.stop = &g_stop;
+    st = gw_sim_run(&p, s, &run);
+    if (st == GW_END) {
+      st = gw_error(GW_ERR_IO, "interrupted");
+    }
+  }
+  gw_sim_state_free(s);
+  return st;
+}
+
+/* Default log path: OUT with .xyz replaced by .csv (none for standard output or a device). */
+static char *default_log(const char *out)
+{
+  if (!strcmp(out, "-") || gw_path_is_special(out)) {
+    return NULL;
+  }
+  size_t n = strlen(out);
+  char *l = malloc(n + 8);
+  if (l) {
+    strcpy(l, out);
+    if (n > 4 && !strcmp(l + n - 4, ".xyz")) {
+      l[n - 4] = 0;
+    }
+    strcat(l, ".csv");
+  }
+  return l;
+}
+
+/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special. */
+static char *part_name(const char *path)
+{
+  char *p = malloc(strlen(path) + 6);
+  if (p) {
+    sprintf(p, gw_path_is_special(path) ? "%s" : "%s.part", path);
+  }
+  return p;
+}
+
+/* Open OUT.part fresh, or at its checkpointed length when resuming. */
+static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
+{
+  if (resume_bytes < 0) {
+    *fp = fopen(path, "wb");
+  } else {
+    *fp = fopen(path, "r+b");
+    if (*fp && (ftruncate(fileno(*fp), resume_bytes) != 0 || fseek(*fp, 0, SEEK_END) != 0)) {
+      fclose(*fp);
+      *fp = NULL;
+    }
+  }
+  if (!*fp) {
+    return gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, path, 0, "cannot %s: %s",
+                       resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
+  }
+  return GW_OK;
+}
+
+/* Close part files: rename into place on success, else keep (checkpointed) or remove. */
+static gw_status close_part(FILE *fp, const char *part, const char *final, int ok, int keep)
+{
+  if (!fp) {
+    return GW_OK;
+  }
+  int bad = fclose(fp) != 0;
+  if (!strcmp(part, final)) {
+    return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
+  }
+  if (ok && !bad) {
+    if (rename(part, final) != 0) {
+      return gw_error_at(GW_ERR_IO, final, 0, "cannot rename into place: %s", strerror(errno));
+    }
+    return GW_OK;
+  }
+  if (!keep) {
+    remove(part);
+  }
+  return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
+}
+
+/* A single realization with part files, checkpoints and resume. */
+static gw_status run_single(sim_cli *c)
+{
+  gw_sim_params p;
+  gw_sim_state *s = NULL;
+  gw_run run;
+  long tb = -1, lb = -1;
+  gw_status st = start_state(c, c->r0, &p, &s, &run);
+  if (st == GW_OK && c->resume) {
+    st = gw_sim_checkpoint_load(c->resume, &p, s, &run, &tb, &lb);
+  }
+  char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
+  FILE *traj = NULL, *log = NULL;
+  if (st == GW_OK) {
+    st = open_part(tpart, tb, &traj);
+  }
+  if (st == GW_OK && c->log) {
+    st = open_part(lpart, c->resume ? lb : -1, &log);
+  }
+  if (st == GW_OK) {
+    run.traj = traj;
+    run.log = log;
+    run.log_header = 1;
+    run.checkpoint = c->ckpt;
+    run.checkpoint_every = c->ckpt_every;
+    run.stop = &g_stop;
+    gw_progress prog;
+    gw_progress_begin(&prog, c->cmd->name, (double)run.sched.total, c->quiet);
+    run.progress = &prog;
+    st = gw_sim_run(&p, s, &run);
+    gw_progress_end(&prog);
+  }
+  int ok = st == GW_OK, keep = c->ckpt != NULL;
+  gw_status s1 = close_part(traj, tpart, c->out, ok, keep);
+  gw_status s2 = close_part(log, lpart, c->log, ok, keep);
+  if (st == GW_END) {
+    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", s->shake,
+                  c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
+                  c->ckpt ? c->ckpt : "");
+  } else if (st == GW_OK) {
+    st = s1 != GW_OK ? s1 : s2;
+  }
+  free(tpart);
+  free(lpart);
+  gw_sim_state_free(s);
+  return st;
+}
+
+/* An ensemble: temporary streams per realization, then one atomic file each. */
+static gw_status run_ensemble(sim_cli *c)
+{
+  gw_afile af, lf;
+  memset(&lf, 0, sizeof lf);
+  gw_status st = gw_afile_open(c->out, &af);
+  if (st == GW_OK && c->log) {
+    st = gw_afile_open(c->log, &lf);
+    if (st != GW_OK) {
+      gw_afile_finish(&af, 0);
+      return st;
+    }
+    fputs(gw_sim_log_header(), lf.fp);
+  }
+  if (st != GW_OK) {
+    return st;
+  }
+  st = gw_sim_ensemble(c->r0, c->count, c->threads, shake_one, c, af.fp, c->log ? lf.fp : NULL);
+  gw_status s1 = gw_afile_finish(&af, st == GW_OK);
+  gw_status s2 = c->log ? gw_afile_finish(&lf, st == GW_OK) : GW_OK;
+  return st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
+}
+
+/* Options shared by shake and anneal after their schedules are set. */
+static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
+{
+  int rc;
+  long long every = 0, ck = 0;
+  if (npos > 0) {
+    return gw_cli_usage_error(c->cmd, "unexpected argument '%s'", pos[0]);
+  }
+  if ((rc = gw_cli_long(c->cmd, o, "every", 0, 1LL << 40, &every)) >= 0 ||
+      (rc = gw_cli_long(c->cmd, o, "checkpoint-every", 0, 1LL << 40, &ck)) >= 0 ||
+      (rc = parse_knobs(c, o)) >= 0) {
+    return rc;
+  }
+  c->run.every = every;
+  c->ckpt_every = ck;
+  c->in = gw_cli_str(o, "in");
+  c->out = gw_cli_str(o, "out");
+  c->ckpt = gw_cli_str(o, "checkpoint");
+  c->resume = gw_cli_str(o, "resume");
+  if (c->resume && !c->ckpt) {
+    c->ckpt = c->resume; /* a resumed run keeps checkpointing where it came from */
+  }
+  if (!c->in || !c->out) {
+    return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
+  }
+  if ((c->ckpt || c->resume) && (c->count != 1 || !strcmp(c->out, "-"))) {
+    return gw_cli_usage_error(c->cmd, "checkpoints need one realization (use --realization R) "
+                                      "and a file output");
+  }
+  return -1;
+}
+
+/* Read the bed, then run; returns the exit status. */
+static int run_protocol(sim_cli *c, gw_opt *o)
+{
+  const char *log = gw_cli_str(o, "log");
+  char *dlog = NULL;
+  if (log && !strcmp(log, "none")) {
+    c->log = NULL;
+  } else {
+    c->log = log ? log : (dlog = default_log(c->out));
+  }
+  gw_status st = read_beds(c);
+  if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
+    st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
+                  c->nbeds, c->r0 + c->count - 1);
+  }
+  if (st == GW_OK) {
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    st = c->count == 1 ? run_single(c) : run_ensemble(c);
+  }
+  free_beds(c);
+  free(dlog);
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c->cmd, st);
+}
+
+#define RUN_OPTS                                                                               \
+  {"in", 'i', "FILE", NULL, "input bed (extended XYZ; one frame, or one per realization)", NULL}, \
+  {"out", 'o', "FILE", NULL, "output trajectory, extended XYZ", NULL},                         \
+  {"every", 0, "K", "1", "write a frame every K shakes and at shake 0 (0: none)", NULL},       \
+  {"log", 0, "FILE", NULL, "per-shake CSV log [default: OUT with .csv; 'none']", NULL},        \
+  {"checkpoint", 0, "FILE", NULL, "write a checkpoint here (atomically) and on SIGINT/SIGTERM", NULL}, \
+  {"checkpoint-every", 0, "K", "0", "shakes between checkpoints (0: only on a signal)", NULL}, \
+  {"resume", 0, "FILE", NULL, "continue the run saved in this checkpoint", NULL}
+
+static const gw_cmd_info shake_cmd = {
+    "sim shake", "--in BED.xyz --amplitude A --shakes T [options] -o RUN.xyz",
+    "Shake a bed T times at constant amplitude A: each shake is a dilation, Monte Carlo\n"
+    "moves in a field, and a cooperative recompression (algorithm.md §3).",
+    "The CSV log has one row per shake: realization, shake, A, branch, ramp, central phi,\n"
+    "Z, accepted-move fraction, recompression rounds, spheres in arches, frozen spheres\n"
+    "(expected 0), refused overlapping moves (expected 0), seconds."};
+
+static int cmd_shake(int argc, char **argv)
+{
+  gw_opt opts[] = {RUN_OPTS,
+                   {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
+                   {"shakes", 'T', "T", NULL, "number of shakes", NULL},
+                   SIM_KNOB_OPTS,
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&shake_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  sim_cli c;
+  memset(&c, 0, sizeof c);
+  c.cmd = &shake_cmd;
+  gw_sim_params_default(&c.p);
+  double A = NAN;
+  long long T = -1;
+  if (!gw_cli_opt(opts, "amplitude")->value || !gw_cli_opt(opts, "shakes")->value) {
+    return gw_cli_usage_error(c.cmd, "need --amplitude A and --shakes T");
+  }
+  if ((rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0 ||
+      (rc = gw_cli_long(c.cmd, opts, "shakes", 0, 1LL << 40, &T)) >= 0) {
+    return rc;
+  }
+  if (!(A >= 0)) {
+    return gw_cli_usage_error(c.cmd, "--amplitude %g must be >= 0", A);
+  }
+  gw_schedule_constant(&c.run.sched, A, T);
+  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
+    return rc;
+  }
+  return run_protocol(&c, opts);
+}
+
+static const gw_cmd_info anneal_cmd = {
+    "sim anneal", "--in BED.xyz --ramp A0,A1,... --step DA [options] -o RUN.xyz",
+    "Annealed shaking: the amplitude moves linearly between the ramp end points by DA per\n"
+    "shake (the seed's run: --ramp 0.05,1.0,0.05,1.0 --step 0.002, 1425 shakes).",
+    "Frames carry shake, A, branch (the first ramp up is irreversible, later ramps\n"
+    "reversible), ramp (up or down), realization and seed.  --at writes a frame at the\n"
+    "shake of each ramp nearest each listed amplitude."};
+
+static int cmd_anneal(int argc, char **argv)
+{
+  gw_opt opts[] = {RUN_OPTS,
+                   {"ramp", 0, "LIST", "0.05,1.0,0.05,1.0", "ramp end points (comma list)", NULL},
+                   {"step", 0, "DA", "0.002", "amplitude change per shake", NULL},
+                   {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
+                   SIM_KNOB_OPTS,
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&anneal_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  sim_cli c;
+  memset(&c, 0, sizeof c);
+  c.cmd = &anneal_cmd;
+  gw_sim_params_default(&c.p);
+  double ends[GW_MAX_RAMP_ENDS], step = 0;
+  int nends = 0;
+  if ((rc = parse_list(c.cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
+      (rc = gw_cli_double(c.cmd, opts, "step", &step)) >= 0) {
+    return rc;
+  }
+  if (gw_cli_str(opts, "at") &&
+      (rc = parse_list(c.cmd, "at", gw_cli_str(opts, "at"), c.run.at, GW_MAX_AT, &c.run.nat)) >= 0) {
+    return rc;
+  }
+  gw_status st = gw_schedule_ramps(&c.run.sched, ends, nends, step);
+  if (st != GW_OK) {
+    return gw_cli_fail(c.cmd, st);
+  }
+  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
+    return rc;
+  }
+  return run_protocol(&c, opts);
+}
+
+/* ------------------------------------------------------------------ dispatch */
+
+int gw_cmd_sim_main(int argc, char **argv)
+{
+  static const char *usage =
+      "usage: granwave sim deposit|shake|anneal [options]\n\n"
+      "  deposit   build initial loose packings (cooperative or sequential)\n"
+      "  shake     shake a bed at constant amplitude\n"
+      "  anneal    shake along amplitude ramps (irreversible and reversible branches)\n\n"
+      "Each subcommand takes --help.  The algorithm is a reconstruction of Barker & Mehta's\n"
+      "(see sim/README.md); every choice the seed leaves open is an option.\n";
+  if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+    fputs(usage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? GW_EXIT_USAGE : GW_EXIT_OK;
+  }
+  if (!strcmp(argv[1], "deposit")) {
+    return cmd_deposit(argc - 1, argv + 1);
+  }
+  if (!strcmp(argv[1], "shake")) {
+    return cmd_shake(argc - 1, argv + 1);
+  }
+  if (!strcmp(argv[1], "anneal")) {
+    return cmd_anneal(argc - 1, argv + 1);
+  }
+  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake or anneal)\n", argv[1]);
+  return GW_EXIT_USAGE;
+}

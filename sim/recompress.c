@@ -1,0 +1,662 @@
+/* sim/recompress.c -- stage (c): the cooperative recompression and its sequential control.
+ *
+ * Cooperative (algorithm.md §3c): in rounds, every MOBILE sphere, lowest first, advances
+ * along its exact descent path by at most delta.  At the end of a round the blocked set B
+ * (on the base, or with a triple of current contacts passing the cone test) is pruned to
+ * its greatest subset S in which every member still has a passing triple drawn from S, the
+ * STABLE spheres and the base; S becomes STABLE at once.  Spheres in S that support each
+ * other have landed together: an arch.  Moving spheres find their neighbours in Verlet
+ * lists rebuilt every skin / (2 delta) rounds, and the contacts a move makes are shared with
+ * the spheres it touched, so a round costs one short list scan per moving sphere.
+ *
+ * Sequential (the control): lowest first, each sphere falls and rolls all the way to rest
+ * among the spheres already at rest only, so no sphere is ever supported by one still
+ * moving and no arches can form.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+#define GW_PI 3.14159265358979323846
+#define GW_SETTLE_MAX 100000 /* advances of one sphere in the sequential mode */
+
+/* Make room for m neighbour images. */
+static gw_status reserve_q(gw_sim_state *s, size_t m)
+{
+  if (m <= s->qcap) {
+    return GW_OK;
+  }
+  size_t cap = 2 * m;
+  double *q = realloc(s->qbuf, 3 * cap * sizeof *q);
+  if (q) {
+    s->qbuf = q;
+  }
+  int *ix = q ? realloc(s->qidx, cap * sizeof *ix) : NULL;
+  if (!ix) {
+    return gw_error(GW_ERR_NOMEM, "out of memory for %zu neighbours", m);
+  }
+  s->qidx = ix;
+  s->qcap = cap;
+  return GW_OK;
+}
+
+/* Which spheres a moving sphere sees: all (map NULL: the state's own cells, or with verlet
+ * set each sphere's Verlet list), or those filed in a separate cell list whose entry k is
+ * sphere map[k] (the sequential mode's spheres at rest). */
+typedef struct view {
+  gw_cells *cells;
+  const int *map;
+  int verlet; /* 1: moving spheres search their Verlet lists instead (cooperative rounds) */
+} view;
+
+/* Minimum-image separation b - a along a periodic axis of length l (|b - a| < 1.5 l). */
+static double wrap1(double d, double l)
+{
+  if (d > 0.5 * l) {
+    d -= l;
+  } else if (d < -0.5 * l) {
+    d += l;
+  }
+  return d;
+}
+
+/* x wrapped into [0, l) (a move never takes a centre further than one box away). */
+static double wrap_into(double x, double l)
+{
+  if (x >= l) {
+    x -= l;
+  } else if (x < 0) {
+    x += l;
+  }
+  return x >= l || x < 0 ? x - l * floor(x / l) : x;
+}
+
+/* Re-file every sphere if moves skipped the cell list (cooperative rounds with Verlet lists). */
+static gw_status fresh_cells(gw_sim_state *s)
+{
+  if (!s->cells_stale) {
+    return GW_OK;
+  }
+  s->cells_stale = 0;
+  return gw_sim_rebuild_cells(s);
+}
+
+/* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf. */
+static int gather_verlet(gw_sim_state *s, size_t i, double r)
+{
+  const double *x = s->pos + 3 * i;
+  const int *l = s->vl + i * GW_VERLET_CAP;
+  double r2 = r * r;
+  int m = 0;
+  for (int k = 0; k < s->nvl[i]; k++) {
+    const double *y = s->pos + 3 * (size_t)l[k];
+    double d[3] = {wrap1(y[0] - x[0], s->box.lx), wrap1(y[1] - x[1], s->box.ly), y[2] - x[2]};
+    if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2) {
+      for (int c = 0; c < 3; c++) {
+        s->qbuf[3 * m + c] = x[c] + d[c];
+      }
+      s->qidx[m++] = l[k];
+    }
+  }
+  return m;
+}
+
+/* Neighbours of point x within r (skipping sphere skip) as unwrapped images in s->qbuf. */
+static gw_status gather(gw_sim_state *s, const view *v, const double x[3], double r, size_t skip,
+                        int *m)
+{
+  if (v->verlet && s->nvl[skip] >= 0) {
+    *m = gather_verlet(s, skip, r);
+    return GW_OK;
+  }
+  gw_status st = v->cells == s->cells ? fresh_cells(s) : GW_OK;
+  if (st != GW_OK) {
+    return st;
+  }
+  st = gw_cells_query(v->cells, x, r, v->map ? (size_t)-1 : skip, &s->nb);
+  if (st == GW_OK) {
+    st = reserve_q(s, s->nb.n);
+  }
+  if (st != GW_OK) {
+    return st;
+  }
+  for (size_t k = 0; k < s->nb.n; k++) {
+    for (int c = 0; c < 3; c++) {
+      s->qbuf[3 * k + c] = x[c] + s->nb.d[3 * k + c];
+    }
+    s->qidx[k] = v->map ? v->map[s->nb.idx[k]] : (int)s->nb.idx[k];
+  }
+  *m = (int)s->nb.n;
+  return GW_OK;
+}
+
+/* A reproducible horizontal angle for the rare sphere balanced exactly on top. */
+static double tie_angle(gw_sim_state *s)
+{
+  s->ties++;
+  double u = (double)(s->ties * 0x9E3779B97F4A7C15ULL >> 11) / 9007199254740992.0;
+  return 2 * GW_PI * u;
+}
+
+/* Add sphere i to the contact list of sphere j if it is not there yet. */
+static void add_contact(gw_sim_state *s, size_t j, int i)
+{
+  int *c = s->cont + j * GW_MAX_CONTACTS;
+  for (int k = 0; k < s->ncont[j]; k++) {
+    if (c[k] == i) {
+      return;
+    }
+  }
+  if (s->ncont[j] < GW_MAX_CONTACTS) {
+    c[s->ncont[j]++] = i;
+  }
+}
+
+/* Contacts of sphere i at its new position x among the neighbours just gathered; spheres
+ * that already moved this round learn of i too, so no second search is needed.  Lists may
+ * keep a contact that later moved away: passes() checks distances. */
+static void record_contacts(const gw_sim_params *p, gw_sim_state *s, size_t i, const double x[3],
+                            int m)
+{
+  double lim = (1 + p->eps_c) * (1 + p->eps_c);
+  int nc = 0;
+  for (int k = 0; k < m && nc < GW_MAX_CONTACTS; k++) {
+    const double *q = s->qbuf + 3 * k;
+    double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
+    if (dx * dx + dy * dy + dz * dz <= lim) {
+      int j = s->qidx[k];
+      s->cont[i * GW_MAX_CONTACTS + (size_t)nc++] = j;
+      if (s->mobile[j] && s->stamp[j] == s->round) {
+        add_contact(s, (size_t)j, (int)i);
+      }
+    }
+  }
+  s->ncont[i] = nc;
+  s->stamp[i] = s->round;
+}
+
+/* Advance sphere i by at most budget and re-file it. */
+static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
+                                double budget, gw_advance *info)
+{
+  double *x = s->pos + 3 * i;
+  int m;
+  gw_status st = gather(s, v, x, 1 + budget + 2 * p->eps_c, i, &m);
+  if (st != GW_OK) {
+    return st;
+  }
+  double out[3];
+  gw_geom_advance(x, s->qbuf, m, budget, p->eps_c, tie_angle(s), out, info);
+  record_contacts(p, s, i, out, m);
+  if (info->moved > 0) {
+    x[0] = wrap_into(out[0], s->box.lx);
+    x[1] = wrap_into(out[1], s->box.ly);
+    x[2] = out[2];
+    if (v->verlet) {
+      s->cells_stale = 1; /* re-filed wholesale when the cells are next needed */
+    } else if (i < s->filed) {
+      st = gw_cells_update(s->cells, i);
+    }
+  }
+  return st;
+}
+
+/* Record the contacts of sphere i (centres within 1 + eps_c) in s->cont. */
+static gw_status find_contacts(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i)
+{
+  int m;
+  gw_status st = gather(s, v, s->pos + 3 * i, 1 + p->eps_c, i, &m);
+  if (st != GW_OK) {
+    return st;
+  }
+  int nc = 0;
+  for (int k = 0; k < m && nc < GW_MAX_CONTACTS; k++) {
+    s->cont[i * GW_MAX_CONTACTS + (size_t)nc++] = s->qidx[k];
+  }
+  s->ncont[i] = nc;
+  return GW_OK;
+}
+
+/* Which contacts may support: 0 any, 1 STABLE or in S, 2 STABLE only. */
+enum { ALLOW_ANY = 0, ALLOW_S = 1, ALLOW_STABLE = 2 };
+
+/* Does sphere i rest on the base or on a passing triple of its allowed contacts?  tri gets
+ * the supports (sphere indices, or GW_SUP_BASE first). */
+static int passes(const gw_sim_params *p, const gw_sim_state *s, size_t i, int allow, int tri[3])
+{
+  const double *x = s->pos + 3 * i;
+  if (x[2] <= 0.5 + p->eps_c) {
+    tri[0] = GW_SUP_BASE;
+    tri[1] = tri[2] = GW_SUP_NONE;
+    return 1;
+  }
+  int nc = s->ncont[i], ok[GW_MAX_CONTACTS], loc[3];
+  if (nc < 3) {
+    return 0; /* most moving spheres: nothing to test */
+  }
+  const int *c = s->cont + i * GW_MAX_CONTACTS;
+  double nrm[3 * GW_MAX_CONTACTS];
+  int usable = 0;
+  for (int k = 0; k < nc; k++) {
+    int j = c[k];
+    double d[3];
+    double r = sqrt(gw_box_delta(&s->box, s->pos + 3 * (size_t)j, x, d));
+    for (int a = 0; a < 3; a++) {
+      nrm[3 * k + a] = d[a] / r;
+    }
+    ok[k] = r <= 1 + p->eps_c &&
+            (allow == ALLOW_ANY || !s->mobile[j] || (allow == ALLOW_S && s->in_s[j]));
+    usable += ok[k];
+  }
+  if (usable < 3) {
+    return 0;
+  }
+  /* supports from below or the side first; a sphere wedged under others (its cone needs a
+   * contact above -eps_lat) may use any contact when p->wedged allows it */
+  if (!gw_geom_stable_triple(nrm, nc, ok, p->eps_lat, p->eps_f, loc) &&
+      !(p->wedged && gw_geom_stable_triple(nrm, nc, ok, 1.0, p->eps_f, loc))) {
+    return 0;
+  }
+  for (int k = 0; k < 3; k++) {
+    tri[k] = c[loc[k]];
+  }
+  return 1;
+}
+
+/* Sort key: height, then index, so the processing order is reproducible. */
+typedef struct zkey {
+  double z;
+  int i;
+} zkey;
+
+static int cmp_zkey(const void *a, const void *b)
+{
+  const zkey *x = a, *y = b;
+  if (x->z != y->z) {
+    return x->z < y->z ? -1 : 1;
+  }
+  return (x->i > y->i) - (x->i < y->i);
+}
+
+/* Keep the MOBILE spheres of keys (m of them) and re-sort by their new heights; spheres move
+ * at most delta per round, so insertion sort on the previous order is nearly linear. */
+static size_t resort_mobile(const gw_sim_state *s, zkey *keys, size_t m)
+{
+  size_t k = 0;
+  for (size_t a = 0; a < m; a++) {
+    int i = keys[a].i;
+    if (s->mobile[i]) {
+      keys[k].i = i;
+      keys[k].z = s->pos[3 * (size_t)i + 2];
+      k++;
+    }
+  }
+  for (size_t a = 1; a < k; a++) {
+    zkey x = keys[a];
+    size_t b = a;
+    while (b > 0 && cmp_zkey(&keys[b - 1], &x) > 0) {
+      keys[b] = keys[b - 1];
+      b--;
+    }
+    keys[b] = x;
+  }
+  return k;
+}
+
+/* The MOBILE spheres in ascending height into keys; returns their number. */
+static size_t mobile_by_height(const gw_sim_state *s, zkey *keys)
+{
+  size_t m = 0;
+  for (size_t i = 0; i < s->n; i++) {
+    if (s->mobile[i]) {
+      keys[m].z = s->pos[3 * i + 2];
+      keys[m].i = (int)i;
+      m++;
+    }
+  }
+  qsort(keys, m, sizeof *keys, cmp_zkey);
+  return m;
+}
+
+/* Every sphere MOBILE except those on the base, which are STABLE at once. */
+static size_t start_recompression(const gw_sim_params *p, gw_sim_state *s)
+{
+  size_t nmob = 0;
+  for (size_t i = 0; i < s->n; i++) {
+    int *t = s->sup + 3 * i;
+    s->in_s[i] = 0;
+    s->ffround[i] = -1;
+    if (s->pos[3 * i + 2] <= 0.5 + p->eps_c) {
+      s->pos[3 * i + 2] = 0.5; /* within contact of the base: on it */
+      s->mobile[i] = 0;
+      t[0] = GW_SUP_BASE;
+      t[1] = t[2] = GW_SUP_NONE;
+    } else {
+      s->mobile[i] = 1;
+      t[0] = t[1] = t[2] = GW_SUP_NONE;
+      nmob++;
+    }
+  }
+  return nmob;
+}
+
+/* Greatest fixed point: drop members of B until each keeps a triple within S, STABLE, base. */
+static void prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, const int *B, size_t nb)
+{
+  int changed = 1, tri[3];
+  while (changed) {
+    changed = 0;
+    for (size_t k = 0; k < nb; k++) {
+      size_t i = (size_t)B[k];
+      if (s->in_s[i] && !passes(p, s, i, ALLOW_S, tri)) {
+        s->in_s[i] = 0;
+        changed = 1;
+      }
+    }
+  }
+}
+
+/* Verlet lists of the m mobile spheres in keys: every sphere within 1 + delta + skin, so the
+ * searches of the next rounds stay exact while no two spheres together moved more than skin.
+ * A sphere whose list would overflow (nvl = -1) searches the cells instead. */
+static gw_status build_verlet(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
+                              double skin)
+{
+  double r = 1 + p->delta + 2 * p->eps_c + skin;
+  gw_status rc = fresh_cells(s);
+  if (rc != GW_OK) {
+    return rc;
+  }
+  for (size_t a = 0; a < m; a++) {
+    size_t i = (size_t)keys[a].i;
+    gw_status st = gw_cells_query(s->cells, s->pos + 3 * i, r, i, &s->nb);
+    if (st != GW_OK) {
+      return st;
+    }
+    if (s->nb.n > GW_VERLET_CAP) {
+      s->nvl[i] = -1;
+      continue;
+    }
+    for (size_t k = 0; k < s->nb.n; k++) {
+      s->vl[i * GW_VERLET_CAP + k] = (int)s->nb.idx[k];
+    }
+    s->nvl[i] = (int)s->nb.n;
+  }
+  return GW_OK;
+}
+
+/* The Verlet skin: p->skin as far as the box allows; 0 turns the lists off. */
+static double verlet_skin(const gw_sim_params *p, const gw_sim_state *s)
+{
+  double room = 0.5 * fmin(s->box.lx, s->box.ly) - (1 + p->delta + 2 * p->eps_c) - 1e-6;
+  double skin = fmin(p->skin, room);
+  return skin >= 4 * p->delta ? skin : 0; /* lists pay off only if they last a few rounds */
+}
+
+/* Can sphere i repeat last round's free fall without looking?  It fell the full delta
+ * touching nothing, and every sphere in its Verlet list (a superset of all it can reach) is
+ * moving in lockstep: it fell the full delta touching nothing in the same relative order
+ * (this round if already processed, else last round).  Then i sees exactly the relative
+ * configuration of its last advance, and that advance -- a pure fall by delta -- repeats
+ * bit for bit.  This skips the search and geometry for the bulk of a falling bed. */
+static int in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i)
+{
+  long long r = s->round;
+  if (s->ffround[i] != r - 1 || s->nvl[i] < 0 || s->pos[3 * i + 2] - p->delta <= 0.5 + p->eps_c) {
+    return 0;
+  }
+  const int *l = s->vl + i * GW_VERLET_CAP;
+  for (int k = 0; k < s->nvl[i]; k++) {
+    int j = l[k];
+    if (!s->mobile[j] || s->ffround[j] != (s->stamp[j] == r ? r : r - 1)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+/* Sphere i repeats its free fall by delta (see in_lockstep). */
+static void repeat_fall(const gw_sim_params *p, gw_sim_state *s, size_t i)
+{
+  s->pos[3 * i + 2] -= p->delta; /* exactly what the fall path gives: p0 + delta * (-1) */
+  s->ncont[i] = 0;
+  s->stamp[i] = s->round;
+  s->ffround[i] = s->round;
+  s->ties++; /* keep the tie counter where a full advance would leave it */
+  s->cells_stale = 1;
+}
+
+/* One cooperative round over the sorted mobile spheres: move each, then stabilise the
+ * greatest self-supporting part of the blocked set; *newly gets how many became STABLE. */
+static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
+                            int *B, gw_recomp_stats *st, size_t *newly, double *moved,
+                            int verlet)
+{
+  gw_status rc = GW_OK;
+  view all = {s->cells, NULL, verlet};
+  *moved = 0;
+  for (size_t k = 0; k < m && rc == GW_OK; k++) {
+    size_t i = (size_t)keys[k].i;
+    st->moves++;
+    if (verlet && p->lockstep && in_lockstep(p, s, i)) {
+      repeat_fall(p, s, i);
+      *moved += p->delta;
+      st->lockstep_moves++;
+      continue;
+    }
+    gw_advance info;
+    rc = advance_sphere(p, s, &all, i, p->delta, &info);
+    *moved += info.moved;
+    /* a single free-fall segment of the full step, touching nothing at its end */
+    int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
+               s->ncont[i] == 0;
+    s->ffround[i] = pure ? s->round : -1;
+    st->idle_moves += info.moved == 0;
+    st->overlap_rejects += info.overlap_rejects;
+    st->stuck_moves += info.stuck;
+  }
+  size_t nb = 0;
+  int tri[3];
+  for (size_t k = 0; k < m && rc == GW_OK; k++) {
+    size_t i = (size_t)keys[k].i;
+    if (passes(p, s, i, ALLOW_ANY, tri)) {
+      s->in_s[i] = 1;
+      B[nb++] = (int)i;
+    }
+  }
+  if (rc != GW_OK) {
+    return rc;
+  }
+  prune_to_fixed_point(p, s, B, nb);
+  *newly = 0;
+  for (size_t k = 0; k < nb; k++) {
+    size_t i = (size_t)B[k];
+    if (s->in_s[i]) {
+      passes(p, s, i, ALLOW_S, s->sup + 3 * i);
+    }
+  }
+  for (size_t k = 0; k < nb; k++) {
+    size_t i = (size_t)B[k];
+    if (s->in_s[i]) {
+      s->mobile[i] = 0;
+      (*newly)++;
+    }
+    s->in_s[i] = 0;
+  }
+  return GW_OK;
+}
+
+/* Spheres still MOBILE at the end are frozen where they are (a counted diagnostic). */
+static long freeze_rest(gw_sim_state *s)
+{
+  long frozen = 0;
+  for (size_t i = 0; i < s->n; i++) {
+    if (s->mobile[i]) {
+      s->mobile[i] = 0;
+      frozen++;
+    }
+  }
+  return frozen;
+}
+
+static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
+{
+  size_t nmob = start_recompression(p, s);
+  zkey *keys = malloc((s->n ? s->n : 1) * sizeof *keys);
+  int *B = malloc((s->n ? s->n : 1) * sizeof *B);
+  gw_status rc = keys && B ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+  size_t m = keys ? mobile_by_height(s, keys) : 0;
+  double skin = verlet_skin(p, s);
+  long since = 1000000; /* rounds since the Verlet lists were built (none yet) */
+  while (rc == GW_OK && nmob > 0 && st->rounds < p->max_rounds) {
+    size_t newly = 0;
+    if (st->rounds > 0) {
+      m = resort_mobile(s, keys, m);
+    }
+    /* lists built k rounds ago are exact for this round while 2 (k + 1) delta <= skin */
+    if (skin > 0 && 2 * (double)(since + 1) * p->delta > skin) {
+      rc = build_verlet(p, s, keys, m, skin);
+      since = 0;
+    }
+    double moved = 0;
+    s->round++;
+    rc = rc == GW_OK ? coop_round(p, s, keys, m, B, st, &newly, &moved, skin > 0) : rc;
+    since++;
+    st->rounds++;
+    nmob -= newly;
+    if (moved == 0 && newly == 0) {
+      break; /* nothing can change any more: the rest are stuck */
+    }
+  }
+  free(keys);
+  free(B);
+  st->frozen = freeze_rest(s);
+  gw_status cr = fresh_cells(s);
+  return rc != GW_OK ? rc : cr;
+}
+
+/* Sequential mode: let sphere i fall and roll until it cannot descend. */
+static gw_status settle(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
+                        gw_recomp_stats *st)
+{
+  for (int it = 0; it < GW_SETTLE_MAX; it++) {
+    gw_advance info;
+    gw_status rc = advance_sphere(p, s, v, i, p->seg_max, &info);
+    st->moves++;
+    st->overlap_rejects += info.overlap_rejects;
+    st->stuck_moves += info.stuck;
+    if (rc != GW_OK) {
+      return rc;
+    }
+    if (info.mode == GW_MODE_BLOCKED || info.mode == GW_MODE_BASE || info.moved == 0 ||
+        info.stuck) {
+      return GW_OK;
+    }
+  }
+  return GW_OK;
+}
+
+/* Sequential mode: settle sphere i among the spheres of v (all STABLE) and keep it if it
+ * rests on them or the base; otherwise it is frozen where it stopped (counted). */
+static gw_status settle_and_keep(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
+                                 gw_recomp_stats *st)
+{
+  gw_status rc = settle(p, s, v, i, st);
+  if (rc == GW_OK) {
+    rc = find_contacts(p, s, v, i);
+  }
+  if (rc == GW_OK && !passes(p, s, i, ALLOW_STABLE, s->sup + 3 * i)) {
+    st->frozen++;
+  }
+  s->mobile[i] = 0;
+  return rc;
+}
+
+/* Sequential mode: raise sphere i straight up until it clears every sphere of v. */
+static gw_status lift_clear(gw_sim_state *s, const view *v, size_t i)
+{
+  double *x = s->pos + 3 * i;
+  for (int it = 0; it < 10000; it++) {
+    int m;
+    gw_status rc = gather(s, v, x, 1, i, &m);
+    if (rc != GW_OK) {
+      return rc;
+    }
+    double need = x[2];
+    for (int k = 0; k < m; k++) {
+      const double *q = s->qbuf + 3 * k;
+      double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
+      if (dx * dx + dy * dy + dz * dz < 1) {
+        double h = q[2] + sqrt(fmax(0, 1 - dx * dx - dy * dy));
+        need = h > need ? h : need;
+      }
+    }
+    if (need == x[2]) {
+      return gw_cells_update(s->cells, i);
+    }
+    x[2] = need;
+  }
+  return gw_error(GW_ERR_NUMERIC, "sequential recompression: cannot clear sphere %zu", i);
+}
+
+/* Sequential mode, the control (after Jullien-Meakin): lowest first, each sphere is dropped
+ * among the spheres already at rest only -- those not yet processed are out of the way, as
+ * in a deposition one sphere at a time -- so none can rest on a moving one. */
+static gw_status recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
+{
+  start_recompression(p, s);
+  size_t n = s->n ? s->n : 1, k = 0;
+  zkey *keys = malloc(n * sizeof *keys);
+  double *cpos = malloc(3 * n * sizeof *cpos);
+  int *cmap = malloc(n * sizeof *cmap);
+  gw_cells *cc = gw_cells_alloc(&s->box, s->cell_h);
+  gw_status rc = keys && cpos && cmap && cc ? GW_OK
+                                           : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+  for (size_t i = 0; i < s->n && rc == GW_OK; i++) {
+    if (!s->mobile[i]) {
+      memcpy(cpos + 3 * k, s->pos + 3 * i, 3 * sizeof *cpos);
+      cmap[k++] = (int)i;
+    }
+  }
+  rc = rc == GW_OK ? gw_cells_build(cc, k, cpos) : rc;
+  view rest = {cc, cmap, 0};
+  size_t m = rc == GW_OK ? mobile_by_height(s, keys) : 0;
+  for (size_t a = 0; a < m && rc == GW_OK; a++) {
+    size_t i = (size_t)keys[a].i;
+    rc = lift_clear(s, &rest, i);
+    if (rc == GW_OK) {
+      rc = settle_and_keep(p, s, &rest, i, st);
+    }
+    if (rc == GW_OK) {
+      memcpy(cpos + 3 * k, s->pos + 3 * i, 3 * sizeof *cpos);
+      cmap[k++] = (int)i;
+      rc = gw_cells_append(cc, k, cpos);
+    }
+  }
+  st->rounds = 1;
+  gw_cells_free(cc);
+  free(keys);
+  free(cpos);
+  free(cmap);
+  return rc;
+}
+
+gw_status gw_sim_recompress(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
+{
+  gw_recomp_stats local;
+  st = st ? st : &local;
+  memset(st, 0, sizeof *st);
+  gw_status rc = p->recomp == GW_RECOMP_SEQUENTIAL ? recompress_seq(p, s, st)
+                                                   : recompress_coop(p, s, st);
+  s->last = *st;
+  return rc;
+}
+
+gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
+                           gw_recomp_stats *st)
+{
+  view all = {s->cells, NULL, 0};
+  return settle_and_keep(p, s, &all, i, st);
+}

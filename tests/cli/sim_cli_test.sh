@@ -1,0 +1,96 @@
+#!/bin/sh
+# tests/cli/sim_cli_test.sh GRANWAVE -- granwave sim from the command line: help, exit codes,
+# nothing written on bad input, determinism, ensembles, interrupt + resume byte-identical.
+set -u
+G="$1"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+say() { printf '%s\n' "$*"; }
+bad() { say "FAIL: $*"; fail=1; }
+
+# expect STATUS CMD...: run, compare the exit status
+expect() {
+  want=$1; shift
+  "$@" >"$T/out.txt" 2>"$T/err.txt"
+  got=$?
+  [ "$got" = "$want" ] || { bad "exit $got (want $want): $*"; cat "$T/err.txt"; }
+}
+
+for sub in deposit shake anneal; do
+  expect 0 "$G" sim "$sub" --help
+  grep -q "usage: granwave sim $sub" "$T/out.txt" || bad "no usage in sim $sub --help"
+done
+expect 2 "$G" sim
+expect 2 "$G" sim frobnicate
+
+# a small bed
+expect 0 "$G" sim deposit --n 150 --box 5x5 --seed 3 -o "$T/bed.xyz" --check
+grep -q "central phi" "$T/err.txt" || bad "deposit does not report the central phi"
+
+# bad input: exit 2 and nothing written
+expect 2 "$G" sim deposit --n 0 -o "$T/x.xyz"
+expect 2 "$G" sim deposit --n 10 --box 0.5x10 -o "$T/x.xyz"
+expect 2 "$G" sim deposit --n ten -o "$T/x.xyz"
+expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude -0.1 --shakes 3 -o "$T/x.xyz"
+expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude abc --shakes 3 -o "$T/x.xyz"
+expect 2 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05,1.0 --step 0.3 -o "$T/x.xyz"
+expect 2 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05 --step 0.01 -o "$T/x.xyz"
+printf '3\nLattice="5 0 0 0 5 0 0 0 5" Properties=species:S:1:pos:R:3 pbc="T T F"\nX 1 1 0.5\nX 1.5 1 0.5\nX 3 3 0.5\n' >"$T/overlap.xyz"
+expect 2 "$G" sim shake --in "$T/overlap.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
+grep -q "overlap (distance 0.5" "$T/err.txt" || bad "overlap message does not name the pair and distance"
+printf '2\nLattice="5 0 0 0 5 0 0 0 5" Properties=species:S:1:pos:R:3 pbc="T T F"\nX 1 1 0.2\nX 3 3 0.5\n' >"$T/below.xyz"
+expect 2 "$G" sim shake --in "$T/below.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
+ls "$T"/x.xyz* "$T"/x.csv* >/dev/null 2>&1 && bad "a failed run left output behind"
+
+# determinism: same seed, same bytes; another seed, other bytes
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 6 --every 2 --seed 5 -o "$T/a.xyz" --check
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 6 --every 2 --seed 5 -o "$T/b.xyz"
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 6 --every 2 --seed 6 -o "$T/c.xyz"
+cmp -s "$T/a.xyz" "$T/b.xyz" || bad "same seed gave different trajectories"
+cmp -s "$T/a.xyz" "$T/c.xyz" && bad "different seeds gave the same trajectory"
+[ "$(grep -c Lattice "$T/a.xyz")" = 4 ] || bad "--every 2 over 6 shakes should give 4 frames"
+[ "$(wc -l <"$T/a.csv")" = 8 ] || bad "the log should have a header and rows for shakes 0..6"
+
+# ensembles: realizations alone, concatenated, equal the threaded ensemble
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.3 --shakes 3 --realizations 3 --threads 2 -o "$T/ens.xyz" --log none
+for r in 0 1 2; do
+  expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.3 --shakes 3 --realization $r -o "$T/r$r.xyz" --log none
+done
+cat "$T/r0.xyz" "$T/r1.xyz" "$T/r2.xyz" | cmp -s - "$T/ens.xyz" || bad "ensemble differs from its realizations run alone"
+
+# annealing frames carry the branch and ramp
+expect 0 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05,0.15,0.05 --step 0.05 --every 1 -o "$T/ann.xyz"
+grep -q 'shake=2 A=0.15 branch=irreversible ramp=up' "$T/ann.xyz" || bad "anneal frame header lacks branch/ramp"
+grep -q 'shake=3 A=0.1 branch=reversible ramp=down' "$T/ann.xyz" || bad "reversible branch not marked"
+
+# interrupt and resume: byte-identical to the uninterrupted run
+ARGS="--in $T/bed.xyz --amplitude 0.4 --shakes 400 --every 5 --seed 9"
+expect 0 "$G" sim shake $ARGS -o "$T/full.xyz" -q
+"$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" -q 2>"$T/err.txt" &
+pid=$!
+# the handlers are installed before the part file is created: wait for it, then interrupt
+for i in $(seq 1 100); do [ -f "$T/part.xyz.part" ] && break; sleep 0.05; done
+sleep 0.2
+kill -INT $pid 2>/dev/null
+wait $pid
+st=$?
+if [ "$st" != 0 ]; then
+  [ -f "$T/ck" ] || bad "interrupted run left no checkpoint"
+  [ -f "$T/part.xyz" ] && bad "interrupted run left its final output"
+  # a checkpoint from another run is refused, nothing written
+  expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.5 --shakes 400 --every 5 --seed 9 -o "$T/other.xyz" --resume "$T/ck"
+  [ -f "$T/other.xyz" ] && bad "mismatched resume wrote output"
+  expect 0 "$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" --resume "$T/ck" -q
+else
+  say "note: the run finished before the interrupt; resume identity checked trivially"
+fi
+cmp -s "$T/full.xyz" "$T/part.xyz" || bad "resumed trajectory differs from the uninterrupted one"
+cmp -s "$T/full.csv" "$T/part.csv" || {
+  # the seconds column differs; everything else must match
+  cut -d, -f1-12 "$T/full.csv" >"$T/f1"; cut -d, -f1-12 "$T/part.csv" >"$T/f2"
+  cmp -s "$T/f1" "$T/f2" || bad "resumed log differs"
+}
+
+[ $fail = 0 ] && say "sim cli: all passed"
+exit $fail
