@@ -17,3 +17,4 @@ foreach(t test_table cli_analyze)
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
                "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/analyze/lsan.supp")
 endforeach()
+include(${CMAKE_SOURCE_DIR}/analyze/order_tests.cmake)

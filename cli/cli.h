@@ -143,5 +143,7 @@ gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
 /* Subcommands (argv[0] is the subcommand name). */
 int gw_cmd_info_main(int argc, char **argv);
 int gw_cmd_convert_main(int argc, char **argv);
+int gw_cmd_analyze_voronoi_main(int argc, char **argv);
+int gw_cmd_analyze_order_main(int argc, char **argv);
 
 #endif /* GW_CLI_H */

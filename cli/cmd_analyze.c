@@ -680,6 +680,10 @@ static const analyze_sub subs[] = {
     {"front", front_main, "consolidation-front height, width, errors and speed"},
     {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits"},
     {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation"},
+#ifdef GW_HAVE_ORDER
+    {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface"},
+    {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts"},
+#endif
 };
 enum { NSUBS = sizeof subs / sizeof subs[0] };
 
@@ -709,7 +713,10 @@ int gw_cmd_analyze_main(int argc, char **argv)
       return subs[k].run(argc - 1, argv + 1);
     }
   }
-  fprintf(stderr, "granwave analyze: unknown subcommand '%s' (valid: profile bulk front fit "
-                  "model); see 'granwave analyze --help'\n", argv[1]);
+  fprintf(stderr, "granwave analyze: unknown subcommand '%s' (valid:", argv[1]);
+  for (int k = 0; k < NSUBS; k++) {
+    fprintf(stderr, " %s", subs[k].name);
+  }
+  fprintf(stderr, "); see 'granwave analyze --help'\n");
   return GW_EXIT_USAGE;
 }

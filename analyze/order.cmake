@@ -1,0 +1,28 @@
+# gw_order: Voronoi cells through CGAL (the one C++ file, behind analyze/voronoi.h),
+# neighbour bonds, bond-orientational order, structure classes and the crystalline front.
+# Included from analyze/CMakeLists.txt after gw_analyze (whose smooth-step fit it reuses).
+# Debian: libcgal-dev libgmp-dev libmpfr-dev.
+# a sanitizer (Debug) build is a choice, not a mistake to warn about
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL QUIET)
+
+add_library(gw_order STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/bonds.c
+  ${CMAKE_CURRENT_LIST_DIR}/order.c
+  ${CMAKE_CURRENT_LIST_DIR}/classes.c)
+target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_LIST_DIR})
+target_link_libraries(gw_order PUBLIC gw_analyze gw_core PkgConfig::GSL PRIVATE m)
+if(TARGET CGAL::CGAL)
+  # PRIVATE: CGAL's -frounding-math and includes stay on the shim
+  target_link_libraries(gw_order PRIVATE CGAL::CGAL)
+else()
+  # CGAL >= 5 is header-only: plain includes plus GMP and MPFR
+  find_path(GW_CGAL_INCLUDE CGAL/Delaunay_triangulation_3.h REQUIRED)
+  find_library(GW_GMP_LIB gmp REQUIRED)
+  find_library(GW_MPFR_LIB mpfr REQUIRED)
+  target_include_directories(gw_order SYSTEM PRIVATE ${GW_CGAL_INCLUDE})
+  target_link_libraries(gw_order PRIVATE ${GW_MPFR_LIB} ${GW_GMP_LIB})
+  set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
+                              PROPERTIES COMPILE_OPTIONS -frounding-math)
+endif()

@@ -1,0 +1,164 @@
+/* analyze/order.h -- bond-orientational order of a bed: neighbour bonds, Steinhardt q_l and
+ * normalised w_l (l = 2..12), the Lechner-Dellago average, the Voronoi-facet-weighted
+ * (Minkowski) q'_l of Mickel et al. 2013, ten Wolde solid bonds, fcc / hcp / bcc /
+ * icosahedral classes by nearest reference, per-layer class fractions and the crystalline
+ * front.  Definitions and reference values: reference/analysis.md §4.
+ *
+ * Units as in gw_core.h.  Every function that can fail returns a gw_status and leaves a
+ * message in gw_error_message(); none calls exit().
+ */
+#ifndef GW_ORDER_H
+#define GW_ORDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gw_core.h"
+#include "voronoi.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GW_LMIN 2  /* smallest supported l */
+#define GW_LMAX 12 /* largest supported l */
+
+/* ------------------------------------------------------------------ bonds */
+
+/* Which spheres count as neighbours. */
+typedef enum gw_nbmode {
+  GW_NB_NEAREST = 0,         /* the nnn nearest (minimum image), "12nn" */
+  GW_NB_CUTOFF = 1,          /* all within a radius, "cutoff:R" */
+  GW_NB_VORONOI = 2,         /* Voronoi faces above the relative threshold, "voronoi" */
+  GW_NB_VORONOI_WEIGHTED = 3 /* every Voronoi face, weighted by its area, "voronoi-weighted" */
+} gw_nbmode;
+
+/* How to find the bonds. */
+typedef struct gw_bond_params {
+  gw_nbmode mode; /* default GW_NB_NEAREST */
+  int nnn;        /* GW_NB_NEAREST: neighbour count (default 12) */
+  double cutoff;  /* GW_NB_CUTOFF: radius, at most half the smaller box side (default 1.4) */
+} gw_bond_params;
+
+/* The bonds of every sphere, in compressed rows. */
+typedef struct gw_bonds {
+  size_t n;      /* spheres */
+  size_t *start; /* n + 1, bonds of sphere i are start[i] .. start[i+1] */
+  int32_t *nb;   /* start[n], neighbour index */
+  double *dir;   /* start[n] x 3, unit vectors from the sphere to the neighbour (image) */
+  double *w;     /* start[n], weights (1, or face area over the sphere faces' area) */
+  double wmin;   /* bonds with w < wmin are no neighbours for averages and solid bonds */
+} gw_bonds;
+
+/* Default bond parameters (12 nearest). */
+gw_bond_params gw_bond_params_default(void);
+
+/* Parse "12nn" (any count), "cutoff:R", "voronoi" or "voronoi-weighted" into par. */
+gw_status gw_bond_mode_parse(const char *text, gw_bond_params *par);
+
+/* Name of a mode as gw_bond_mode_parse reads it ("12nn", "cutoff:1.4", ...) into buf. */
+const char *gw_bond_mode_name(const gw_bond_params *par, char *buf, size_t size);
+
+/* True when the mode needs Voronoi cells. */
+int gw_bond_needs_voronoi(const gw_bond_params *par);
+
+/* Find the bonds of frame f; vor (cells of f) is required by the Voronoi modes only. */
+gw_status gw_bonds_build(const gw_bond_params *par, const gw_frame *f, const gw_voronoi *vor,
+                         gw_bonds **out);
+
+/* Free bonds. NULL is allowed. */
+void gw_bonds_free(gw_bonds *b);
+
+/* ----------------------------------------------------- q_lm, q_l and w_l */
+
+/* The complex vectors q_lm of one l for every sphere (m >= 0; q_l,-m = (-1)^m q*_lm). */
+typedef struct gw_qlm {
+  int l;
+  size_t n;    /* spheres */
+  double *re;  /* n x (l + 1), real parts for m = 0..l (NaN for a sphere without bonds) */
+  double *im;  /* n x (l + 1), imaginary parts */
+  struct gw_w3j *w3j; /* Wigner 3j table of this l (private) */
+} gw_qlm;
+
+/* q_lm(i) = sum_b w_b Y_lm(dir_b) / sum_b w_b for each of nl values l[k] into out[k]. */
+gw_status gw_qlm_compute(const gw_bonds *b, int nl, const int *l, gw_qlm **out);
+
+/* The Lechner-Dellago average (q_lm(i) + sum over neighbours q_lm(j)) / (N_b + 1). */
+gw_status gw_qlm_average(const gw_qlm *q, const gw_bonds *b, gw_qlm **out);
+
+/* Free q_lm. NULL is allowed. */
+void gw_qlm_free(gw_qlm *q);
+
+/* q_l(i) = sqrt(4 pi / (2l + 1) sum_m |q_lm(i)|^2). */
+double gw_qlm_ql(const gw_qlm *q, size_t i);
+
+/* Normalised w_l(i): sum (l l l; m1 m2 m3) q_lm1 q_lm2 q_lm3 / (sum_m |q_lm|^2)^(3/2). */
+double gw_qlm_wl(const gw_qlm *q, size_t i);
+
+/* Normalised bond product Re sum_m q_lm(i) q*_lm(j) / (|q_l(i)| |q_l(j)|). */
+double gw_qlm_dot(const gw_qlm *q, size_t i, size_t j);
+
+/* Frame-global Q_l and normalised W_l of the mean q_lm over the spheres with mask[i]
+ * nonzero (mask nullable: all); NaN when none. */
+void gw_qlm_global(const gw_qlm *q, const int *mask, double *Ql, double *Wl);
+
+/* ------------------------------------------------------------------ classes */
+
+/* Local structure classes. */
+typedef enum gw_class {
+  GW_CLASS_DISORDERED = 0,
+  GW_CLASS_FCC = 1,
+  GW_CLASS_HCP = 2,
+  GW_CLASS_BCC = 3,
+  GW_CLASS_ICO = 4,
+  GW_NCLASS = 5
+} gw_class;
+
+/* The ten Wolde solid-bond criterion. */
+typedef struct gw_solid_params {
+  double d_c; /* a bond is solid when its normalised q6 product exceeds this (default 0.7) */
+  int xi_c;   /* a sphere is solid-like with at least this many solid bonds (default 7) */
+} gw_solid_params;
+
+/* Default solid-bond parameters (0.7, 7). */
+gw_solid_params gw_solid_params_default(void);
+
+/* Solid bonds xi[i] and solid-like flags solid[i] (both n, solid nullable) from q6. */
+gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_bonds *b,
+                         int *xi, int *solid);
+
+/* Name of a class ("disordered", "fcc", "hcp", "bcc", "ico"). */
+const char *gw_class_name(gw_class c);
+
+/* Reference (q4, q6, w4, w6) of class c for a neighbour mode (analysis.md §4.2). */
+void gw_class_reference(gw_class c, gw_nbmode mode, double ref[4]);
+
+/* Class of a solid-like sphere: the nearest reference in (q4, q6, w4, w6) (w4 is not
+ * compared for icosahedral order, where q4 = 0 leaves it undefined). */
+gw_class gw_class_nearest(gw_nbmode mode, double q4, double q6, double w4, double w6);
+
+/* Class fractions in layers of centre height [k dz, (k + 1) dz), leaving out spheres with
+ * skip[i] nonzero (nullable).  count is nlayer, frac is nlayer x GW_NCLASS; both are
+ * allocated here for the layers up to the highest counted sphere. */
+gw_status gw_class_layers(const gw_frame *f, const int *cls, const int *skip, double dz,
+                          size_t *nlayer, long **count, double **frac);
+
+/* The crystalline front, reported as gw_front_find reports it. */
+typedef struct gw_crystal_front {
+  double h, h_err; /* fitted front height and its 1-sigma error (NaN without a fit) */
+  double w, w_err; /* fitted width */
+  double h_mid;    /* model-free midpoint height (NaN without one) */
+  int fit_ok;      /* the smooth-step fit converged inside the window */
+  char why[160];   /* why the fit or the midpoint failed ("" when both worked) */
+} gw_crystal_front;
+
+/* Fit a smooth step (Analysis I's gw_front_find) to the crystalline (fcc + hcp + bcc)
+ * fraction of nlayer layers of thickness dz below the surface height. */
+gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
+                                const double *frac, double surface, gw_crystal_front *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GW_ORDER_H */

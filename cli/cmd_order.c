@@ -1,0 +1,843 @@
+/* cli/cmd_order.c -- granwave analyze voronoi and granwave analyze order.
+ *
+ * Both stream the selected frames of a trajectory one at a time.  voronoi writes the cell
+ * of every sphere and, on request, per-layer means of the local packing fraction over the
+ * cells that do not touch the top cut.  order writes the requested per-sphere fields, and on
+ * request the same fields as extra columns of an extended XYZ copy (for OVITO, ASE and the
+ * renderer), per-layer class fractions, and a per-frame summary with the frame-global Q_l
+ * and the crystalline front.  Only what the fields need is computed: no triangulation
+ * unless a field or the neighbour mode uses Voronoi cells.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "cli.h"
+#include "gw_analyze.h"
+#include "order.h"
+
+int gw_cmd_analyze_voronoi_main(int argc, char **argv);
+int gw_cmd_analyze_order_main(int argc, char **argv);
+
+/* ------------------------------------------------------------ shared pieces */
+
+/* the three leading cells of every row: frame index, shake (or index), realization */
+static void frame_cells(FILE *fp, const gw_frame *f, long index)
+{
+  gw_csv_int(fp, index, 1);
+  gw_csv_int(fp, gw_cli_frame_time(f, index), 0);
+  gw_csv_int(fp, gw_cli_frame_realization(f), 0);
+}
+
+/* a per-frame JSON object with the frame's index, shake and realization */
+static cJSON *frame_json(cJSON *frames, const gw_frame *f, long index)
+{
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "frame", (double)index);
+  cJSON_AddNumberToObject(o, "shake", (double)gw_cli_frame_time(f, index));
+  cJSON_AddNumberToObject(o, "realization", (double)gw_cli_frame_realization(f));
+  cJSON_AddNumberToObject(o, "n", (double)f->n);
+  cJSON_AddItemToArray(frames, o);
+  return o;
+}
+
+/* the Voronoi parameters as a JSON object in o */
+static void voronoi_json(cJSON *o, const gw_voronoi_params *par)
+{
+  cJSON *v = cJSON_AddObjectToObject(o, "voronoi");
+  gw_cli_json_num(v, "halo", par->halo);
+  gw_cli_json_num(v, "top_margin", par->top_margin);
+  gw_cli_json_num(v, "face_threshold", par->face_threshold);
+}
+
+/* Voronoi options (--halo, --top-margin, --face-threshold) into par */
+static int voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params *par)
+{
+  *par = gw_voronoi_params_default();
+  if (gw_cli_double(cmd, opts, "halo", &par->halo) >= 0 ||
+      gw_cli_double(cmd, opts, "top-margin", &par->top_margin) >= 0 ||
+      gw_cli_double(cmd, opts, "face-threshold", &par->face_threshold) >= 0)
+    return GW_EXIT_USAGE;
+  if (!(par->halo > 0.0) || !(par->top_margin > 0.0) || !(par->face_threshold >= 0.0))
+    return gw_cli_usage_error(cmd, "--halo and --top-margin must be positive, "
+                                   "--face-threshold >= 0");
+  return -1;
+}
+
+#define VORONOI_OPTS                                                                       \
+  {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
+  {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
+  {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}
+
+/* open an optional output (path NULL: none) */
+static gw_status open_opt(const char *path, gw_afile *af)
+{
+  memset(af, 0, sizeof *af);
+  return path ? gw_afile_open(path, af) : GW_OK;
+}
+
+/* commit outputs that are open when st is OK, else abort them all */
+static gw_status close_all(gw_status st, int n, gw_afile *af)
+{
+  for (int k = 0; k < n; k++) {
+    if (!af[k].fp)
+      continue;
+    if (st == GW_OK)
+      st = gw_afile_commit(&af[k]);
+    else
+      gw_afile_abort(&af[k]);
+  }
+  return st;
+}
+
+/* -------------------------------------------------------------------- voronoi */
+
+static const gw_cmd_info voronoi_cmd = {
+    "analyze voronoi", "[options] --in FILE -o cells.csv",
+    "Voronoi cells of every selected frame (CGAL Delaunay dual): periodic in x and y,\n"
+    "the base z = 0 a cell face, the top cut by a plane --top-margin above the highest\n"
+    "centre; cells touching that plane are flagged as surface.",
+    "cells.csv, one row per (frame, sphere):\n"
+    "  frame,shake,realization,index,id,x,y,z,volume,area,phi_local,faces,surface\n"
+    "(faces counts neighbour faces at or above --face-threshold; x, y wrapped into the box).\n"
+    "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
+    "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
+    "with the mean local packing fraction of the non-surface cells in the layer."};
+
+typedef struct voronoi_ctx {
+  gw_voronoi_params par;
+  double dz;
+  FILE *cells, *layers;
+  cJSON *frames; /* per-frame JSON summaries */
+} voronoi_ctx;
+
+/* the frame's totals for the JSON summary: cell volumes against the cut box, mean local
+ * phi of the non-surface cells */
+static void voronoi_frame_json(const voronoi_ctx *c, const gw_frame *f, long index,
+                               const gw_voronoi *v)
+{
+  cJSON *o = frame_json(c->frames, f, index);
+  double vol = 0.0, phi = 0.0;
+  long surface = 0;
+  for (size_t i = 0; i < v->n; i++) {
+    vol += v->volume[i];
+    surface += v->surface[i];
+    phi += v->surface[i] ? 0.0 : v->phi[i];
+  }
+  gw_cli_json_num(o, "cells_volume", vol);
+  gw_cli_json_num(o, "cut_box_volume", v->lx * v->ly * v->ztop);
+  gw_cli_json_num(o, "ztop", v->ztop);
+  cJSON_AddNumberToObject(o, "surface_cells", (double)surface);
+  gw_cli_json_num(o, "phi_local_mean", (long)v->n > surface ? phi / (double)((long)v->n - surface)
+                                                           : NAN);
+  cJSON *h = cJSON_AddArrayToObject(o, "halo_side_base_top");
+  for (int k = 0; k < 3; k++)
+    cJSON_AddItemToArray(h, cJSON_CreateNumber(v->halo[k]));
+}
+
+/* per-layer means of local phi over non-surface cells */
+static gw_status voronoi_layers(const voronoi_ctx *c, const gw_frame *f, long index,
+                                const gw_voronoi *v)
+{
+  size_t nl = (size_t)floor(v->ztop / c->dz) + 1;
+  double *sum = calloc(nl, sizeof *sum);
+  long *cnt = calloc(nl, sizeof *cnt);
+  if (!sum || !cnt) {
+    free(sum);
+    free(cnt);
+    return gw_error(GW_ERR_NOMEM, "out of memory for %zu layers", nl);
+  }
+  for (size_t i = 0; i < v->n; i++) {
+    size_t k = (size_t)floor(v->pos[3 * i + 2] / c->dz);
+    if (!v->surface[i] && k < nl) {
+      sum[k] += v->phi[i];
+      cnt[k]++;
+    }
+  }
+  for (size_t k = 0; k < nl; k++) {
+    frame_cells(c->layers, f, index);
+    gw_csv_int(c->layers, (long long)k, 0);
+    gw_csv_num(c->layers, k * c->dz, 0);
+    gw_csv_num(c->layers, (k + 1) * c->dz, 0);
+    gw_csv_int(c->layers, cnt[k], 0);
+    gw_csv_num(c->layers, cnt[k] ? sum[k] / cnt[k] : NAN, 0);
+    fputc('\n', c->layers);
+  }
+  free(sum);
+  free(cnt);
+  return GW_OK;
+}
+
+static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
+{
+  voronoi_ctx *c = ctx;
+  gw_voronoi *v = NULL;
+  gw_status st = gw_voronoi_compute(&c->par, f, &v);
+  if (st != GW_OK)
+    return st;
+  for (size_t i = 0; c->cells && i < f->n; i++) {
+    frame_cells(c->cells, f, index);
+    gw_csv_int(c->cells, (long long)i, 0);
+    gw_csv_int(c->cells, f->id[i], 0);
+    for (int k = 0; k < 3; k++)
+      gw_csv_num(c->cells, v->pos[3 * i + k], 0);
+    gw_csv_num(c->cells, v->volume[i], 0);
+    gw_csv_num(c->cells, v->area[i], 0);
+    gw_csv_num(c->cells, v->phi[i], 0);
+    gw_csv_int(c->cells, v->nface[i], 0);
+    gw_csv_int(c->cells, v->surface[i], 0);
+    fputc('\n', c->cells);
+  }
+  if (c->layers)
+    st = voronoi_layers(c, f, index, v);
+  voronoi_frame_json(c, f, index, v);
+  gw_voronoi_free(v);
+  return st;
+}
+
+int gw_cmd_analyze_voronoi_main(int argc, char **argv)
+{
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+                   {"out", 'o', "FILE", NULL, "per-sphere cells CSV ('-' for stdout)", NULL},
+                   {"layers", 0, "FILE", NULL, "per-layer mean local phi CSV", NULL},
+                   {"dz", 0, "DZ", "0.5", "layer thickness for --layers", NULL},
+                   {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   VORONOI_OPTS,
+                   GW_CLI_READ_OPTS,
+                   GW_CLI_SELECT_OPTS,
+                   {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&voronoi_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0)
+    return rc;
+  voronoi_ctx c = {.dz = 0.5};
+  const char *out = gw_cli_str(opts, "out"), *layers = gw_cli_str(opts, "layers");
+  if (!out && !layers && !gw_cli_str(opts, "json"))
+    return gw_cli_usage_error(&voronoi_cmd, "missing -o cells.csv (or --layers, --json)");
+  if ((rc = voronoi_opts(&voronoi_cmd, opts, &c.par)) >= 0 ||
+      gw_cli_double(&voronoi_cmd, opts, "dz", &c.dz) >= 0)
+    return rc >= 0 ? rc : GW_EXIT_USAGE;
+  if (!(c.dz > 0.0))
+    return gw_cli_usage_error(&voronoi_cmd, "--dz must be positive, got %g", c.dz);
+  gw_cli_source src;
+  if ((rc = gw_cli_source_open(&voronoi_cmd, opts, npos, pos, &src)) >= 0)
+    return rc;
+  gw_afile af[2];
+  gw_status st = open_opt(out, &af[0]);
+  if (st == GW_OK)
+    st = open_opt(layers, &af[1]);
+  else
+    memset(&af[1], 0, sizeof af[1]);
+  c.cells = af[0].fp;
+  c.layers = af[1].fp;
+  if (st == GW_OK && c.cells) {
+    const char *h[] = {"frame", "shake", "realization", "index", "id", "x", "y", "z", "volume",
+                       "area", "phi_local", "faces", "surface"};
+    gw_csv_header(c.cells, 13, h);
+  }
+  if (st == GW_OK && c.layers) {
+    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
+                       "phi_local"};
+    gw_csv_header(c.layers, 8, h);
+  }
+  long nframes = 0;
+  c.frames = cJSON_CreateArray();
+  if (st == GW_OK)
+    st = gw_cli_stream(&src, "voronoi", voronoi_visit, &c, &nframes);
+  st = close_all(st, 2, af);
+  cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
+  voronoi_json(sum, &c.par);
+  gw_cli_json_num(sum, "dz", c.dz);
+  cJSON_AddItemToObject(sum, "per_frame", c.frames);
+  if (st == GW_OK)
+    st = gw_cli_summary_finish(opts, sum);
+  else
+    cJSON_Delete(sum);
+  free(src.idx);
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&voronoi_cmd);
+}
+
+/* ---------------------------------------------------------------------- order */
+
+static const gw_cmd_info order_cmd = {
+    "analyze order", "[options] --in FILE --fields q4,q6,w6,q6bar,q6w,class -o order.csv",
+    "Bond-orientational order of every sphere of every selected frame: Steinhardt q_l and\n"
+    "normalised w_l, Lechner-Dellago averages, Voronoi-facet-weighted (Minkowski) q'_l,\n"
+    "ten Wolde solid bonds and fcc / hcp / bcc / ico classes.",
+    "Fields (l from 2 to 12): q<l>, w<l> (normalised), q<l>bar, w<l>bar (Lechner-Dellago),\n"
+    "q<l>w, w<l>w (Minkowski: Voronoi-weighted whatever --neighbors says), solid (0/1),\n"
+    "bonds (solid-bond count), class (disordered, fcc, hcp, bcc, ico; an integer 0-4 in\n"
+    "--xyz-out), phi (local packing fraction), surface (cell touches the top cut).\n"
+    "order.csv has one row per (frame, sphere): frame,shake,realization,index,id,z,FIELDS.\n"
+    "--layers writes per (frame, layer) class fractions; --summary per frame the global\n"
+    "Q_l and W_l of the q/w fields, class fractions and the crystalline front (a smooth\n"
+    "step fitted to the fcc+hcp+bcc fraction of the layers) with its uncertainty.\n"
+    "Surface spheres are left out of layers, summary and front when cells are computed."};
+
+enum fkind { F_Q, F_W, F_QBAR, F_WBAR, F_QW, F_WW, F_CLASS, F_SOLID, F_BONDS, F_PHI, F_SURF };
+
+typedef struct field {
+  enum fkind kind;
+  int l;
+  char name[16];
+} field;
+
+#define MAX_FIELDS 40
+
+/* What to compute for every frame. */
+typedef struct order_plan {
+  int nf;
+  field f[MAX_FIELDS];
+  gw_bond_params bp;
+  gw_voronoi_params vp;
+  gw_solid_params sp;
+  unsigned lmode, lbar, lw; /* bit l: q_lm needed with the mode's bonds, averaged, weighted */
+  int need_vor, need_solid, need_class;
+  double dz;
+} order_plan;
+
+/* parse one field name into f */
+static int parse_field(const char *s, field *f)
+{
+  static const struct {
+    const char *name;
+    enum fkind kind;
+  } fixed[] = {{"class", F_CLASS}, {"solid", F_SOLID}, {"bonds", F_BONDS},
+               {"phi", F_PHI},     {"surface", F_SURF}};
+  snprintf(f->name, sizeof f->name, "%s", s);
+  for (size_t k = 0; k < sizeof fixed / sizeof fixed[0]; k++)
+    if (!strcmp(s, fixed[k].name)) {
+      f->kind = fixed[k].kind;
+      f->l = 6;
+      return 1;
+    }
+  if ((s[0] != 'q' && s[0] != 'w') || s[1] < '0' || s[1] > '9')
+    return 0;
+  char *end;
+  long l = strtol(s + 1, &end, 10);
+  int w = s[0] == 'w';
+  if (l < GW_LMIN || l > GW_LMAX)
+    return 0;
+  f->l = (int)l;
+  if (!*end)
+    f->kind = w ? F_W : F_Q;
+  else if (!strcmp(end, "bar"))
+    f->kind = w ? F_WBAR : F_QBAR;
+  else if (!strcmp(end, "w"))
+    f->kind = w ? F_WW : F_QW;
+  else
+    return 0;
+  return 1;
+}
+
+/* the field list and what it needs */
+static int plan_fields(const gw_cmd_info *cmd, const char *list, order_plan *p)
+{
+  char buf[1024];
+  snprintf(buf, sizeof buf, "%s", list);
+  for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    if (p->nf == MAX_FIELDS)
+      return gw_cli_usage_error(cmd, "more than %d fields", MAX_FIELDS);
+    field *f = &p->f[p->nf++];
+    if (!parse_field(tok, f))
+      return gw_cli_usage_error(cmd, "unknown field '%s' (want q<l>, w<l>, q<l>bar, w<l>bar, "
+                                     "q<l>w, w<l>w with l = 2..12, class, solid, bonds, phi, "
+                                     "surface)", tok);
+    unsigned bit = 1u << f->l;
+    switch (f->kind) {
+    case F_Q: case F_W: p->lmode |= bit; break;
+    case F_QBAR: case F_WBAR: p->lmode |= bit; p->lbar |= bit; break;
+    case F_QW: case F_WW: p->lw |= bit; break;
+    case F_CLASS: p->need_class = 1; break;
+    case F_SOLID: case F_BONDS: p->need_solid = 1; break;
+    case F_PHI: case F_SURF: p->need_vor = 1; break;
+    }
+  }
+  if (p->nf == 0)
+    return gw_cli_usage_error(cmd, "--fields is empty");
+  return -1;
+}
+
+/* finish the plan: classes need q4, q6, w4, w6 and solid bonds; cells if anything uses them */
+static void plan_needs(order_plan *p, int layers_or_summary)
+{
+  p->need_class |= layers_or_summary;
+  p->need_solid |= p->need_class;
+  if (p->need_solid)
+    p->lmode |= 1u << 6;
+  if (p->need_class)
+    p->lmode |= (1u << 4) | (1u << 6);
+  p->need_vor |= gw_bond_needs_voronoi(&p->bp) || p->lw != 0;
+}
+
+/* Per-frame working data. */
+typedef struct order_frame {
+  gw_voronoi *vor;
+  gw_bonds *b, *bw;                 /* the mode's bonds, the weighted Voronoi bonds */
+  gw_qlm *q[GW_LMAX + 1];           /* with the mode's bonds */
+  gw_qlm *qbar[GW_LMAX + 1];        /* averaged */
+  gw_qlm *qw[GW_LMAX + 1];          /* weighted */
+  int *xi, *solid, *cls;            /* n each */
+} order_frame;
+
+static void frame_release(order_frame *o)
+{
+  gw_voronoi_free(o->vor);
+  if (o->bw != o->b)
+    gw_bonds_free(o->bw);
+  gw_bonds_free(o->b);
+  for (int l = 0; l <= GW_LMAX; l++) {
+    if (o->qw[l] != o->q[l])
+      gw_qlm_free(o->qw[l]);
+    gw_qlm_free(o->q[l]);
+    gw_qlm_free(o->qbar[l]);
+  }
+  free(o->xi);
+  free(o->solid);
+  free(o->cls);
+  memset(o, 0, sizeof *o);
+}
+
+/* q_lm of every l in mask from bonds b into q[l] */
+static gw_status qlm_set(const gw_bonds *b, unsigned mask, gw_qlm **q)
+{
+  int ls[GW_LMAX + 1], nl = 0;
+  gw_qlm *out[GW_LMAX + 1];
+  for (int l = GW_LMIN; l <= GW_LMAX; l++)
+    if (mask & (1u << l))
+      ls[nl++] = l;
+  if (nl == 0)
+    return GW_OK;
+  gw_status st = gw_qlm_compute(b, nl, ls, out);
+  for (int k = 0; st == GW_OK && k < nl; k++)
+    q[ls[k]] = out[k];
+  return st;
+}
+
+/* solid bonds and classes */
+static gw_status frame_classes(const order_plan *p, size_t n, order_frame *o)
+{
+  o->xi = malloc((n ? n : 1) * sizeof *o->xi);
+  o->solid = malloc((n ? n : 1) * sizeof *o->solid);
+  o->cls = malloc((n ? n : 1) * sizeof *o->cls);
+  if (!o->xi || !o->solid || !o->cls)
+    return gw_error(GW_ERR_NOMEM, "out of memory for the classes of %zu spheres", n);
+  gw_status st = gw_solid_bonds(&p->sp, o->q[6], o->b, o->xi, o->solid);
+  for (size_t i = 0; st == GW_OK && i < n; i++) {
+    o->cls[i] = GW_CLASS_DISORDERED;
+    if (p->need_class && o->solid[i])
+      o->cls[i] = (int)gw_class_nearest(p->bp.mode, gw_qlm_ql(o->q[4], i), gw_qlm_ql(o->q[6], i),
+                                        gw_qlm_wl(o->q[4], i), gw_qlm_wl(o->q[6], i));
+  }
+  return st;
+}
+
+/* everything the plan asks for, for one frame */
+static gw_status frame_compute(const order_plan *p, const gw_frame *f, order_frame *o)
+{
+  memset(o, 0, sizeof *o);
+  gw_status st = GW_OK;
+  if (p->need_vor)
+    st = gw_voronoi_compute(&p->vp, f, &o->vor);
+  if (st == GW_OK && p->lmode)
+    st = gw_bonds_build(&p->bp, f, o->vor, &o->b);
+  if (st == GW_OK)
+    st = qlm_set(o->b, p->lmode, o->q);
+  for (int l = GW_LMIN; st == GW_OK && l <= GW_LMAX; l++)
+    if (p->lbar & (1u << l))
+      st = gw_qlm_average(o->q[l], o->b, &o->qbar[l]);
+  if (st == GW_OK && p->lw) {
+    gw_bond_params wp = p->bp;
+    wp.mode = GW_NB_VORONOI_WEIGHTED;
+    if (p->bp.mode == GW_NB_VORONOI_WEIGHTED && o->b) {
+      o->bw = o->b;
+      for (int l = GW_LMIN; l <= GW_LMAX; l++)
+        o->qw[l] = (p->lw & (1u << l)) ? o->q[l] : NULL;
+      // any weighted l not computed with the mode's bonds yet
+      unsigned rest = p->lw & ~p->lmode;
+      gw_qlm *tmp[GW_LMAX + 1] = {0};
+      st = qlm_set(o->bw, rest, tmp);
+      for (int l = 0; l <= GW_LMAX; l++)
+        if (tmp[l])
+          o->qw[l] = tmp[l];
+    } else {
+      st = gw_bonds_build(&wp, f, o->vor, &o->bw);
+      if (st == GW_OK)
+        st = qlm_set(o->bw, p->lw, o->qw);
+    }
+  }
+  if (st == GW_OK && p->need_solid)
+    st = frame_classes(p, f->n, o);
+  return st;
+}
+
+/* value of field k for sphere i (class as its integer) */
+static double field_value(const field *fd, const order_frame *o, size_t i)
+{
+  switch (fd->kind) {
+  case F_Q: return gw_qlm_ql(o->q[fd->l], i);
+  case F_W: return gw_qlm_wl(o->q[fd->l], i);
+  case F_QBAR: return gw_qlm_ql(o->qbar[fd->l], i);
+  case F_WBAR: return gw_qlm_wl(o->qbar[fd->l], i);
+  case F_QW: return gw_qlm_ql(o->qw[fd->l], i);
+  case F_WW: return gw_qlm_wl(o->qw[fd->l], i);
+  case F_CLASS: return o->cls[i];
+  case F_SOLID: return o->solid[i];
+  case F_BONDS: return o->xi[i];
+  case F_PHI: return o->vor->phi[i];
+  case F_SURF: return o->vor->surface[i];
+  }
+  return NAN;
+}
+
+typedef struct order_ctx {
+  order_plan plan;
+  FILE *table, *xyz, *layers, *summary;
+  gw_frame *copy; /* the frame with the field columns added, for --xyz-out */
+  cJSON *frames;  /* per-frame JSON summaries, NULL without --json */
+} order_ctx;
+
+/* one row per sphere */
+static void write_rows(const order_ctx *c, const gw_frame *f, long index, const order_frame *o)
+{
+  for (size_t i = 0; i < f->n; i++) {
+    frame_cells(c->table, f, index);
+    gw_csv_int(c->table, (long long)i, 0);
+    gw_csv_int(c->table, f->id[i], 0);
+    gw_csv_num(c->table, f->pos[3 * i + 2], 0);
+    for (int k = 0; k < c->plan.nf; k++) {
+      const field *fd = &c->plan.f[k];
+      double x = field_value(fd, o, i);
+      if (fd->kind == F_CLASS)
+        gw_csv_str(c->table, gw_class_name((gw_class)o->cls[i]), 0);
+      else if (fd->kind == F_SOLID || fd->kind == F_BONDS || fd->kind == F_SURF)
+        gw_csv_int(c->table, (long long)x, 0);
+      else
+        gw_csv_num(c->table, x, 0);
+    }
+    fputc('\n', c->table);
+  }
+}
+
+/* the frame with the fields as extra columns, as extended XYZ */
+static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const order_frame *o)
+{
+  gw_frame *f = c->copy;
+  gw_status st = gw_frame_copy(f, src);
+  for (int k = 0; st == GW_OK && k < c->plan.nf; k++) {
+    const field *fd = &c->plan.f[k];
+    int integer = fd->kind == F_CLASS || fd->kind == F_SOLID || fd->kind == F_BONDS ||
+                  fd->kind == F_SURF;
+    int old = gw_frame_find_column(f, fd->name);
+    if (old >= 0)
+      gw_frame_remove_column(f, old);
+    int col = gw_frame_add_column(f, fd->name, integer ? GW_COL_INT : GW_COL_REAL, 1);
+    if (col < 0)
+      return (gw_status)col;
+    for (size_t i = 0; i < f->n; i++) {
+      double x = field_value(fd, o, i);
+      if (integer)
+        f->col[col].integer[i] = (long long)x;
+      else
+        f->col[col].real[i] = x;
+    }
+  }
+  return st == GW_OK ? gw_xyz_write(c->xyz, f) : st;
+}
+
+/* spheres left out of layers and summaries: surface cells, when cells exist */
+static const int *skip_mask(const order_frame *o)
+{
+  return o->vor ? o->vor->surface : NULL;
+}
+
+/* per-layer class fractions, and the front they give */
+static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long index,
+                                    const order_frame *o, gw_crystal_front *cf)
+{
+  size_t nl;
+  long *count;
+  double *frac, surface = 0.0;
+  gw_status st = gw_class_layers(f, o->cls, skip_mask(o), c->plan.dz, &nl, &count, &frac);
+  if (st != GW_OK)
+    return st;
+  for (size_t k = 0; c->layers && k < nl; k++) {
+    frame_cells(c->layers, f, index);
+    gw_csv_int(c->layers, (long long)k, 0);
+    gw_csv_num(c->layers, k * c->plan.dz, 0);
+    gw_csv_num(c->layers, (k + 1) * c->plan.dz, 0);
+    gw_csv_int(c->layers, count[k], 0);
+    const double *fk = frac + k * GW_NCLASS;
+    for (int cl = 0; cl < GW_NCLASS; cl++)
+      gw_csv_num(c->layers, fk[cl], 0);
+    gw_csv_num(c->layers, fk[GW_CLASS_FCC] + fk[GW_CLASS_HCP] + fk[GW_CLASS_BCC], 0);
+    fputc('\n', c->layers);
+  }
+  for (size_t i = 0; i < f->n; i++)
+    surface = fmax(surface, f->pos[3 * i + 2]);
+  if (c->summary || c->frames)
+    st = gw_crystal_front_find(nl, c->plan.dz, count, frac, surface, cf);
+  free(count);
+  free(frac);
+  return st;
+}
+
+/* What a frame's summary holds: global Q_l and W_l, class fractions, the front. */
+typedef struct frame_summary {
+  size_t n;                  /* spheres counted (surface cells left out) */
+  double Q[GW_LMAX + 1], W[GW_LMAX + 1];
+  double frac[GW_NCLASS];
+} frame_summary;
+
+/* the global order and class fractions of the non-surface spheres */
+static void summarise(const order_ctx *c, const gw_frame *f, const order_frame *o,
+                      frame_summary *s)
+{
+  const int *skip = skip_mask(o);
+  int *mask = malloc((f->n ? f->n : 1) * sizeof *mask);
+  size_t cnt[GW_NCLASS] = {0};
+  s->n = 0;
+  for (size_t i = 0; mask && i < f->n; i++) {
+    mask[i] = !(skip && skip[i]);
+    s->n += (size_t)mask[i];
+    cnt[o->cls[i]] += (size_t)mask[i];
+  }
+  for (int l = GW_LMIN; l <= GW_LMAX; l++) {
+    s->Q[l] = s->W[l] = NAN;
+    if (mask && (c->plan.lmode & (1u << l)))
+      gw_qlm_global(o->q[l], mask, &s->Q[l], &s->W[l]);
+  }
+  for (int cl = 0; cl < GW_NCLASS; cl++)
+    s->frac[cl] = s->n ? (double)cnt[cl] / (double)s->n : NAN;
+  free(mask);
+}
+
+/* one summary row: global Q_l / W_l, class fractions, the front */
+static void write_summary(const order_ctx *c, const gw_frame *f, long index,
+                          const frame_summary *s, const gw_crystal_front *cf)
+{
+  FILE *fp = c->summary;
+  frame_cells(fp, f, index);
+  gw_csv_int(fp, (long long)s->n, 0);
+  for (int l = GW_LMIN; l <= GW_LMAX; l++) {
+    if (c->plan.lmode & (1u << l)) {
+      gw_csv_num(fp, s->Q[l], 0);
+      gw_csv_num(fp, s->W[l], 0);
+    }
+  }
+  for (int cl = 0; cl < GW_NCLASS; cl++)
+    gw_csv_num(fp, s->frac[cl], 0);
+  double fr[6] = {cf->h, cf->h_err, cf->w, cf->w_err, cf->h_mid, cf->fit_ok};
+  for (int k = 0; k < 6; k++)
+    gw_csv_num(fp, fr[k], 0);
+  gw_csv_str(fp, cf->why, 0);
+  fputc('\n', fp);
+}
+
+/* the same summary as a JSON object in the per-frame array */
+static void summary_json(const order_ctx *c, const gw_frame *f, long index,
+                         const frame_summary *s, const gw_crystal_front *cf)
+{
+  cJSON *o = frame_json(c->frames, f, index);
+  cJSON_AddNumberToObject(o, "counted", (double)s->n);
+  cJSON *q = cJSON_AddObjectToObject(o, "global");
+  for (int l = GW_LMIN; l <= GW_LMAX; l++) {
+    if (c->plan.lmode & (1u << l)) {
+      char key[8];
+      snprintf(key, sizeof key, "Q%d", l);
+      gw_cli_json_num(q, key, s->Q[l]);
+      snprintf(key, sizeof key, "W%d", l);
+      gw_cli_json_num(q, key, s->W[l]);
+    }
+  }
+  cJSON *cl = cJSON_AddObjectToObject(o, "class_fractions");
+  for (int k = 0; k < GW_NCLASS; k++)
+    gw_cli_json_num(cl, gw_class_name((gw_class)k), s->frac[k]);
+  cJSON *fr = cJSON_AddObjectToObject(o, "crystalline_front");
+  gw_cli_json_num(fr, "h", cf->h);
+  gw_cli_json_num(fr, "h_err", cf->h_err);
+  gw_cli_json_num(fr, "w", cf->w);
+  gw_cli_json_num(fr, "w_err", cf->w_err);
+  gw_cli_json_num(fr, "h_mid", cf->h_mid);
+  cJSON_AddBoolToObject(fr, "fit_ok", cf->fit_ok);
+  cJSON_AddStringToObject(fr, "why", cf->why);
+}
+
+static gw_status order_visit(const gw_frame *f, long index, void *ctx)
+{
+  order_ctx *c = ctx;
+  order_frame o;
+  gw_status st = frame_compute(&c->plan, f, &o);
+  gw_crystal_front cf = {.h = NAN, .h_err = NAN, .w = NAN, .w_err = NAN, .h_mid = NAN};
+  int summaries = c->summary || c->frames;
+  if (st == GW_OK && c->table)
+    write_rows(c, f, index, &o);
+  if (st == GW_OK && (c->layers || summaries))
+    st = write_layers_front(c, f, index, &o, &cf);
+  if (st == GW_OK && summaries) {
+    frame_summary s;
+    summarise(c, f, &o, &s);
+    if (c->summary)
+      write_summary(c, f, index, &s, &cf);
+    if (c->frames)
+      summary_json(c, f, index, &s, &cf);
+  }
+  if (st == GW_OK && c->xyz)
+    st = write_xyz(c, f, &o);
+  frame_release(&o);
+  return st;
+}
+
+/* header cells of a list of names, the first starting the line */
+static void header_cells(FILE *fp, int n, const char *const *names, int first)
+{
+  for (int k = 0; k < n; k++)
+    gw_csv_str(fp, names[k], first && k == 0);
+}
+
+/* the header rows of the order outputs */
+static void order_headers(const order_ctx *c)
+{
+  const char *lead[] = {"frame", "shake", "realization"};
+  if (c->table) {
+    const char *more[] = {"index", "id", "z"};
+    header_cells(c->table, 3, lead, 1);
+    header_cells(c->table, 3, more, 0);
+    for (int k = 0; k < c->plan.nf; k++)
+      gw_csv_str(c->table, c->plan.f[k].name, 0);
+    fputc('\n', c->table);
+  }
+  if (c->layers) {
+    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
+                       "disordered", "fcc", "hcp", "bcc", "ico", "crystalline"};
+    gw_csv_header(c->layers, 13, h);
+  }
+  if (c->summary) {
+    header_cells(c->summary, 3, lead, 1);
+    gw_csv_str(c->summary, "n", 0);
+    for (int l = GW_LMIN; l <= GW_LMAX; l++) {
+      if (!(c->plan.lmode & (1u << l)))
+        continue;
+      char q[8], w[8];
+      snprintf(q, sizeof q, "Q%d", l);
+      snprintf(w, sizeof w, "W%d", l);
+      gw_csv_str(c->summary, q, 0);
+      gw_csv_str(c->summary, w, 0);
+    }
+    const char *rest[] = {"disordered", "fcc", "hcp", "bcc", "ico", "front_h", "front_h_err",
+                          "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why"};
+    header_cells(c->summary, 12, rest, 0);
+    fputc('\n', c->summary);
+  }
+}
+
+/* the order parameters as JSON in o */
+static void order_json(cJSON *o, const order_plan *p, const char *fields)
+{
+  char mode[64];
+  cJSON_AddStringToObject(o, "neighbors", gw_bond_mode_name(&p->bp, mode, sizeof mode));
+  cJSON_AddStringToObject(o, "fields", fields);
+  cJSON *sp = cJSON_AddObjectToObject(o, "solid_bonds");
+  gw_cli_json_num(sp, "threshold", p->sp.d_c);
+  cJSON_AddNumberToObject(sp, "min_bonds", p->sp.xi_c);
+  gw_cli_json_num(o, "dz", p->dz);
+  cJSON_AddBoolToObject(o, "cells_computed", p->need_vor);
+  voronoi_json(o, &p->vp);
+}
+
+/* neighbour mode, solid-bond and layer options into the plan */
+static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, order_plan *p)
+{
+  p->bp = gw_bond_params_default();
+  p->sp = gw_solid_params_default();
+  p->dz = 1.0;
+  if (gw_bond_mode_parse(gw_cli_str(opts, "neighbors"), &p->bp) != GW_OK)
+    return gw_cli_usage_error(cmd, "%s", gw_error_message());
+  long long xi = p->sp.xi_c;
+  if (gw_cli_double(cmd, opts, "solid-threshold", &p->sp.d_c) >= 0 ||
+      gw_cli_long(cmd, opts, "solid-bonds", 0, 1000, &xi) >= 0 ||
+      gw_cli_double(cmd, opts, "dz", &p->dz) >= 0)
+    return GW_EXIT_USAGE;
+  p->sp.xi_c = (int)xi;
+  if (!(p->dz > 0.0))
+    return gw_cli_usage_error(cmd, "--dz must be positive, got %g", p->dz);
+  return voronoi_opts(cmd, opts, &p->vp);
+}
+
+int gw_cmd_analyze_order_main(int argc, char **argv)
+{
+  gw_opt opts[] = {
+      {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+      {"out", 'o', "FILE", NULL, "per-sphere order CSV ('-' for stdout)", NULL},
+      {"fields", 'f', "LIST", "q4,q6", "comma list of fields (see below)", NULL},
+      {"neighbors", 'n', "MODE", "12nn", "12nn, cutoff:R, voronoi, voronoi-weighted", NULL},
+      {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},
+      {"layers", 0, "FILE", NULL, "per-layer class fractions CSV", NULL},
+      {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and front CSV", NULL},
+      {"json", 0, "FILE", NULL, "JSON summary: parameters and the --summary values", NULL},
+      {"dz", 0, "DZ", "1", "layer thickness for --layers and the front", NULL},
+      {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},
+      {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},
+      VORONOI_OPTS,
+      GW_CLI_READ_OPTS,
+      GW_CLI_SELECT_OPTS,
+      {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+      {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&order_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0)
+    return rc;
+  order_ctx c;
+  memset(&c, 0, sizeof c);
+  const char *paths[4] = {gw_cli_str(opts, "out"), gw_cli_str(opts, "xyz-out"),
+                          gw_cli_str(opts, "layers"), gw_cli_str(opts, "summary")};
+  const char *json = gw_cli_str(opts, "json");
+  if (!paths[0] && !paths[1] && !paths[2] && !paths[3] && !json)
+    return gw_cli_usage_error(&order_cmd, "missing -o order.csv (or --xyz-out, --layers, "
+                                          "--summary, --json)");
+  for (int a = 0; a < 4; a++)
+    for (int b = a + 1; b < 4; b++)
+      if (paths[a] && paths[b] && !strcmp(paths[a], paths[b]))
+        return gw_cli_usage_error(&order_cmd, "two outputs share the name %s", paths[a]);
+  if ((rc = order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
+      (rc = plan_fields(&order_cmd, gw_cli_str(opts, "fields"), &c.plan)) >= 0)
+    return rc;
+  plan_needs(&c.plan, paths[2] || paths[3] || json);
+  gw_cli_source src;
+  if ((rc = gw_cli_source_open(&order_cmd, opts, npos, pos, &src)) >= 0)
+    return rc;
+  gw_afile af[4];
+  memset(af, 0, sizeof af);
+  gw_status st = GW_OK;
+  for (int k = 0; st == GW_OK && k < 4; k++)
+    st = open_opt(paths[k], &af[k]);
+  c.table = af[0].fp;
+  c.xyz = af[1].fp;
+  c.layers = af[2].fp;
+  c.summary = af[3].fp;
+  c.frames = json ? cJSON_CreateArray() : NULL;
+  c.copy = c.xyz ? gw_frame_alloc() : NULL;
+  if (st == GW_OK && c.xyz && !c.copy)
+    st = gw_error(GW_ERR_NOMEM, "out of memory for a frame");
+  long nframes = 0;
+  if (st == GW_OK) {
+    order_headers(&c);
+    st = gw_cli_stream(&src, "order", order_visit, &c, &nframes);
+  }
+  gw_frame_free(c.copy);
+  st = close_all(st, 4, af);
+  if (json) {
+    cJSON *sum = gw_cli_summary_begin("analyze order", &src, nframes);
+    order_json(sum, &c.plan, gw_cli_str(opts, "fields"));
+    cJSON_AddItemToObject(sum, "per_frame", c.frames);
+    if (st == GW_OK)
+      st = gw_cli_summary_finish(opts, sum);
+    else
+      cJSON_Delete(sum);
+  }
+  free(src.idx);
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&order_cmd);
+}
