@@ -56,6 +56,19 @@ static double tidy(double a)
   return floor(a * 1e9 + 0.5) / 1e9;
 }
 
+/* The ramp that shake t lies on (ramps needs >= 2 ends), its first shake t0 and direction. */
+static int ramp_of(const gw_schedule *s, long long t, long long *t0, double *sgn)
+{
+  int k = 0;
+  *t0 = 0;
+  while (k + 2 < s->nends && t > *t0 + s->seg[k]) {
+    *t0 += s->seg[k];
+    k++;
+  }
+  *sgn = s->ends[k + 1] >= s->ends[k] ? 1 : -1;
+  return k;
+}
+
 double gw_schedule_at(const gw_schedule *s, long long t, int *ramp, const char **branch,
                       const char **dir)
 {
@@ -64,13 +77,9 @@ double gw_schedule_at(const gw_schedule *s, long long t, int *ramp, const char *
     *branch = *dir = "";
     return s->ends[0];
   }
-  int k = 0;
-  long long t0 = 0;
-  while (k + 2 < s->nends && t > t0 + s->seg[k]) {
-    t0 += s->seg[k];
-    k++;
-  }
-  double sgn = s->ends[k + 1] >= s->ends[k] ? 1 : -1;
+  long long t0;
+  double sgn;
+  int k = ramp_of(s, t, &t0, &sgn);
   *ramp = k;
   *dir = sgn > 0 ? "up" : "down";
   *branch = k == 0 && sgn > 0 ? "irreversible" : "reversible";
@@ -91,13 +100,9 @@ static int frame_due(const gw_run *r, long long t)
   if (s->nends < 2 || t == 0) {
     return 0;
   }
-  int k = 0;
-  long long t0 = 0;
-  while (k + 2 < s->nends && t > t0 + s->seg[k]) {
-    t0 += s->seg[k];
-    k++;
-  }
-  double sgn = s->ends[k + 1] >= s->ends[k] ? 1 : -1;
+  long long t0;
+  double sgn;
+  int k = ramp_of(s, t, &t0, &sgn);
   for (int a = 0; a < r->nat; a++) {
     double j = floor((r->at[a] - s->ends[k]) * sgn / s->step + 0.5);
     if (j >= 1 && j <= (double)s->seg[k] && (long long)j == t - t0) {
