@@ -275,16 +275,23 @@ gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t 
   axis_span(q[1], r, c->hy, c->my, &y0, &nys);
   int z0 = layer_of(c, q[2] - r), z1 = layer_of(c, q[2] + r);
   z1 = z1 >= c->nz ? c->nz - 1 : z1;
+  /* wrap the covered columns once, not per cell: the modulos cost more than the distances */
+  int xs[1025], ys[1025];
+  for (int b = 0; b < nxs; b++) {
+    xs[b] = ((x0 + b) % c->mx + c->mx) % c->mx;
+  }
+  for (int a = 0; a < nys; a++) {
+    ys[a] = ((y0 + a) % c->my + c->my) % c->my;
+  }
   double r2max = r * r;
   for (int iz = z0; iz <= z1; iz++) {
     for (int a = 0; a < nys; a++) {
-      int iy = ((y0 + a) % c->my + c->my) % c->my;
+      const long *row = c->head + ((long)iz * c->my + ys[a]) * c->mx;
       for (int b = 0; b < nxs; b++) {
-        int ix = ((x0 + b) % c->mx + c->mx) % c->mx;
-        for (long j = c->head[((long)iz * c->my + iy) * c->mx + ix]; j >= 0; j = c->next[j]) {
+        for (long j = row[xs[b]]; j >= 0; j = c->next[j]) {
           double d[3];
           double r2 = near_delta(&c->box, q, c->pos + 3 * j, r2max, d);
-          if ((size_t)j != skip && r2 <= r2max) {
+          if (r2 <= r2max && (size_t)j != skip) {
             gw_status st = push(out, (size_t)j, d, r2);
             if (st != GW_OK) {
               return st;
