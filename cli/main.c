@@ -7,6 +7,9 @@
 #ifdef GW_HAVE_SIM
 int gw_cmd_sim_main(int argc, char **argv);
 #endif
+#ifdef GW_HAVE_RENDER
+int gw_cmd_render_main(int argc, char **argv);
+#endif
 #ifdef GW_HAVE_ANALYZE
 int gw_cmd_analyze_main(int argc, char **argv);
 int gw_cmd_plot_main(int argc, char **argv);
@@ -27,6 +30,9 @@ static const command commands[] = {
 #ifdef GW_HAVE_ANALYZE
     {"analyze", gw_cmd_analyze_main, "measure: layer profiles, bulk density, fronts, fits, the wave model"},
     {"plot", gw_cmd_plot_main, "draw PNG figures of analysis tables"},
+#endif
+#ifdef GW_HAVE_RENDER
+    {"render", gw_cmd_render_main, "draw PNG snapshots and Fig. 5-style strips headless (OSMesa or EGL)"},
 #endif
 };
 

@@ -1,0 +1,328 @@
+/* cli/cmd_render.c -- granwave render frame|strip: headless PNG snapshots. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "gw_render.h"
+
+static const gw_cmd_info frame_cmd = {
+    "render frame", "[options] --in FILE -o OUT.png",
+    "Draw one frame of a trajectory as a PNG, off screen (OSMesa or EGL, no display).",
+    "Spheres are ray-cast impostors with exact depth, Blinn-Phong light, per-sphere ambient\n"
+    "occlusion from neighbour form factors and depth-jump outlines.  --color takes x, y, z\n"
+    "(height), id or any per-sphere column of the file (q6, class, ...); string columns\n"
+    "are coloured with a colour-blind-safe categorical palette.  Pick the frame with\n"
+    "--frames I, --shake S or --amplitude A (with --branch, --ramp, --tol); the default is\n"
+    "frame 0.  The PNG carries tEXt chunks: version, input, frames, field, range."};
+
+static const gw_cmd_info strip_cmd = {
+    "render strip", "[options] --scene SCENE.ini -o STRIP.png",
+    "Render the panels of an INI scene file side by side, with labels and a colour bar.",
+    "See samples/fig5/README.md for the scene keys.  Errors in the scene name its file\n"
+    "and line; nothing is written unless the whole strip was drawn."};
+
+/* "A:B" or "A,B" as two numbers; 0 on success */
+static int two_numbers(const char *text, double *a, double *b)
+{
+  char buf[128];
+  snprintf(buf, sizeof buf, "%s", text);
+  char *sep = strpbrk(buf, ":,");
+  if (!sep) {
+    return -1;
+  }
+  *sep = '\0';
+  return gw_parse_double(buf, a) == GW_OK && gw_parse_double(sep + 1, b) == GW_OK ? 0 : -1;
+}
+
+static int parse_rgb(const char *text, float rgb[3])
+{
+  unsigned x;
+  if (!strcmp(text, "white") || !strcmp(text, "black")) {
+    rgb[0] = rgb[1] = rgb[2] = text[0] == 'w' ? 1.0f : 0.0f;
+    return 0;
+  }
+  if (text[0] == '#' && strlen(text) == 7 && sscanf(text + 1, "%6x", &x) == 1) {
+    rgb[0] = (float)((x >> 16) & 255) / 255.0f;
+    rgb[1] = (float)((x >> 8) & 255) / 255.0f;
+    rgb[2] = (float)(x & 255) / 255.0f;
+    return 0;
+  }
+  return -1;
+}
+
+/* the options that shape a panel, shared by both subcommands' option tables */
+#define RENDER_QUALITY_OPTS                                                                     \
+  {"backend", 0, "NAME", "osmesa", "GL context: osmesa or egl (EGL surfaceless)", NULL},        \
+  {"aa", 0, "N", NULL, "supersampling per axis, 1..4 [frame: 2; strip: from the scene]", NULL}, \
+  {"no-ao", 0, NULL, NULL, "turn ambient occlusion off", NULL},                                  \
+  {"no-outline", 0, NULL, NULL, "turn depth-jump outlines off", NULL},                           \
+  {"no-cull", 0, NULL, NULL, "draw every sphere (for checking culling)", NULL},                  \
+  {"stats", 0, NULL, NULL, "print spheres kept, in view, drawn and times per panel", NULL},     \
+  {"quiet", 'q', NULL, NULL, "no message on success", NULL}
+
+/* apply RENDER_QUALITY_OPTS; -1 to go on, else an exit status */
+static int quality(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s)
+{
+  const char *v = gw_cli_str(opts, "backend");
+  if (gw_cli_opt(opts, "backend")->value && gw_backend_parse(v, &s->backend) != GW_OK) {
+    return gw_cli_usage_error(cmd, "--backend must be osmesa or egl, got \"%s\"", v);
+  }
+  long long aa = s->params.aa;
+  if (gw_cli_long(cmd, opts, "aa", 1, 4, &aa) >= 0) {
+    return GW_EXIT_USAGE;
+  }
+  s->params.aa = (int)aa;
+  s->params.ao = s->params.ao && !gw_cli_flag(opts, "no-ao");
+  s->params.outline = s->params.outline && !gw_cli_flag(opts, "no-outline");
+  s->params.cull = s->params.cull && !gw_cli_flag(opts, "no-cull");
+  return -1;
+}
+
+/* render the scene and write the PNG; the exit status */
+static int run(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s, const char *out)
+{
+  gw_renderer *r = NULL;
+  gw_image img = {0};
+  double t0 = gw_clock();
+  gw_status st = gw_renderer_alloc(s->backend, &r);
+  if (st == GW_OK) {
+    st = gw_strip_render(r, s, &img);
+  }
+  if (st == GW_OK) {
+    char buf[8192];
+    gw_png_text text[8];
+    int n = gw_strip_describe(s, text, 8, buf, sizeof buf);
+    st = gw_png_write(out, &img, text, n);
+  }
+  int rc = st == GW_OK ? GW_EXIT_OK : gw_cli_fail(cmd, st);
+  if (st == GW_OK && gw_cli_flag(opts, "stats")) {
+    fprintf(stderr, "%s\n", gw_renderer_describe(r));
+    for (int k = 0; k < s->npanel; k++) {
+      const gw_render_stats *x = &s->panel[k].stats;
+      fprintf(stderr, "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
+                      "cull %.4f s  ao %.4f s  gl %.4f s\n",
+              s->panel[k].name, s->panel[k].frame_index, x->n_in, x->n_kept, x->n_in_view,
+              x->n_drawn, x->t_cull, x->t_ao, x->t_gl);
+    }
+  }
+  if (st == GW_OK && !gw_cli_flag(opts, "quiet")) {
+    fprintf(stderr, "granwave %s: wrote %d x %d %s (%d panel%s, %.2f s)\n", cmd->name, img.w,
+            img.h, out, s->npanel, s->npanel == 1 ? "" : "s", gw_clock() - t0);
+  }
+  gw_image_free(&img);
+  gw_renderer_free(r);
+  return rc;
+}
+
+static int strip_main(int argc, char **argv)
+{
+  gw_opt opts[] = {{"scene", 's', "FILE", NULL, "INI scene file", NULL},
+                   {"out", 'o', "FILE", NULL, "output PNG", NULL},
+                   RENDER_QUALITY_OPTS,
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&strip_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  const char *scene = gw_cli_str(opts, "scene"), *out = gw_cli_str(opts, "out");
+  if (!scene && npos == 1) {
+    scene = pos[0];
+  } else if (npos > 0) {
+    return gw_cli_usage_error(&strip_cmd, "unexpected argument \"%s\"", pos[0]);
+  }
+  if (!scene || !out) {
+    return gw_cli_usage_error(&strip_cmd, "need --scene FILE and -o OUT.png");
+  }
+  gw_scene s;
+  gw_status st = gw_scene_load(scene, &s);
+  if (st != GW_OK) {
+    return gw_cli_fail(&strip_cmd, st == GW_ERR_ARG ? GW_ERR_FORMAT : st);
+  }
+  if ((rc = quality(&strip_cmd, opts, &s)) < 0) {
+    rc = run(&strip_cmd, opts, &s, out);
+  }
+  gw_scene_free(&s);
+  return rc;
+}
+
+/* the view options of render frame; -1 to go on, else an exit status */
+static int view_opts(gw_opt *opts, gw_render_params *p)
+{
+  const gw_cmd_info *c = &frame_cmd;
+  const char *v;
+  double a, b;
+  if ((v = gw_cli_str(opts, "view")) && gw_view_parse(v, &p->view) != GW_OK) {
+    return gw_cli_usage_error(c, "--view must be side, top or perspective, got \"%s\"", v);
+  }
+  if (gw_cli_double(c, opts, "azimuth", &p->azimuth) >= 0 ||
+      gw_cli_double(c, opts, "elevation", &p->elevation) >= 0 ||
+      gw_cli_double(c, opts, "distance", &p->distance) >= 0 ||
+      gw_cli_double(c, opts, "fov", &p->fov) >= 0 || gw_cli_double(c, opts, "zmax", &p->zmax) >= 0) {
+    return GW_EXIT_USAGE;
+  }
+  if ((v = gw_cli_str(opts, "slab"))) {
+    if (two_numbers(v, &a, &b) || !(b > a)) {
+      return gw_cli_usage_error(c, "--slab needs LO:HI with LO < HI, got \"%s\"", v);
+    }
+    p->slab = 1;
+    p->slab_lo = a;
+    p->slab_hi = b;
+  }
+  if ((v = gw_cli_str(opts, "cut"))) {
+    if (two_numbers(v, &a, &b)) {
+      return gw_cli_usage_error(c, "--cut needs X:Y, got \"%s\"", v);
+    }
+    p->cut = 1;
+    p->cut_x = a;
+    p->cut_y = b;
+  }
+  if ((v = gw_cli_str(opts, "replicas"))) {
+    if (two_numbers(v, &a, &b) || a < 1 || b < 1 || a > 16 || b > 16 || a != (int)a || b != (int)b) {
+      return gw_cli_usage_error(c, "--replicas needs NX:NY, each 1..16, got \"%s\"", v);
+    }
+    p->replicas[0] = (int)a;
+    p->replicas[1] = (int)b;
+  }
+  if ((v = gw_cli_str(opts, "background")) && parse_rgb(v, p->background)) {
+    return gw_cli_usage_error(c, "--background needs #rrggbb, white or black, got \"%s\"", v);
+  }
+  return -1;
+}
+
+/* fill the one panel of render frame; -1 to go on, else an exit status */
+static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
+{
+  const gw_cmd_info *c = &frame_cmd;
+  gw_panel *p = gw_scene_add_panel(s, "frame");
+  gw_select_free(&p->sel);
+  int rc = gw_cli_select(c, opts, &p->sel);
+  if (rc >= 0) {
+    gw_select_init(&p->sel);
+    return rc;
+  }
+  if (gw_select_is_all(&p->sel)) {
+    gw_select_parse_range(&p->sel, "0");
+  }
+  p->input = strdup(in);
+  const char *v = gw_cli_str(opts, "label");
+  p->label = v ? strdup(v) : NULL;
+  snprintf(p->field, sizeof p->field, "%s", gw_cli_str(opts, "color"));
+  p->view = s->params.view;
+  if ((v = gw_cli_str(opts, "colormap"))) {
+    if (gw_cmap_parse(v, &p->cmap) != GW_OK) {
+      return gw_cli_usage_error(c, "--colormap must be viridis or categorical, got \"%s\"", v);
+    }
+    p->cmap_set = 1;
+  }
+  if ((v = gw_cli_str(opts, "range"))) {
+    if (two_numbers(v, &p->range[0], &p->range[1]) || !(p->range[1] > p->range[0])) {
+      return gw_cli_usage_error(c, "--range needs LO:HI with LO < HI, got \"%s\"", v);
+    }
+    p->range_set = 1;
+  }
+  return p->input ? -1 : gw_cli_fail(c, gw_error(GW_ERR_NOMEM, "out of memory"));
+}
+
+static int frame_main(int argc, char **argv)
+{
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+                   {"out", 'o', "FILE", NULL, "output PNG", NULL},
+                   GW_CLI_READ_OPTS,
+                   GW_CLI_SELECT_OPTS,
+                   {"color", 'c', "FIELD", "z", "colour by x, y, z, id or a per-sphere column", NULL},
+                   {"range", 0, "LO:HI", NULL, "colour range (default: the frame's min:max)", NULL},
+                   {"colormap", 0, "NAME", NULL, "viridis or categorical (default from the field)", NULL},
+                   {"view", 0, "NAME", "side", "side (along y), top (down z) or perspective", NULL},
+                   {"azimuth", 0, "DEG", "30", "perspective: camera angle about z (0 = from -y)", NULL},
+                   {"elevation", 0, "DEG", "20", "perspective: camera angle above the x-y plane", NULL},
+                   {"distance", 0, "D", NULL, "perspective: camera distance (default: fit)", NULL},
+                   {"fov", 0, "DEG", "30", "perspective: vertical field of view", NULL},
+                   {"zmax", 0, "Z", NULL, "viewing height (default: top of the spheres)", NULL},
+                   {"slab", 0, "LO:HI", NULL, "only spheres with LO <= y <= HI", NULL},
+                   {"cut", 0, "X:Y", NULL, "cut-away: drop spheres with x > X and y < Y", NULL},
+                   {"replicas", 0, "NX:NY", NULL, "periodic images along x and y", NULL},
+                   {"width", 'W', "PX", "400", "image width", NULL},
+                   {"height", 'H', "PX", "800", "image height", NULL},
+                   {"background", 0, "COLOR", "white", "#rrggbb, white or black", NULL},
+                   {"label", 0, "TEXT", NULL, "label under the picture", NULL},
+                   {"colorbar", 0, NULL, NULL, "add a colour bar (or category legend)", NULL},
+                   {"font", 0, "FILE", NULL, "TrueType font (default: DejaVu Sans)", NULL},
+                   RENDER_QUALITY_OPTS,
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&frame_cmd, opts, argc, argv, &npos, pos);
+  gw_scene s;
+  gw_scene_init(&s);
+  s.params.width = 400;
+  s.params.height = 800;
+  s.colorbar = gw_cli_flag(opts, "colorbar");
+  if (rc < 0) {
+    rc = gw_cli_read_opts(&frame_cmd, opts, &s.read);
+  }
+  const char *in = gw_cli_str(opts, "in"), *out = gw_cli_str(opts, "out");
+  if (rc < 0 && ((in && npos > 0) || (!in && npos != 1))) {
+    rc = gw_cli_usage_error(&frame_cmd, "give exactly one input (--in FILE or FILE)");
+  }
+  in = in ? in : (npos ? pos[0] : NULL);
+  if (rc < 0 && !out) {
+    rc = gw_cli_usage_error(&frame_cmd, "missing -o OUT.png");
+  }
+  long long w = 400, h = 800;
+  if (rc < 0 && (gw_cli_long(&frame_cmd, opts, "width", 1, 16384, &w) >= 0 ||
+                 gw_cli_long(&frame_cmd, opts, "height", 1, 16384, &h) >= 0)) {
+    rc = GW_EXIT_USAGE;
+  }
+  s.params.width = (int)w;
+  s.params.height = (int)h;
+  const char *font = gw_cli_str(opts, "font");
+  s.font = font ? strdup(font) : NULL;
+  if (rc < 0) {
+    rc = view_opts(opts, &s.params);
+  }
+  if (rc < 0) {
+    rc = quality(&frame_cmd, opts, &s);
+  }
+  if (rc < 0) {
+    rc = panel_opts(opts, &s, in);
+  }
+  if (rc < 0) {
+    rc = run(&frame_cmd, opts, &s, out);
+  }
+  gw_scene_free(&s);
+  return rc;
+}
+
+static void render_usage(FILE *fp)
+{
+  fprintf(fp, "usage: granwave render frame|strip [options]\n\n"
+              "Draw spheres headless (OSMesa or EGL surfaceless) into PNG files.\n\n"
+              "subcommands:\n"
+              "  frame      one frame of a trajectory, from options alone\n"
+              "  strip      the panels of an INI scene file, laid out with labels and a colour bar\n\n"
+              "Run 'granwave render frame --help' or 'granwave render strip --help' for options.\n"
+              "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
+}
+
+int gw_cmd_render_main(int argc, char **argv)
+{
+  if (argc < 2) {
+    render_usage(stderr);
+    return GW_EXIT_USAGE;
+  }
+  const char *sub = argv[1];
+  if (!strcmp(sub, "-h") || !strcmp(sub, "--help") || !strcmp(sub, "help")) {
+    render_usage(stdout);
+    return GW_EXIT_OK;
+  }
+  if (!strcmp(sub, "frame")) {
+    return frame_main(argc - 1, argv + 1);
+  }
+  if (!strcmp(sub, "strip")) {
+    return strip_main(argc - 1, argv + 1);
+  }
+  fprintf(stderr, "granwave render: unknown subcommand '%s' (valid: frame, strip); "
+                  "see 'granwave render --help'\n", sub);
+  return GW_EXIT_USAGE;
+}

@@ -1,0 +1,153 @@
+/* render/context.c -- the off-screen GL context: OSMesa or EGL surfaceless,
+ * chosen at run time.
+ *
+ * Both give a GL 3.3 core (4.5 on llvmpipe) context with no window system and
+ * no GPU.  Neither default framebuffer is used: spheres.c draws into its own
+ * framebuffer objects, so nothing after this file knows which backend runs.
+ * OSMesa still needs a colour buffer to make the context current; a 1x1 one
+ * is enough.  EGL binds no surface at all (EGL_KHR_surfaceless_context).
+ */
+#include <stdio.h>
+#include <string.h>
+
+/* glcorearb.h (through glapi.h) first: GL/gl.h, which osmesa.h pulls in, would
+ * otherwise hide its GL 1.1 typedefs */
+#include "glapi.h"
+#include "internal.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/osmesa.h>
+
+gw_status gw_backend_parse(const char *name, gw_backend *out)
+{
+  if (!strcmp(name, "osmesa")) {
+    *out = GW_BACKEND_OSMESA;
+  } else if (!strcmp(name, "egl")) {
+    *out = GW_BACKEND_EGL;
+  } else {
+    return gw_error(GW_ERR_ARG, "unknown backend \"%s\" (valid: osmesa, egl)", name);
+  }
+  return GW_OK;
+}
+
+const char *gw_backend_name(gw_backend b)
+{
+  return b == GW_BACKEND_EGL ? "egl" : "osmesa";
+}
+
+static void *osmesa_getproc(const char *name)
+{
+  OSMESAproc p = OSMesaGetProcAddress(name);
+  void *v;
+  memcpy(&v, &p, sizeof v); /* function to data pointer, as POSIX allows */
+  return v;
+}
+
+static void *egl_getproc(const char *name)
+{
+  __eglMustCastToProperFunctionPointerType p = eglGetProcAddress(name);
+  void *v;
+  memcpy(&v, &p, sizeof v);
+  return v;
+}
+
+static gw_status open_osmesa(gw_renderer *r)
+{
+  /* no forward-compatible flag: OSMesa refuses it (rendering.md §1.3) */
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, NULL);
+  if (!ctx) {
+    return gw_error(GW_ERR_IO, "OSMesa: cannot create a GL 3.3 core context");
+  }
+  r->osmesa = ctx;
+  if (!OSMesaMakeCurrent(ctx, r->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+    return gw_error(GW_ERR_IO, "OSMesa: cannot make the context current");
+  }
+  return gw_gl_load(osmesa_getproc);
+}
+
+static gw_status open_egl(gw_renderer *r)
+{
+  PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
+      (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+  if (!get_display) {
+    return gw_error(GW_ERR_IO, "EGL: eglGetPlatformDisplayEXT is not available");
+  }
+  EGLDisplay dpy = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
+  EGLint major, minor;
+  if (dpy == EGL_NO_DISPLAY || !eglInitialize(dpy, &major, &minor)) {
+    return gw_error(GW_ERR_IO, "EGL: no surfaceless display (EGL_MESA_platform_surfaceless; "
+                               "error 0x%x)", (unsigned)eglGetError());
+  }
+  r->egl_display = dpy;
+  if (!eglBindAPI(EGL_OPENGL_API)) {
+    return gw_error(GW_ERR_IO, "EGL: the display has no desktop OpenGL");
+  }
+  const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+                            EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                            EGL_NONE};
+  EGLContext ctx = eglCreateContext(dpy, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+  if (ctx == EGL_NO_CONTEXT) {
+    return gw_error(GW_ERR_IO, "EGL: cannot create a GL 3.3 core context (error 0x%x)",
+                    (unsigned)eglGetError());
+  }
+  r->egl_context = ctx;
+  if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
+    return gw_error(GW_ERR_IO, "EGL: cannot make the context current without a surface");
+  }
+  return gw_gl_load(egl_getproc);
+}
+
+gw_status gw_context_open(gw_renderer *r, gw_backend b)
+{
+  r->backend = b;
+  gw_status st = b == GW_BACKEND_EGL ? open_egl(r) : open_osmesa(r);
+  if (st != GW_OK) {
+    return st;
+  }
+  const char *ver = (const char *)gw_gl.GetString(GL_VERSION);
+  const char *ren = (const char *)gw_gl.GetString(GL_RENDERER);
+  if (!ver) {
+    return gw_error(GW_ERR_IO, "%s: the context answers no GL_VERSION", gw_backend_name(b));
+  }
+  snprintf(r->describe, sizeof r->describe, "%s: %s, %s", gw_backend_name(b), ver,
+           ren ? ren : "?");
+  return GW_OK;
+}
+
+gw_status gw_context_current(gw_renderer *r)
+{
+  int ok;
+  if (r->backend == GW_BACKEND_EGL) {
+    ok = eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, r->egl_context);
+  } else {
+    ok = OSMesaMakeCurrent(r->osmesa, r->dummy, GL_UNSIGNED_BYTE, 1, 1);
+  }
+  if (!ok) {
+    return gw_error(GW_ERR_IO, "%s: cannot make the context current", gw_backend_name(r->backend));
+  }
+  /* the table may hold another renderer's pointers; reload for this backend */
+  return gw_gl_load(r->backend == GW_BACKEND_EGL ? egl_getproc : osmesa_getproc);
+}
+
+void gw_context_close(gw_renderer *r)
+{
+  if (r->osmesa) {
+    OSMesaDestroyContext(r->osmesa);
+    r->osmesa = NULL;
+  }
+  if (r->egl_display) {
+    eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (r->egl_context) {
+      eglDestroyContext(r->egl_display, r->egl_context);
+    }
+    /* no eglTerminate: it unloads the Mesa driver, whose process-lifetime allocations then
+     * have no module to be named by (and suppressed in) leak checkers; the display is
+     * shared by every renderer of the process and initialising it again is free */
+    eglReleaseThread();
+    r->egl_display = r->egl_context = NULL;
+  }
+}

@@ -1,0 +1,105 @@
+/* render/field.c -- per-sphere numbers to colour by: coordinates, ids, or any
+ * column a frame carries (extended XYZ Properties such as q6, phi or class). */
+#include <stdio.h>
+#include <string.h>
+
+#include "gw_render.h"
+
+/* coordinate axis of a field name, or -1 */
+static int coord_axis(const char *name)
+{
+  if (!strcmp(name, "x")) {
+    return 0;
+  }
+  if (!strcmp(name, "y")) {
+    return 1;
+  }
+  return !strcmp(name, "z") || !strcmp(name, "height") ? 2 : -1;
+}
+
+gw_status gw_field_check(const gw_frame *f, const char *name)
+{
+  if (coord_axis(name) >= 0 || !strcmp(name, "id") || gw_frame_find_column(f, name) >= 0) {
+    return GW_OK;
+  }
+  char valid[512] = "x, y, z (height), id";
+  size_t len = strlen(valid);
+  for (int k = 0; k < f->ncol && len + GW_KEY_MAX + 3 < sizeof valid; k++) {
+    len += (size_t)snprintf(valid + len, sizeof valid - len, ", %s", f->col[k].name);
+  }
+  return gw_error(GW_ERR_ARG, "unknown colour field \"%s\" (this frame has: %s)", name, valid);
+}
+
+int gw_field_is_categorical(const gw_frame *f, const char *name)
+{
+  int k = gw_frame_find_column(f, name);
+  if (k < 0) {
+    return 0;
+  }
+  const gw_column *c = &f->col[k];
+  if (c->type == GW_COL_STR || c->type == GW_COL_BOOL) {
+    return 1;
+  }
+  return c->type == GW_COL_INT && (!strcmp(name, "class") || !strcmp(name, "structure") ||
+                                   !strcmp(name, "type") || !strcmp(name, "species"));
+}
+
+/* number of category s in cats, adding it when new */
+static gw_status category(gw_categories *cats, const char *s, double *out)
+{
+  for (int k = 0; k < cats->n; k++) {
+    if (!strcmp(cats->name[k], s)) {
+      *out = k;
+      return GW_OK;
+    }
+  }
+  int cap = (int)(sizeof cats->name / sizeof cats->name[0]);
+  if (cats->n >= cap) {
+    return gw_error(GW_ERR_RANGE, "more than %d categories (at \"%s\")", cap, s);
+  }
+  snprintf(cats->name[cats->n], GW_STR_MAX, "%s", s);
+  *out = cats->n++;
+  return GW_OK;
+}
+
+gw_status gw_field_values(const gw_frame *f, const char *name, gw_categories *cats, double *vals)
+{
+  gw_status st = gw_field_check(f, name);
+  if (st != GW_OK) {
+    return st;
+  }
+  int axis = coord_axis(name);
+  if (axis >= 0 || !strcmp(name, "id")) {
+    for (size_t i = 0; i < f->n; i++) {
+      vals[i] = axis >= 0 ? f->pos[3 * i + axis] : (double)f->id[i];
+    }
+    return GW_OK;
+  }
+  gw_column *c = (gw_column *)&f->col[gw_frame_find_column(f, name)];
+  /* integer categories are named, so a legend can list them: structure classes by the
+   * analysis' numbering (analyze/order.h: 0 disordered ... 4 ico), others by value */
+  int int_cats = cats && c->type != GW_COL_REAL && c->type != GW_COL_STR &&
+                 gw_field_is_categorical(f, name);
+  int classes = int_cats && (!strcmp(name, "class") || !strcmp(name, "structure"));
+  static const char *const class_names[] = {"disordered", "fcc", "hcp", "bcc", "ico"};
+  double unused;
+  for (int k = 0; classes && st == GW_OK && k < 5; k++) {
+    st = category(cats, class_names[k], &unused); /* all five, in this order, in the legend */
+  }
+  for (size_t i = 0; i < f->n && st == GW_OK; i++) {
+    size_t at = i * (size_t)c->width; /* first component of a vector column */
+    if (c->type == GW_COL_REAL) {
+      vals[i] = c->real[at];
+    } else if (c->type == GW_COL_STR) {
+      st = category(cats, gw_column_str(c, i, 0), &vals[i]);
+    } else if (int_cats) {
+      long long v = c->integer[at];
+      char buf[32];
+      snprintf(buf, sizeof buf, "%lld", v);
+      st = category(cats, classes && v >= 0 && v < 5 ? class_names[v] : buf, &vals[i]);
+    } else {
+      vals[i] = (double)c->integer[at];
+    }
+  }
+  return st;
+}

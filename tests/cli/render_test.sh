@@ -1,0 +1,86 @@
+#!/bin/sh
+# granwave render end to end: help and exit codes, PNGs with their tEXt chunks, and bad
+# scenes that fail with "file:line: message", exit status 1 and no output file.
+# usage: render_test.sh GRANWAVE DATA_DIR SOURCE_DIR
+set -u
+G=$1
+DATA=$2
+SRC=$3
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+expect() {
+  want=$1
+  shift
+  "$@" >"$T/stdout" 2>"$T/stderr"
+  got=$?
+  if [ "$got" -eq "$want" ]; then ok; else bad "exit $got, wanted $want: $*"; cat "$T/stderr"; fi
+}
+contains() {
+  if grep -a -q -- "$2" "$1"; then ok; else bad "$1 lacks '$2'"; sed 's/^/    /' "$1" | head -5; fi
+}
+only_files() {
+  have=$(ls -A "$T/out" | tr '\n' ' ')
+  if [ "$have" = "$1" ]; then ok; else bad "out/ holds '$have', wanted '$1'"; fi
+}
+mkdir "$T/out"
+
+# --- help and usage errors ---
+expect 0 "$G" render --help
+contains "$T/stdout" "strip"
+expect 0 "$G" render frame --help
+contains "$T/stdout" "--backend"
+expect 0 "$G" render strip --help
+expect 2 "$G" render
+expect 2 "$G" render paint
+expect 2 "$G" render frame "$DATA/xyz/anneal.xyz"
+expect 2 "$G" render frame "$DATA/xyz/anneal.xyz" -o "$T/out/x.png" --aa 7
+expect 2 "$G" render frame "$DATA/xyz/anneal.xyz" -o "$T/out/x.png" --view sideways
+expect 2 "$G" render strip -o "$T/out/x.png"
+only_files ""
+
+# --- one frame, chosen by amplitude on a branch; metadata in tEXt ---
+expect 0 "$G" render frame "$DATA/render/classes.xyz" --amplitude 0.6 --branch irreversible \
+  --tol 0.01 --color q6 -W 120 -H 160 -o "$T/out/frame.png" -q
+only_files "frame.png "
+contains "$T/out/frame.png" "tEXtframes"
+contains "$T/out/frame.png" "tEXtfield"
+contains "$T/out/frame.png" "q6"
+contains "$T/out/frame.png" "granwave"
+expect 0 "$G" render frame "$DATA/render/classes.xyz" --frames 2 --view perspective --backend egl \
+  --color class --colorbar --label "frame 2" -W 120 -H 160 -o "$T/out/persp.png" -q
+expect 0 "$G" render frame "$SRC/samples/lammps/fcc-bed.dump" --view top --slab 2:6 \
+  --replicas 2:1 -W 100 -H 100 -o "$T/out/top.png" -q
+rm -f "$T/out"/*.png
+
+# --- a strip from a scene ---
+expect 0 "$G" render strip --scene "$DATA/render/strip.ini" -o "$T/out/strip.png" --stats
+contains "$T/stderr" "drawn"
+only_files "strip.png "
+rm -f "$T/out"/*.png
+
+# --- failures leave nothing behind ---
+expect 2 "$G" render frame "$DATA/render/classes.xyz" --color q8 -o "$T/out/x.png"
+contains "$T/stderr" "unknown colour field"
+expect 1 "$G" render frame "$DATA/render/classes.xyz" --amplitude 0.95 --tol 0.01 -o "$T/out/x.png"
+contains "$T/stderr" "no frame within"
+printf '[scene]\ninput = %s\ncolour = z\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
+expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
+contains "$T/stderr" "bad.ini:3: unknown key \"colour\""
+printf '[scene]\ninput = %s\ncolor = q8\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
+expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
+contains "$T/stderr" "bad.ini:3: unknown colour field"
+printf '[scene]\ninput = %s\n[panel]\namplitude = 0.99\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
+expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
+contains "$T/stderr" "bad.ini:4: "
+printf '[scene]\ninput = %s\nfont = %s\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" \
+  "$T/bad.ini" >"$T/bad.ini"
+expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
+contains "$T/stderr" "bad.ini:3: "
+only_files ""
+
+echo "render_test: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
