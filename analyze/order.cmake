@@ -7,6 +7,7 @@ set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL QUIET)
 
 add_library(gw_order STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/fields.c
   ${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bonds.c
   ${CMAKE_CURRENT_LIST_DIR}/order.c

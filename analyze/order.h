@@ -157,6 +157,61 @@ typedef struct gw_crystal_front {
 gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
                                 const double *frac, double surface, gw_crystal_front *out);
 
+/* ------------------------------------------------------- per-sphere fields */
+
+/* What a per-sphere order field is. */
+typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW, GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF } gw_order_kind;
+
+/* One requested field: its kind, its l and its name. */
+typedef struct gw_order_field {
+  gw_order_kind kind;
+  int l;
+  char name[16];
+} gw_order_field;
+
+/* Most fields one plan holds. */
+#define GW_ORDER_MAX_FIELDS 40
+
+/* What to compute for every frame. */
+typedef struct gw_order_plan {
+  int nf;
+  gw_order_field f[GW_ORDER_MAX_FIELDS];
+  gw_bond_params bp;
+  gw_voronoi_params vp;
+  gw_solid_params sp;
+  unsigned lmode, lbar, lw; /* bit l: q_lm needed with the mode's bonds, averaged, weighted */
+  int need_vor, need_solid, need_class;
+  double dz;
+} gw_order_plan;
+
+/* Per-frame working data. */
+typedef struct gw_order_frame {
+  gw_voronoi *vor;
+  gw_bonds *b, *bw;                 /* the mode's bonds, the weighted Voronoi bonds */
+  gw_qlm *q[GW_LMAX + 1];           /* with the mode's bonds */
+  gw_qlm *qbar[GW_LMAX + 1];        /* averaged */
+  gw_qlm *qw[GW_LMAX + 1];          /* weighted */
+  int *xi, *solid, *cls;            /* n each */
+} gw_order_frame;
+
+/* Parse one field name ("q6", "w4bar", "q6w", "class", "phi", ...) into f; 1 if known. */
+int gw_order_field_parse(const char *s, gw_order_field *f);
+
+/* Add a comma list of fields to p (which starts zeroed, with its parameters set). */
+gw_status gw_order_plan_add(gw_order_plan *p, const char *list);
+
+/* Finish p: classes need q4, q6, w4, w6 and solid bonds (forced on by classes != 0). */
+void gw_order_plan_finish(gw_order_plan *p, int classes);
+
+/* Compute everything p asks for on frame f into o (release it after). */
+gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_order_frame *o);
+
+/* Value of field fd for sphere i (a class as its gw_class number). */
+double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i);
+
+/* Free what gw_order_frame_compute allocated. */
+void gw_order_frame_release(gw_order_frame *o);
+
 #ifdef __cplusplus
 }
 #endif

@@ -277,231 +277,21 @@ static const gw_cmd_info order_cmd = {
     "step fitted to the fcc+hcp+bcc fraction of the layers) with its uncertainty.\n"
     "Surface spheres are left out of layers, summary and front when cells are computed."};
 
-enum fkind { F_Q, F_W, F_QBAR, F_WBAR, F_QW, F_WW, F_CLASS, F_SOLID, F_BONDS, F_PHI, F_SURF };
-
-typedef struct field {
-  enum fkind kind;
-  int l;
-  char name[16];
-} field;
-
-#define MAX_FIELDS 40
-
-/* What to compute for every frame. */
-typedef struct order_plan {
-  int nf;
-  field f[MAX_FIELDS];
-  gw_bond_params bp;
-  gw_voronoi_params vp;
-  gw_solid_params sp;
-  unsigned lmode, lbar, lw; /* bit l: q_lm needed with the mode's bonds, averaged, weighted */
-  int need_vor, need_solid, need_class;
-  double dz;
-} order_plan;
-
-/* parse one field name into f */
-static int parse_field(const char *s, field *f)
-{
-  static const struct {
-    const char *name;
-    enum fkind kind;
-  } fixed[] = {{"class", F_CLASS}, {"solid", F_SOLID}, {"bonds", F_BONDS},
-               {"phi", F_PHI},     {"surface", F_SURF}};
-  snprintf(f->name, sizeof f->name, "%s", s);
-  for (size_t k = 0; k < sizeof fixed / sizeof fixed[0]; k++)
-    if (!strcmp(s, fixed[k].name)) {
-      f->kind = fixed[k].kind;
-      f->l = 6;
-      return 1;
-    }
-  if ((s[0] != 'q' && s[0] != 'w') || s[1] < '0' || s[1] > '9')
-    return 0;
-  char *end;
-  long l = strtol(s + 1, &end, 10);
-  int w = s[0] == 'w';
-  if (l < GW_LMIN || l > GW_LMAX)
-    return 0;
-  f->l = (int)l;
-  if (!*end)
-    f->kind = w ? F_W : F_Q;
-  else if (!strcmp(end, "bar"))
-    f->kind = w ? F_WBAR : F_QBAR;
-  else if (!strcmp(end, "w"))
-    f->kind = w ? F_WW : F_QW;
-  else
-    return 0;
-  return 1;
-}
-
 /* the field list and what it needs */
-static int plan_fields(const gw_cmd_info *cmd, const char *list, order_plan *p)
+static int plan_fields(const gw_cmd_info *cmd, const char *list, gw_order_plan *p)
 {
-  char buf[1024];
-  snprintf(buf, sizeof buf, "%s", list);
-  for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-    if (p->nf == MAX_FIELDS)
-      return gw_cli_usage_error(cmd, "more than %d fields", MAX_FIELDS);
-    field *f = &p->f[p->nf++];
-    if (!parse_field(tok, f))
-      return gw_cli_usage_error(cmd, "unknown field '%s' (want q<l>, w<l>, q<l>bar, w<l>bar, "
-                                     "q<l>w, w<l>w with l = 2..12, class, solid, bonds, phi, "
-                                     "surface)", tok);
-    unsigned bit = 1u << f->l;
-    switch (f->kind) {
-    case F_Q: case F_W: p->lmode |= bit; break;
-    case F_QBAR: case F_WBAR: p->lmode |= bit; p->lbar |= bit; break;
-    case F_QW: case F_WW: p->lw |= bit; break;
-    case F_CLASS: p->need_class = 1; break;
-    case F_SOLID: case F_BONDS: p->need_solid = 1; break;
-    case F_PHI: case F_SURF: p->need_vor = 1; break;
-    }
-  }
-  if (p->nf == 0)
-    return gw_cli_usage_error(cmd, "--fields is empty");
-  return -1;
-}
-
-/* finish the plan: classes need q4, q6, w4, w6 and solid bonds; cells if anything uses them */
-static void plan_needs(order_plan *p, int layers_or_summary)
-{
-  p->need_class |= layers_or_summary;
-  p->need_solid |= p->need_class;
-  if (p->need_solid)
-    p->lmode |= 1u << 6;
-  if (p->need_class)
-    p->lmode |= (1u << 4) | (1u << 6);
-  p->need_vor |= gw_bond_needs_voronoi(&p->bp) || p->lw != 0;
-}
-
-/* Per-frame working data. */
-typedef struct order_frame {
-  gw_voronoi *vor;
-  gw_bonds *b, *bw;                 /* the mode's bonds, the weighted Voronoi bonds */
-  gw_qlm *q[GW_LMAX + 1];           /* with the mode's bonds */
-  gw_qlm *qbar[GW_LMAX + 1];        /* averaged */
-  gw_qlm *qw[GW_LMAX + 1];          /* weighted */
-  int *xi, *solid, *cls;            /* n each */
-} order_frame;
-
-static void frame_release(order_frame *o)
-{
-  gw_voronoi_free(o->vor);
-  if (o->bw != o->b)
-    gw_bonds_free(o->bw);
-  gw_bonds_free(o->b);
-  for (int l = 0; l <= GW_LMAX; l++) {
-    if (o->qw[l] != o->q[l])
-      gw_qlm_free(o->qw[l]);
-    gw_qlm_free(o->q[l]);
-    gw_qlm_free(o->qbar[l]);
-  }
-  free(o->xi);
-  free(o->solid);
-  free(o->cls);
-  memset(o, 0, sizeof *o);
-}
-
-/* q_lm of every l in mask from bonds b into q[l] */
-static gw_status qlm_set(const gw_bonds *b, unsigned mask, gw_qlm **q)
-{
-  int ls[GW_LMAX + 1], nl = 0;
-  gw_qlm *out[GW_LMAX + 1];
-  for (int l = GW_LMIN; l <= GW_LMAX; l++)
-    if (mask & (1u << l))
-      ls[nl++] = l;
-  if (nl == 0)
-    return GW_OK;
-  gw_status st = gw_qlm_compute(b, nl, ls, out);
-  for (int k = 0; st == GW_OK && k < nl; k++)
-    q[ls[k]] = out[k];
-  return st;
-}
-
-/* solid bonds and classes */
-static gw_status frame_classes(const order_plan *p, size_t n, order_frame *o)
-{
-  o->xi = malloc((n ? n : 1) * sizeof *o->xi);
-  o->solid = malloc((n ? n : 1) * sizeof *o->solid);
-  o->cls = malloc((n ? n : 1) * sizeof *o->cls);
-  if (!o->xi || !o->solid || !o->cls)
-    return gw_error(GW_ERR_NOMEM, "out of memory for the classes of %zu spheres", n);
-  gw_status st = gw_solid_bonds(&p->sp, o->q[6], o->b, o->xi, o->solid);
-  for (size_t i = 0; st == GW_OK && i < n; i++) {
-    o->cls[i] = GW_CLASS_DISORDERED;
-    if (p->need_class && o->solid[i])
-      o->cls[i] = (int)gw_class_nearest(p->bp.mode, gw_qlm_ql(o->q[4], i), gw_qlm_ql(o->q[6], i),
-                                        gw_qlm_wl(o->q[4], i), gw_qlm_wl(o->q[6], i));
-  }
-  return st;
-}
-
-/* everything the plan asks for, for one frame */
-static gw_status frame_compute(const order_plan *p, const gw_frame *f, order_frame *o)
-{
-  memset(o, 0, sizeof *o);
-  gw_status st = GW_OK;
-  if (p->need_vor)
-    st = gw_voronoi_compute(&p->vp, f, &o->vor);
-  if (st == GW_OK && p->lmode)
-    st = gw_bonds_build(&p->bp, f, o->vor, &o->b);
-  if (st == GW_OK)
-    st = qlm_set(o->b, p->lmode, o->q);
-  for (int l = GW_LMIN; st == GW_OK && l <= GW_LMAX; l++)
-    if (p->lbar & (1u << l))
-      st = gw_qlm_average(o->q[l], o->b, &o->qbar[l]);
-  if (st == GW_OK && p->lw) {
-    gw_bond_params wp = p->bp;
-    wp.mode = GW_NB_VORONOI_WEIGHTED;
-    if (p->bp.mode == GW_NB_VORONOI_WEIGHTED && o->b) {
-      o->bw = o->b;
-      for (int l = GW_LMIN; l <= GW_LMAX; l++)
-        o->qw[l] = (p->lw & (1u << l)) ? o->q[l] : NULL;
-      // any weighted l not computed with the mode's bonds yet
-      unsigned rest = p->lw & ~p->lmode;
-      gw_qlm *tmp[GW_LMAX + 1] = {0};
-      st = qlm_set(o->bw, rest, tmp);
-      for (int l = 0; l <= GW_LMAX; l++)
-        if (tmp[l])
-          o->qw[l] = tmp[l];
-    } else {
-      st = gw_bonds_build(&wp, f, o->vor, &o->bw);
-      if (st == GW_OK)
-        st = qlm_set(o->bw, p->lw, o->qw);
-    }
-  }
-  if (st == GW_OK && p->need_solid)
-    st = frame_classes(p, f->n, o);
-  return st;
-}
-
-/* value of field k for sphere i (class as its integer) */
-static double field_value(const field *fd, const order_frame *o, size_t i)
-{
-  switch (fd->kind) {
-  case F_Q: return gw_qlm_ql(o->q[fd->l], i);
-  case F_W: return gw_qlm_wl(o->q[fd->l], i);
-  case F_QBAR: return gw_qlm_ql(o->qbar[fd->l], i);
-  case F_WBAR: return gw_qlm_wl(o->qbar[fd->l], i);
-  case F_QW: return gw_qlm_ql(o->qw[fd->l], i);
-  case F_WW: return gw_qlm_wl(o->qw[fd->l], i);
-  case F_CLASS: return o->cls[i];
-  case F_SOLID: return o->solid[i];
-  case F_BONDS: return o->xi[i];
-  case F_PHI: return o->vor->phi[i];
-  case F_SURF: return o->vor->surface[i];
-  }
-  return NAN;
+  return gw_order_plan_add(p, list) == GW_OK ? -1 : gw_cli_usage_error(cmd, "%s", gw_error_message());
 }
 
 typedef struct order_ctx {
-  order_plan plan;
+  gw_order_plan plan;
   FILE *table, *xyz, *layers, *summary;
   gw_frame *copy; /* the frame with the field columns added, for --xyz-out */
   cJSON *frames;  /* per-frame JSON summaries, NULL without --json */
 } order_ctx;
 
 /* one row per sphere */
-static void write_rows(const order_ctx *c, const gw_frame *f, long index, const order_frame *o)
+static void write_rows(const order_ctx *c, const gw_frame *f, long index, const gw_order_frame *o)
 {
   for (size_t i = 0; i < f->n; i++) {
     frame_cells(c->table, f, index);
@@ -509,11 +299,11 @@ static void write_rows(const order_ctx *c, const gw_frame *f, long index, const 
     gw_csv_int(c->table, f->id[i], 0);
     gw_csv_num(c->table, f->pos[3 * i + 2], 0);
     for (int k = 0; k < c->plan.nf; k++) {
-      const field *fd = &c->plan.f[k];
-      double x = field_value(fd, o, i);
-      if (fd->kind == F_CLASS)
+      const gw_order_field *fd = &c->plan.f[k];
+      double x = gw_order_field_value(fd, o, i);
+      if (fd->kind == GW_OF_CLASS)
         gw_csv_str(c->table, gw_class_name((gw_class)o->cls[i]), 0);
-      else if (fd->kind == F_SOLID || fd->kind == F_BONDS || fd->kind == F_SURF)
+      else if (fd->kind == GW_OF_SOLID || fd->kind == GW_OF_BONDS || fd->kind == GW_OF_SURF)
         gw_csv_int(c->table, (long long)x, 0);
       else
         gw_csv_num(c->table, x, 0);
@@ -523,14 +313,14 @@ static void write_rows(const order_ctx *c, const gw_frame *f, long index, const 
 }
 
 /* the frame with the fields as extra columns, as extended XYZ */
-static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const order_frame *o)
+static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const gw_order_frame *o)
 {
   gw_frame *f = c->copy;
   gw_status st = gw_frame_copy(f, src);
   for (int k = 0; st == GW_OK && k < c->plan.nf; k++) {
-    const field *fd = &c->plan.f[k];
-    int integer = fd->kind == F_CLASS || fd->kind == F_SOLID || fd->kind == F_BONDS ||
-                  fd->kind == F_SURF;
+    const gw_order_field *fd = &c->plan.f[k];
+    int integer = fd->kind == GW_OF_CLASS || fd->kind == GW_OF_SOLID || fd->kind == GW_OF_BONDS ||
+                  fd->kind == GW_OF_SURF;
     int old = gw_frame_find_column(f, fd->name);
     if (old >= 0)
       gw_frame_remove_column(f, old);
@@ -538,7 +328,7 @@ static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const order_
     if (col < 0)
       return (gw_status)col;
     for (size_t i = 0; i < f->n; i++) {
-      double x = field_value(fd, o, i);
+      double x = gw_order_field_value(fd, o, i);
       if (integer)
         f->col[col].integer[i] = (long long)x;
       else
@@ -549,14 +339,14 @@ static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const order_
 }
 
 /* spheres left out of layers and summaries: surface cells, when cells exist */
-static const int *skip_mask(const order_frame *o)
+static const int *skip_mask(const gw_order_frame *o)
 {
   return o->vor ? o->vor->surface : NULL;
 }
 
 /* per-layer class fractions, and the front they give */
 static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long index,
-                                    const order_frame *o, gw_crystal_front *cf)
+                                    const gw_order_frame *o, gw_crystal_front *cf)
 {
   size_t nl;
   long *count;
@@ -593,7 +383,7 @@ typedef struct frame_summary {
 } frame_summary;
 
 /* the global order and class fractions of the non-surface spheres */
-static void summarise(const order_ctx *c, const gw_frame *f, const order_frame *o,
+static void summarise(const order_ctx *c, const gw_frame *f, const gw_order_frame *o,
                       frame_summary *s)
 {
   const int *skip = skip_mask(o);
@@ -669,8 +459,8 @@ static void summary_json(const order_ctx *c, const gw_frame *f, long index,
 static gw_status order_visit(const gw_frame *f, long index, void *ctx)
 {
   order_ctx *c = ctx;
-  order_frame o;
-  gw_status st = frame_compute(&c->plan, f, &o);
+  gw_order_frame o;
+  gw_status st = gw_order_frame_compute(&c->plan, f, &o);
   gw_crystal_front cf = {.h = NAN, .h_err = NAN, .w = NAN, .w_err = NAN, .h_mid = NAN};
   int summaries = c->summary || c->frames;
   if (st == GW_OK && c->table)
@@ -687,7 +477,7 @@ static gw_status order_visit(const gw_frame *f, long index, void *ctx)
   }
   if (st == GW_OK && c->xyz)
     st = write_xyz(c, f, &o);
-  frame_release(&o);
+  gw_order_frame_release(&o);
   return st;
 }
 
@@ -735,7 +525,7 @@ static void order_headers(const order_ctx *c)
 }
 
 /* the order parameters as JSON in o */
-static void order_json(cJSON *o, const order_plan *p, const char *fields)
+static void order_json(cJSON *o, const gw_order_plan *p, const char *fields)
 {
   char mode[64];
   cJSON_AddStringToObject(o, "neighbors", gw_bond_mode_name(&p->bp, mode, sizeof mode));
@@ -749,7 +539,7 @@ static void order_json(cJSON *o, const order_plan *p, const char *fields)
 }
 
 /* neighbour mode, solid-bond and layer options into the plan */
-static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, order_plan *p)
+static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
 {
   p->bp = gw_bond_params_default();
   p->sp = gw_solid_params_default();
@@ -805,7 +595,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
   if ((rc = order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
       (rc = plan_fields(&order_cmd, gw_cli_str(opts, "fields"), &c.plan)) >= 0)
     return rc;
-  plan_needs(&c.plan, paths[2] || paths[3] || json);
+  gw_order_plan_finish(&c.plan, paths[2] || paths[3] || json);
   gw_cli_source src;
   if ((rc = gw_cli_source_open(&order_cmd, opts, npos, pos, &src)) >= 0)
     return rc;

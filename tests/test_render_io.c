@@ -229,8 +229,8 @@ static void test_bad_scenes(void **state)
   bad_scene(r, dir, text, 2, "cannot open trajectory");
   snprintf(text, sizeof text, "[scene]\ninput = %s\n[panel]\nbranch = reversible\namplitude = 0.95\n", xyz);
   bad_scene(r, dir, text, 5, "no frame within 0.01 of A=0.95");
-  snprintf(text, sizeof text, "[scene]\ninput = %s\ncolor = q8\n%s", xyz, panel);
-  bad_scene(r, dir, text, 3, "unknown colour field \"q8\"");
+  snprintf(text, sizeof text, "[scene]\ninput = %s\ncolor = q_eight\n%s", xyz, panel);
+  bad_scene(r, dir, text, 3, "unknown colour field \"q_eight\"");
   snprintf(text, sizeof text, "[scene]\ninput = %s\nfont = %s\n%s", xyz, junk, panel);
   bad_scene(r, dir, text, 3, "not a readable font");
   snprintf(text, sizeof text, "[scene]\ninput = %s\nwidth = 0\n%s", xyz, panel);

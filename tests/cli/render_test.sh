@@ -63,14 +63,14 @@ only_files "strip.png "
 rm -f "$T/out"/*.png
 
 # --- failures leave nothing behind ---
-expect 2 "$G" render frame "$DATA/render/classes.xyz" --color q8 -o "$T/out/x.png"
+expect 2 "$G" render frame "$DATA/render/classes.xyz" --color q_eight -o "$T/out/x.png"
 contains "$T/stderr" "unknown colour field"
 expect 1 "$G" render frame "$DATA/render/classes.xyz" --amplitude 0.95 --tol 0.01 -o "$T/out/x.png"
 contains "$T/stderr" "no frame within"
 printf '[scene]\ninput = %s\ncolour = z\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
 expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
 contains "$T/stderr" "bad.ini:3: unknown key \"colour\""
-printf '[scene]\ninput = %s\ncolor = q8\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
+printf '[scene]\ninput = %s\ncolor = q_eight\n[panel]\nframe = 0\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
 expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
 contains "$T/stderr" "bad.ini:3: unknown colour field"
 printf '[scene]\ninput = %s\n[panel]\namplitude = 0.99\n' "$DATA/render/classes.xyz" >"$T/bad.ini"
@@ -81,6 +81,15 @@ printf '[scene]\ninput = %s\nfont = %s\n[panel]\nframe = 0\n' "$DATA/render/clas
 expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
 contains "$T/stderr" "bad.ini:3: "
 only_files ""
+
+# analysis fields are computed on demand when a file lacks them (an fcc bed from LAMMPS)
+ROOT=$(dirname "$0")/../..
+"$G" convert --in "$ROOT/samples/lammps/fcc-bed.dump" -o "$T/fcc.xyz" -q
+for field in class q6 q6w; do
+  expect 0 "$G" render frame "$T/fcc.xyz" --color "$field" -o "$T/out/$field.png"
+done
+only_files "class.png q6.png q6w.png "
+rm -f "$T/out/"*
 
 echo "render_test: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
