@@ -117,13 +117,31 @@ static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int
   return GW_OK;
 }
 
-/* the columns of a kind in table t, or an error naming what is missing */
-static gw_status kind_columns(const plot_kind *kd, gw_opt *opts, const gw_table *t,
+/* item i of a comma list into buf (the last item repeats; an empty item is NULL) */
+static const char *list_item(const char *list, int i, char *buf, size_t size)
+{
+  const char *p = list;
+  for (int k = 0; p && k < i && strchr(p, ','); k++) {
+    p = strchr(p, ',') + 1;
+  }
+  if (!p) {
+    return NULL;
+  }
+  snprintf(buf, size, "%.*s", (int)strcspn(p, ","), p);
+  return buf[0] ? buf : NULL;
+}
+
+/* the columns of a kind in table i, t, or an error naming what is missing */
+static gw_status kind_columns(const plot_kind *kd, gw_opt *opts, int i, const gw_table *t,
                               const char *path, int *cx, int *cy, int *ce)
 {
+  char ybuf[128], ebuf[128];
   const char *x = kd->x ? kd->x : gw_cli_str(opts, "x");
-  const char *y = kd->y ? kd->y : gw_cli_str(opts, "y");
-  const char *e = kd->err ? kd->err : gw_cli_str(opts, "err");
+  const char *y = kd->y ? kd->y : list_item(gw_cli_str(opts, "y"), i, ybuf, sizeof ybuf);
+  const char *e = kd->err ? kd->err : list_item(gw_cli_str(opts, "err"), i, ebuf, sizeof ebuf);
+  if (!y) {
+    return gw_error(GW_ERR_ARG, "--y names no column for table %d (%s)", i + 1, path);
+  }
   *cx = gw_table_col(t, x);
   *cy = gw_table_col(t, y);
   *ce = e ? gw_table_col(t, e) : -1;
@@ -173,9 +191,9 @@ static gw_status build_series(const plot_kind *kd, gw_opt *opts, int ntab, char 
   for (int i = 0; st == GW_OK && i < ntab; i++) {
     gw_table *t = NULL;
     st = gw_table_read(paths[i], &t);
-    int cx, cy, ce;
+    int cx = -1, cy = -1, ce = -1;
     if (st == GW_OK) {
-      st = kind_columns(kd, opts, t, paths[i], &cx, &cy, &ce);
+      st = kind_columns(kd, opts, i, t, paths[i], &cx, &cy, &ce);
     }
     char label[128];
     if (st == GW_OK) {
@@ -231,8 +249,8 @@ int gw_cmd_plot_main(int argc, char **argv)
                    {"xlabel", 0, "TEXT", NULL, "x-axis label", NULL},
                    {"ylabel", 0, "TEXT", NULL, "y-axis label", NULL},
                    {"x", 0, "COL", NULL, "xy: x column", NULL},
-                   {"y", 0, "COL", NULL, "xy: y column", NULL},
-                   {"err", 0, "COL", NULL, "xy: column of 1-sigma errors", NULL},
+                   {"y", 0, "COL", NULL, "xy: y column (a comma list: one per table, the last repeats)", NULL},
+                   {"err", 0, "COL", NULL, "xy: column of 1-sigma errors (a list, as --y; empty: none)", NULL},
                    {"logx", 0, NULL, NULL, "logarithmic t axis", NULL},
                    {"legend", 0, "CORNER", "tr", "legend corner: tr, br, tl or bl", NULL},
                    {"width", 0, "PX", "1200", "image width in pixels", NULL},
