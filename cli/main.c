@@ -10,6 +10,9 @@ int gw_cmd_sim_main(int argc, char **argv);
 #ifdef GW_HAVE_RENDER
 int gw_cmd_render_main(int argc, char **argv);
 #endif
+#ifdef GW_HAVE_FIGURE
+int gw_cmd_figure_main(int argc, char **argv);
+#endif
 #ifdef GW_HAVE_ANALYZE
 int gw_cmd_analyze_main(int argc, char **argv);
 int gw_cmd_plot_main(int argc, char **argv);
@@ -30,6 +33,9 @@ static const command commands[] = {
 #ifdef GW_HAVE_ANALYZE
     {"analyze", gw_cmd_analyze_main, "measure: layer profiles, bulk density, fronts, fits, the wave model"},
     {"plot", gw_cmd_plot_main, "draw PNG figures of analysis tables"},
+#endif
+#ifdef GW_HAVE_FIGURE
+    {"figure", gw_cmd_figure_main, "reproduce a figure of the paper end to end: sim, analyze, plot, render"},
 #endif
 #ifdef GW_HAVE_RENDER
     {"render", gw_cmd_render_main, "draw PNG snapshots and Fig. 5-style strips headless (OSMesa or EGL)"},

@@ -32,3 +32,4 @@ find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME ase_reads_our_xyz
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_test.sh $<TARGET_FILE:granwave>
          ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_check.py ${GW_TEST_DATA})
+include(${CMAKE_CURRENT_SOURCE_DIR}/figure/tests.cmake OPTIONAL)

@@ -1,0 +1,400 @@
+#!/usr/bin/env python3
+"""Check the outputs of `granwave figure` against the samples' tolerances.
+
+usage: check_figure.py OUT SAMPLES SIZE [--report]
+
+OUT is the figure output root (OUT/fig1-3, OUT/fig4, OUT/front), SAMPLES the samples
+folder (its NAME/tolerances.ini give the limits), SIZE "small" or "full" (the section of
+tolerances.ini to use).  Every check prints one line, "ok" or "FAIL", with the measured
+value and the limit; the exit status is 1 when any check failed, 2 on a usage error.
+With --report the measured numbers are also printed as a table for docs/RESULTS.md.
+
+Only the standard library is used (no numpy), so the system python3 runs it.
+"""
+import configparser
+import csv
+import json
+import math
+import os
+import struct
+import sys
+
+FAILS = []
+REPORT = []
+
+
+def check(ok, what, value="", limit=""):
+    """One labelled line; remember failures."""
+    print("%-4s %s%s%s" % ("ok" if ok else "FAIL", what,
+                          (": " + value) if value else "", ("  [" + limit + "]") if limit else ""))
+    if not ok:
+        FAILS.append(what)
+
+
+def note(key, text):
+    REPORT.append((key, text))
+
+
+def mean_se(xs):
+    n = len(xs)
+    m = sum(xs) / n
+    if n < 2:
+        return m, float("nan")
+    v = sum((x - m) ** 2 for x in xs) / (n - 1)
+    return m, math.sqrt(v / n)
+
+
+def read_csv(path, need=()):
+    """Rows of a CSV table as dicts; checks it parses and has the columns."""
+    try:
+        with open(path, newline="") as fp:
+            rows = list(csv.DictReader(fp))
+            cols = rows[0].keys() if rows else []
+    except (OSError, csv.Error) as e:
+        check(False, "%s reads as CSV" % path, str(e))
+        return []
+    missing = [c for c in need if c not in cols]
+    check(rows and not missing, "%s: CSV with %d rows" % (path, len(rows)),
+          "missing columns " + ",".join(missing) if missing else "")
+    return rows
+
+
+def read_json(path):
+    try:
+        with open(path) as fp:
+            return json.load(fp)
+    except (OSError, ValueError) as e:
+        check(False, "%s reads as JSON" % path, str(e))
+        return {}
+
+
+def check_png(path, min_w=200, min_h=150):
+    """PNG signature, an IHDR chunk and a plausible size."""
+    try:
+        with open(path, "rb") as fp:
+            head = fp.read(33)
+    except OSError as e:
+        check(False, "%s exists" % path, str(e))
+        return
+    ok = head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR"
+    w, h = struct.unpack(">II", head[16:24]) if ok else (0, 0)
+    check(ok and w >= min_w and h >= min_h, "%s is a PNG" % path, "%d x %d" % (w, h))
+
+
+def num(row, key):
+    v = row.get(key, "")
+    return float(v) if v not in ("", None) else float("nan")
+
+
+def per_realization_late(rows, key, late_shakes):
+    """Per realization: the mean of key over its frames in the last late_shakes shakes."""
+    tmax = max(int(r["shake"]) for r in rows)
+    by = {}
+    for r in rows:
+        if int(r["shake"]) > tmax - late_shakes:
+            by.setdefault(r["realization"], []).append(num(r, key))
+    return [sum(v) / len(v) for v in by.values()]
+
+
+def first_crossing(ens, frac):
+    """First shake where phi_mean made frac of its rise to the late mean (11-row running mean)."""
+    phi = [num(r, "phi_mean") for r in ens]
+    t = [int(r["shake"]) for r in ens]
+    late = sum(phi[-max(3, len(phi) // 5):]) / max(3, len(phi) // 5)
+    target = phi[0] + frac * (late - phi[0])
+    for i in range(len(phi)):
+        w = phi[max(0, i - 5): i + 6]
+        if sum(w) / len(w) >= target:
+            return t[i]
+    return float("nan")
+
+
+# ------------------------------------------------------------------ fig1-3
+
+def check_fig13(out, tol):
+    d = os.path.join(out, "fig1-3")
+    amps = tol["amplitudes"].split(",")
+    res = {}
+    for a in amps:
+        ens = read_csv(os.path.join(d, "ens-A%s.csv" % a),
+                       ("shake", "phi_mean", "phi_stderr", "Z_mean", "product_norm"))
+        frames = read_csv(os.path.join(d, "bulk-A%s.csv" % a), ("shake", "realization", "phi", "Z"))
+        fit = read_json(os.path.join(d, "fit-A%s.json" % a))
+        if not ens or not frames:
+            return
+        check(len(ens) == int(tol["frames_" + a]), "A = %s: one ensemble row per frame" % a,
+              "%d rows" % len(ens), "expected %s" % tol["frames_" + a])
+        counts = {r["count"] for r in ens}
+        check(counts == {tol["realizations"]}, "A = %s: every row averages all realizations" % a,
+              ",".join(sorted(counts)))
+        late = int(tol["late_shakes_" + a])
+        phis = per_realization_late(frames, "phi", late)
+        zs = per_realization_late(frames, "Z", late)
+        phi0 = [num(r, "phi") for r in frames if r["shake"] == "0"]
+        kww = [f for f in fit.get("fits", []) if f["law"] == "kww" and f["converged"]]
+        res[a] = dict(phi0=mean_se(phi0), phi=mean_se(phis), Z=mean_se(zs), Z0=num(ens[0], "Z_mean"),
+                      tau=(kww[0]["parameters"]["tau"]["value"], kww[0]["parameters"]["tau"]["error"])
+                      if kww else (float("nan"),) * 2,
+                      t50=first_crossing(ens, 0.5), t90=first_crossing(ens, 0.9),
+                      p0=(num(ens[0], "product_norm"), num(ens[0], "product_norm_stderr")),
+                      ens=ens)
+        lo, hi = float(tol["phi0_min"]), float(tol["phi0_max"])
+        m, se = res[a]["phi0"]
+        check(lo <= m <= hi, "initial phi near 0.54 (A = %s beds)" % a, "%.4f +- %.4f" % (m, se),
+              "%g..%g" % (lo, hi))
+        gain = res[a]["phi"][0] - m
+        check(gain >= float(tol["compaction_min"]), "A = %s compacts" % a,
+              "phi %.4f -> %.4f" % (m, res[a]["phi"][0]), ">= +%s" % tol["compaction_min"])
+        check(res[a]["Z"][0] < res[a]["Z0"], "A = %s: Z falls" % a,
+              "%.3f -> %.3f" % (res[a]["Z0"], res[a]["Z"][0]))
+    lo_a, hi_a = amps[0], amps[-1]
+    t_lo, t_hi = res[lo_a]["tau"], res[hi_a]["tau"]
+    z = (t_lo[0] - t_hi[0]) / math.hypot(t_lo[1], t_hi[1])
+    check(z >= float(tol["tau_sigma"]), "faster relaxation at larger A (KWW tau)",
+          "tau %.1f +- %.1f (A = %s) vs %.1f +- %.1f (A = %s), %.1f sigma"
+          % (t_lo[0], t_lo[1], lo_a, t_hi[0], t_hi[1], hi_a, z), ">= %s sigma" % tol["tau_sigma"])
+    check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)",
+          "t50 %s vs %s shakes" % (res[lo_a]["t50"], res[hi_a]["t50"]))
+    dphi = res[lo_a]["phi"][0] - res[hi_a]["phi"][0]
+    sphi = math.hypot(res[lo_a]["phi"][1], res[hi_a]["phi"][1])
+    check(dphi / sphi >= float(tol["phi_order_sigma"]), "more compaction at small A",
+          "phi_late %.4f vs %.4f, diff %.4f +- %.4f (%.1f sigma)"
+          % (res[lo_a]["phi"][0], res[hi_a]["phi"][0], dphi, sphi, dphi / sphi),
+          ">= %s sigma" % tol["phi_order_sigma"])
+    dz = res[hi_a]["Z"][0] - res[lo_a]["Z"][0]
+    sz = math.hypot(res[lo_a]["Z"][1], res[hi_a]["Z"][1])
+    check(dz / sz >= float(tol["z_order_sigma"]), "lower final Z at small A",
+          "Z_late %.3f vs %.3f, diff %.3f +- %.3f (%.1f sigma)"
+          % (res[lo_a]["Z"][0], res[hi_a]["Z"][0], dz, sz, dz / sz),
+          ">= %s sigma" % tol["z_order_sigma"])
+    for a in amps:
+        ens = res[a]["ens"]
+        tail = [num(r, "product_norm") for r in ens[-max(3, len(ens) // 5):]]
+        check(abs(sum(tail) / len(tail) - 1) < float(tol["product_late_tol"]),
+              "A = %s: normalised product tends to 1" % a, "%.4f" % (sum(tail) / len(tail)),
+              "within %s" % tol["product_late_tol"])
+        early = [r for r in ens if int(r["shake"]) <= int(tol["early_shakes_" + a])]
+        dev = max(early, key=lambda r: abs(num(r, "product_norm") - 1))
+        res[a]["early"] = (int(dev["shake"]), num(dev, "product_norm"), num(dev, "product_norm_stderr"))
+    for png in ("fig1.png", "fig2.png", "fig3.png"):
+        check_png(os.path.join(d, png))
+    for a in amps:
+        r = res[a]
+        note("fig1-3 A=%s" % a,
+             "phi0 %.4f +- %.4f; phi_late %.4f +- %.4f; Z0 %.3f; Z_late %.3f +- %.3f; "
+             "KWW tau %.1f +- %.1f; t50 %s; t90 %s; product(t=0) %.4f +- %.4f; "
+             "largest early deviation %.4f +- %.4f at t = %d"
+             % (r["phi0"][0], r["phi0"][1], r["phi"][0], r["phi"][1], r["Z0"], r["Z"][0], r["Z"][1],
+                r["tau"][0], r["tau"][1], r["t50"], r["t90"], r["p0"][0], r["p0"][1],
+                r["early"][1], r["early"][2], r["early"][0]))
+
+
+# -------------------------------------------------------------------- fig4
+
+def branch_mean(rows, branch, ramp, a_lo, a_hi, key="phi_mean", err="phi_stderr"):
+    sel = [r for r in rows if r["branch"] == branch and r["ramp"] == ramp
+           and a_lo <= num(r, "A") <= a_hi]
+    if not sel:
+        return float("nan"), float("nan"), 0
+    m = sum(num(r, key) for r in sel) / len(sel)
+    # rows of one realization are correlated in time: quote the mean row error over sqrt of
+    # the number of independent blocks of 10 rows, a conservative error of the window mean
+    e = sum(num(r, err) for r in sel) / len(sel) / math.sqrt(max(1, len(sel) // 10))
+    return m, e, len(sel)
+
+
+def check_fig4(out, tol):
+    d = os.path.join(out, "fig4")
+    ens = read_csv(os.path.join(d, "ens.csv"), ("shake", "A", "branch", "ramp", "phi_mean", "phi_stderr"))
+    single = read_csv(os.path.join(d, "bulk.csv"), ("shake", "A", "branch", "ramp", "phi"))
+    if not ens or not single:
+        return
+    check(len(ens) == int(tol["frames"]), "one ensemble row per frame", "%d" % len(ens),
+          "expected %s" % tol["frames"])
+    w = float(tol["window"])
+    start = (num(ens[0], "phi_mean"), num(ens[0], "phi_stderr"))
+    irr = branch_mean(ens, "irreversible", "up", 0.3, 0.6)
+    top = branch_mean(ens, "reversible", "down", 1.0 - w, 1.0)
+    low = branch_mean(ens, "reversible", "down", 0.05, 0.05 + w)
+    up2 = branch_mean(ens, "reversible", "up", 0.05, 0.05 + w)
+    hi2 = branch_mean(ens, "reversible", "up", 1.0 - w, 1.0)
+    lo1 = branch_mean(ens, "irreversible", "up", 1.0 - w, 1.0)
+    check(irr[0] - start[0] >= float(tol["rise_min"]), "irreversible branch: phi rises from the start",
+          "%.4f -> %.4f (A 0.3-0.6)" % (start[0], irr[0]), ">= +%s" % tol["rise_min"])
+    z = (low[0] - top[0]) / math.hypot(low[1], top[1])
+    check(z >= float(tol["reversible_sigma"]), "reversible branch: phi rises as A falls",
+          "%.4f (A near 1) -> %.4f (A near 0.05), %.1f sigma" % (top[0], low[0], z),
+          ">= %s sigma" % tol["reversible_sigma"])
+    check(low[0] > irr[0] - float(tol["branch_slack"]), "reversible branch ends above the irreversible one",
+          "%.4f vs %.4f" % (low[0], irr[0]))
+    note("fig4", "start %.4f +- %.4f; irreversible A 0.3-0.6 %.4f +- %.4f; irreversible A > %.2f %.4f +- %.4f; "
+         "reversible down A > %.2f %.4f +- %.4f; down A < %.2f %.4f +- %.4f; "
+         "up again A < %.2f %.4f +- %.4f; up again A > %.2f %.4f +- %.4f"
+         % (start[0], start[1], irr[0], irr[1], 1 - w, lo1[0], lo1[1], 1 - w, top[0], top[1],
+            0.05 + w, low[0], low[1], 0.05 + w, up2[0], up2[1], 1 - w, hi2[0], hi2[1]))
+    note("fig4 loop", hysteresis(ens))
+    dn = branch_mean(ens, "reversible", "down", 0.2, 0.8)
+    up = branch_mean(ens, "reversible", "up", 0.2, 0.8)
+    note("fig4 loop 0.2-0.8", "down %.4f +- %.4f, up %.4f +- %.4f, down-up %+.4f +- %.4f"
+         % (dn[0], dn[1], up[0], up[1], dn[0] - up[0], math.hypot(dn[1], up[1])))
+    check_png(os.path.join(d, "fig4.png"))
+    check_png(os.path.join(d, "fig4-single.png"))
+    check_fig5_frames(d, tol)
+
+
+def hysteresis(ens):
+    """Down-ramp minus up-ramp phi on the reversible branch, in bins of A."""
+    bins = [(0.05, 0.2), (0.2, 0.4), (0.4, 0.6), (0.6, 0.8), (0.8, 1.0)]
+    parts = []
+    for lo, hi in bins:
+        dn = branch_mean(ens, "reversible", "down", lo, hi)
+        up = branch_mean(ens, "reversible", "up", lo, hi)
+        diff = dn[0] - up[0]
+        parts.append("A %.2f-%.2f: down-up %+.4f +- %.4f" % (lo, hi, diff, math.hypot(dn[1], up[1])))
+    return "; ".join(parts)
+
+
+def check_fig5_frames(d, tol):
+    """The frames Fig. 5 needs are in anneal.xyz and anneal-classes.xyz (with a class column)."""
+    want = [("irreversible", "up", a) for a in (0.3, 0.6, 0.9)] + \
+           [("reversible", "down", a) for a in (0.8, 0.5, 0.2)] + \
+           [("reversible", "up", a) for a in (0.15, 0.45, 0.75)]
+    for name, column in (("anneal.xyz", None), ("anneal-classes.xyz", "class")):
+        heads = xyz_headers(os.path.join(d, name))
+        found = 0
+        for b, r, a in want:
+            found += any(h.get("branch") == b and h.get("ramp") == r and abs(float(h.get("A", "nan")) - a) <= 0.005
+                         for h in heads)
+        check(found == len(want), "%s has the nine Fig. 5 frames" % name, "%d of 9" % found)
+        if column:
+            ok = heads and all(("%s:I:1" % column) in h.get("Properties", "") or
+                               ("%s:S:1" % column) in h.get("Properties", "") for h in heads)
+            check(ok, "%s frames carry a %s column" % (name, column))
+
+
+def xyz_headers(path):
+    """The header line of every frame of an extended XYZ file, as dicts."""
+    heads = []
+    try:
+        with open(path) as fp:
+            while True:
+                line = fp.readline()
+                if not line:
+                    break
+                n = int(line)
+                head = fp.readline()
+                h = {}
+                for part in split_header(head):
+                    if "=" in part:
+                        k, v = part.split("=", 1)
+                        h[k] = v.strip('"')
+                heads.append(h)
+                for _ in range(n):
+                    fp.readline()
+    except (OSError, ValueError) as e:
+        check(False, "%s reads as extended XYZ" % path, str(e))
+    return heads
+
+
+def split_header(head):
+    out, cur, quoted = [], "", False
+    for ch in head.strip():
+        if ch == '"':
+            quoted = not quoted
+        if ch == " " and not quoted:
+            if cur:
+                out.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    if cur:
+        out.append(cur)
+    return out
+
+
+# ------------------------------------------------------------------- front
+
+def check_front(out, tol):
+    d = os.path.join(out, "front")
+    amps = tol["amplitudes"].split(",")
+    for a in amps:
+        fr = read_csv(os.path.join(d, "front-A%s.csv" % a), ("shake", "fit_ok", "h", "h_err", "note"))
+        check(fr and all(r["fit_ok"] in ("0", "1") for r in fr), "A = %s: front rows say fit_ok 0/1" % a)
+        ok = [r for r in fr if r["fit_ok"] == "1"]
+        bad = [r for r in ok if not (num(r, "h_err") > 0 and 0 < num(r, "h") < 2 * num(r, "Z") + 1)]
+        check(not bad, "A = %s: fitted fronts lie in the bed with positive errors" % a,
+              "%d fitted of %d" % (len(ok), len(fr)))
+        for kind in ("front", "fit"):
+            m = read_json(os.path.join(d, "model-%s-A%s.json" % (kind, a)))
+            rows = read_csv(os.path.join(d, "model-%s-A%s.csv" % (kind, a)),
+                            ("shake", "z_max", "phi", "product", "phi_sim", "product_sim"))
+            rms = m.get("rms_phi", float("nan"))
+            lim = tol["model_%s_rms_phi_max" % kind]
+            check(rms < float(lim), "A = %s: model (%s) phi within tolerance" % (a, kind),
+                  "rms %.4f" % rms, "< %s" % lim)
+            if kind == "fit":
+                check(m.get("speed", 0) > 0, "A = %s: fitted front speed positive" % a,
+                      "%.4g +- %.2g" % (m.get("speed", float("nan")), m.get("speed_fit", {}).get("error", float("nan"))))
+            note("front A=%s %s" % (a, kind),
+                 "speed %s; phimax %.4f; rms phi %.4f; rms Z %.4f; rms product %.4f; "
+                 "product min model %.4f, sim %.4f; fronts fitted %d of %d"
+                 % (fmt(m.get("speed"), m.get("speed_fit", {}).get("error")), m.get("phimax", float("nan")),
+                    rms, m.get("rms_Z", float("nan")), m.get("rms_product", float("nan")),
+                    m.get("product_min_model", float("nan")), m.get("product_min_sim", float("nan")),
+                    len(ok), len(fr)))
+        if ok:
+            note("front A=%s fronts" % a, ", ".join("t %s: h %.2f +- %.2f" % (r["shake"], num(r, "h"), num(r, "h_err"))
+                                                    for r in ok[:: max(1, len(ok) // 12)]))
+    summ = read_csv(os.path.join(out, "fig4", "order-summary.csv"),
+                    ("shake", "fcc", "hcp", "front_h", "front_fit_ok"))
+    if summ:
+        cryst = [num(r, "fcc") + num(r, "hcp") + num(r, "bcc") for r in summ]
+        check(all(0 <= c <= 1 for c in cryst), "crystalline fractions lie in 0..1",
+              "max %.4f" % max(cryst))
+        fits = [r for r in summ if r["front_fit_ok"] == "1"]
+        note("crystalline", "max crystalline fraction %.4f (shake %s); fronts fitted in %d of %d frames: %s"
+             % (max(cryst), summ[cryst.index(max(cryst))]["shake"], len(fits), len(summ),
+                ", ".join("t %s h %.2f +- %.2f" % (r["shake"], num(r, "front_h"), num(r, "front_h_err"))
+                          for r in fits[:10])))
+    for png in ["front.png", "crystalline.png"] + ["model-%s-A%s.png" % (w, a) for a in amps
+                                                   for w in ("phi", "product")]:
+        check_png(os.path.join(d, png))
+
+
+def fmt(v, e):
+    if v is None:
+        return "n/a"
+    return "%.4g +- %.2g" % (v, e if e is not None else float("nan"))
+
+
+def tolerances(samples, name, size):
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"))
+    path = os.path.join(samples, name, "tolerances.ini")
+    if not cp.read(path):
+        check(False, "%s reads" % path)
+        return None
+    return cp[size]
+
+
+def main(argv):
+    if len(argv) < 4 or argv[3] not in ("small", "full"):
+        print(__doc__, file=sys.stderr)
+        return 2
+    out, samples, size = argv[1], argv[2], argv[3]
+    only = [a for a in argv[4:] if not a.startswith("--")] or ["fig1-3", "fig4", "front"]
+    for name, fn in (("fig1-3", check_fig13), ("fig4", check_fig4), ("front", check_front)):
+        if name in only:
+            print("== %s (%s)" % (name, size))
+            tol = tolerances(samples, name, size)
+            if tol is not None:
+                fn(out, tol)
+    if "--report" in argv:
+        print("== measured")
+        for k, v in REPORT:
+            print("%s: %s" % (k, v))
+    print("%d checks failed" % len(FAILS) if FAILS else "all checks passed")
+    return 1 if FAILS else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
