@@ -312,7 +312,9 @@ static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3]
 static void bench_one(size_t n)
 {
   int repeats = n <= 200000 ? 3 : 1;
-  char dir[] = "/tmp/gw_bench_order.XXXXXX", path[600];
+  char dir[512], path[600];
+  const char *tmpdir = getenv("TMPDIR");
+  snprintf(dir, sizeof dir, "%s/gw_bench_order.XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
   if (!mkdtemp(dir))
     return;
   snprintf(path, sizeof path, "%s/pack.xyz", dir);

@@ -482,7 +482,9 @@ int main(int argc, char **argv)
       return 2;
     }
   }
-  char tmp[] = "/tmp/bench_render.XXXXXX";
+  char tmp[512];
+  const char *tmpdir = getenv("TMPDIR");
+  snprintf(tmp, sizeof tmp, "%s/bench_render.XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
   if (!mkdtemp(tmp)) {
     perror("mkdtemp");
     return 1;

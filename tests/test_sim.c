@@ -203,7 +203,9 @@ static void test_determinism(void **st)
 static void test_checkpoint_identity(void **st)
 {
   (void)st;
-  char ck[] = "/tmp/gw_test_ckpt_XXXXXX";
+  char ck[512];
+  const char *tmpdir = getenv("TMPDIR");
+  snprintf(ck, sizeof ck, "%s/gw_test_ckpt_XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
   int fd = mkstemp(ck);
   assert_true(fd >= 0);
   close(fd);
