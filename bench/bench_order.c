@@ -312,7 +312,7 @@ static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3]
 static void bench_one(size_t n)
 {
   int repeats = n <= 200000 ? 3 : 1;
-  char dir[512], path[600];
+  char dir[400], path[600];
   const char *tmpdir = getenv("TMPDIR");
   snprintf(dir, sizeof dir, "%s/gw_bench_order.XXXXXX", tmpdir && *tmpdir ? tmpdir : "/tmp");
   if (!mkdtemp(dir))

@@ -507,7 +507,7 @@ int main(int argc, char **argv)
     printf("\nscene files and images kept in %s\n", tmp);
     return 0;
   }
-  char cmd[200];
+  char cmd[600];
   snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
   return system(cmd) == 0 ? 0 : 1;
 }
