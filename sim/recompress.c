@@ -342,20 +342,118 @@ static size_t start_recompression(const gw_sim_params *p, gw_sim_state *s)
   return nmob;
 }
 
-/* Greatest fixed point: drop members of B until each keeps a triple within S, STABLE, base. */
-static void prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, const int *B, size_t nb)
+/* Scratch of the pruning worklist, sized once per recompression. */
+typedef struct prune_work {
+  int *bpos;             /* n: position in B of each member */
+  int *start;            /* n + 1: reverse contacts of B[k] are edge[start[k] .. start[k+1]) */
+  int *edge;             /* positions in B of the members that list B[k] as a contact */
+  size_t ecap;           /* capacity of edge */
+  int *queue;            /* n: circular worklist of positions in B */
+  unsigned char *queued; /* n: 1 while a position waits in the queue */
+} prune_work;
+
+static gw_status prune_work_alloc(prune_work *w, size_t n)
 {
-  int changed = 1, tri[3];
-  while (changed) {
-    changed = 0;
-    for (size_t k = 0; k < nb; k++) {
-      size_t i = (size_t)B[k];
-      if (s->in_s[i] && !passes(p, s, i, ALLOW_S, tri)) {
-        s->in_s[i] = 0;
-        changed = 1;
+  n = n ? n : 1;
+  w->bpos = malloc(n * sizeof *w->bpos);
+  w->start = malloc((n + 1) * sizeof *w->start);
+  w->queue = malloc(n * sizeof *w->queue);
+  w->queued = malloc(n);
+  w->ecap = 0;
+  w->edge = NULL;
+  return w->bpos && w->start && w->queue && w->queued
+             ? GW_OK
+             : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+}
+
+static void prune_work_free(prune_work *w)
+{
+  free(w->bpos);
+  free(w->start);
+  free(w->queue);
+  free(w->queued);
+  free(w->edge);
+}
+
+/* Reverse contacts within B: who would need re-testing if B[k] left S.  Members of B are
+ * exactly the spheres with in_s set (in_s is cleared at the end of every round). */
+static gw_status reverse_contacts(const gw_sim_state *s, const int *B, size_t nb, prune_work *w)
+{
+  for (size_t k = 0; k < nb; k++) {
+    w->bpos[B[k]] = (int)k;
+    w->start[k] = 0;
+  }
+  w->start[nb] = 0;
+  size_t ne = 0;
+  for (size_t k = 0; k < nb; k++) {
+    const int *c = s->cont + (size_t)B[k] * GW_MAX_CONTACTS;
+    for (int a = 0; a < s->ncont[B[k]]; a++) {
+      if (s->in_s[c[a]]) {
+        w->start[w->bpos[c[a]] + 1]++;
+        ne++;
       }
     }
   }
+  if (ne > w->ecap) {
+    int *e = realloc(w->edge, 2 * ne * sizeof *e);
+    if (!e) {
+      return gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+    }
+    w->edge = e;
+    w->ecap = 2 * ne;
+  }
+  for (size_t k = 0; k < nb; k++) {
+    w->start[k + 1] += w->start[k];
+    w->queue[k] = w->start[k]; /* fill cursor; the queue is set up after */
+  }
+  for (size_t k = 0; k < nb; k++) {
+    const int *c = s->cont + (size_t)B[k] * GW_MAX_CONTACTS;
+    for (int a = 0; a < s->ncont[B[k]]; a++) {
+      if (s->in_s[c[a]]) {
+        w->edge[w->queue[w->bpos[c[a]]]++] = (int)k;
+      }
+    }
+  }
+  return GW_OK;
+}
+
+/* Greatest fixed point: drop members of B until each keeps a triple within S, STABLE, base.
+ * The fixed point is unique (dropping a sphere can only make others fail), so a worklist
+ * that re-tests only the members touching a dropped sphere gives the same S as repeated
+ * sweeps over all of B -- which at N = 10^5 took as many sweeps as the longest chain. */
+static gw_status prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, const int *B,
+                                      size_t nb, prune_work *w)
+{
+  gw_status rc = reverse_contacts(s, B, nb, w);
+  if (rc != GW_OK || nb == 0) {
+    return rc;
+  }
+  for (size_t k = 0; k < nb; k++) {
+    w->queue[k] = (int)k;
+    w->queued[k] = 1;
+  }
+  size_t head = 0, len = nb;
+  int tri[3];
+  while (len > 0) {
+    int k = w->queue[head];
+    head = head + 1 == nb ? 0 : head + 1;
+    len--;
+    w->queued[k] = 0;
+    size_t i = (size_t)B[k];
+    if (!s->in_s[i] || passes(p, s, i, ALLOW_S, tri)) {
+      continue;
+    }
+    s->in_s[i] = 0;
+    for (int e = w->start[k]; e < w->start[k + 1]; e++) {
+      int kk = w->edge[e];
+      if (s->in_s[B[kk]] && !w->queued[kk]) {
+        w->queue[(head + len) % nb] = kk;
+        w->queued[kk] = 1;
+        len++;
+      }
+    }
+  }
+  return GW_OK;
 }
 
 /* Verlet lists of the m mobile spheres in keys: every sphere within 1 + delta + skin, so the
@@ -366,12 +464,15 @@ static gw_status build_verlet(const gw_sim_params *p, gw_sim_state *s, const zke
 {
   double r = 1 + p->delta + 2 * p->eps_c + skin;
   gw_status rc = fresh_cells(s);
+  if (rc == GW_OK) {
+    rc = gw_cells_freeze(s->cells); /* nothing moves while the lists are built */
+  }
   if (rc != GW_OK) {
     return rc;
   }
   for (size_t a = 0; a < m; a++) {
     size_t i = (size_t)keys[a].i;
-    gw_status st = gw_cells_query(s->cells, s->pos + 3 * i, r, i, &s->nb);
+    gw_status st = gw_cells_query_frozen(s->cells, s->pos + 3 * i, r, i, &s->nb);
     if (st != GW_OK) {
       return st;
     }
@@ -407,10 +508,12 @@ static int in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i)
   if (s->ffround[i] != r - 1 || s->nvl[i] < 0 || s->pos[3 * i + 2] - p->delta <= 0.5 + p->eps_c) {
     return 0;
   }
+  /* j is in lockstep iff it is MOBILE and fell purely this round if already processed,
+   * else last round.  A processed sphere has ffround r or -1, one at rest has -1, so this
+   * is ffround >= r - 1: one array read per neighbour instead of three */
   const int *l = s->vl + i * GW_VERLET_CAP;
   for (int k = 0; k < s->nvl[i]; k++) {
-    int j = l[k];
-    if (!s->mobile[j] || s->ffround[j] != (s->stamp[j] == r ? r : r - 1)) {
+    if (s->ffround[l[k]] < r - 1) {
       return 0;
     }
   }
@@ -431,8 +534,8 @@ static void repeat_fall(const gw_sim_params *p, gw_sim_state *s, size_t i)
 /* One cooperative round over the sorted mobile spheres: move each, then stabilise the
  * greatest self-supporting part of the blocked set; *newly gets how many became STABLE. */
 static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
-                            int *B, gw_recomp_stats *st, size_t *newly, double *moved,
-                            int verlet)
+                            int *B, prune_work *w, gw_recomp_stats *st, size_t *newly,
+                            double *moved, int verlet)
 {
   gw_status rc = GW_OK;
   view all = {s->cells, NULL, verlet};
@@ -469,7 +572,10 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
   if (rc != GW_OK) {
     return rc;
   }
-  prune_to_fixed_point(p, s, B, nb);
+  rc = prune_to_fixed_point(p, s, B, nb, w);
+  if (rc != GW_OK) {
+    return rc;
+  }
   *newly = 0;
   for (size_t k = 0; k < nb; k++) {
     size_t i = (size_t)B[k];
@@ -481,6 +587,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
     size_t i = (size_t)B[k];
     if (s->in_s[i]) {
       s->mobile[i] = 0;
+      s->ffround[i] = -1; /* at rest: never in lockstep (in_lockstep relies on this) */
       (*newly)++;
     }
     s->in_s[i] = 0;
@@ -507,6 +614,9 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   zkey *keys = malloc((s->n ? s->n : 1) * sizeof *keys);
   int *B = malloc((s->n ? s->n : 1) * sizeof *B);
   gw_status rc = keys && B ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+  prune_work w;
+  gw_status wr = prune_work_alloc(&w, s->n);
+  rc = rc == GW_OK ? wr : rc;
   size_t m = keys ? mobile_by_height(s, keys) : 0;
   double skin = verlet_skin(p, s);
   long since = 1000000; /* rounds since the Verlet lists were built (none yet) */
@@ -522,7 +632,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
     }
     double moved = 0;
     s->round++;
-    rc = rc == GW_OK ? coop_round(p, s, keys, m, B, st, &newly, &moved, skin > 0) : rc;
+    rc = rc == GW_OK ? coop_round(p, s, keys, m, B, &w, st, &newly, &moved, skin > 0) : rc;
     since++;
     st->rounds++;
     nmob -= newly;
@@ -532,6 +642,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   }
   free(keys);
   free(B);
+  prune_work_free(&w);
   st->frozen = freeze_rest(s);
   gw_status cr = fresh_cells(s);
   return rc != GW_OK ? rc : cr;
