@@ -7,31 +7,7 @@ G=$1
 DATA=$2
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect STATUS CMD...: run CMD, check its exit status; output in $T/stdout, $T/stderr
-expect() {
-  want=$1
-  shift
-  "$@" >"$T/stdout" 2>"$T/stderr"
-  got=$?
-  if [ "$got" -eq "$want" ]; then ok; else bad "exit $got, wanted $want: $*"; cat "$T/stderr"; fi
-}
-
-# contains FILE TEXT
-contains() {
-  if grep -q -- "$2" "$1"; then ok; else bad "$1 lacks '$2'"; sed 's/^/    /' "$1"; fi
-}
-
-# out folder must hold exactly the expected files
-only_files() {
-  have=$(ls -A "$T/out" | tr '\n' ' ')
-  if [ "$have" = "$1" ]; then ok; else bad "out/ holds '$have', wanted '$1'"; fi
-}
+. "$(dirname "$0")/../lib/harness.sh"
 
 mkdir "$T/out"
 
@@ -91,7 +67,7 @@ rm -f "$T/out/"*
 
 # a FIFO (like /dev/null, not a regular file) is written in place, never replaced
 mkfifo "$T/fifo"
-cat "$T/fifo" >"$T/fifo.got" &
+timeout 20 cat "$T/fifo" >"$T/fifo.got" &
 expect 0 "$G" convert --in "$DATA/xyz/anneal.xyz" -o "$T/fifo" -q
 wait
 if [ -p "$T/fifo" ]; then ok; else bad "the FIFO was replaced by a regular file"; fi
@@ -150,5 +126,4 @@ for d in "$DATA"/lammps/*.dump; do
   esac
 done
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish cli_test

@@ -8,24 +8,7 @@ DATA=$2
 SRC=$3
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-expect() {
-  want=$1
-  shift
-  "$@" >"$T/stdout" 2>"$T/stderr"
-  got=$?
-  if [ "$got" -eq "$want" ]; then ok; else bad "exit $got, wanted $want: $*"; cat "$T/stderr"; fi
-}
-contains() {
-  if grep -a -q -- "$2" "$1"; then ok; else bad "$1 lacks '$2'"; sed 's/^/    /' "$1" | head -5; fi
-}
-only_files() {
-  have=$(ls -A "$T/out" | tr '\n' ' ')
-  if [ "$have" = "$1" ]; then ok; else bad "out/ holds '$have', wanted '$1'"; fi
-}
+. "$(dirname "$0")/../lib/harness.sh"
 mkdir "$T/out"
 
 # --- help and usage errors ---
@@ -91,5 +74,4 @@ done
 only_files "class.png q6.png q6w.png "
 rm -f "$T/out/"*
 
-echo "render_test: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish render_test

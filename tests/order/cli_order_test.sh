@@ -7,20 +7,8 @@ set -u
 G=$1
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-expect() {
-  want=$1
-  shift
-  "$@" >"$T/stdout" 2>"$T/stderr"
-  got=$?
-  if [ "$got" -eq "$want" ]; then ok; else bad "exit $got, wanted $want: $*"; cat "$T/stderr"; fi
-}
-contains() {
-  if grep -q -- "$2" "$1"; then ok; else bad "$1 lacks '$2'"; sed 's/^/    /' "$1" | head; fi
-}
+. "$(dirname "$0")/../lib/harness.sh"
+
 absent() {
   if [ ! -e "$1" ]; then ok; else bad "$1 should not exist"; fi
 }
@@ -96,5 +84,4 @@ contains "$T/out/o.json" '"Q6":'
 expect 0 "$G" analyze order --in "$T/fcc.xyz" --fields q4 -o -
 contains "$T/stdout" "^frame,shake,realization,index,id,z,q4$"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish cli_order_test
