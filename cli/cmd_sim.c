@@ -56,6 +56,16 @@ typedef struct sim_cli {
   long nbeds;
 } sim_cli;
 
+/* Start a subcommand: c gets the default parameters, then the options are parsed. */
+static int sim_begin(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
+                     char **pos, sim_cli *c)
+{
+  memset(c, 0, sizeof *c);
+  c->cmd = cmd;
+  gw_sim_params_default(&c->p);
+  return gw_cli_parse(cmd, opts, argc, argv, npos, pos);
+}
+
 static int parse_mode(const gw_cmd_info *cmd, const char *v, gw_recomp_mode *m)
 {
   if (!strcmp(v, "cooperative")) {
@@ -226,14 +236,11 @@ static int cmd_deposit(int argc, char **argv)
                    SIM_KNOB_OPTS,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&deposit_cmd, opts, argc, argv, &npos, pos);
+  sim_cli c;
+  int npos, rc = sim_begin(&deposit_cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
-  sim_cli c;
-  memset(&c, 0, sizeof c);
-  c.cmd = &deposit_cmd;
-  gw_sim_params_default(&c.p);
   long long n = 0;
   if (npos > 0) {
     return gw_cli_usage_error(c.cmd, "unexpected argument '%s'", pos[0]);
@@ -567,14 +574,11 @@ static int cmd_shake(int argc, char **argv)
                    SIM_KNOB_OPTS,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&shake_cmd, opts, argc, argv, &npos, pos);
+  sim_cli c;
+  int npos, rc = sim_begin(&shake_cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
-  sim_cli c;
-  memset(&c, 0, sizeof c);
-  c.cmd = &shake_cmd;
-  gw_sim_params_default(&c.p);
   double A = NAN;
   long long T = -1;
   if (!gw_cli_opt(opts, "amplitude")->value || !gw_cli_opt(opts, "shakes")->value) {
@@ -611,14 +615,11 @@ static int cmd_anneal(int argc, char **argv)
                    SIM_KNOB_OPTS,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&anneal_cmd, opts, argc, argv, &npos, pos);
+  sim_cli c;
+  int npos, rc = sim_begin(&anneal_cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
-  sim_cli c;
-  memset(&c, 0, sizeof c);
-  c.cmd = &anneal_cmd;
-  gw_sim_params_default(&c.p);
   double ends[GW_MAX_RAMP_ENDS], step = 0;
   int nends = 0;
   if ((rc = parse_list(c.cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
