@@ -136,10 +136,11 @@ typedef struct gw_sim_params {
   long max_rounds;            /* cap on rounds of one recompression, frozen after (10000) */
   double seg_max;             /* sequential mode: longest single advance (0.5) */
   double skin;                /* Verlet skin of the cooperative rounds' neighbour lists (0.45; 0 off:
-                               * a speed knob only, results agree to rounding) */
-  int lockstep;               /* with Verlet lists, repeat free falls of spheres whose whole
-                               * neighbourhood falls in lockstep without searching (1; 0 off:
                                * a speed knob only, results identical bit for bit) */
+  int lockstep;               /* with Verlet lists, repeat free falls of spheres whose whole
+                               * neighbourhood falls in lockstep without searching, and keep
+                               * the lists of spheres that only fell together (1; 0 off: a
+                               * speed knob only, results identical bit for bit) */
   /* deposit */
   double gas_phi;             /* packing fraction of the random-addition gas (0.20; tuned so the
                                * central phi is 0.54-0.55; algorithm.md proposed 0.10) */
@@ -173,6 +174,8 @@ typedef struct gw_sim_state {
   long long *stamp;       /* n, scratch: round in which each sphere last moved */
   int *vl;                /* n x GW_VERLET_CAP, scratch: Verlet neighbour lists of moving spheres */
   int *nvl;               /* n, their lengths (-1: overflowed, search the cells) */
+  unsigned char *rigid;   /* n, scratch: fell purely every round since its list was built */
+  struct gw_sim_vgrid *vgrid; /* scratch: the cells the Verlet lists are swept from */
   long long *ffround;     /* n, scratch: last round of a contact-free full free fall (-1 none) */
   long long round;        /* rounds run so far, all recompressions together */
   double *qbuf;           /* qcap x 3, scratch: neighbour centres as unwrapped images */

@@ -9,4 +9,15 @@
 gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
                             gw_recomp_stats *st);
 
+/* Re-file every sphere if moves skipped the cell list (cooperative rounds with Verlet lists). */
+gw_status gw_sim_fresh_cells(gw_sim_state *s);
+
+/* Verlet lists (s->vl, s->nvl) of the MOBILE spheres (nmobile of them): every sphere
+ * within r, sorted by index; a list longer than GW_VERLET_CAP is marked -1.  With keep,
+ * lists of spheres still flagged in s->rigid keep their entries that are rigid too. */
+gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nmobile, int keep);
+
+/* Free the Verlet cells (NULL allowed). */
+void gw_sim_verlet_free(struct gw_sim_vgrid *g);
+
 #endif

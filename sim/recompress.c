@@ -49,6 +49,7 @@ typedef struct view {
   gw_cells *cells;
   const int *map;
   int verlet; /* 1: moving spheres search their Verlet lists instead (cooperative rounds) */
+  int sorted; /* 1: neighbours in index order, as the Verlet lists give them */
 } view;
 
 /* Minimum-image separation b - a along a periodic axis of length l (|b - a| < 1.5 l). */
@@ -73,14 +74,9 @@ static double wrap_into(double x, double l)
   return x >= l || x < 0 ? x - l * floor(x / l) : x;
 }
 
-/* Re-file every sphere if moves skipped the cell list (cooperative rounds with Verlet lists). */
 static gw_status fresh_cells(gw_sim_state *s)
 {
-  if (!s->cells_stale) {
-    return GW_OK;
-  }
-  s->cells_stale = 0;
-  return gw_sim_rebuild_cells(s);
+  return gw_sim_fresh_cells(s);
 }
 
 /* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf. */
@@ -101,6 +97,22 @@ static int gather_verlet(gw_sim_state *s, size_t i, double r)
     }
   }
   return m;
+}
+
+/* Sort the m gathered neighbours by sphere index (insertion sort: a few tens). */
+static void sort_by_index(gw_sim_state *s, int m)
+{
+  for (int k = 1; k < m; k++) {
+    int j = s->qidx[k], b = k;
+    double q[3] = {s->qbuf[3 * k], s->qbuf[3 * k + 1], s->qbuf[3 * k + 2]};
+    while (b > 0 && s->qidx[b - 1] > j) {
+      s->qidx[b] = s->qidx[b - 1];
+      memcpy(s->qbuf + 3 * b, s->qbuf + 3 * (b - 1), sizeof q);
+      b--;
+    }
+    s->qidx[b] = j;
+    memcpy(s->qbuf + 3 * b, q, sizeof q);
+  }
 }
 
 /* Neighbours of point x within r (skipping sphere skip) as unwrapped images in s->qbuf. */
@@ -129,6 +141,9 @@ static gw_status gather(gw_sim_state *s, const view *v, const double x[3], doubl
     s->qidx[k] = v->map ? v->map[s->nb.idx[k]] : (int)s->nb.idx[k];
   }
   *m = (int)s->nb.n;
+  if (v->sorted) {
+    sort_by_index(s, *m); /* the order a Verlet list gives, so lists change nothing */
+  }
   return GW_OK;
 }
 
@@ -328,6 +343,7 @@ static size_t start_recompression(const gw_sim_params *p, gw_sim_state *s)
     int *t = s->sup + 3 * i;
     s->in_s[i] = 0;
     s->ffround[i] = -1;
+    s->rigid[i] = 0; /* no list yet to keep */
     if (s->pos[3 * i + 2] <= 0.5 + p->eps_c) {
       s->pos[3 * i + 2] = 0.5; /* within contact of the base: on it */
       s->mobile[i] = 0;
@@ -456,36 +472,12 @@ static gw_status prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, c
   return GW_OK;
 }
 
-/* Verlet lists of the m mobile spheres in keys: every sphere within 1 + delta + skin, so the
- * searches of the next rounds stay exact while no two spheres together moved more than skin.
- * A sphere whose list would overflow (nvl = -1) searches the cells instead. */
-static gw_status build_verlet(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
-                              double skin)
+/* Verlet lists of the m mobile spheres: every sphere within 1 + delta + skin, so the
+ * searches of the next rounds stay exact while no two spheres together moved more than skin
+ * (sim/verlet.c; sorted by index, so how they are built cannot change a trajectory). */
+static gw_status build_verlet(const gw_sim_params *p, gw_sim_state *s, size_t m, double skin)
 {
-  double r = 1 + p->delta + 2 * p->eps_c + skin;
-  gw_status rc = fresh_cells(s);
-  if (rc == GW_OK) {
-    rc = gw_cells_freeze(s->cells); /* nothing moves while the lists are built */
-  }
-  if (rc != GW_OK) {
-    return rc;
-  }
-  for (size_t a = 0; a < m; a++) {
-    size_t i = (size_t)keys[a].i;
-    gw_status st = gw_cells_query_frozen(s->cells, s->pos + 3 * i, r, i, &s->nb);
-    if (st != GW_OK) {
-      return st;
-    }
-    if (s->nb.n > GW_VERLET_CAP) {
-      s->nvl[i] = -1;
-      continue;
-    }
-    for (size_t k = 0; k < s->nb.n; k++) {
-      s->vl[i * GW_VERLET_CAP + k] = (int)s->nb.idx[k];
-    }
-    s->nvl[i] = (int)s->nb.n;
-  }
-  return GW_OK;
+  return gw_sim_verlet_build(s, 1 + p->delta + 2 * p->eps_c + skin, m, p->lockstep);
 }
 
 /* The Verlet skin: p->skin as far as the box allows; 0 turns the lists off. */
@@ -538,7 +530,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
                             double *moved, int verlet)
 {
   gw_status rc = GW_OK;
-  view all = {s->cells, NULL, verlet};
+  view all = {s->cells, NULL, verlet, 1};
   *moved = 0;
   for (size_t k = 0; k < m && rc == GW_OK; k++) {
     size_t i = (size_t)keys[k].i;
@@ -556,6 +548,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
     int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
                s->ncont[i] == 0;
     s->ffround[i] = pure ? s->round : -1;
+    s->rigid[i] &= (unsigned char)pure;
     st->idle_moves += info.moved == 0;
     st->overlap_rejects += info.overlap_rejects;
     st->stuck_moves += info.stuck;
@@ -627,7 +620,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
     }
     /* lists built k rounds ago are exact for this round while 2 (k + 1) delta <= skin */
     if (skin > 0 && 2 * (double)(since + 1) * p->delta > skin) {
-      rc = build_verlet(p, s, keys, m, skin);
+      rc = build_verlet(p, s, m, skin);
       since = 0;
     }
     double moved = 0;
@@ -732,7 +725,7 @@ static gw_status recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
     }
   }
   rc = rc == GW_OK ? gw_cells_build(cc, k, cpos) : rc;
-  view rest = {cc, cmap, 0};
+  view rest = {cc, cmap, 0, 0};
   size_t m = rc == GW_OK ? mobile_by_height(s, keys) : 0;
   for (size_t a = 0; a < m && rc == GW_OK; a++) {
     size_t i = (size_t)keys[a].i;
@@ -768,6 +761,6 @@ gw_status gw_sim_recompress(const gw_sim_params *p, gw_sim_state *s, gw_recomp_s
 gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
                            gw_recomp_stats *st)
 {
-  view all = {s->cells, NULL, 0};
+  view all = {s->cells, NULL, 0, 0};
   return settle_and_keep(p, s, &all, i, st);
 }

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gw_sim.h"
+#include "internal.h"
 
 #define GW_PI 3.14159265358979323846
 
@@ -80,6 +80,7 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->stamp = calloc(m, sizeof *s->stamp);
   s->vl = malloc(m * GW_VERLET_CAP * sizeof *s->vl);
   s->nvl = calloc(m, sizeof *s->nvl);
+  s->rigid = calloc(m, 1);
   s->ffround = calloc(m, sizeof *s->ffround);
   s->qcap = 256;
   s->qbuf = malloc(3 * s->qcap * sizeof *s->qbuf);
@@ -88,7 +89,7 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->cells = gw_cells_alloc(&p->box, s->cell_h);
   gw_status st = GW_OK;
   if (!s->pos || !s->id || !s->sup || !s->mobile || !s->in_s || !s->order || !s->ncont ||
-      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->ffround || !s->qbuf || !s->qidx || !s->cells) {
+      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->ffround || !s->qbuf || !s->qidx || !s->cells) {
     st = gw_error(GW_ERR_NOMEM, "out of memory for %zu spheres", n);
   } else {
     st = gw_rng_alloc(p->rng_name, p->seed, &s->rng);
@@ -121,6 +122,8 @@ void gw_sim_state_free(gw_sim_state *s)
   free(s->stamp);
   free(s->vl);
   free(s->nvl);
+  free(s->rigid);
+  gw_sim_verlet_free(s->vgrid);
   free(s->ffround);
   free(s->qbuf);
   free(s->qidx);
@@ -128,6 +131,15 @@ void gw_sim_state_free(gw_sim_state *s)
   gw_nblist_free(&s->nb);
   gw_rng_free(s->rng);
   free(s);
+}
+
+gw_status gw_sim_fresh_cells(gw_sim_state *s)
+{
+  if (!s->cells_stale) {
+    return GW_OK;
+  }
+  s->cells_stale = 0;
+  return gw_sim_rebuild_cells(s);
 }
 
 gw_status gw_sim_rebuild_cells(gw_sim_state *s)

@@ -90,40 +90,50 @@ static void test_zero_amplitude_is_identity(void **st)
   gw_sim_state_free(s);
 }
 
-static void test_verlet_lists_change_nothing(void **st)
+/* Shake a copy of bed f twice at A = 0.3 with parameters q. */
+static gw_sim_state *shaken_copy(const gw_sim_params *q, const gw_frame *f)
 {
-  (void)st;
-  /* the neighbour lists and lockstep falls are speed devices: with and without them the same
-   * shakes agree (to rounding: the lists visit neighbours in another order) */
-  gw_sim_params p = small_params(300, 6, 6, 13), q;
-  gw_sim_state *bed = deposit_ok(&p), *a = NULL, *b = NULL;
+  gw_sim_state *s = NULL;
+  assert_int_equal(gw_sim_from_frame(q, f, &s), GW_OK); /* same bed, same generator state */
+  shake_ok(q, s, 0.3, 2);
+  return s;
+}
+
+/* The neighbour lists, their skin, how they are built and the lockstep shortcuts are speed
+ * devices only: neighbours are always visited in index order, so every setting gives the
+ * same bed bit for bit.  The skins move the list rebuilds to other rounds, where other
+ * builders run (the cell sweep while many spheres move, per-sphere queries after). */
+static void verlet_lists_change_nothing(size_t n, double l, unsigned long long seed)
+{
+  gw_sim_params p = small_params(n, l, l, seed);
+  gw_sim_state *bed = deposit_ok(&p);
   gw_frame *f = gw_frame_alloc();
   assert_int_equal(gw_sim_to_frame(bed, f), GW_OK);
   gw_sim_state_free(bed);
-  assert_int_equal(gw_sim_from_frame(&p, f, &a), GW_OK); /* same bed, same generator state */
-  assert_int_equal(gw_sim_from_frame(&p, f, &b), GW_OK);
-  q = p;
-  q.skin = 0;
-  shake_ok(&p, a, 0.3, 2);
-  shake_ok(&q, b, 0.3, 2);
-  double worst = 0;
-  for (size_t i = 0; i < a->n; i++) {
-    double d[3]; /* minimum image: a sphere on the periodic edge may wrap either way */
-    worst = fmax(worst, sqrt(gw_box_delta(&a->box, a->pos + 3 * i, b->pos + 3 * i, d)));
+  gw_sim_state *a = shaken_copy(&p, f);
+  double skins[] = {0, 0.1, 0.3, 0.9};
+  for (int k = 0; k < 5; k++) {
+    gw_sim_params q = p;
+    if (k < 4) {
+      q.skin = skins[k];
+    } else {
+      q.lockstep = 0;
+    }
+    gw_sim_state *b = shaken_copy(&q, f);
+    assert_memory_equal(a->pos, b->pos, 3 * a->n * sizeof(double));
+    assert_memory_equal(a->sup, b->sup, 3 * a->n * sizeof(int));
+    gw_sim_state_free(b);
   }
-  assert_true(worst <= 1e-9);
-  /* repeating lockstep falls without a search is exact: bit for bit the same bed */
-  gw_sim_state *c = NULL;
-  assert_int_equal(gw_sim_from_frame(&p, f, &c), GW_OK);
-  gw_sim_params r = p;
-  r.lockstep = 0;
-  shake_ok(&r, c, 0.3, 2);
-  assert_memory_equal(a->pos, c->pos, 3 * a->n * sizeof(double));
-  assert_memory_equal(a->sup, c->sup, 3 * a->n * sizeof(int));
-  gw_sim_state_free(c);
   gw_frame_free(f);
   gw_sim_state_free(a);
-  gw_sim_state_free(b);
+}
+
+static void test_verlet_lists_change_nothing(void **st)
+{
+  (void)st;
+  verlet_lists_change_nothing(300, 6, 13);  /* the sweep runs up to skin 0.45 */
+  verlet_lists_change_nothing(120, 4, 17);  /* too narrow for the sweep: queries only */
+  verlet_lists_change_nothing(900, 9, 19);
 }
 
 /* ------------------------------------------------------------ packing fractions */

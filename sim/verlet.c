@@ -1,0 +1,296 @@
+/* sim/verlet.c -- the Verlet lists of the cooperative rounds.
+ *
+ * Each MOBILE sphere gets every sphere within r (1 + delta + 2 eps_c + skin), sorted by
+ * index.  The sorted order makes the lists canonical: a gather filters a list in list
+ * order, so any superset of the true neighbours gives the same neighbours in the same
+ * order, and the trajectory no longer depends on how or when the lists were built (the
+ * skin, the cell grid, the build method are pure speed knobs).
+ *
+ * Two builders, chosen by the share of spheres that move:
+ *  - a sweep over pairs of cells of side >= r (each pair of cells once, half the 27-cell
+ *    stencil), which halves the distance work and has no per-query setup;
+ *  - one query per moving sphere on the frozen core cell list, when few move (late in a
+ *    recompression, or a deep bed with a thin moving top), so the cost follows the movers.
+ *
+ * The sweep also skips most of a falling bed.  A sphere is rigid while it has done nothing
+ * but fall by exactly delta each round since its list was built (x and y untouched, z
+ * lowered by the same subtraction).  Two rigid spheres have kept their separation (to
+ * rounding, far inside the slack of eps_c), so a rigid sphere's old list is still right
+ * about every rigid sphere and only pairs with a non-rigid member are measured again.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+/* Cells of side >= r over the bed, refilled by a counting sort at every build. */
+struct gw_sim_vgrid {
+  int mx, my, mz;      /* cells along x, y (periodic) and z */
+  double hx, hy, z0, hz;
+  size_t ncell, ccap;  /* cells, and room in start */
+  size_t n;            /* spheres filed */
+  int *start;          /* ncell + 1: spheres of cell c are slot start[c] .. start[c+1] */
+  int *idx;            /* n, sphere of each slot */
+  double *p;           /* n x 3, their centres */
+  unsigned char *mob;  /* n, their MOBILE flags */
+  unsigned char *fix;  /* n, their rigid flags (the pair needs no new measurement) */
+  unsigned char *cmob, *cfree; /* per cell: holds a MOBILE sphere, holds a non-rigid one */
+  int *cell;           /* n, scratch: cell of each sphere */
+};
+
+void gw_sim_verlet_free(struct gw_sim_vgrid *g)
+{
+  if (g) {
+    free(g->start);
+    free(g->idx);
+    free(g->p);
+    free(g->mob);
+    free(g->fix);
+    free(g->cmob);
+    free(g->cfree);
+    free(g->cell);
+    free(g);
+  }
+}
+
+/* Room for n spheres and ncell cells. */
+static gw_status vgrid_reserve(struct gw_sim_vgrid *g, size_t n, size_t ncell)
+{
+  if (n > g->n) {
+    int *a = realloc(g->idx, n * sizeof *a);
+    if (a) g->idx = a;
+    double *b = a ? realloc(g->p, 3 * n * sizeof *b) : NULL;
+    if (b) g->p = b;
+    unsigned char *c = b ? realloc(g->mob, n) : NULL;
+    if (c) g->mob = c;
+    unsigned char *e = c ? realloc(g->fix, n) : NULL;
+    if (e) g->fix = e;
+    int *d = e ? realloc(g->cell, n * sizeof *d) : NULL;
+    if (!d) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", n);
+    }
+    g->cell = d;
+    g->n = n;
+  }
+  if (ncell + 1 > g->ccap) {
+    int *s = realloc(g->start, (ncell + 1) * sizeof *s);
+    if (s) g->start = s;
+    unsigned char *a = s ? realloc(g->cmob, ncell) : NULL;
+    if (a) g->cmob = a;
+    unsigned char *b = a ? realloc(g->cfree, ncell) : NULL;
+    if (!b) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for %zu Verlet cells", ncell);
+    }
+    g->cfree = b;
+    g->ccap = ncell + 1;
+  }
+  return GW_OK;
+}
+
+/* Cell index along an axis of m cells of size h (clamped: x, y are wrapped already). */
+static int axis_cell(double x, double h, int m)
+{
+  int k = (int)(x / h);
+  return k < 0 ? 0 : (k >= m ? m - 1 : k);
+}
+
+/* File every sphere into cells of side >= r by a counting sort. */
+static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, double r)
+{
+  double zlo = INFINITY, zhi = -INFINITY;
+  for (size_t i = 0; i < s->n; i++) {
+    zlo = fmin(zlo, s->pos[3 * i + 2]);
+    zhi = fmax(zhi, s->pos[3 * i + 2]);
+  }
+  double side = r * (1 + 1e-9); /* cells a hair wider than r: no pair skips a cell */
+  g->mx = (int)(s->box.lx / side);
+  g->my = (int)(s->box.ly / side);
+  g->hx = s->box.lx / g->mx;
+  g->hy = s->box.ly / g->my;
+  g->z0 = zlo;
+  g->hz = side;
+  g->mz = (int)((zhi - zlo) / side) + 1;
+  g->ncell = (size_t)g->mx * (size_t)g->my * (size_t)g->mz;
+  gw_status st = vgrid_reserve(g, s->n, g->ncell);
+  if (st != GW_OK) {
+    return st;
+  }
+  memset(g->start, 0, (g->ncell + 1) * sizeof *g->start);
+  memset(g->cmob, 0, g->ncell);
+  memset(g->cfree, 0, g->ncell);
+  for (size_t i = 0; i < s->n; i++) {
+    const double *x = s->pos + 3 * i;
+    int c = (axis_cell(x[2] - zlo, g->hz, g->mz) * g->my + axis_cell(x[1], g->hy, g->my)) * g->mx +
+            axis_cell(x[0], g->hx, g->mx);
+    g->cell[i] = c;
+    g->start[c + 1]++;
+    g->cmob[c] |= s->mobile[i];
+    g->cfree[c] |= !s->rigid[i];
+  }
+  for (size_t c = 0; c < g->ncell; c++) {
+    g->start[c + 1] += g->start[c];
+  }
+  for (size_t i = 0; i < s->n; i++) {
+    int t = g->start[g->cell[i]]++; /* start[c] runs to the end of cell c ... */
+    g->idx[t] = (int)i;
+    memcpy(g->p + 3 * t, s->pos + 3 * i, 3 * sizeof *g->p);
+    g->mob[t] = s->mobile[i];
+    g->fix[t] = s->rigid[i];
+  }
+  for (size_t c = g->ncell; c > 0; c--) {
+    g->start[c] = g->start[c - 1]; /* ... so shift back by one cell */
+  }
+  g->start[0] = 0;
+  return GW_OK;
+}
+
+/* Append j to the list of sphere i (a full list overflows: i will search the cells). */
+static void list_add(gw_sim_state *s, int i, int j)
+{
+  int *n = &s->nvl[i];
+  if (*n >= GW_VERLET_CAP) {
+    *n = -1;
+  } else if (*n >= 0) {
+    s->vl[(size_t)i * GW_VERLET_CAP + (size_t)(*n)++] = j;
+  }
+}
+
+/* All pairs between cell a and cell b (b shifted by sx lx, sy ly); same: a == b. */
+static void cell_pairs(const struct gw_sim_vgrid *g, gw_sim_state *s, int a, int b, double sx,
+                       double sy, double r2, int same)
+{
+  for (int u = g->start[a]; u < g->start[a + 1]; u++) {
+    const double *x = g->p + 3 * u;
+    double qx = x[0] - sx, qy = x[1] - sy, qz = x[2];
+    for (int v = same ? u + 1 : g->start[b]; v < g->start[b + 1]; v++) {
+      if (!(g->mob[u] | g->mob[v]) || (g->fix[u] & g->fix[v])) {
+        continue; /* two at rest need no list; two rigid ones keep theirs */
+      }
+      const double *y = g->p + 3 * v;
+      double dx = y[0] - qx, dy = y[1] - qy, dz = y[2] - qz;
+      if (dx * dx + dy * dy + dz * dz <= r2) {
+        if (g->mob[u]) {
+          list_add(s, g->idx[u], g->idx[v]);
+        }
+        if (g->mob[v]) {
+          list_add(s, g->idx[v], g->idx[u]);
+        }
+      }
+    }
+  }
+}
+
+/* The 13 forward offsets of the 27-cell stencil, plus the cell itself, for every cell. */
+static void sweep(const struct gw_sim_vgrid *g, gw_sim_state *s, double r)
+{
+  double r2 = r * r;
+  for (int iz = 0; iz < g->mz; iz++) {
+    for (int iy = 0; iy < g->my; iy++) {
+      for (int ix = 0; ix < g->mx; ix++) {
+        int a = (iz * g->my + iy) * g->mx + ix;
+        if (g->start[a] == g->start[a + 1]) {
+          continue;
+        }
+        for (int dz = 0; dz <= 1; dz++) {
+          int jz = iz + dz;
+          for (int dy = -1; dy <= 1 && jz < g->mz; dy++) {
+            for (int dx = -1; dx <= 1; dx++) {
+              if (dz == 0 && (dy < 0 || (dy == 0 && dx < 0))) {
+                continue; /* the backward half: visited from the other cell */
+              }
+              int jy = iy + dy, jx = ix + dx;
+              double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
+              double sx = jx < 0 ? -s->box.lx : (jx >= g->mx ? s->box.lx : 0);
+              jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
+              jx = jx < 0 ? jx + g->mx : (jx >= g->mx ? jx - g->mx : jx);
+              int b = (jz * g->my + jy) * g->mx + jx;
+              if ((g->cmob[a] | g->cmob[b]) && (g->cfree[a] | g->cfree[b])) {
+                cell_pairs(g, s, a, b, sx, sy, r2, dx == 0 && dy == 0 && dz == 0);
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+/* Sort a short list of sphere indices (insertion sort: lists hold a few tens). */
+static void sort_ints(int *a, int n)
+{
+  for (int k = 1; k < n; k++) {
+    int x = a[k], b = k;
+    while (b > 0 && a[b - 1] > x) {
+      a[b] = a[b - 1];
+      b--;
+    }
+    a[b] = x;
+  }
+}
+
+/* One query per moving sphere on the frozen core cell list. */
+static gw_status query_each(gw_sim_state *s, double r)
+{
+  gw_status st = gw_cells_freeze(s->cells); /* nothing moves while the lists are built */
+  for (size_t i = 0; i < s->n && st == GW_OK; i++) {
+    if (!s->mobile[i]) {
+      continue;
+    }
+    st = gw_cells_query_frozen(s->cells, s->pos + 3 * i, r, i, &s->nb);
+    if (st == GW_OK && s->nb.n > GW_VERLET_CAP) {
+      s->nvl[i] = -1;
+    } else if (st == GW_OK) {
+      for (size_t k = 0; k < s->nb.n; k++) {
+        s->vl[i * GW_VERLET_CAP + k] = (int)s->nb.idx[k];
+      }
+      s->nvl[i] = (int)s->nb.n;
+    }
+  }
+  return st;
+}
+
+/* Start the lists of a sweep: rigid spheres keep their rigid entries, the rest start empty.
+ * Rigid here also needs a list to keep; s->rigid is left as this definition. */
+static void keep_rigid(gw_sim_state *s, int keep)
+{
+  for (size_t i = 0; i < s->n; i++) {
+    s->rigid[i] = (unsigned char)(keep && s->rigid[i] && s->mobile[i] && s->nvl[i] >= 0);
+  }
+  for (size_t i = 0; i < s->n; i++) {
+    int kept = 0, *l = s->vl + i * GW_VERLET_CAP;
+    for (int k = 0; s->rigid[i] && k < s->nvl[i]; k++) {
+      if (s->rigid[l[k]]) {
+        l[kept++] = l[k];
+      }
+    }
+    s->nvl[i] = kept;
+  }
+}
+
+gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nmobile, int keep)
+{
+  int sweepable = s->box.lx >= 3 * r && s->box.ly >= 3 * r; /* 3 distinct cells per axis */
+  gw_status st = GW_OK;
+  if (sweepable && 4 * nmobile >= s->n) {
+    if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells");
+    }
+    keep_rigid(s, keep);
+    st = vgrid_fill(s->vgrid, s, r);
+    if (st != GW_OK) {
+      return st;
+    }
+    sweep(s->vgrid, s, r);
+  } else {
+    st = gw_sim_fresh_cells(s);
+    st = st == GW_OK ? query_each(s, r) : st;
+  }
+  for (size_t i = 0; i < s->n && st == GW_OK; i++) {
+    if (s->mobile[i] && s->nvl[i] > 0) {
+      sort_ints(s->vl + i * GW_VERLET_CAP, s->nvl[i]);
+    }
+    s->rigid[i] = s->mobile[i]; /* rigid from now on until it does anything but fall */
+  }
+  return st;
+}
