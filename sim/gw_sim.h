@@ -175,6 +175,7 @@ typedef struct gw_sim_state {
   int *vl;                /* n x GW_VERLET_CAP, scratch: Verlet neighbour lists of moving spheres */
   int *nvl;               /* n, their lengths (-1: overflowed, search the cells) */
   unsigned char *rigid;   /* n, scratch: fell purely every round since its list was built */
+  int *cand;              /* n, scratch: spheres that may pass the stability test this round */
   struct gw_sim_vgrid *vgrid; /* scratch: the cells the Verlet lists are swept from */
   long long *ffround;     /* n, scratch: last round of a contact-free full free fall (-1 none) */
   long long round;        /* rounds run so far, all recompressions together */

@@ -192,16 +192,12 @@ static void record_contacts(const gw_sim_params *p, gw_sim_state *s, size_t i, c
   s->stamp[i] = s->round;
 }
 
-/* Advance sphere i by at most budget and re-file it. */
-static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                                double budget, gw_advance *info)
+/* Move sphere i by at most budget among the m neighbours just gathered; re-file it. */
+static gw_status move_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
+                             double budget, int m, gw_advance *info)
 {
   double *x = s->pos + 3 * i;
-  int m;
-  gw_status st = gather(s, v, x, 1 + budget + 2 * p->eps_c, i, &m);
-  if (st != GW_OK) {
-    return st;
-  }
+  gw_status st = GW_OK;
   double out[3];
   gw_geom_advance(x, s->qbuf, m, budget, p->eps_c, tie_angle(s), out, info);
   record_contacts(p, s, i, out, m);
@@ -216,6 +212,15 @@ static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const v
     }
   }
   return st;
+}
+
+/* Gather the neighbours within reach of a move of at most budget, then move. */
+static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
+                                double budget, gw_advance *info)
+{
+  int m;
+  gw_status st = gather(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, &m);
+  return st == GW_OK ? move_sphere(p, s, v, i, budget, m, info) : st;
 }
 
 /* Record the contacts of sphere i (centres within 1 + eps_c) in s->cont. */
@@ -494,10 +499,15 @@ static double verlet_skin(const gw_sim_params *p, const gw_sim_state *s)
  * (this round if already processed, else last round).  Then i sees exactly the relative
  * configuration of its last advance, and that advance -- a pure fall by delta -- repeats
  * bit for bit.  This skips the search and geometry for the bulk of a falling bed. */
+static int fell_last_round(const gw_sim_params *p, const gw_sim_state *s, size_t i)
+{
+  return s->ffround[i] == s->round - 1 && s->pos[3 * i + 2] - p->delta > 0.5 + p->eps_c;
+}
+
 static int in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i)
 {
   long long r = s->round;
-  if (s->ffround[i] != r - 1 || s->nvl[i] < 0 || s->pos[3 * i + 2] - p->delta <= 0.5 + p->eps_c) {
+  if (!fell_last_round(p, s, i) || s->nvl[i] < 0) {
     return 0;
   }
   /* j is in lockstep iff it is MOBILE and fell purely this round if already processed,
@@ -506,6 +516,22 @@ static int in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i)
   const int *l = s->vl + i * GW_VERLET_CAP;
   for (int k = 0; k < s->nvl[i]; k++) {
     if (s->ffround[l[k]] < r - 1) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+/* The same test on the m neighbours within reach just gathered, when a neighbour further
+ * out (in the list, not in reach) broke the lockstep: the advance sees only these, at the
+ * relative places of its last advance (they fell with it), so that pure fall repeats. */
+static int reach_in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i, int m)
+{
+  if (!fell_last_round(p, s, i)) {
+    return 0;
+  }
+  for (int k = 0; k < m; k++) {
+    if (s->ffround[s->qidx[k]] < s->round - 1) {
       return 0;
     }
   }
@@ -523,6 +549,27 @@ static void repeat_fall(const gw_sim_params *p, gw_sim_state *s, size_t i)
   s->cells_stale = 1;
 }
 
+/* Note the spheres that sphere i's move may let pass the stability test: i itself when on
+ * the base or with three contacts, and the spheres it touched that now have three.  Only
+ * these can pass, so the test runs on them and not on every moving sphere; in_s marks
+ * them (2) so none is listed twice. */
+static void note_candidates(const gw_sim_params *p, gw_sim_state *s, size_t i, int *cand,
+                            size_t *nc)
+{
+  if ((s->pos[3 * i + 2] <= 0.5 + p->eps_c || s->ncont[i] >= 3) && !s->in_s[i]) {
+    s->in_s[i] = 2;
+    cand[(*nc)++] = (int)i;
+  }
+  const int *c = s->cont + i * GW_MAX_CONTACTS;
+  for (int k = 0; k < s->ncont[i]; k++) {
+    size_t j = (size_t)c[k];
+    if (s->mobile[j] && s->stamp[j] == s->round && s->ncont[j] >= 3 && !s->in_s[j]) {
+      s->in_s[j] = 2;
+      cand[(*nc)++] = (int)j;
+    }
+  }
+}
+
 /* One cooperative round over the sorted mobile spheres: move each, then stabilise the
  * greatest self-supporting part of the blocked set; *newly gets how many became STABLE. */
 static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
@@ -531,18 +578,27 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
 {
   gw_status rc = GW_OK;
   view all = {s->cells, NULL, verlet, 1};
+  size_t nc = 0;
   *moved = 0;
   for (size_t k = 0; k < m && rc == GW_OK; k++) {
     size_t i = (size_t)keys[k].i;
     st->moves++;
-    if (verlet && p->lockstep && in_lockstep(p, s, i)) {
+    int m_near = 0, repeat = verlet && p->lockstep && in_lockstep(p, s, i);
+    if (!repeat) {
+      rc = gather(s, &all, s->pos + 3 * i, 1 + p->delta + 2 * p->eps_c, i, &m_near);
+      if (rc != GW_OK) {
+        break;
+      }
+      repeat = p->lockstep && reach_in_lockstep(p, s, i, m_near);
+    }
+    if (repeat) {
       repeat_fall(p, s, i);
       *moved += p->delta;
       st->lockstep_moves++;
       continue;
     }
     gw_advance info;
-    rc = advance_sphere(p, s, &all, i, p->delta, &info);
+    rc = move_sphere(p, s, &all, i, p->delta, m_near, &info);
     *moved += info.moved;
     /* a single free-fall segment of the full step, touching nothing at its end */
     int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
@@ -552,13 +608,14 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
     st->idle_moves += info.moved == 0;
     st->overlap_rejects += info.overlap_rejects;
     st->stuck_moves += info.stuck;
+    note_candidates(p, s, i, s->cand, &nc);
   }
   size_t nb = 0;
   int tri[3];
-  for (size_t k = 0; k < m && rc == GW_OK; k++) {
-    size_t i = (size_t)keys[k].i;
-    if (passes(p, s, i, ALLOW_ANY, tri)) {
-      s->in_s[i] = 1;
+  for (size_t k = 0; k < nc; k++) {
+    size_t i = (size_t)s->cand[k];
+    s->in_s[i] = rc == GW_OK && passes(p, s, i, ALLOW_ANY, tri);
+    if (s->in_s[i]) {
       B[nb++] = (int)i;
     }
   }
