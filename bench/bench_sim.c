@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/resource.h>
 
 #include "gw_sim.h"
 
@@ -27,18 +28,12 @@ static int parse_list(const char *s, double *out, int max)
   return n;
 }
 
-/* Bytes the state and its cell list hold per sphere. */
-static double bytes_per_sphere(void)
+/* Peak resident memory of this process so far, bytes (Linux reports kilobytes). */
+static double peak_bytes(void)
 {
-  return 3 * sizeof(double)              /* pos */
-         + sizeof(long long)             /* id */
-         + 3 * sizeof(int)               /* sup */
-         + 2                             /* mobile, in_s */
-         + 2 * sizeof(int)               /* order, ncont */
-         + GW_MAX_CONTACTS * sizeof(int) /* cont */
-         + sizeof(long long)             /* stamp */
-         + (GW_VERLET_CAP + 1) * sizeof(int) /* vl, nvl */
-         + 3 * sizeof(long);             /* the cell list's links */
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return 1024.0 * (double)ru.ru_maxrss;
 }
 
 int main(int argc, char **argv)
@@ -48,8 +43,7 @@ int main(int argc, char **argv)
   int na = argc > 2 ? parse_list(argv[2], as, 8) : 3;
   int shakes = argc > 3 ? atoi(argv[3]) : 10;
   double delta = argc > 4 ? atof(argv[4]) : 0.02;
-  printf("# bench_sim: delta %g, %d timed shakes per row, one core, CPU time; %.0f B/sphere\n",
-         delta, shakes, bytes_per_sphere());
+  printf("# bench_sim: delta %g, %d timed shakes per row, one core, CPU time\n", delta, shakes);
   printf("%8s %6s %7s %10s %12s %14s %8s %8s\n", "N", "A", "box", "shakes/s", "ms/shake",
          "us/particle-shake", "rounds", "phi");
   for (int a = 0; a < nn; a++) {
@@ -86,5 +80,13 @@ int main(int argc, char **argv)
       gw_sim_state_free(s);
     }
   }
+  double nmax = 0;
+  for (int a = 0; a < nn; a++) {
+    nmax = fmax(nmax, ns[a]);
+  }
+  /* rows run in the order given, so with the largest N last this is its peak (the
+   * program's own few MB included, which overstates small N) */
+  printf("# peak resident memory %.1f MB: %.0f B per sphere of the largest N (%.0f)\n",
+         peak_bytes() / 1e6, peak_bytes() / nmax, nmax);
   return 0;
 }

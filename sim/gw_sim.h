@@ -177,7 +177,7 @@ typedef struct gw_sim_state {
   unsigned char *rigid;   /* n, scratch: fell purely every round since its list was built */
   int *cand;              /* n, scratch: spheres that may pass the stability test this round */
   struct gw_sim_vgrid *vgrid; /* scratch: the cells the Verlet lists are swept from */
-  long long *ffround;     /* n, scratch: last round of a contact-free full free fall (-1 none) */
+  unsigned char *fell;    /* n, scratch: 1 if its latest advance was a contact-free fall by delta */
   long long round;        /* rounds run so far, all recompressions together */
   double *qbuf;           /* qcap x 3, scratch: neighbour centres as unwrapped images */
   int *qidx;              /* qcap, scratch: their indices */

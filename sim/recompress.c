@@ -347,7 +347,7 @@ static size_t start_recompression(const gw_sim_params *p, gw_sim_state *s)
   for (size_t i = 0; i < s->n; i++) {
     int *t = s->sup + 3 * i;
     s->in_s[i] = 0;
-    s->ffround[i] = -1;
+    s->fell[i] = 0;
     s->rigid[i] = 0; /* no list yet to keep */
     if (s->pos[3 * i + 2] <= 0.5 + p->eps_c) {
       s->pos[3 * i + 2] = 0.5; /* within contact of the base: on it */
@@ -501,25 +501,23 @@ static double verlet_skin(const gw_sim_params *p, const gw_sim_state *s)
  * bit for bit.  This skips the search and geometry for the bulk of a falling bed. */
 static int fell_last_round(const gw_sim_params *p, const gw_sim_state *s, size_t i)
 {
-  return s->ffround[i] == s->round - 1 && s->pos[3 * i + 2] - p->delta > 0.5 + p->eps_c;
+  return s->fell[i] && s->pos[3 * i + 2] - p->delta > 0.5 + p->eps_c;
 }
 
 static int in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size_t i)
 {
-  long long r = s->round;
   if (!fell_last_round(p, s, i) || s->nvl[i] < 0) {
     return 0;
   }
   /* j is in lockstep iff it is MOBILE and fell purely this round if already processed,
-   * else last round.  A processed sphere has ffround r or -1, one at rest has -1, so this
-   * is ffround >= r - 1: one array read per neighbour instead of three */
+   * else last round.  Every MOBILE sphere is advanced every round and one at rest has
+   * fell = 0, so that is fell[j]: one byte per neighbour */
   const int *l = s->vl + i * GW_VERLET_CAP;
+  unsigned char all = 1;
   for (int k = 0; k < s->nvl[i]; k++) {
-    if (s->ffround[l[k]] < r - 1) {
-      return 0;
-    }
+    all &= s->fell[l[k]];
   }
-  return 1;
+  return all;
 }
 
 /* The same test on the m neighbours within reach just gathered, when a neighbour further
@@ -531,7 +529,7 @@ static int reach_in_lockstep(const gw_sim_params *p, const gw_sim_state *s, size
     return 0;
   }
   for (int k = 0; k < m; k++) {
-    if (s->ffround[s->qidx[k]] < s->round - 1) {
+    if (!s->fell[s->qidx[k]]) {
       return 0;
     }
   }
@@ -544,7 +542,7 @@ static void repeat_fall(const gw_sim_params *p, gw_sim_state *s, size_t i)
   s->pos[3 * i + 2] -= p->delta; /* exactly what the fall path gives: p0 + delta * (-1) */
   s->ncont[i] = 0;
   s->stamp[i] = s->round;
-  s->ffround[i] = s->round;
+  s->fell[i] = 1;
   s->ties++; /* keep the tie counter where a full advance would leave it */
   s->cells_stale = 1;
 }
@@ -603,7 +601,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
     /* a single free-fall segment of the full step, touching nothing at its end */
     int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
                s->ncont[i] == 0;
-    s->ffround[i] = pure ? s->round : -1;
+    s->fell[i] = (unsigned char)pure;
     s->rigid[i] &= (unsigned char)pure;
     st->idle_moves += info.moved == 0;
     st->overlap_rejects += info.overlap_rejects;
@@ -637,7 +635,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
     size_t i = (size_t)B[k];
     if (s->in_s[i]) {
       s->mobile[i] = 0;
-      s->ffround[i] = -1; /* at rest: never in lockstep (in_lockstep relies on this) */
+      s->fell[i] = 0; /* at rest: never in lockstep (in_lockstep relies on this) */
       (*newly)++;
     }
     s->in_s[i] = 0;
