@@ -7,11 +7,19 @@
  * [-1, 1] because a bond along z can round to 1 + 1e-16, which GSL treats as a domain
  * error; the 3j arguments are twice the angular momenta.  One Legendre call per bond
  * serves every l requested, and e^{i m phi} comes from powers of e^{i phi}, not from
- * atan2 and 2l trigonometric calls.
+ * atan2 and 2l trigonometric calls.  A bond paired with its exact opposite (gw_bonds.rev)
+ * shares that call: Y_lm(-r) = (-1)^l Y_lm(r), with the same bits (checked on 10^6
+ * arguments of GSL 2.7), so only the order of each row's sum changes (by rounding).
  */
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* madvise, for huge pages under big arrays */
+#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_coupling.h>
@@ -62,6 +70,25 @@ static struct gw_w3j *w3j_alloc(int l)
   return t;
 }
 
+/* Zeroed room for a large array, in transparent huge pages where Linux offers them (as in
+ * bonds.c: a first touch of each 4 KiB page is dear on a VM).  Freed with free(). */
+static void *big_zalloc(size_t size)
+{
+#if defined(MADV_HUGEPAGE)
+  const size_t huge = (size_t)2 << 20;
+  if (size >= 4 * huge) {
+    void *p = NULL;
+    size_t round = (size + huge - 1) / huge * huge;
+    if (posix_memalign(&p, huge, round) != 0)
+      return NULL;
+    (void)madvise(p, round, MADV_HUGEPAGE); /* advice only: small pages if refused */
+    memset(p, 0, size);
+    return p;
+  }
+#endif
+  return calloc(size ? size : 1, 1);
+}
+
 void gw_qlm_free(gw_qlm *q)
 {
   if (q) {
@@ -81,8 +108,8 @@ static gw_qlm *qlm_alloc(int l, size_t n)
   q->l = l;
   q->n = n;
   size_t len = (n ? n : 1) * (size_t)(l + 1);
-  q->re = calloc(len, sizeof *q->re);
-  q->im = calloc(len, sizeof *q->im);
+  q->re = big_zalloc(len * sizeof *q->re);
+  q->im = big_zalloc(len * sizeof *q->im);
   q->w3j = w3j_alloc(l);
   if (!q->re || !q->im || !q->w3j) {
     gw_qlm_free(q);
@@ -91,34 +118,55 @@ static gw_qlm *qlm_alloc(int l, size_t n)
   return q;
 }
 
-/* Add w Y_lm(dir) for m = 0..l of every l wanted to the rows of sphere i. */
-static gw_status add_bond(const double dir[3], double w, double *plm, int lmax, int nl,
-                          gw_qlm **q, size_t i)
+/* Y_lm(dir) / e^{i m phi} (the Legendre part) and e^{i m phi} of one bond direction. */
+typedef struct ylm {
+  double *plm;                          /* gsl_sf_legendre_array_n(lmax) */
+  double cm[GW_LMAX + 1], sm[GW_LMAX + 1];
+  size_t index[GW_LMAX + 1][GW_LMAX + 1]; /* where (l, m) sits in plm */
+} ylm;
+
+/* The Legendre functions and phase powers of dir into y. */
+static gw_status ylm_eval(const double dir[3], int lmax, ylm *y)
 {
   double x = fmax(-1.0, fmin(1.0, dir[2]));
-  int st = gsl_sf_legendre_array_e(GSL_SF_LEGENDRE_SPHARM, (size_t)lmax, x, -1.0, plm);
+  int st = gsl_sf_legendre_array_e(GSL_SF_LEGENDRE_SPHARM, (size_t)lmax, x, -1.0, y->plm);
   if (st != GSL_SUCCESS)
     return gw_error(GW_ERR_NUMERIC, "Legendre functions failed at cos theta = %g: %s", x,
                     gsl_strerror(st));
   // e^{i m phi} by powers of e^{i phi} = (x + i y) / rho; a bond along z has phi = 0
   double rho = hypot(dir[0], dir[1]), c1 = rho > 0.0 ? dir[0] / rho : 1.0;
-  double s1 = rho > 0.0 ? dir[1] / rho : 0.0, cm[GW_LMAX + 1], sm[GW_LMAX + 1];
-  cm[0] = 1.0;
-  sm[0] = 0.0;
+  double s1 = rho > 0.0 ? dir[1] / rho : 0.0;
+  y->cm[0] = 1.0;
+  y->sm[0] = 0.0;
   for (int m = 1; m <= lmax; m++) {
-    cm[m] = cm[m - 1] * c1 - sm[m - 1] * s1;
-    sm[m] = sm[m - 1] * c1 + cm[m - 1] * s1;
+    y->cm[m] = y->cm[m - 1] * c1 - y->sm[m - 1] * s1;
+    y->sm[m] = y->sm[m - 1] * c1 + y->cm[m - 1] * s1;
   }
+  return GW_OK;
+}
+
+/* Add w Y_lm for m = 0..l of every l wanted to the rows of sphere i; odd (nonzero) adds
+ * Y_lm(-dir) = (-1)^l Y_lm(dir) instead: what evaluating -dir gives, since GSL's P_l^m(-x)
+ * is (-1)^(l+m) P_l^m(x) bit for bit and sign flips round exactly. */
+static void ylm_add(const ylm *y, double w, int odd, int nl, gw_qlm **q, size_t i)
+{
   for (int k = 0; k < nl; k++) {
     int l = q[k]->l;
     double *re = q[k]->re + i * (size_t)(l + 1), *im = q[k]->im + i * (size_t)(l + 1);
-    for (int m = 0; m <= l; m++) {
-      double p = w * plm[gsl_sf_legendre_array_index((size_t)l, (size_t)m)];
-      re[m] += p * cm[m];
-      im[m] += p * sm[m];
+    if (odd && (l & 1)) {
+      for (int m = 0; m <= l; m++) {
+        double p = w * y->plm[y->index[l][m]];
+        re[m] -= p * y->cm[m];
+        im[m] -= p * y->sm[m];
+      }
+    } else {
+      for (int m = 0; m <= l; m++) {
+        double p = w * y->plm[y->index[l][m]];
+        re[m] += p * y->cm[m];
+        im[m] += p * y->sm[m];
+      }
     }
   }
-  return GW_OK;
 }
 
 /* Divide the rows of sphere i by the weight sum (NaN without bonds). */
@@ -149,25 +197,77 @@ static gw_status qlm_alloc_set(size_t n, int nl, const int *l, gw_qlm **out, int
   return GW_OK;
 }
 
+/* The bonds of sphere i into the rows, each pair of opposite bonds evaluated once (by its
+ * first bond, which also adds to the partner's row: that row is finished later), then row
+ * i, now complete, normalised. */
+static gw_status qlm_row(const gw_bonds *b, size_t i, int lmax, ylm *y, int nl, gw_qlm **q)
+{
+  double wsum = 0.0;
+  for (size_t a = b->start[i]; a < b->start[i + 1]; a++) {
+    wsum += b->w[a];
+    size_t j = (size_t)b->nb[a], p = SIZE_MAX;
+    if (b->rev && b->rev[a] >= 0) {
+      p = b->start[j] + (size_t)b->rev[a];
+      if (p < a)
+        continue; /* added with its partner */
+    }
+    gw_status st = ylm_eval(b->dir + 3 * a, lmax, y);
+    if (st != GW_OK)
+      return st;
+    ylm_add(y, b->w[a], 0, nl, q, i);
+    if (p != SIZE_MAX)
+      ylm_add(y, b->w[p], 1, nl, q, j);
+  }
+  normalise_row(nl, q, i, wsum);
+  return GW_OK;
+}
+
+#if defined(__GNUC__)
+#define QLM_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define QLM_PREFETCH(p) ((void)(p))
+#endif
+
+/* Ask early for what the pairs of row i will read out of order (partner weights and
+ * rows; the row starts they need one row earlier still): the rows of a random
+ * numbering are far apart, and waiting for each miss cost more than the Legendre calls. */
+static void qlm_prefetch(const gw_bonds *b, size_t i, size_t i2, int nl, gw_qlm **q)
+{
+  if (!b->rev || i2 >= b->n)
+    return;
+  for (size_t a = b->start[i2]; a < b->start[i2 + 1]; a++)
+    QLM_PREFETCH(b->start + b->nb[a]);
+  for (size_t a = b->start[i]; a < b->start[i + 1]; a++) {
+    size_t j = (size_t)b->nb[a];
+    if (b->rev[a] < 0 || j <= i)
+      continue;
+    QLM_PREFETCH(b->w + b->start[j] + (size_t)b->rev[a]);
+    for (int k = 0; k < nl; k++) {
+      QLM_PREFETCH(q[k]->re + j * (size_t)(q[k]->l + 1));
+      QLM_PREFETCH(q[k]->im + j * (size_t)(q[k]->l + 1));
+    }
+  }
+}
+
 gw_status gw_qlm_compute(const gw_bonds *b, int nl, const int *l, gw_qlm **out)
 {
   int lmax;
+  ylm y;
   gw_status st = qlm_alloc_set(b->n, nl, l, out, &lmax);
-  double *plm = st == GW_OK ? malloc(gsl_sf_legendre_array_n((size_t)lmax) * sizeof *plm) : NULL;
-  if (st == GW_OK && !plm)
+  y.plm = st == GW_OK ? malloc(gsl_sf_legendre_array_n((size_t)lmax) * sizeof *y.plm) : NULL;
+  if (st == GW_OK && !y.plm)
     st = gw_error(GW_ERR_NOMEM, "out of memory for Legendre functions");
+  for (int a = 0; a <= lmax; a++)
+    for (int m = 0; m <= a; m++)
+      y.index[a][m] = gsl_sf_legendre_array_index((size_t)a, (size_t)m);
   // the default GSL handler aborts; errors are reported through the status instead
   gsl_error_handler_t *old = gsl_set_error_handler_off();
   for (size_t i = 0; st == GW_OK && i < b->n; i++) {
-    double wsum = 0.0;
-    for (size_t a = b->start[i]; st == GW_OK && a < b->start[i + 1]; a++) {
-      st = add_bond(b->dir + 3 * a, b->w[a], plm, lmax, nl, out, i);
-      wsum += b->w[a];
-    }
-    normalise_row(nl, out, i, wsum);
+    qlm_prefetch(b, i + 1, i + 2, nl, out);
+    st = qlm_row(b, i, lmax, &y, nl, out);
   }
   gsl_set_error_handler(old);
-  free(plm);
+  free(y.plm);
   if (st != GW_OK)
     for (int k = 0; k < nl; k++) {
       gw_qlm_free(out[k]);

@@ -48,6 +48,8 @@ typedef struct gw_bonds {
   double *dir;   /* start[n] x 3, unit vectors from the sphere to the neighbour (image) */
   double *w;     /* start[n], weights (1, or face area over the sphere faces' area) */
   double wmin;   /* bonds with w < wmin are no neighbours for averages and solid bonds */
+  int32_t *rev;  /* start[n] or NULL: position in row nb[k] of the opposite bond, whose
+                    direction is exactly -dir[k], or -1 (q_lm then evaluates Y_lm once a pair) */
 } gw_bonds;
 
 /* Default bond parameters (12 nearest). */

@@ -7,6 +7,8 @@
 #include <math.h>
 
 #include <gsl/gsl_rng.h>
+#include <gsl/gsl_sf_coupling.h>
+#include <gsl/gsl_sf_legendre.h>
 
 #include "gw_lattices.h"
 #include "order.h"
@@ -538,6 +540,242 @@ static void test_global_and_errors(void **state)
   gw_frame_free(f);
 }
 
+/* ---------------------------------------- the fast paths against brute force */
+
+/* One neighbour of the brute-force search. */
+typedef struct brute_nb {
+  double r2, d[3];
+  size_t j;
+} brute_nb;
+
+static int brute_cmp(const void *a, const void *b)
+{
+  const brute_nb *x = a, *y = b;
+  if (x->r2 != y->r2)
+    return x->r2 < y->r2 ? -1 : 1;
+  return (x->j > y->j) - (x->j < y->j);
+}
+
+/* Every other sphere within r of sphere i, by minimum image from its wrapped centre,
+ * sorted by (distance, index): the neighbour order gw_bonds_build defines. */
+static size_t brute_near(const gw_frame *f, size_t i, double r, brute_nb *out)
+{
+  double q[3] = {f->pos[3 * i], f->pos[3 * i + 1], f->pos[3 * i + 2]};
+  gw_box_wrap(&f->box, q);
+  size_t m = 0;
+  for (size_t j = 0; j < f->n; j++) {
+    double *d = out[m].d;
+    for (int c = 0; c < 3; c++)
+      d[c] = f->pos[3 * j + c] - q[c];
+    if (fabs(d[0]) > 0.5 * f->box.lx)
+      d[0] -= f->box.lx * nearbyint(d[0] / f->box.lx);
+    if (fabs(d[1]) > 0.5 * f->box.ly)
+      d[1] -= f->box.ly * nearbyint(d[1] / f->box.ly);
+    out[m].r2 = d[2] * d[2] + d[0] * d[0] + d[1] * d[1];
+    out[m].j = j;
+    m += j != i && out[m].r2 <= r * r;
+  }
+  qsort(out, m, sizeof *out, brute_cmp);
+  return m;
+}
+
+/* Bonds of mode text on f equal the O(N^2) search: the same neighbours in the same order
+ * (ties in distance to the lower index) and the same directions. */
+static void check_near_bonds(const gw_frame *f, const char *text)
+{
+  gw_bond_params bp = gw_bond_params_default();
+  assert_int_equal(gw_bond_mode_parse(text, &bp), GW_OK);
+  gw_bonds *b;
+  assert_int_equal(gw_bonds_build(&bp, f, NULL, &b), GW_OK);
+  brute_nb *nb = malloc(f->n * sizeof *nb);
+  double rmax = 0.5 * fmin(f->box.lx, f->box.ly);
+  for (size_t i = 0; i < f->n; i++) {
+    size_t m = brute_near(f, i, bp.mode == GW_NB_CUTOFF ? bp.cutoff : rmax, nb);
+    if (bp.mode == GW_NB_NEAREST && m > (size_t)bp.nnn)
+      m = (size_t)bp.nnn;
+    assert_int_equal(b->start[i + 1] - b->start[i], m);
+    for (size_t a = 0; a < m; a++) {
+      size_t k = b->start[i] + a;
+      const double *d = nb[a].d;
+      double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      assert_int_equal(b->nb[k], nb[a].j);
+      for (int c = 0; c < 3; c++)
+        assert_near(b->dir[3 * k + c], d[c] / len, 1e-15);
+    }
+  }
+  free(nb);
+  gw_bonds_free(b);
+}
+
+/* Y_lm(dir) straight from GSL's single-(l, m) function and atan2: no shared code with
+ * gw_qlm_compute's array call and phase powers. */
+static void brute_ylm(int l, int m, const double dir[3], double *re, double *im)
+{
+  double x = fmax(-1.0, fmin(1.0, dir[2])), phi = atan2(dir[1], dir[0]);
+  double p = gsl_sf_legendre_sphPlm(l, m, x);
+  *re = p * cos(m * phi);
+  *im = p * sin(m * phi);
+}
+
+/* Normalised w_l from full q_lm (m = -l..l) by the definition. */
+static double brute_wl(int l, const double *re, const double *im)
+{
+  double fr[2 * GW_LMAX + 1], fi[2 * GW_LMAX + 1], n2 = 0.0, s = 0.0;
+  for (int m = -l; m <= l; m++) {
+    double sg = (m < 0 && (-m) % 2) ? -1.0 : 1.0;
+    fr[l + m] = m >= 0 ? re[m] : sg * re[-m];
+    fi[l + m] = m >= 0 ? im[m] : -sg * im[-m];
+    n2 += fr[l + m] * fr[l + m] + fi[l + m] * fi[l + m];
+  }
+  for (int m1 = -l; m1 <= l; m1++)
+    for (int m2 = -l; m2 <= l; m2++) {
+      int m3 = -m1 - m2;
+      if (m3 < -l || m3 > l)
+        continue;
+      double c = gsl_sf_coupling_3j(2 * l, 2 * l, 2 * l, 2 * m1, 2 * m2, 2 * m3);
+      double ar = fr[l + m1] * fr[l + m2] - fi[l + m1] * fi[l + m2];
+      double ai = fr[l + m1] * fi[l + m2] + fi[l + m1] * fr[l + m2];
+      s += c * (ar * fr[l + m3] - ai * fi[l + m3]);
+    }
+  return s / (n2 * sqrt(n2));
+}
+
+/* q_lm, q_l and w_l (l = 2..12) of bonds b equal direct per-bond sums; every pairing of
+ * opposite bonds is mutual and exactly opposite. */
+static void check_qlm_brute(const gw_bonds *b)
+{
+  for (size_t i = 0; b->rev && i < b->n; i++)
+    for (size_t k = b->start[i]; k < b->start[i + 1]; k++) {
+      if (b->rev[k] < 0)
+        continue;
+      size_t j = (size_t)b->nb[k], p = b->start[j] + (size_t)b->rev[k];
+      assert_true(p < b->start[j + 1]);
+      assert_int_equal(b->nb[p], i);
+      assert_int_equal(b->start[i] + (size_t)b->rev[p], k);
+      for (int c = 0; c < 3; c++)
+        assert_true(b->dir[3 * p + c] == -b->dir[3 * k + c]);
+    }
+  int ls[NL];
+  gw_qlm *q[NL];
+  for (int k = 0; k < NL; k++)
+    ls[k] = GW_LMIN + k;
+  assert_int_equal(gw_qlm_compute(b, NL, ls, q), GW_OK);
+  for (int k = 0; k < NL; k++) {
+    int l = ls[k];
+    for (size_t i = 0; i < b->n; i++) {
+      double re[GW_LMAX + 1] = {0}, im[GW_LMAX + 1] = {0}, wsum = 0.0, n2 = 0.0;
+      for (size_t a = b->start[i]; a < b->start[i + 1]; a++) {
+        wsum += b->w[a];
+        for (int m = 0; m <= l; m++) {
+          double yr, yi;
+          brute_ylm(l, m, b->dir + 3 * a, &yr, &yi);
+          re[m] += b->w[a] * yr;
+          im[m] += b->w[a] * yi;
+        }
+      }
+      if (!(wsum > 0.0)) {
+        assert_true(isnan(gw_qlm_ql(q[k], i)));
+        continue;
+      }
+      for (int m = 0; m <= l; m++) {
+        re[m] /= wsum;
+        im[m] /= wsum;
+        assert_near(q[k]->re[i * (size_t)(l + 1) + (size_t)m], re[m], 1e-13);
+        assert_near(q[k]->im[i * (size_t)(l + 1) + (size_t)m], im[m], 1e-13);
+        n2 += (m ? 2.0 : 1.0) * (re[m] * re[m] + im[m] * im[m]);
+      }
+      double ql = sqrt(4.0 * 3.14159265358979323846 / (2 * l + 1) * n2);
+      assert_near(gw_qlm_ql(q[k], i), ql, 1e-12);
+      if (ql > 1e-3) // w_l is 0/0 where q_l vanishes
+        assert_near(gw_qlm_wl(q[k], i), brute_wl(l, re, im), 1e-10);
+    }
+    gw_qlm_free(q[k]);
+  }
+}
+
+/* A loose random bed with centres on the periodic edges, at x = 0, just below lx, in a
+ * corner, and two outside the box (unwrapped), whose bonds cannot pair exactly. */
+static gw_frame *edge_bed(gsl_rng *rng, size_t n)
+{
+  gw_frame *f = gw_frame_alloc();
+  f->box.lx = 8.0;
+  f->box.ly = 7.0;
+  gw_lat_rsa(f, rng, n, 0.5, 12.0);
+  double edge[5][2] = {{0.0, 3.3}, {nextafter(8.0, 0.0), 1.1}, {0.0, 0.0}, {-0.25, 5.0},
+                       {8.3, 6.9}};
+  for (int k = 0; k < 5; k++) {
+    f->pos[3 * (size_t)k] = edge[k][0];
+    f->pos[3 * (size_t)k + 1] = edge[k][1];
+  }
+  return f;
+}
+
+/* fcc of cube edge 2 with integer centres: every distance squared is an exact integer, so
+ * the 12 nearest tie at 2, the next 6 at 4 (13nn picks among tied spheres by index) and
+ * 24 at 6; the sites at x = 0 and y = 0 sit on the periodic edges. */
+static gw_frame *integer_fcc(int m, int nz)
+{
+  static const int basis[4][3] = {{0, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}};
+  gw_frame *f = gw_frame_alloc();
+  gw_frame_resize(f, 4 * (size_t)m * (size_t)m * (size_t)nz);
+  f->box.lx = f->box.ly = 2.0 * m;
+  size_t i = 0;
+  for (int z = 0; z < nz; z++)
+    for (int y = 0; y < m; y++)
+      for (int x = 0; x < m; x++)
+        for (int s = 0; s < 4; s++, i++) {
+          f->pos[3 * i] = 2 * x + basis[s][0];
+          f->pos[3 * i + 1] = 2 * y + basis[s][1];
+          f->pos[3 * i + 2] = 1 + 2 * z + basis[s][2];
+        }
+  return f;
+}
+
+/* The sorted-grid neighbour search, the selection of the nearest and the pairwise Y_lm
+ * against O(N^2) neighbours and direct sums: a random bed with spheres on and beyond the
+ * periodic edges, exact ties in a perfect lattice, and fewer spheres than neighbours. */
+static void test_fast_paths_brute(void **state)
+{
+  (void)state;
+  const char *modes[] = {"12nn", "13nn", "19nn", "1nn", "cutoff:1.4", "cutoff:2.9"};
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 77);
+  gw_frame *fr[3] = {edge_bed(rng, 300), integer_fcc(4, 4), gw_frame_alloc()};
+  fr[2]->box.lx = fr[2]->box.ly = 6.0;
+  gw_lat_rsa(fr[2], rng, 7, 0.5, 3.0);
+  for (int k = 0; k < 3; k++)
+    for (size_t a = 0; a < sizeof modes / sizeof *modes; a++) {
+      check_near_bonds(fr[k], modes[a]);
+      gw_bond_params bp = gw_bond_params_default();
+      assert_int_equal(gw_bond_mode_parse(modes[a], &bp), GW_OK);
+      gw_bonds *b;
+      assert_int_equal(gw_bonds_build(&bp, fr[k], NULL, &b), GW_OK);
+      check_qlm_brute(b);
+      gw_bonds_free(b);
+    }
+  // Voronoi faces, weighted and not, through the same sums
+  for (int k = 0; k < 2; k++) {
+    if (k == 0)
+      for (int e = 3; e < 5; e++) // the Voronoi cells want centres in the box
+        gw_box_wrap(&fr[0]->box, fr[0]->pos + 3 * e);
+    gw_voronoi_params vp = gw_voronoi_params_default();
+    gw_voronoi *v;
+    assert_int_equal(gw_voronoi_compute(&vp, fr[k], &v), GW_OK);
+    for (int w = 0; w < 2; w++) {
+      gw_bond_params bp = gw_bond_params_default();
+      bp.mode = w ? GW_NB_VORONOI_WEIGHTED : GW_NB_VORONOI;
+      gw_bonds *b;
+      assert_int_equal(gw_bonds_build(&bp, fr[k], v, &b), GW_OK);
+      check_qlm_brute(b);
+      gw_bonds_free(b);
+    }
+    gw_voronoi_free(v);
+  }
+  for (int k = 0; k < 3; k++)
+    gw_frame_free(fr[k]);
+  gsl_rng_free(rng);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -545,7 +783,7 @@ int main(void)
       cmocka_unit_test(test_cubic_magnitudes),  cmocka_unit_test(test_lattices_all_modes),
       cmocka_unit_test(test_bcc_minkowski),     cmocka_unit_test(test_noisy_fcc),
       cmocka_unit_test(test_solid_and_classes), cmocka_unit_test(test_crystal_front),
-      cmocka_unit_test(test_global_and_errors),
+      cmocka_unit_test(test_global_and_errors), cmocka_unit_test(test_fast_paths_brute),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
