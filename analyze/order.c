@@ -11,20 +11,15 @@
  * shares that call: Y_lm(-r) = (-1)^l Y_lm(r), with the same bits (checked on 10^6
  * arguments of GSL 2.7), so only the order of each row's sum changes (by rounding).
  */
-#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
-#define _DEFAULT_SOURCE /* madvise, for huge pages under big arrays */
-#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_coupling.h>
 #include <gsl/gsl_sf_legendre.h>
 
+#include "nbgrid.h"
 #include "order.h"
 
 #define ORDER_PI 3.14159265358979323846
@@ -70,23 +65,15 @@ static struct gw_w3j *w3j_alloc(int l)
   return t;
 }
 
-/* Zeroed room for a large array, in transparent huge pages where Linux offers them (as in
- * bonds.c: a first touch of each 4 KiB page is dear on a VM).  Freed with free(). */
+/* Zeroed room for a large array (gw_big_alloc: huge pages where Linux offers them, since a
+ * first touch of each 4 KiB page is dear on a VM).  Freed with free(). */
 static void *big_zalloc(size_t size)
 {
-#if defined(MADV_HUGEPAGE)
-  const size_t huge = (size_t)2 << 20;
-  if (size >= 4 * huge) {
-    void *p = NULL;
-    size_t round = (size + huge - 1) / huge * huge;
-    if (posix_memalign(&p, huge, round) != 0)
-      return NULL;
-    (void)madvise(p, round, MADV_HUGEPAGE); /* advice only: small pages if refused */
-    memset(p, 0, size);
-    return p;
+  void *p = gw_big_alloc(size);
+  if (p) {
+    memset(p, 0, size ? size : 1);
   }
-#endif
-  return calloc(size ? size : 1, 1);
+  return p;
 }
 
 void gw_qlm_free(gw_qlm *q)

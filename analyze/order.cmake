@@ -10,6 +10,7 @@ add_library(gw_order STATIC
   ${CMAKE_CURRENT_LIST_DIR}/fields.c
   ${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bonds.c
+  ${CMAKE_CURRENT_LIST_DIR}/nbgrid.c
   ${CMAKE_CURRENT_LIST_DIR}/order.c
   ${CMAKE_CURRENT_LIST_DIR}/classes.c)
 target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_LIST_DIR})
