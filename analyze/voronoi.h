@@ -28,6 +28,8 @@ typedef struct gw_voronoi_params {
   double face_threshold; /* faces below this fraction of the cell surface are not
                             neighbours (default 1e-8); weights still include them */
   int keep_faces;        /* store the faces (default 1); 0 keeps volumes and flags only */
+  long slab_spheres;     /* most spheres per horizontal slab triangulated at a time; 0
+                            (default): n / 25000 slabs, at least 1 and at most 4 */
 } gw_voronoi_params;
 
 /* One face of a cell.  Its normal points from the sphere to the neighbour's image,
@@ -42,8 +44,9 @@ typedef struct gw_vface {
 typedef struct gw_voronoi {
   size_t n;            /* spheres */
   double lx, ly, ztop; /* the cut box [0, lx) x [0, ly) x [0, ztop] */
-  double halo[3];      /* image layer widths used: sides, below the base, above the top */
-  int widenings;       /* times the halo had to be widened */
+  double halo[3];      /* image layer widths used: sides (widest slab), below the base,
+                          above the top */
+  int widenings;       /* times the halo had to be widened (most of any slab) */
   double *pos;         /* n x 3, centres wrapped into the box (the faces refer to these) */
   double *volume;      /* n, cell volumes */
   double *area;        /* n, cell surface areas (base and top faces included) */
@@ -55,7 +58,8 @@ typedef struct gw_voronoi {
   double face_threshold; /* the relative threshold used */
 } gw_voronoi;
 
-/* Default parameters (halo 2, top margin 0.5, face threshold 1e-8, faces kept). */
+/* Default parameters (halo 2, top margin 0.5, face threshold 1e-8, faces kept, automatic
+ * slabs). */
 gw_voronoi_params gw_voronoi_params_default(void);
 
 /* Compute the cells of frame f; at least one sphere, all centres finite with z > 0. */

@@ -5,8 +5,8 @@
  * real centres are triangulated together with image points that carry their original ids:
  * x-y periodic images, mirror images across the base z = 0 and across the top plane
  * z = ztop.  The bisector of a centre and its own mirror is exactly the plane, so the base
- * and top become cell faces with no clipping code, and for points inside the slab the
- * mirrors never beat the originals, so the cells inside the slab are the true ones.
+ * and top become cell faces with no clipping code, and for points inside the cut box the
+ * mirrors never beat the originals, so the cells inside the box are the true ones.
  *
  * Images are only inserted within a layer around the box, its width kept separately for
  * the sides, below the base and above the top (where a loose surface needs the most).  A
@@ -16,6 +16,17 @@
  * if one sticks out, the images of a wider shell are inserted (the triangulation is
  * incremental) and the check repeated.  Dense beds need one pass; a handful of spheres in
  * a wide box needs a few.
+ *
+ * Large beds are triangulated in horizontal slabs, one at a time, so that only one slab's
+ * triangulation is ever held.  A slab owns the centres with heights in [z0, z1) and
+ * inserts, besides their images, every centre and image within a margin below z0 and
+ * above z1; the layer test above then simply counts its widths from z0 and z1 instead of
+ * the base and the top plane (except at the base and the top, where the mirrors are), so
+ * every owned cell is exactly the one of the whole bed.  Only owned cells are summed;
+ * their results are kept in the spatial order, compactly, and the triangulation is freed
+ * before the next slab.  The margins cost insertions, so slabs are few and thick: the
+ * boundaries are at quantiles of the heights, and each slab starts from the widths the
+ * previous one needed.
  *
  * Faces are summed tetrahedron by tetrahedron: each contributes one fan triangle to the
  * polygon of each of its six edges, the polygon's order coming exactly from the cells'
@@ -42,6 +53,10 @@
 #include <new>
 #include <utility>
 #include <vector>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "voronoi.h"
 
@@ -79,39 +94,58 @@ Image decode(uint64_t c)
   return im;
 }
 
-bool is_real(uint64_t c) { return (c >> 32) == encode(0, 0, 0, 0) >> 32; }
-
-/* Widths of the image layer: around the sides, below the base, above the top plane. */
+/* Widths of the image layer: around the sides, below and above the slab's planes. */
 struct Halo {
   double side, base, top;
 };
 
-/* The box, the centres wrapped into it, and the current halo. */
+/* One horizontal slab of the bed: the spheres it owns, a range of the spatial order. */
+struct Slab {
+  size_t k0, k1;     /* owned spheres k0 .. k1 - 1 */
+  double zmin, zmax; /* lowest and highest owned centre */
+  double zlo, zhi;   /* the planes its layer widths count from: the base or its lower
+                        boundary, the top plane or its upper boundary */
+};
+
+/* The box, the centres wrapped into it, the slab being triangulated and its halo. */
 struct Geometry {
   size_t n;
   double lx, ly, ztop;
   Halo halo;
-  const double *pos;   /* n x 3, wrapped, in spatial order */
-  const size_t *orig;  /* n, the frame's index of each sphere in that order */
+  const double *pos;              /* n x 3, wrapped, in spatial order */
+  const size_t *orig;             /* n, the frame's index of each sphere in that order */
+  const std::vector<Slab> *slabs; /* all slabs, bottom up */
+  Slab slab;                      /* the one being triangulated */
+  uint64_t own0, own1;            /* image codes of its own centres are [own0, own1) */
 };
 
-/* True when (x, y, z) lies in the cut box widened by h on every side. */
+/* True when image code c is a centre owned by the slab being triangulated. */
+bool is_owned(const Geometry &g, uint64_t c) { return c >= g.own0 && c < g.own1; }
+
+/* True when (x, y, z) lies in the slab's layer: the box, and its planes, widened by h. */
 bool in_halo(const Geometry &g, const Halo &h, double x, double y, double z)
 {
   return x >= -h.side && x <= g.lx + h.side && y >= -h.side && y <= g.ly + h.side &&
-         z >= -h.base && z <= g.ztop + h.top;
+         z >= g.slab.zlo - h.base && z <= g.slab.zhi + h.top;
 }
 
-/* Append every image of centre i in the widened box of g.halo but not in that of hold
+/* Append centre i and every image of it in the layer of g.halo but not in that of hold
  * (nullptr: none). */
 void add_images(const Geometry &g, const Halo *hold, long i,
                 std::vector<std::pair<Point, uint64_t>> &pts)
 {
   const double *p = g.pos + 3 * i;
   const Halo &h = g.halo;
+  if (in_halo(g, h, p[0], p[1], p[2]) && !(hold && in_halo(g, *hold, p[0], p[1], p[2]))) {
+    pts.push_back(std::make_pair(Point(p[0], p[1], p[2]), encode(i, 0, 0, 0)));
+  }
   int kx = (int)std::ceil(h.side / g.lx), ky = (int)std::ceil(h.side / g.ly);
   double zs[3] = {p[2], -p[2], 2.0 * g.ztop - p[2]};
   for (int mz = 0; mz < 3; mz++) {
+    // most centres of a thin slab's neighbours have no image in it at all
+    if (zs[mz] < g.slab.zlo - h.base || zs[mz] > g.slab.zhi + h.top) {
+      continue;
+    }
     for (int sy = -ky; sy <= ky; sy++) {
       double y = p[1] + sy * g.ly;
       for (int sx = -kx; sx <= kx; sx++) {
@@ -125,40 +159,66 @@ void add_images(const Geometry &g, const Halo *hold, long i,
   }
 }
 
-/* The real vertex of every sphere; a sphere without one coincides with another. */
-gw_status real_vertices(const Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh)
+/* True when some image of slab t's centres (itself, or a mirror) can lie in [lo, hi]. */
+bool reaches(const Slab &t, double lo, double hi, double ztop)
 {
-  vh.assign(g.n, DT::Vertex_handle());
-  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
-    if (is_real(v->info())) {
-      vh[(size_t)decode(v->info()).id] = v;
+  return (t.zmax >= lo && t.zmin <= hi) || (-t.zmin >= lo && -t.zmax <= hi) ||
+         (2.0 * ztop - t.zmin >= lo && 2.0 * ztop - t.zmax <= hi);
+}
+
+/* Insert the centres and images between halo hold and g.halo (hold nullptr: none yet),
+ * looking only at the slabs that can have images in the layer. */
+void insert_shell(const Geometry &g, const Halo *hold, DT &dt)
+{
+  double lo = g.slab.zlo - g.halo.base, hi = g.slab.zhi + g.halo.top;
+  size_t m = g.slab.k1 - g.slab.k0;
+  std::vector<std::pair<Point, uint64_t>> pts;
+  pts.reserve(!hold ? m + m / 4 : m / 8);
+  for (const Slab &t : *g.slabs) {
+    if (reaches(t, lo, hi, g.ztop)) {
+      for (size_t k = t.k0; k < t.k1; k++) {
+        add_images(g, hold, (long)k, pts);
+      }
     }
   }
-  for (size_t i = 0; i < g.n; i++) {
-    if (vh[i] == DT::Vertex_handle()) {
-      const double *p = g.pos + 3 * i;
+  dt.insert(pts.begin(), pts.end());
+}
+
+/* The vertex of every owned sphere; a sphere without one coincides with another. */
+gw_status real_vertices(const Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh)
+{
+  size_t k0 = g.slab.k0;
+  vh.assign(g.slab.k1 - k0, DT::Vertex_handle());
+  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
+    if (is_owned(g, v->info())) {
+      vh[(size_t)decode(v->info()).id - k0] = v;
+    }
+  }
+  for (size_t k = 0; k < vh.size(); k++) {
+    if (vh[k] == DT::Vertex_handle()) {
+      const double *p = g.pos + 3 * (k0 + k);
       long j = decode(dt.nearest_vertex(Point(p[0], p[1], p[2]))->info()).id;
       return gw_error(GW_ERR_ARG, "spheres %zu and %zu have the same centre (%g, %g, %g)",
-                      g.orig[i], g.orig[(size_t)j], p[0], p[1], p[2]);
+                      g.orig[k0 + k], g.orig[(size_t)j], p[0], p[1], p[2]);
     }
   }
   return GW_OK;
 }
 
-/* True when some vertex of cell c is a real centre. */
-bool touches_real(const DT::Cell_handle &c)
+/* True when some vertex of cell c is an owned centre. */
+bool touches_owned(const Geometry &g, const DT::Cell_handle &c)
 {
   for (int k = 0; k < 4; k++) {
-    if (is_real(c->vertex(k)->info())) {
+    if (is_owned(g, c->vertex(k)->info())) {
       return true;
     }
   }
   return false;
 }
 
-/* Circumcentres of the cells around real vertices (indexed by cell info) and the halo
- * they need: how far their circumspheres reach out of the cut box on each side; infinity
- * if a real vertex is on the hull. */
+/* Circumcentres of the cells around owned vertices (indexed by cell info) and the halo
+ * they need: how far their circumspheres reach out of the box and the slab's planes on
+ * each side; infinity if an owned vertex is on the hull. */
 Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
 {
   Halo need = {0.0, 0.0, 0.0};
@@ -166,12 +226,12 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     c->info() = -1;
     if (dt.is_infinite(c)) {
-      if (touches_real(c)) {
+      if (touches_owned(g, c)) {
         need.side = need.base = need.top = INFINITY;
       }
       continue;
     }
-    if (!touches_real(c)) {
+    if (!touches_owned(g, c)) {
       continue;
     }
     Point o = dt.dual(c);
@@ -180,16 +240,16 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
     for (double d : side) {
       need.side = std::fmax(need.side, d);
     }
-    need.base = std::fmax(need.base, r - o.z());
-    need.top = std::fmax(need.top, o.z() + r - g.ztop);
+    need.base = std::fmax(need.base, r - o.z() + g.slab.zlo);
+    need.top = std::fmax(need.top, o.z() + r - g.slab.zhi);
     c->info() = (long)cc.size();
     cc.push_back(o);
   }
   return need;
 }
 
-/* One face of a real cell while it is summed: the neighbouring vertex's image code (unique
- * per vertex) and the area so far. */
+/* One face of an owned cell while it is summed: the neighbouring vertex's image code
+ * (unique per vertex) and the area so far. */
 struct Slot {
   uint64_t w;
   double area;
@@ -197,11 +257,11 @@ struct Slot {
 
 const int kSlots = 24; /* faces held per cell before it falls back to edge circulation */
 
-/* Per-sphere face accumulators; a cell with more faces than kSlots overflows. */
+/* Face accumulators of a slab's own spheres; a cell with more faces than kSlots overflows. */
 struct FaceSums {
-  std::vector<Slot> slot;     /* n x kSlots */
-  std::vector<int> count;     /* n, slots used; -1 once overflowed */
-  std::vector<double> vol;    /* n, cell volumes: pyramids on the faces, apex at the centre */
+  std::vector<Slot> slot;     /* m x kSlots */
+  std::vector<int> count;     /* m, slots used; -1 once overflowed */
+  std::vector<double> vol;    /* m, cell volumes: pyramids on the faces, apex at the centre */
   void add(long i, uint64_t w, double a, double h)
   {
     int &c = count[(size_t)i];
@@ -249,32 +309,45 @@ int next_facet(int ia, int ib, int ix, int iy)
 }
 
 /* Add cell c's part of the areas of the faces dual to its six edges (fan from vertex a). */
-void cell_face_parts(const DT::Cell_handle &c, const std::vector<Point> &cc, FaceSums &fs)
+void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vector<Point> &cc,
+                     FaceSums &fs)
 {
   static const int edges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
                                   {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+  // the vertices once: the stores into fs would otherwise make every edge reload them
+  const void *addr[4];
+  const Point *pt[4];
+  uint64_t code[4];
+  bool own[4];
+  for (int k = 0; k < 4; k++) {
+    DT::Vertex_handle v = c->vertex(k);
+    addr[k] = &*v;
+    pt[k] = &v->point();
+    code[k] = v->info();
+    own[k] = is_owned(g, code[k]);
+  }
   const Point &o = cc[(size_t)c->info()];
+  long k0 = (long)g.slab.k0;
   for (const int *e : edges) {
-    // every cell around an edge must turn the same way and fan from the same end: take
-    // the edge from the vertex at the lower address
     int ia = e[0], ib = e[1];
-    if (std::less<const void *>()(&*c->vertex(ib), &*c->vertex(ia))) {
-      std::swap(ia, ib);
-    }
-    DT::Vertex_handle a = c->vertex(ia), b = c->vertex(ib);
-    bool ra = is_real(a->info()), rb = is_real(b->info());
-    if (!ra && !rb) {
+    if (!own[ia] && !own[ib]) {
       continue;
     }
-    const Point &q = cc[(size_t)c->neighbor(next_facet(ia, ib, e[2], e[3]))->info()];
-    K::Vector_3 n = b->point() - a->point();
-    double len = std::sqrt(n.squared_length());
-    double part = 0.5 * (CGAL::cross_product(o - a->point(), q - a->point()) * n) / len;
-    if (ra) {
-      fs.add(decode(a->info()).id, b->info(), part, 0.5 * len);
+    // every cell around an edge must turn the same way and fan from the same end: take
+    // the edge from the vertex at the lower address
+    if (std::less<const void *>()(addr[ib], addr[ia])) {
+      std::swap(ia, ib);
     }
-    if (rb) {
-      fs.add(decode(b->info()).id, a->info(), part, 0.5 * len);
+    const Point &pa = *pt[ia];
+    const Point &q = cc[(size_t)c->neighbor(next_facet(ia, ib, e[2], e[3]))->info()];
+    K::Vector_3 n = *pt[ib] - pa;
+    double len = std::sqrt(n.squared_length());
+    double part = 0.5 * (CGAL::cross_product(o - pa, q - pa) * n) / len;
+    if (own[ia]) {
+      fs.add(decode(code[ia]).id - k0, code[ib], part, 0.5 * len);
+    }
+    if (own[ib]) {
+      fs.add(decode(code[ib]).id - k0, code[ia], part, 0.5 * len);
     }
   }
 }
@@ -299,7 +372,7 @@ double face_area(const DT &dt, const DT::Edge &e, const std::vector<Point> &cc)
 
 /* Sum the faces cell by cell over the tetrahedra, which walks memory in order; a sphere
  * with more than kSlots faces is redone by edge circulation into over[k]. */
-void collect_faces(const DT &dt, const std::vector<DT::Vertex_handle> &vh,
+void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex_handle> &vh,
                    const std::vector<Point> &cc, FaceSums &fs,
                    std::vector<std::vector<Slot>> &over)
 {
@@ -308,7 +381,7 @@ void collect_faces(const DT &dt, const std::vector<DT::Vertex_handle> &vh,
   fs.vol.assign(vh.size(), 0.0);
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     if (c->info() >= 0) {
-      cell_face_parts(c, cc, fs);
+      cell_face_parts(g, c, cc, fs);
     }
   }
   over.resize(vh.size());
@@ -329,7 +402,7 @@ void collect_faces(const DT &dt, const std::vector<DT::Vertex_handle> &vh,
   }
 }
 
-/* The faces of internal sphere k. */
+/* The faces of owned sphere k (counted from the slab's first). */
 const Slot *faces_of(const FaceSums &fs, const std::vector<std::vector<Slot>> &over, size_t k,
                      size_t *m)
 {
@@ -354,8 +427,51 @@ gw_vface make_face(const Geometry &g, uint64_t w, double area)
   return f;
 }
 
-/* Allocate the result arrays for n spheres and nf faces. */
-gw_voronoi *result_alloc(size_t n, size_t nf, int keep_faces)
+/* A cell's results in the spatial order, until all slabs are done. */
+struct CellSum {
+  double volume, area;
+  const gw_vface *face; /* its faces, in its slab's store (nullptr: not kept) */
+  uint32_t nfaces;      /* faces stored */
+  int32_t nface;        /* faces towards spheres at or above the threshold */
+  int32_t surface;      /* 1 with a face on the top above the threshold */
+};
+
+/* Volumes (pyramids on the faces with apex at the centre), areas, face counts and surface
+ * flags of the slab's spheres into cs, and their faces, in the slab's order, into faces
+ * (nullptr: not kept). */
+void store_slab(const Geometry &g, const FaceSums &fs, const std::vector<std::vector<Slot>> &over,
+                double thr, std::vector<CellSum> &cs, std::vector<gw_vface> *faces)
+{
+  size_t m = g.slab.k1 - g.slab.k0, nf = 0, c;
+  for (size_t k = 0; faces && k < m; k++) {
+    faces_of(fs, over, k, &c);
+    nf += c;
+  }
+  if (faces) {
+    faces->reserve(nf); // exact: the cells below point into it
+  }
+  for (size_t k = 0; k < m; k++) {
+    const Slot *s = faces_of(fs, over, k, &c);
+    CellSum &o = cs[g.slab.k0 + k];
+    o = CellSum{fs.vol[k], 0.0, faces ? faces->data() + faces->size() : nullptr, (uint32_t)c, 0,
+                0};
+    for (size_t a = 0; a < c; a++) {
+      o.area += std::fabs(s[a].area);
+    }
+    for (size_t a = 0; a < c; a++) {
+      gw_vface f = make_face(g, s[a].w, s[a].area);
+      bool kept = f.area >= thr * o.area;
+      o.nface += kept && f.nb >= 0;
+      o.surface |= kept && f.nb == GW_VOR_TOP;
+      if (faces) {
+        faces->push_back(f);
+      }
+    }
+  }
+}
+
+/* Allocate the result for n spheres (nf faces unless faces are not kept). */
+gw_voronoi *result_alloc(size_t n, size_t nf, bool keep)
 {
   gw_voronoi *v = (gw_voronoi *)calloc(1, sizeof *v);
   if (!v) {
@@ -363,53 +479,52 @@ gw_voronoi *result_alloc(size_t n, size_t nf, int keep_faces)
   }
   v->n = n;
   v->pos = (double *)malloc(3 * n * sizeof(double));
-  v->volume = (double *)calloc(n, sizeof(double));
-  v->area = (double *)calloc(n, sizeof(double));
-  v->phi = (double *)calloc(n, sizeof(double));
-  v->surface = (int *)calloc(n, sizeof(int));
-  v->nface = (int *)calloc(n, sizeof(int));
-  v->face_start = (size_t *)calloc(n + 1, sizeof(size_t));
-  v->face = keep_faces ? (gw_vface *)malloc((nf ? nf : 1) * sizeof(gw_vface)) : nullptr;
+  v->volume = (double *)malloc(n * sizeof(double));
+  v->area = (double *)malloc(n * sizeof(double));
+  v->phi = (double *)malloc(n * sizeof(double));
+  v->surface = (int *)malloc(n * sizeof(int));
+  v->nface = (int *)malloc(n * sizeof(int));
+  v->face_start = (size_t *)malloc((n + 1) * sizeof(size_t));
+  v->face = keep ? (gw_vface *)malloc((nf ? nf : 1) * sizeof(gw_vface)) : nullptr;
   if (!v->pos || !v->volume || !v->area || !v->phi || !v->surface || !v->nface ||
-      !v->face_start || (keep_faces && !v->face)) {
+      !v->face_start || (keep && !v->face)) {
     gw_voronoi_free(v);
     return nullptr;
   }
   return v;
 }
 
-/* Volumes (pyramids on the faces with apex at the centre), areas, face counts and surface
- * flags, and the faces grouped by sphere in frame order. */
-void fill_result(const Geometry &g, const FaceSums &fs, const std::vector<std::vector<Slot>> &over,
-                 double thr, gw_voronoi *v)
+/* The result in frame order from the cells in spatial order: one pass that writes every
+ * array in order and reads each cell once (the faces as one block), which is much
+ * cheaper than scattering writes over all of them. */
+gw_voronoi *gather(const Geometry &g, const std::vector<CellSum> &cs, bool keep)
 {
+  std::vector<uint32_t> rank(g.n);
+  size_t nf = 0;
   for (size_t k = 0; k < g.n; k++) {
-    size_t m, i = g.orig[k];
-    const Slot *s = faces_of(fs, over, k, &m);
-    v->face_start[i + 1] = m;
-    v->volume[i] = fs.vol[k];
-    for (size_t a = 0; a < m; a++) {
-      v->area[i] += std::fabs(s[a].area);
-    }
-    v->phi[i] = (kPi / 6.0) / v->volume[i];
-    std::memcpy(v->pos + 3 * i, g.pos + 3 * k, 3 * sizeof(double));
+    rank[g.orig[k]] = (uint32_t)k;
+    nf += cs[k].nfaces;
   }
+  gw_voronoi *v = result_alloc(g.n, nf, keep);
+  if (!v) {
+    return nullptr;
+  }
+  v->face_start[0] = 0;
   for (size_t i = 0; i < g.n; i++) {
-    v->face_start[i + 1] += v->face_start[i];
-  }
-  for (size_t k = 0; k < g.n; k++) {
-    size_t m, i = g.orig[k];
-    const Slot *s = faces_of(fs, over, k, &m);
-    for (size_t a = 0; a < m; a++) {
-      gw_vface f = make_face(g, s[a].w, s[a].area);
-      bool kept = f.area >= thr * v->area[i];
-      v->nface[i] += kept && f.nb >= 0;
-      v->surface[i] |= kept && f.nb == GW_VOR_TOP;
-      if (v->face) {
-        v->face[v->face_start[i] + a] = f;
-      }
+    size_t k = rank[i];
+    const CellSum &c = cs[k];
+    std::memcpy(v->pos + 3 * i, g.pos + 3 * k, 3 * sizeof(double));
+    v->volume[i] = c.volume;
+    v->area[i] = c.area;
+    v->phi[i] = (kPi / 6.0) / c.volume;
+    v->surface[i] = c.surface;
+    v->nface[i] = c.nface;
+    v->face_start[i + 1] = v->face_start[i] + c.nfaces;
+    if (keep) {
+      std::copy(c.face, c.face + c.nfaces, v->face + v->face_start[i]);
     }
   }
+  return v;
 }
 
 /* Spread the bits of a 21-bit integer three apart (for a Morton key). */
@@ -424,25 +539,103 @@ uint64_t spread3(uint64_t x)
   return x;
 }
 
-/* Sphere order along a Morton curve of 2-diameter cells: neighbours in space get nearby
- * indices, so the per-sphere face sums stay in cache while the cells are walked. */
-std::vector<size_t> spatial_order(const std::vector<double> &pos)
+/* Sphere order slab by slab, and within a slab along a Morton curve of 2-diameter cells:
+ * neighbours in space get nearby indices, so the per-sphere face sums stay in cache while
+ * the cells are walked. */
+std::vector<size_t> spatial_order(const std::vector<double> &pos,
+                                  const std::vector<uint32_t> &slab)
 {
   size_t n = pos.size() / 3;
-  std::vector<std::pair<uint64_t, size_t>> key(n);
+  struct Key {
+    uint32_t slab;
+    uint64_t morton;
+    size_t i;
+    bool operator<(const Key &o) const
+    {
+      return slab != o.slab ? slab < o.slab : morton != o.morton ? morton < o.morton : i < o.i;
+    }
+  };
+  std::vector<Key> key(n);
   for (size_t i = 0; i < n; i++) {
     uint64_t c[3];
     for (int a = 0; a < 3; a++) {
       c[a] = (uint64_t)std::fmin(2097151.0, std::fmax(0.0, pos[3 * i + a] / 2.0));
     }
-    key[i] = std::make_pair(spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2, i);
+    key[i] = Key{slab[i], spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2, i};
   }
   std::sort(key.begin(), key.end());
   std::vector<size_t> order(n);
   for (size_t k = 0; k < n; k++) {
-    order[k] = key[k].second;
+    order[k] = key[k].i;
   }
   return order;
+}
+
+const size_t kAutoSlab = 25000; /* automatic slabs: one per this many spheres ... */
+const size_t kAutoSlabs = 4;     /* ... up to this many (measured with bench/bench_order) */
+
+/* How many slabs: enough to keep each within par->slab_spheres, or automatically few
+ * enough that the overlaps cost little and many enough that one slab's triangulation is
+ * a fraction of the results' memory. */
+size_t slab_count(const gw_voronoi_params *par, size_t n)
+{
+  if (par->slab_spheres > 0) {
+    return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
+  }
+  return std::max((size_t)1, std::min(kAutoSlabs, n / kAutoSlab));
+}
+
+/* Lower boundaries of the slabs above the first, at quantiles of the centres' heights so
+ * that each owns about as many; none for one slab. */
+std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<double> &pos)
+{
+  size_t n = pos.size() / 3;
+  size_t ns = slab_count(par, n);
+  std::vector<double> bounds;
+  if (ns <= 1) {
+    return bounds;
+  }
+  std::vector<double> z(n);
+  double zmin = INFINITY;
+  for (size_t i = 0; i < n; i++) {
+    z[i] = pos[3 * i + 2];
+    zmin = std::fmin(zmin, z[i]);
+  }
+  size_t lo = 0;
+  for (size_t s = 1; s < ns; s++) {
+    // each quantile from the part above the last: a few linear passes, not a sort
+    size_t k = s * n / ns;
+    std::nth_element(z.begin() + (long)lo, z.begin() + (long)k, z.end());
+    lo = k;
+    // a boundary at a centre's height, strictly rising: no slab is empty
+    if (z[k] > zmin && (bounds.empty() || z[k] > bounds.back())) {
+      bounds.push_back(z[k]);
+    }
+  }
+  return bounds;
+}
+
+/* The slabs of the spatial order: owned ranges, heights and layer planes. */
+std::vector<Slab> make_slabs(const std::vector<double> &bounds, const std::vector<double> &spos,
+                             double ztop)
+{
+  size_t n = spos.size() / 3;
+  std::vector<Slab> slabs(bounds.size() + 1);
+  for (size_t s = 0; s < slabs.size(); s++) {
+    slabs[s] = Slab{0, 0, INFINITY, -INFINITY, s ? bounds[s - 1] : 0.0,
+                    s < bounds.size() ? bounds[s] : ztop};
+  }
+  size_t s = 0;
+  for (size_t k = 0; k < n; k++) {
+    double z = spos[3 * k + 2];
+    while (s < bounds.size() && z >= bounds[s]) {
+      slabs[++s].k0 = k;
+    }
+    slabs[s].k1 = k + 1;
+    slabs[s].zmin = std::fmin(slabs[s].zmin, z);
+    slabs[s].zmax = std::fmax(slabs[s].zmax, z);
+  }
+  return slabs;
 }
 
 /* Check the parameters and the frame; wrap the centres into the box. */
@@ -453,6 +646,10 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
       !std::isfinite(par->top_margin) || !(par->face_threshold >= 0.0)) {
     return gw_error(GW_ERR_ARG, "voronoi: halo and top margin must be positive and finite, "
                                 "the face threshold >= 0");
+  }
+  if (par->slab_spheres < 0) {
+    return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld",
+                    par->slab_spheres);
   }
   if (f->n < 1 || f->n > 0x7fffffffu) {
     return gw_error(GW_ERR_ARG, "voronoi: need between 1 and 2^31 - 1 spheres, got %zu", f->n);
@@ -477,21 +674,6 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
   return GW_OK;
 }
 
-/* Insert the images between halo hold and g.halo (hold nullptr: the centres too). */
-void insert_shell(const Geometry &g, const Halo *hold, DT &dt)
-{
-  std::vector<std::pair<Point, uint64_t>> pts;
-  pts.reserve(!hold ? g.n + g.n / 4 : g.n / 8);
-  for (size_t i = 0; i < g.n; i++) {
-    const double *p = g.pos + 3 * i;
-    if (!hold) {
-      pts.push_back(std::make_pair(Point(p[0], p[1], p[2]), encode((long)i, 0, 0, 0)));
-    }
-    add_images(g, hold, (long)i, pts);
-  }
-  dt.insert(pts.begin(), pts.end());
-}
-
 /* The next width of one side of the halo, given what the cells need there. */
 double widen(double h, double need, double hmax)
 {
@@ -503,11 +685,11 @@ double widen(double h, double need, double hmax)
   return std::fmin(hmax, std::fmin(2.0 * h, 1.25 * need + 0.01));
 }
 
-/* Triangulate, widening the halo until every real cell is exact: a tetrahedron whose
- * circumsphere lies inside the widened box is in the triangulation of the infinite image
- * set, so the missing images of a wider shell are inserted until that holds. */
+/* Triangulate the slab, widening its halo until every owned cell is exact: a tetrahedron
+ * whose circumsphere lies inside the widened layer is in the triangulation of the infinite
+ * image set, so the missing images of a wider shell are inserted until that holds. */
 gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::vector<Point> &cc,
-                int *widenings)
+                int *widenings, Halo *need_out)
 {
   // images are coded with shifts of at most 127 boxes; far beyond any sane need
   double hmax = 100.0 * std::fmin(g.lx, g.ly);
@@ -520,6 +702,7 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
     }
     Halo need = circumcentres(g, dt, cc);
     if (need.side <= g.halo.side && need.base <= g.halo.base && need.top <= g.halo.top) {
+      *need_out = need;
       return GW_OK;
     }
     double widest = std::fmax(g.halo.side, std::fmax(g.halo.base, g.halo.top));
@@ -533,6 +716,43 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   }
 }
 
+/* The starting halo of slab s of ns: h, except that past the first the sides and the
+ * boundary with the slab below start from what slab s - 1 needed at its sides and top
+ * (the same statistics), which mostly saves a widening and its overshoot. */
+Halo start_halo(double h, size_t s, size_t ns, const Halo &prev)
+{
+  if (s == 0) {
+    return Halo{h, h, h};
+  }
+  // not below h / 2: a widening doubles at most, and a too narrow start costs passes
+  double side = std::fmax(0.5 * h, 1.05 * prev.side + 0.01);
+  double inner = std::fmax(0.5 * h, 1.05 * prev.top + 0.01);
+  return Halo{side, inner, s + 1 < ns ? inner : h};
+}
+
+/* The face sums of the slab's own cells; its triangulation is freed on return. */
+gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &over,
+                     int *widenings, Halo *need)
+{
+  DT dt;
+  std::vector<Point> cc;
+  std::vector<DT::Vertex_handle> vh;
+  gw_status st = build(g, dt, vh, cc, widenings, need);
+  if (st == GW_OK) {
+    collect_faces(g, dt, vh, cc, fs, over);
+  }
+  return st;
+}
+
+/* Give the freed triangulations back to the system: glibc keeps the many small blocks of
+ * a freed triangulation resident, and the caller's next stage would stack on top. */
+void release_free_memory()
+{
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
 gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **out)
 {
   std::vector<double> pos;
@@ -541,44 +761,56 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
   if (st != GW_OK) {
     return st;
   }
-  std::vector<size_t> orig = spatial_order(pos);
+  double ztop = zmax + par->top_margin;
+  std::vector<double> bounds = slab_bounds(par, pos);
+  std::vector<uint32_t> slab_of(f->n);
+  for (size_t i = 0; i < f->n; i++) {
+    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(), pos[3 * i + 2]) -
+                            bounds.begin());
+  }
+  std::vector<size_t> orig = spatial_order(pos, slab_of);
+  std::vector<uint32_t>().swap(slab_of);
   std::vector<double> spos(pos.size());
   for (size_t k = 0; k < f->n; k++) {
     std::memcpy(&spos[3 * k], &pos[3 * orig[k]], 3 * sizeof(double));
   }
   std::vector<double>().swap(pos);
-  Geometry g = {f->n, f->box.lx, f->box.ly, zmax + par->top_margin,
-                {par->halo, par->halo, par->halo}, spos.data(), orig.data()};
-  DT dt;
-  std::vector<Point> cc;
-  std::vector<DT::Vertex_handle> vh;
-  int widenings = 0;
-  if ((st = build(g, dt, vh, cc, &widenings)) != GW_OK) {
-    return st;
+  std::vector<Slab> slabs = make_slabs(bounds, spos, ztop);
+  Geometry g = {f->n,        f->box.lx, f->box.ly, ztop, {0.0, 0.0, 0.0},
+                spos.data(), orig.data(), &slabs,   slabs[0], 0, 0};
+  std::vector<CellSum> cs(f->n);
+  std::vector<std::vector<gw_vface>> faces(slabs.size());
+  Halo used = {0.0, 0.0, 0.0}, need = {0.0, 0.0, 0.0};
+  int widest = 0;
+  for (size_t s = 0; s < slabs.size(); s++) {
+    g.slab = slabs[s];
+    g.own0 = encode((long)g.slab.k0, 0, 0, 0);
+    g.own1 = encode((long)g.slab.k1, 0, 0, 0);
+    g.halo = start_halo(par->halo, s, slabs.size(), need);
+    FaceSums fs;
+    std::vector<std::vector<Slot>> over;
+    int widenings = 0;
+    if ((st = slab_faces(g, fs, over, &widenings, &need)) != GW_OK) {
+      return st;
+    }
+    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
+    widest = std::max(widest, widenings);
+    used.side = std::fmax(used.side, g.halo.side);
+    used.base = s == 0 ? g.halo.base : used.base;
+    used.top = g.halo.top;
   }
-  FaceSums fs;
-  std::vector<std::vector<Slot>> over;
-  collect_faces(dt, vh, cc, fs, over);
-  std::vector<Point>().swap(cc);
-  size_t nf = 0;
-  for (size_t k = 0; k < g.n; k++) {
-    size_t m;
-    faces_of(fs, over, k, &m);
-    nf += m;
-  }
-  gw_voronoi *v = result_alloc(g.n, nf, par->keep_faces);
+  gw_voronoi *v = gather(g, cs, par->keep_faces != 0);
   if (!v) {
-    return gw_error(GW_ERR_NOMEM, "voronoi: out of memory for %zu cells", g.n);
+    return gw_error(GW_ERR_NOMEM, "voronoi: out of memory for %zu cells", f->n);
   }
   v->lx = g.lx;
   v->ly = g.ly;
-  v->ztop = g.ztop;
-  v->halo[0] = g.halo.side;
-  v->halo[1] = g.halo.base;
-  v->halo[2] = g.halo.top;
-  v->widenings = widenings;
+  v->ztop = ztop;
+  v->halo[0] = used.side;
+  v->halo[1] = used.base;
+  v->halo[2] = used.top;
+  v->widenings = widest;
   v->face_threshold = par->face_threshold;
-  fill_result(g, fs, over, par->face_threshold, v);
   *out = v;
   return GW_OK;
 }
@@ -594,6 +826,7 @@ gw_voronoi_params gw_voronoi_params_default(void)
   p.top_margin = 0.5;
   p.face_threshold = 1e-8;
   p.keep_faces = 1;
+  p.slab_spheres = 0;
   return p;
 }
 
@@ -603,7 +836,9 @@ gw_status gw_voronoi_compute(const gw_voronoi_params *par, const gw_frame *f, gw
   // CGAL reports failed preconditions and allocation failures as exceptions: none may
   // cross into C
   try {
-    return compute(par, f, out);
+    gw_status st = compute(par, f, out);
+    release_free_memory();
+    return st;
   } catch (const std::bad_alloc &) {
     return gw_error(GW_ERR_NOMEM, "voronoi: out of memory triangulating %zu spheres", f->n);
   } catch (const std::exception &e) {

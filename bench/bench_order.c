@@ -12,6 +12,10 @@
  * 1e-8 volume check against its library is in tests/test_voronoi.c).  For the smallest N
  * two more tables give the error against run time for the starting halo and for the
  * relative face threshold.
+ * Peak memory is given over the whole pipeline and, in the last column, after the cells
+ * alone (before the bonds and q_lm).
+ * Environment: GW_BENCH_SLAB=S sets the Voronoi slab_spheres (default the library's),
+ * GW_BENCH_NO_VORO=1 skips voro++ (for quick slab-size scans).
  */
 #include <math.h>
 #include <stdio.h>
@@ -145,8 +149,11 @@ static double run_voro(const char *dir, const gw_frame *f, double ztop, voro_out
     fprintf(fp, "%zu %.17g %.17g %.17g\n", i, f->pos[3 * i], f->pos[3 * i + 1],
             f->pos[3 * i + 2]);
   fclose(fp);
-  if (system("command -v voro++ >/dev/null 2>&1") != 0)
+  const char *skip = getenv("GW_BENCH_NO_VORO");
+  if ((skip && *skip && *skip != '0') || system("command -v voro++ >/dev/null 2>&1") != 0) {
+    remove(in);
     return NAN;
+  }
   // the same cells as ours, with faces: normals, areas and neighbour ids
   snprintf(cmd, sizeof cmd,
            "voro++ -px -py -c '%%i %%v %%s %%l %%f %%n' 0 %.17g 0 %.17g 0 %.17g %s", f->box.lx,
@@ -278,8 +285,10 @@ static double peak_rss(void)
   return (double)ru.ru_maxrss * 1024.0;
 }
 
-/* read the file, compute the cells, then the Minkowski q'6: times of the three into t */
-static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3])
+/* read the file, compute the cells, then the Minkowski q'6: times of the three into t,
+ * the peak resident memory after the cells into *rss_cells */
+static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3],
+                     double *rss_cells)
 {
   double t0 = gw_clock();
   gw_reader *r;
@@ -289,11 +298,15 @@ static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3]
   gw_reader_close(r);
   double t1 = gw_clock();
   gw_voronoi_params vp = gw_voronoi_params_default();
+  const char *slab = getenv("GW_BENCH_SLAB");
+  if (slab && *slab)
+    vp.slab_spheres = strtol(slab, NULL, 10);
   if (gw_voronoi_compute(&vp, *g, v) != GW_OK) {
     fprintf(stderr, "voronoi failed: %s\n", gw_error_message());
     exit(1);
   }
   double t2 = gw_clock();
+  *rss_cells = peak_rss();
   gw_bond_params bp = gw_bond_params_default();
   bp.mode = GW_NB_VORONOI_WEIGHTED;
   gw_bonds *b;
@@ -322,7 +335,7 @@ static void bench_one(size_t n)
   FILE *fp = fopen(path, "w");
   gw_xyz_write(fp, f);
   fclose(fp);
-  double rss0 = peak_rss(), rss1 = 0.0, best[3] = {INFINITY, INFINITY, INFINITY};
+  double rss0 = peak_rss(), rss1 = 0.0, rssc = 0.0, best[3] = {INFINITY, INFINITY, INFINITY};
   gw_frame *g = NULL;
   gw_voronoi *v = NULL;
   // the best of a few runs: the machine is shared, and the least disturbed run is the
@@ -330,10 +343,12 @@ static void bench_one(size_t n)
   for (int rep = 0; rep < repeats; rep++) {
     gw_frame_free(g);
     gw_voronoi_free(v);
-    double t[3];
-    pipeline(path, &g, &v, t);
-    if (rep == 0)
+    double t[3], rc;
+    pipeline(path, &g, &v, t, &rc);
+    if (rep == 0) {
       rss1 = peak_rss();
+      rssc = rc;
+    }
     for (int k = 0; k < 3; k++)
       best[k] = fmin(best[k], t[k]);
   }
@@ -373,8 +388,9 @@ static void bench_one(size_t n)
     dq = max_diff(n, qw, qref);
   }
   printf("| %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.1e | %.1f | %.0f | %.3f | %.2f | %.1e "
-         "| %.1e |\n", n, t1 - t0, t2 - t1, t3 - t2, t3 - t0, t5 - t4, fabs(vsum - box) / box,
-         faces / (double)n, (rss1 - rss0) / (double)n, tv, tv / (t3 - t0), worst, dq);
+         "| %.1e | %.0f |\n", n, t1 - t0, t2 - t1, t3 - t2, t3 - t0, t5 - t4,
+         fabs(vsum - box) / box, faces / (double)n, (rss1 - rss0) / (double)n, tv,
+         tv / (t3 - t0), worst, dq, (rssc - rss0) / (double)n);
   fflush(stdout);
   if (isfinite(tv) && n <= 20000)
     settings_tables(g, vol, qref, quref);
@@ -397,7 +413,8 @@ int main(int argc, char **argv)
   int nn = argc > 1 ? argc - 1 : 2;
   printf("| N | read s | cells s | q'6 s | read+cells+q'6 s | 12nn q6 s | volume-sum rel err "
          "| faces/cell | peak B/sphere | voro++ CLI s | speed-up | max rel dV vs voro++ "
-         "| max dq'6 vs voro++ |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+         "| max dq'6 vs voro++ | peak after cells B/sphere |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   fflush(stdout);
   for (int k = 0; k < nn; k++) {
     size_t n = argc > 1 ? (size_t)strtoull(argv[k + 1], NULL, 10) : def[k];

@@ -3,6 +3,7 @@
  * flat inputs, bad input, and an independent cross-check against voro++'s library. */
 #include "gw_test.h"
 
+#include <limits.h>
 #include <math.h>
 
 #include <gsl/gsl_rng.h>
@@ -17,15 +18,20 @@ int gw_test_voro_volumes(size_t n, const double *pos, double lx, double ly, doub
                          double *vol);
 #endif
 
-static gw_voronoi *cells_of(const gw_frame *f)
+/* cells with slabs of at most slab spheres (-1: the default) */
+static gw_voronoi *cells_slabs(const gw_frame *f, long slab)
 {
   gw_voronoi_params par = gw_voronoi_params_default();
+  if (slab >= 0)
+    par.slab_spheres = slab;
   gw_voronoi *v = NULL;
   gw_status st = gw_voronoi_compute(&par, f, &v);
   if (st != GW_OK)
     fail_msg("voronoi failed: %s", gw_error_message());
   return v;
 }
+
+static gw_voronoi *cells_of(const gw_frame *f) { return cells_slabs(f, -1); }
 
 static double volume_sum(const gw_voronoi *v)
 {
@@ -45,11 +51,11 @@ static void assert_volume_conserved(const gw_voronoi *v, double tol)
 
 /* Interior cells of a close-packed stack: volume sqrt(2)/2, 12 kept faces of equal area
  * (rhombic dodecahedron for fcc, trapezo-rhombic for hcp), no wall faces. */
-static void check_stack(const char *seq)
+static void check_stack(const char *seq, long slab)
 {
   const int nlayer = 10;
   gw_frame *f = gw_lat_stack(seq, nlayer, 10, 10, 0.0, 0.0);
-  gw_voronoi *v = cells_of(f);
+  gw_voronoi *v = cells_slabs(f, slab);
   assert_volume_conserved(v, 1e-9);
   size_t ninterior = 0;
   for (size_t i = 0; i < f->n; i++) {
@@ -89,13 +95,23 @@ static void check_stack(const char *seq)
 static void test_fcc_cells(void **state)
 {
   (void)state;
-  check_stack("ABC");
+  check_stack("ABC", -1);
 }
 
 static void test_hcp_cells(void **state)
 {
   (void)state;
-  check_stack("AB");
+  check_stack("AB", -1);
+}
+
+/* Slabs of 2.5 layers (about 2 diameters), boundaries on whole layers of equal height,
+ * leave every cell of the stack exact and the volumes summing to the cut box. */
+static void test_stack_slabs(void **state)
+{
+  (void)state;
+  check_stack("ABC", 250);
+  check_stack("AB", 250);
+  check_stack("ABC", 100); // a slab per layer
 }
 
 /* A lattice moved across the periodic edges keeps every cell whole and unchanged. */
@@ -187,6 +203,13 @@ static void test_halo_grows(void **state)
   assert_true(b->widenings > 0);
   for (size_t i = 0; i < f->n; i++)
     assert_near(b->volume[i], a->volume[i], 1e-10);
+  gw_voronoi_free(b);
+  // and between slabs of 15 spheres, each margin widened on its own
+  par.slab_spheres = 15;
+  assert_int_equal(gw_voronoi_compute(&par, f, &b), GW_OK);
+  assert_true(b->widenings > 0);
+  for (size_t i = 0; i < f->n; i++)
+    assert_near(b->volume[i], a->volume[i], 1e-10);
   gw_voronoi_free(a);
   gw_voronoi_free(b);
   gw_frame_free(f);
@@ -229,6 +252,96 @@ static void test_many_faces(void **state)
   gw_frame_free(f);
 }
 
+/* order faces of one cell by neighbour, shift and area, for comparing face sets */
+static int face_cmp(const void *pa, const void *pb)
+{
+  const gw_vface *a = pa, *b = pb;
+  if (a->nb != b->nb)
+    return a->nb < b->nb ? -1 : 1;
+  if (a->sx != b->sx)
+    return a->sx < b->sx ? -1 : 1;
+  if (a->sy != b->sy)
+    return a->sy < b->sy ? -1 : 1;
+  return (a->area > b->area) - (a->area < b->area);
+}
+
+/* cells a and b equal to rel: volumes, areas, flags, counts and face sets */
+static void assert_same_cells(const gw_voronoi *a, const gw_voronoi *b, double rel)
+{
+  assert_int_equal(a->n, b->n);
+  for (size_t i = 0; i < a->n; i++) {
+    assert_near(a->volume[i], b->volume[i], rel * b->volume[i]);
+    assert_near(a->area[i], b->area[i], rel * b->area[i]);
+    assert_int_equal(a->surface[i], b->surface[i]);
+    assert_int_equal(a->nface[i], b->nface[i]);
+    assert_memory_equal(a->pos + 3 * i, b->pos + 3 * i, 3 * sizeof(double));
+    size_t m = a->face_start[i + 1] - a->face_start[i];
+    assert_int_equal(m, b->face_start[i + 1] - b->face_start[i]);
+    if (!a->face || !b->face)
+      continue;
+    gw_vface *fa = malloc((m + 1) * sizeof *fa), *fb = malloc((m + 1) * sizeof *fb);
+    memcpy(fa, a->face + a->face_start[i], m * sizeof *fa);
+    memcpy(fb, b->face + b->face_start[i], m * sizeof *fb);
+    qsort(fa, m, sizeof *fa, face_cmp);
+    qsort(fb, m, sizeof *fb, face_cmp);
+    for (size_t k = 0; k < m; k++) {
+      assert_int_equal(fa[k].nb, fb[k].nb);
+      assert_int_equal(fa[k].sx, fb[k].sx);
+      assert_int_equal(fa[k].sy, fb[k].sy);
+      // zero-area faces (cospherical points) are only rounding: compare to the cell
+      assert_near(fa[k].area, fb[k].area, rel * b->area[i]);
+    }
+    free(fa);
+    free(fb);
+  }
+}
+
+/* A loose random bed cut into many thin slabs (forced) has exactly the cells of the bed
+ * triangulated at once: centres on slab boundaries (tied heights), on the periodic edges
+ * and corner, and with the faces dropped. */
+static void test_random_slabs(void **state)
+{
+  (void)state;
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 11);
+  gw_frame *f = gw_frame_alloc();
+  f->box.lx = 14.0;
+  f->box.ly = 13.0;
+  size_t n = gw_lat_rsa(f, rng, 2500, 0.5, 25.0);
+  assert_int_equal(n, 2500);
+  for (size_t i = 0; i < n; i += 7) {
+    // ties: heights on a grid of 0.25, so slab boundaries (quantiles of the heights) fall
+    // on groups of equal heights; overlaps of a few hundredths are a valid point set
+    f->pos[3 * i + 2] = fmax(0.25, 0.25 * round(f->pos[3 * i + 2] / 0.25));
+  }
+  for (size_t i = 3; i < n; i += 97) {
+    f->pos[3 * i] = (i % 2) ? 0.0 : f->box.lx; // on the periodic edges (lx wraps to 0)
+    if (i % 3 == 0)
+      f->pos[3 * i + 1] = 0.0;
+  }
+  gw_voronoi *one = cells_slabs(f, LONG_MAX); // one slab
+  assert_volume_conserved(one, 1e-10);
+  const long slabs[] = {260, 60, 2499, 25};
+  for (int k = 0; k < 4; k++) {
+    // 260 spheres: slabs about 2.6 diameters high; 60: about 0.6; 25: a quarter
+    gw_voronoi *v = cells_slabs(f, slabs[k]);
+    assert_same_cells(v, one, 1e-12);
+    assert_volume_conserved(v, 1e-10);
+    gw_voronoi_free(v);
+  }
+  gw_voronoi_params par = gw_voronoi_params_default();
+  par.slab_spheres = 260;
+  par.keep_faces = 0;
+  gw_voronoi *nf = NULL;
+  assert_int_equal(gw_voronoi_compute(&par, f, &nf), GW_OK);
+  assert_null(nf->face);
+  assert_same_cells(nf, one, 1e-12);
+  gw_voronoi_free(nf);
+  gw_voronoi_free(one);
+  gw_frame_free(f);
+  gsl_rng_free(rng);
+}
+
 /* Bad input: a clear error, no crash. */
 static void test_bad_input(void **state)
 {
@@ -244,6 +357,11 @@ static void test_bad_input(void **state)
   memcpy(f->pos, p, sizeof p);
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
   assert_non_null(strstr(gw_error_message(), "same centre"));
+  par.slab_spheres = 1; // the coincident pair shares a slab of its own
+  assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  assert_non_null(strstr(gw_error_message(), "same centre"));
+  assert_null(v);
+  par = gw_voronoi_params_default();
   f->pos[6] = NAN;
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
   assert_non_null(strstr(gw_error_message(), "non-finite"));
@@ -254,6 +372,10 @@ static void test_bad_input(void **state)
   f->pos[8] = 0.5;
   par.top_margin = 0.0;
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  par = gw_voronoi_params_default();
+  par.slab_spheres = -1;
+  assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  assert_non_null(strstr(gw_error_message(), "slab_spheres"));
   par = gw_voronoi_params_default();
   f->box.lx = 0.0;
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
@@ -287,6 +409,13 @@ static void test_against_voro(void **state)
     worst = fmax(worst, fabs(ref[i] - v->volume[i]));
   print_message("voro++ against CGAL cells: largest volume difference %.3g\n", worst);
   assert_true(worst < 1e-8);
+  gw_voronoi *vs = cells_slabs(f, 50); // ten slabs
+  worst = 0.0;
+  for (size_t i = 0; i < n; i++)
+    worst = fmax(worst, fabs(ref[i] - vs->volume[i]));
+  print_message("voro++ against CGAL cells in 10 slabs: largest volume difference %.3g\n", worst);
+  assert_true(worst < 1e-8);
+  gw_voronoi_free(vs);
   free(ref);
   gw_voronoi_free(v);
   gw_frame_free(f);
@@ -303,7 +432,8 @@ int main(void)
       cmocka_unit_test(test_periodic_edges), cmocka_unit_test(test_monolayer),
       cmocka_unit_test(test_few_spheres),    cmocka_unit_test(test_halo_grows),
       cmocka_unit_test(test_many_faces),     cmocka_unit_test(test_bad_input),
-      cmocka_unit_test(test_against_voro),
+      cmocka_unit_test(test_against_voro),   cmocka_unit_test(test_stack_slabs),
+      cmocka_unit_test(test_random_slabs),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
