@@ -274,7 +274,9 @@ static const gw_cmd_info order_cmd = {
     "order.csv has one row per (frame, sphere): frame,shake,realization,index,id,z,FIELDS.\n"
     "--layers writes per (frame, layer) class fractions; --summary per frame the global\n"
     "Q_l and W_l of the q/w fields, class fractions and the crystalline front (a smooth\n"
-    "step fitted to the fcc+hcp+bcc fraction of the layers) with its uncertainty.\n"
+    "step fitted to the fcc+hcp+bcc fraction of the layers) with its uncertainty; --json\n"
+    "also gives each fitted front its speed (per realization, a weighted linear fit of\n"
+    "the fitted heights over shakes t +- --speed-window).\n"
     "Surface spheres are left out of layers, summary and front when cells are computed."};
 
 /* the field list and what it needs */
@@ -481,6 +483,51 @@ static gw_status order_visit(const gw_frame *f, long index, void *ctx)
   return st;
 }
 
+/* A number of a JSON object (NaN when absent or null). */
+static double json_num(const cJSON *o, const char *key)
+{
+  const cJSON *x = cJSON_GetObjectItemCaseSensitive(o, key);
+  return cJSON_IsNumber(x) ? x->valuedouble : NAN;
+}
+
+/* The crystalline front's speed in every per-frame JSON summary: for each realization a
+ * linear fit of the fitted heights over shakes t +- window (gw_front_speed, weighted by
+ * the heights' errors), null where fewer than 3 fitted fronts are in the window. */
+static gw_status front_speeds_json(cJSON *frames, double window)
+{
+  int n = cJSON_GetArraySize(frames);
+  double *t = malloc(((size_t)n + 1) * 3 * sizeof *t), *h = t + n + 1, *e = h + n + 1;
+  double *v = malloc(((size_t)n + 1) * 2 * sizeof *v), *ve = v + n + 1;
+  cJSON **fr = malloc(((size_t)n + 1) * sizeof *fr);
+  gw_status st = t && v && fr ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for front speeds");
+  for (int r = 0, more = 1; st == GW_OK && more; r++) {
+    size_t m = 0;
+    more = 0;
+    for (int k = 0; k < n; k++) {
+      cJSON *o = cJSON_GetArrayItem(frames, k);
+      cJSON *cf = cJSON_GetObjectItemCaseSensitive(o, "crystalline_front");
+      double rz = json_num(o, "realization");
+      more |= rz > r;
+      if (rz == r && cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(cf, "fit_ok"))) {
+        t[m] = json_num(o, "shake");
+        h[m] = json_num(cf, "h");
+        e[m] = json_num(cf, "h_err");
+        fr[m++] = cf;
+      }
+    }
+    if (m > 0 && (st = gw_front_speed(m, t, h, e, window, v, ve)) == GW_OK) {
+      for (size_t a = 0; a < m; a++) {
+        gw_cli_json_num(fr[a], "speed", v[a]);
+        gw_cli_json_num(fr[a], "speed_err", ve[a]);
+      }
+    }
+  }
+  free(t);
+  free(v);
+  free(fr);
+  return st;
+}
+
 /* header cells of a list of names, the first starting the line */
 static void header_cells(FILE *fp, int n, const char *const *names, int first)
 {
@@ -567,8 +614,9 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},
       {"layers", 0, "FILE", NULL, "per-layer class fractions CSV", NULL},
       {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and front CSV", NULL},
-      {"json", 0, "FILE", NULL, "JSON summary: parameters and the --summary values", NULL},
+      {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds", NULL},
       {"dz", 0, "DZ", "1", "layer thickness for --layers and the front", NULL},
+      {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
       {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},
       {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},
       VORONOI_OPTS,
@@ -592,7 +640,9 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
     for (int b = a + 1; b < 4; b++)
       if (paths[a] && paths[b] && !strcmp(paths[a], paths[b]))
         return gw_cli_usage_error(&order_cmd, "two outputs share the name %s", paths[a]);
-  if ((rc = order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
+  double window = 0;
+  if ((rc = gw_cli_positive(&order_cmd, opts, "speed-window", &window)) >= 0 ||
+      (rc = order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
       (rc = plan_fields(&order_cmd, gw_cli_str(opts, "fields"), &c.plan)) >= 0)
     return rc;
   gw_order_plan_finish(&c.plan, paths[2] || paths[3] || json);
@@ -622,6 +672,9 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
   if (json) {
     cJSON *sum = gw_cli_summary_begin("analyze order", &src, nframes);
     order_json(sum, &c.plan, gw_cli_str(opts, "fields"));
+    cJSON_AddNumberToObject(sum, "speed_window", window);
+    if (st == GW_OK)
+      st = front_speeds_json(c.frames, window);
     cJSON_AddItemToObject(sum, "per_frame", c.frames);
     if (st == GW_OK)
       st = gw_cli_summary_finish(opts, sum);

@@ -74,11 +74,6 @@ static double wrap_into(double x, double l)
   return x >= l || x < 0 ? x - l * floor(x / l) : x;
 }
 
-static gw_status fresh_cells(gw_sim_state *s)
-{
-  return gw_sim_fresh_cells(s);
-}
-
 /* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf. */
 static int gather_verlet(gw_sim_state *s, size_t i, double r)
 {
@@ -123,7 +118,7 @@ static gw_status gather(gw_sim_state *s, const view *v, const double x[3], doubl
     *m = gather_verlet(s, skip, r);
     return GW_OK;
   }
-  gw_status st = v->cells == s->cells ? fresh_cells(s) : GW_OK;
+  gw_status st = v->cells == s->cells ? gw_sim_fresh_cells(s) : GW_OK;
   if (st != GW_OK) {
     return st;
   }
@@ -692,7 +687,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   free(B);
   prune_work_free(&w);
   st->frozen = freeze_rest(s);
-  gw_status cr = fresh_cells(s);
+  gw_status cr = gw_sim_fresh_cells(s);
   return rc != GW_OK ? rc : cr;
 }
 

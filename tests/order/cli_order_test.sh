@@ -84,4 +84,44 @@ contains "$T/out/o.json" '"Q6":'
 expect 0 "$G" analyze order --in "$T/fcc.xyz" --fields q4 -o -
 contains "$T/stdout" "^frame,shake,realization,index,id,z,q4$"
 
+# the crystalline front's speed: a crystal growing by one close-packed layer (sqrt(2/3)) per
+# 10 shakes under a loose random gas; the fitted heights' linear fit gives that speed
+awk '
+# frames f = 0..6 at shake 10 f: 3 + f close-packed ABC layers of 10 x 10 touching spheres,
+# then a random loose gas (random sequential addition) 4 diameters deep above them
+BEGIN {
+  srand(7); rh = sqrt(3) / 2; sp = sqrt(2 / 3); lx = 10; ly = 10 * rh
+  for (f = 0; f < 7; f++) {
+    K = 3 + f; n = 0
+    for (k = 0; k < K; k++) {
+      s = k % 3
+      for (r = 0; r < 10; r++) for (c = 0; c < 10; c++) {
+        x = c + 0.5 * (r % 2) + 0.5 * s; y = r * rh + s * sqrt(3) / 6
+        x -= lx * int(x / lx); y -= ly * int(y / ly)
+        X[n] = x; Y[n] = y; Z[n] = 0.5 + k * sp; n++
+      }
+    }
+    z0 = 0.5 + (K - 1) * sp + 1; m0 = n
+    for (tries = 0; tries < 20000 && n - m0 < 180; tries++) {
+      x = lx * rand(); y = ly * rand(); z = z0 + 4 * rand(); okp = 1
+      for (j = m0; j < n && okp; j++) {
+        dx = x - X[j]; dy = y - Y[j]; dz = z - Z[j]
+        dx -= lx * int(2 * dx / lx); dy -= ly * int(2 * dy / ly)
+        if (dx * dx + dy * dy + dz * dz < 1) okp = 0
+      }
+      if (okp) { X[n] = x; Y[n] = y; Z[n] = z; n++ }
+    }
+    print n
+    printf "Lattice=\"10 0 0 0 %.15f 0 0 0 30\" Properties=species:S:1:pos:R:3:id:I:1 pbc=\"T T F\" shake=%d\n", ly, 10 * f
+    for (i = 0; i < n; i++) printf "S %.17g %.17g %.17g %d\n", X[i], Y[i], Z[i], i
+  }
+}
+' > "$T/grow.xyz"
+expect 0 "$G" analyze order --in "$T/grow.xyz" --fields q6,class --dz 0.5 --speed-window 100 \
+  --json "$T/out/grow.json"
+n=$(grep -o '"speed":[^,}]*' "$T/out/grow.json" | awk '{ v = $2 + 0; if (v > 0.0816 - 0.008 && v < 0.0816 + 0.008) k++ } END { print k + 0 }')
+if [ "$n" -eq 7 ]; then ok; else bad "$n of 7 frames have a front speed within 0.008 of 0.0816"; fi
+expect 2 "$G" analyze order --in "$T/grow.xyz" --json "$T/out/g2.json" --speed-window 0
+absent "$T/out/g2.json"
+
 finish cli_order_test
