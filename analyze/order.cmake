@@ -14,7 +14,8 @@ add_library(gw_order STATIC
   ${CMAKE_CURRENT_LIST_DIR}/order.c
   ${CMAKE_CURRENT_LIST_DIR}/classes.c)
 target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_LIST_DIR})
-target_link_libraries(gw_order PUBLIC gw_analyze gw_core PkgConfig::GSL PRIVATE m)
+find_package(Threads REQUIRED)
+target_link_libraries(gw_order PUBLIC gw_analyze gw_core PkgConfig::GSL PRIVATE m Threads::Threads)
 if(TARGET CGAL::CGAL)
   # PRIVATE: CGAL's -frounding-math and includes stay on the shim
   target_link_libraries(gw_order PRIVATE CGAL::CGAL)

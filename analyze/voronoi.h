@@ -30,6 +30,8 @@ typedef struct gw_voronoi_params {
   int keep_faces;        /* store the faces (default 1); 0 keeps volumes and flags only */
   long slab_spheres;     /* most spheres per horizontal slab triangulated at a time; 0
                             (default): n / 25000 slabs, at least 1 and at most 4 */
+  int threads;           /* slabs triangulated at once, one per thread (default 1; 0: all
+                            online CPUs); each holds a slab's triangulation in memory */
 } gw_voronoi_params;
 
 /* One face of a cell.  Its normal points from the sphere to the neighbour's image,

@@ -45,12 +45,15 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <iterator>
 #include <new>
+#include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -572,6 +575,14 @@ std::vector<size_t> spatial_order(const std::vector<double> &pos,
 }
 
 const size_t kAutoSlab = 25000; /* automatic slabs: one per this many spheres ... */
+const size_t kThreadSlab = 10000; /* with threads, slabs down to this many spheres */
+
+/* Threads asked for: par->threads, or all online CPUs for 0. */
+int thread_count(const gw_voronoi_params *par)
+{
+  int t = par->threads > 0 ? par->threads : (int)std::thread::hardware_concurrency();
+  return std::max(1, t);
+}
 const size_t kAutoSlabs = 4;     /* ... up to this many (measured with bench/bench_order) */
 
 /* How many slabs: enough to keep each within par->slab_spheres, or automatically few
@@ -582,7 +593,9 @@ size_t slab_count(const gw_voronoi_params *par, size_t n)
   if (par->slab_spheres > 0) {
     return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
   }
-  return std::max((size_t)1, std::min(kAutoSlabs, n / kAutoSlab));
+  size_t ns = std::max((size_t)1, std::min(kAutoSlabs, n / kAutoSlab));
+  // threads want a slab each, where a slab still holds enough spheres to pay its overlaps
+  return std::max(ns, std::min((size_t)thread_count(par), n / kThreadSlab));
 }
 
 /* Lower boundaries of the slabs above the first, at quantiles of the centres' heights so
@@ -646,6 +659,9 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
       !std::isfinite(par->top_margin) || !(par->face_threshold >= 0.0)) {
     return gw_error(GW_ERR_ARG, "voronoi: halo and top margin must be positive and finite, "
                                 "the face threshold >= 0");
+  }
+  if (par->threads < 0) {
+    return gw_error(GW_ERR_ARG, "voronoi: threads must be >= 0, got %d", par->threads);
   }
   if (par->slab_spheres < 0) {
     return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld",
@@ -753,6 +769,94 @@ void release_free_memory()
 #endif
 }
 
+/* What one slab's triangulation used: its final halo and how often it was widened. */
+struct SlabRun {
+  Halo halo;
+  int widenings;
+};
+
+/* Triangulate slab s starting from the halo start, and store its cells in cs and faces
+ * (disjoint per slab, so slabs may run at once).  *need gets what its cells needed. */
+gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo &start,
+                  std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
+                  SlabRun *run, Halo *need)
+{
+  g.slab = (*g.slabs)[s];
+  g.own0 = encode((long)g.slab.k0, 0, 0, 0);
+  g.own1 = encode((long)g.slab.k1, 0, 0, 0);
+  g.halo = start;
+  FaceSums fs;
+  std::vector<std::vector<Slot>> over;
+  run->widenings = 0;
+  gw_status st = slab_faces(g, fs, over, &run->widenings, need);
+  if (st == GW_OK) {
+    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
+    run->halo = g.halo;
+  }
+  return st;
+}
+
+/* One worker of a threaded run: slabs from a shared counter, each starting from what its
+ * previous slab needed.  Errors and exceptions stay in the thread, as a status and text
+ * (gw_error's message is per thread), so the caller can report the first one. */
+void slab_worker(const gw_voronoi_params *par, const Geometry &g, std::atomic<size_t> &next,
+                 std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
+                 std::vector<SlabRun> &runs, gw_status *st, std::string *why)
+{
+  Halo need = {par->halo, par->halo, par->halo};
+  size_t ns = g.slabs->size(), done = 0;
+  try {
+    for (size_t s = next++; s < ns && *st == GW_OK; s = next++, done++) {
+      Halo start = start_halo(par->halo, done ? s : 0, ns, need);
+      if ((*st = run_one(par, g, s, start, cs, faces, &runs[s], &need)) != GW_OK) {
+        *why = gw_error_message();
+      }
+    }
+  } catch (const std::bad_alloc &) {
+    *st = GW_ERR_NOMEM;
+    *why = "voronoi: out of memory triangulating a slab";
+  } catch (const std::exception &e) {
+    *st = GW_ERR_NUMERIC;
+    *why = std::string("voronoi: CGAL failed: ") + e.what();
+  }
+}
+
+/* Every slab: in order on this thread, or on par->threads threads at once. */
+gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
+                    const std::vector<Slab> &slabs, std::vector<CellSum> &cs,
+                    std::vector<std::vector<gw_vface>> &faces, std::vector<SlabRun> &runs)
+{
+  size_t nt = std::min((size_t)thread_count(par), slabs.size());
+  if (nt <= 1) {
+    Halo need = {0.0, 0.0, 0.0};
+    for (size_t s = 0; s < slabs.size(); s++) {
+      gw_status st = run_one(par, g, s, start_halo(par->halo, s, slabs.size(), need), cs, faces,
+                             &runs[s], &need);
+      if (st != GW_OK) {
+        return st;
+      }
+    }
+    return GW_OK;
+  }
+  std::atomic<size_t> next(0);
+  std::vector<gw_status> st(nt, GW_OK);
+  std::vector<std::string> why(nt);
+  std::vector<std::thread> pool;
+  for (size_t t = 0; t < nt; t++) {
+    pool.emplace_back(slab_worker, par, std::cref(g), std::ref(next), std::ref(cs),
+                      std::ref(faces), std::ref(runs), &st[t], &why[t]);
+  }
+  for (std::thread &t : pool) {
+    t.join();
+  }
+  for (size_t t = 0; t < nt; t++) {
+    if (st[t] != GW_OK) {
+      return gw_error(st[t], "%s", why[t].c_str());
+    }
+  }
+  return GW_OK;
+}
+
 gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **out)
 {
   std::vector<double> pos;
@@ -780,24 +884,15 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
                 spos.data(), orig.data(), &slabs,   slabs[0], 0, 0};
   std::vector<CellSum> cs(f->n);
   std::vector<std::vector<gw_vface>> faces(slabs.size());
-  Halo used = {0.0, 0.0, 0.0}, need = {0.0, 0.0, 0.0};
+  std::vector<SlabRun> runs(slabs.size());
+  if ((st = run_slabs(par, g, slabs, cs, faces, runs)) != GW_OK) {
+    return st;
+  }
+  Halo used = {0.0, runs[0].halo.base, runs.back().halo.top};
   int widest = 0;
-  for (size_t s = 0; s < slabs.size(); s++) {
-    g.slab = slabs[s];
-    g.own0 = encode((long)g.slab.k0, 0, 0, 0);
-    g.own1 = encode((long)g.slab.k1, 0, 0, 0);
-    g.halo = start_halo(par->halo, s, slabs.size(), need);
-    FaceSums fs;
-    std::vector<std::vector<Slot>> over;
-    int widenings = 0;
-    if ((st = slab_faces(g, fs, over, &widenings, &need)) != GW_OK) {
-      return st;
-    }
-    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
-    widest = std::max(widest, widenings);
-    used.side = std::fmax(used.side, g.halo.side);
-    used.base = s == 0 ? g.halo.base : used.base;
-    used.top = g.halo.top;
+  for (const SlabRun &r : runs) {
+    used.side = std::fmax(used.side, r.halo.side);
+    widest = std::max(widest, r.widenings);
   }
   gw_voronoi *v = gather(g, cs, par->keep_faces != 0);
   if (!v) {
@@ -827,6 +922,7 @@ gw_voronoi_params gw_voronoi_params_default(void)
   p.face_threshold = 1e-8;
   p.keep_faces = 1;
   p.slab_spheres = 0;
+  p.threads = 1;
   return p;
 }
 

@@ -15,6 +15,7 @@
  * Peak memory is given over the whole pipeline and, in the last column, after the cells
  * alone (before the bonds and q_lm).
  * Environment: GW_BENCH_SLAB=S sets the Voronoi slab_spheres (default the library's),
+ * GW_BENCH_THREADS=T its threads (default 1: one core, as the targets are set),
  * GW_BENCH_NO_VORO=1 skips voro++ (for quick slab-size scans).
  */
 #include <math.h>
@@ -301,6 +302,9 @@ static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3]
   const char *slab = getenv("GW_BENCH_SLAB");
   if (slab && *slab)
     vp.slab_spheres = strtol(slab, NULL, 10);
+  const char *threads = getenv("GW_BENCH_THREADS");
+  if (threads && *threads)
+    vp.threads = (int)strtol(threads, NULL, 10);
   if (gw_voronoi_compute(&vp, *g, v) != GW_OK) {
     fprintf(stderr, "voronoi failed: %s\n", gw_error_message());
     exit(1);

@@ -50,16 +50,20 @@ static void voronoi_json(cJSON *o, const gw_voronoi_params *par)
   gw_cli_json_num(v, "halo", par->halo);
   gw_cli_json_num(v, "top_margin", par->top_margin);
   gw_cli_json_num(v, "face_threshold", par->face_threshold);
+  cJSON_AddNumberToObject(v, "threads", par->threads);
 }
 
-/* Voronoi options (--halo, --top-margin, --face-threshold) into par */
+/* Voronoi options (--halo, --top-margin, --face-threshold, --threads) into par */
 static int voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params *par)
 {
   *par = gw_voronoi_params_default();
+  long long threads = par->threads;
   if (gw_cli_double(cmd, opts, "halo", &par->halo) >= 0 ||
       gw_cli_double(cmd, opts, "top-margin", &par->top_margin) >= 0 ||
-      gw_cli_double(cmd, opts, "face-threshold", &par->face_threshold) >= 0)
+      gw_cli_double(cmd, opts, "face-threshold", &par->face_threshold) >= 0 ||
+      gw_cli_long(cmd, opts, "threads", 0, 1024, &threads) >= 0)
     return GW_EXIT_USAGE;
+  par->threads = (int)threads;
   if (!(par->halo > 0.0) || !(par->top_margin > 0.0) || !(par->face_threshold >= 0.0))
     return gw_cli_usage_error(cmd, "--halo and --top-margin must be positive, "
                                    "--face-threshold >= 0");
@@ -69,7 +73,8 @@ static int voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params 
 #define VORONOI_OPTS                                                                       \
   {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
   {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
-  {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}
+  {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
+  {"threads", 0, "T", "1", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
 
 /* open an optional output (path NULL: none) */
 static gw_status open_opt(const char *path, gw_afile *af)

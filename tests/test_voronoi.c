@@ -337,6 +337,17 @@ static void test_random_slabs(void **state)
   assert_null(nf->face);
   assert_same_cells(nf, one, 1e-12);
   gw_voronoi_free(nf);
+  // slabs on threads at once: the same cells, whatever thread took which slab
+  for (int t = 0; t < 3; t++) {
+    par = gw_voronoi_params_default();
+    par.slab_spheres = t == 2 ? 0 : 60;
+    par.threads = t == 0 ? 2 : (t == 1 ? 3 : 0);
+    gw_voronoi *th = NULL;
+    assert_int_equal(gw_voronoi_compute(&par, f, &th), GW_OK);
+    assert_same_cells(th, one, 1e-12);
+    assert_volume_conserved(th, 1e-10);
+    gw_voronoi_free(th);
+  }
   gw_voronoi_free(one);
   gw_frame_free(f);
   gsl_rng_free(rng);
@@ -360,6 +371,14 @@ static void test_bad_input(void **state)
   par.slab_spheres = 1; // the coincident pair shares a slab of its own
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
   assert_non_null(strstr(gw_error_message(), "same centre"));
+  par.threads = 2; // found on a worker thread, reported by the caller's
+  assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  assert_non_null(strstr(gw_error_message(), "same centre"));
+  assert_null(v);
+  par.threads = -1;
+  assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  assert_non_null(strstr(gw_error_message(), "threads"));
+  par.threads = 1;
   assert_null(v);
   par = gw_voronoi_params_default();
   f->pos[6] = NAN;
