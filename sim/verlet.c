@@ -95,6 +95,12 @@ static int axis_cell(double x, double h, int m)
   return k < 0 ? 0 : (k >= m ? m - 1 : k);
 }
 
+/* Side of the sweep's cells: a hair wider than r, so no pair within r skips a cell. */
+static double cell_side(double r)
+{
+  return r * (1 + 1e-9);
+}
+
 /* File every sphere into cells of side >= r by a counting sort. */
 static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, double r)
 {
@@ -103,7 +109,7 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
     zlo = fmin(zlo, s->pos[3 * i + 2]);
     zhi = fmax(zhi, s->pos[3 * i + 2]);
   }
-  double side = r * (1 + 1e-9); /* cells a hair wider than r: no pair skips a cell */
+  double side = cell_side(r);
   g->mx = (int)(s->box.lx / side);
   g->my = (int)(s->box.ly / side);
   g->hx = s->box.lx / g->mx;
@@ -270,7 +276,8 @@ static void keep_rigid(gw_sim_state *s, int keep)
 
 gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nmobile, int keep)
 {
-  int sweepable = s->box.lx >= 3 * r && s->box.ly >= 3 * r; /* 3 distinct cells per axis */
+  /* at least 3 cells per axis, or the stencil would visit a neighbour cell twice */
+  int sweepable = (int)(s->box.lx / cell_side(r)) >= 3 && (int)(s->box.ly / cell_side(r)) >= 3;
   gw_status st = GW_OK;
   if (sweepable && 4 * nmobile >= s->n) {
     if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
