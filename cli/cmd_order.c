@@ -1,12 +1,11 @@
-/* cli/cmd_order.c -- granwave analyze voronoi and granwave analyze order.
+/* cli/cmd_order.c -- granwave analyze order.
  *
- * Both stream the selected frames of a trajectory one at a time.  voronoi writes the cell
- * of every sphere and, on request, per-layer means of the local packing fraction over the
- * cells that do not touch the top cut.  order writes the requested per-sphere fields, and on
- * request the same fields as extra columns of an extended XYZ copy (for OVITO, ASE and the
- * renderer), per-layer class fractions, and a per-frame summary with the frame-global Q_l
- * and the crystalline front.  Only what the fields need is computed: no triangulation
- * unless a field or the neighbour mode uses Voronoi cells.
+ * Streams the selected frames of a trajectory one at a time and writes the requested
+ * per-sphere fields, and on request the same fields as extra columns of an extended XYZ
+ * copy (for OVITO, ASE and the renderer), per-layer class fractions, and a per-frame
+ * summary with the frame-global Q_l and the crystalline front (in JSON with its speed).
+ * Only what the fields need is computed: no triangulation unless a field or the neighbour
+ * mode uses Voronoi cells.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -14,258 +13,10 @@
 
 #include <cjson/cJSON.h>
 
-#include "cli.h"
 #include "gw_analyze.h"
-#include "order.h"
+#include "order_cli.h"
 
-int gw_cmd_analyze_voronoi_main(int argc, char **argv);
 int gw_cmd_analyze_order_main(int argc, char **argv);
-
-/* ------------------------------------------------------------ shared pieces */
-
-/* the three leading cells of every row: frame index, shake (or index), realization */
-static void frame_cells(FILE *fp, const gw_frame *f, long index)
-{
-  gw_csv_int(fp, index, 1);
-  gw_csv_int(fp, gw_cli_frame_time(f, index), 0);
-  gw_csv_int(fp, gw_cli_frame_realization(f), 0);
-}
-
-/* a per-frame JSON object with the frame's index, shake and realization */
-static cJSON *frame_json(cJSON *frames, const gw_frame *f, long index)
-{
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddNumberToObject(o, "frame", (double)index);
-  cJSON_AddNumberToObject(o, "shake", (double)gw_cli_frame_time(f, index));
-  cJSON_AddNumberToObject(o, "realization", (double)gw_cli_frame_realization(f));
-  cJSON_AddNumberToObject(o, "n", (double)f->n);
-  cJSON_AddItemToArray(frames, o);
-  return o;
-}
-
-/* the Voronoi parameters as a JSON object in o */
-static void voronoi_json(cJSON *o, const gw_voronoi_params *par)
-{
-  cJSON *v = cJSON_AddObjectToObject(o, "voronoi");
-  gw_cli_json_num(v, "halo", par->halo);
-  gw_cli_json_num(v, "top_margin", par->top_margin);
-  gw_cli_json_num(v, "face_threshold", par->face_threshold);
-  cJSON_AddNumberToObject(v, "threads", par->threads);
-}
-
-/* Voronoi options (--halo, --top-margin, --face-threshold, --threads) into par */
-static int voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params *par)
-{
-  *par = gw_voronoi_params_default();
-  long long threads = par->threads;
-  if (gw_cli_double(cmd, opts, "halo", &par->halo) >= 0 ||
-      gw_cli_double(cmd, opts, "top-margin", &par->top_margin) >= 0 ||
-      gw_cli_double(cmd, opts, "face-threshold", &par->face_threshold) >= 0 ||
-      gw_cli_long(cmd, opts, "threads", 0, 1024, &threads) >= 0)
-    return GW_EXIT_USAGE;
-  par->threads = (int)threads;
-  if (!(par->halo > 0.0) || !(par->top_margin > 0.0) || !(par->face_threshold >= 0.0))
-    return gw_cli_usage_error(cmd, "--halo and --top-margin must be positive, "
-                                   "--face-threshold >= 0");
-  return -1;
-}
-
-#define VORONOI_OPTS                                                                       \
-  {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
-  {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
-  {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
-  {"threads", 0, "T", "1", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
-
-/* open an optional output (path NULL: none) */
-static gw_status open_opt(const char *path, gw_afile *af)
-{
-  memset(af, 0, sizeof *af);
-  return path ? gw_afile_open(path, af) : GW_OK;
-}
-
-/* commit outputs that are open when st is OK, else abort them all */
-static gw_status close_all(gw_status st, int n, gw_afile *af)
-{
-  for (int k = 0; k < n; k++) {
-    if (!af[k].fp)
-      continue;
-    if (st == GW_OK)
-      st = gw_afile_commit(&af[k]);
-    else
-      gw_afile_abort(&af[k]);
-  }
-  return st;
-}
-
-/* -------------------------------------------------------------------- voronoi */
-
-static const gw_cmd_info voronoi_cmd = {
-    "analyze voronoi", "[options] --in FILE -o cells.csv",
-    "Voronoi cells of every selected frame (CGAL Delaunay dual): periodic in x and y,\n"
-    "the base z = 0 a cell face, the top cut by a plane --top-margin above the highest\n"
-    "centre; cells touching that plane are flagged as surface.",
-    "cells.csv, one row per (frame, sphere):\n"
-    "  frame,shake,realization,index,id,x,y,z,volume,area,phi_local,faces,surface\n"
-    "(faces counts neighbour faces at or above --face-threshold; x, y wrapped into the box).\n"
-    "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
-    "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
-    "with the mean local packing fraction of the non-surface cells in the layer."};
-
-typedef struct voronoi_ctx {
-  gw_voronoi_params par;
-  double dz;
-  FILE *cells, *layers;
-  cJSON *frames; /* per-frame JSON summaries */
-} voronoi_ctx;
-
-/* the frame's totals for the JSON summary: cell volumes against the cut box, mean local
- * phi of the non-surface cells */
-static void voronoi_frame_json(const voronoi_ctx *c, const gw_frame *f, long index,
-                               const gw_voronoi *v)
-{
-  cJSON *o = frame_json(c->frames, f, index);
-  double vol = 0.0, phi = 0.0;
-  long surface = 0;
-  for (size_t i = 0; i < v->n; i++) {
-    vol += v->volume[i];
-    surface += v->surface[i];
-    phi += v->surface[i] ? 0.0 : v->phi[i];
-  }
-  gw_cli_json_num(o, "cells_volume", vol);
-  gw_cli_json_num(o, "cut_box_volume", v->lx * v->ly * v->ztop);
-  gw_cli_json_num(o, "ztop", v->ztop);
-  cJSON_AddNumberToObject(o, "surface_cells", (double)surface);
-  gw_cli_json_num(o, "phi_local_mean", (long)v->n > surface ? phi / (double)((long)v->n - surface)
-                                                           : NAN);
-  cJSON *h = cJSON_AddArrayToObject(o, "halo_side_base_top");
-  for (int k = 0; k < 3; k++)
-    cJSON_AddItemToArray(h, cJSON_CreateNumber(v->halo[k]));
-}
-
-/* per-layer means of local phi over non-surface cells */
-static gw_status voronoi_layers(const voronoi_ctx *c, const gw_frame *f, long index,
-                                const gw_voronoi *v)
-{
-  size_t nl = (size_t)floor(v->ztop / c->dz) + 1;
-  double *sum = calloc(nl, sizeof *sum);
-  long *cnt = calloc(nl, sizeof *cnt);
-  if (!sum || !cnt) {
-    free(sum);
-    free(cnt);
-    return gw_error(GW_ERR_NOMEM, "out of memory for %zu layers", nl);
-  }
-  for (size_t i = 0; i < v->n; i++) {
-    size_t k = (size_t)floor(v->pos[3 * i + 2] / c->dz);
-    if (!v->surface[i] && k < nl) {
-      sum[k] += v->phi[i];
-      cnt[k]++;
-    }
-  }
-  for (size_t k = 0; k < nl; k++) {
-    frame_cells(c->layers, f, index);
-    gw_csv_int(c->layers, (long long)k, 0);
-    gw_csv_num(c->layers, k * c->dz, 0);
-    gw_csv_num(c->layers, (k + 1) * c->dz, 0);
-    gw_csv_int(c->layers, cnt[k], 0);
-    gw_csv_num(c->layers, cnt[k] ? sum[k] / cnt[k] : NAN, 0);
-    fputc('\n', c->layers);
-  }
-  free(sum);
-  free(cnt);
-  return GW_OK;
-}
-
-static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
-{
-  voronoi_ctx *c = ctx;
-  gw_voronoi *v = NULL;
-  gw_status st = gw_voronoi_compute(&c->par, f, &v);
-  if (st != GW_OK)
-    return st;
-  for (size_t i = 0; c->cells && i < f->n; i++) {
-    frame_cells(c->cells, f, index);
-    gw_csv_int(c->cells, (long long)i, 0);
-    gw_csv_int(c->cells, f->id[i], 0);
-    for (int k = 0; k < 3; k++)
-      gw_csv_num(c->cells, v->pos[3 * i + k], 0);
-    gw_csv_num(c->cells, v->volume[i], 0);
-    gw_csv_num(c->cells, v->area[i], 0);
-    gw_csv_num(c->cells, v->phi[i], 0);
-    gw_csv_int(c->cells, v->nface[i], 0);
-    gw_csv_int(c->cells, v->surface[i], 0);
-    fputc('\n', c->cells);
-  }
-  if (c->layers)
-    st = voronoi_layers(c, f, index, v);
-  voronoi_frame_json(c, f, index, v);
-  gw_voronoi_free(v);
-  return st;
-}
-
-int gw_cmd_analyze_voronoi_main(int argc, char **argv)
-{
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
-                   {"out", 'o', "FILE", NULL, "per-sphere cells CSV ('-' for stdout)", NULL},
-                   {"layers", 0, "FILE", NULL, "per-layer mean local phi CSV", NULL},
-                   {"dz", 0, "DZ", "0.5", "layer thickness for --layers", NULL},
-                   {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
-                   VORONOI_OPTS,
-                   GW_CLI_READ_OPTS,
-                   GW_CLI_SELECT_OPTS,
-                   {"quiet", 'q', NULL, NULL, "no progress line", NULL},
-                   {0}};
-  char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&voronoi_cmd, opts, argc, argv, &npos, pos);
-  if (rc >= 0)
-    return rc;
-  voronoi_ctx c = {.dz = 0.5};
-  const char *out = gw_cli_str(opts, "out"), *layers = gw_cli_str(opts, "layers");
-  if (!out && !layers && !gw_cli_str(opts, "json"))
-    return gw_cli_usage_error(&voronoi_cmd, "missing -o cells.csv (or --layers, --json)");
-  if ((rc = voronoi_opts(&voronoi_cmd, opts, &c.par)) >= 0 ||
-      gw_cli_double(&voronoi_cmd, opts, "dz", &c.dz) >= 0)
-    return rc >= 0 ? rc : GW_EXIT_USAGE;
-  if (!(c.dz > 0.0))
-    return gw_cli_usage_error(&voronoi_cmd, "--dz must be positive, got %g", c.dz);
-  gw_cli_source src;
-  if ((rc = gw_cli_source_open(&voronoi_cmd, opts, npos, pos, &src)) >= 0)
-    return rc;
-  gw_afile af[2];
-  gw_status st = open_opt(out, &af[0]);
-  if (st == GW_OK)
-    st = open_opt(layers, &af[1]);
-  else
-    memset(&af[1], 0, sizeof af[1]);
-  c.cells = af[0].fp;
-  c.layers = af[1].fp;
-  if (st == GW_OK && c.cells) {
-    const char *h[] = {"frame", "shake", "realization", "index", "id", "x", "y", "z", "volume",
-                       "area", "phi_local", "faces", "surface"};
-    gw_csv_header(c.cells, 13, h);
-  }
-  if (st == GW_OK && c.layers) {
-    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
-                       "phi_local"};
-    gw_csv_header(c.layers, 8, h);
-  }
-  long nframes = 0;
-  c.frames = cJSON_CreateArray();
-  if (st == GW_OK)
-    st = gw_cli_stream(&src, "voronoi", voronoi_visit, &c, &nframes);
-  st = close_all(st, 2, af);
-  cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
-  voronoi_json(sum, &c.par);
-  gw_cli_json_num(sum, "dz", c.dz);
-  cJSON_AddItemToObject(sum, "per_frame", c.frames);
-  if (st == GW_OK)
-    st = gw_cli_summary_finish(opts, sum);
-  else
-    cJSON_Delete(sum);
-  free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&voronoi_cmd);
-}
-
-/* ---------------------------------------------------------------------- order */
 
 static const gw_cmd_info order_cmd = {
     "analyze order", "[options] --in FILE --fields q4,q6,w6,q6bar,q6w,class -o order.csv",
@@ -301,7 +52,7 @@ typedef struct order_ctx {
 static void write_rows(const order_ctx *c, const gw_frame *f, long index, const gw_order_frame *o)
 {
   for (size_t i = 0; i < f->n; i++) {
-    frame_cells(c->table, f, index);
+    gw_cli_frame_cells(c->table, f, index);
     gw_csv_int(c->table, (long long)i, 0);
     gw_csv_int(c->table, f->id[i], 0);
     gw_csv_num(c->table, f->pos[3 * i + 2], 0);
@@ -362,7 +113,7 @@ static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long 
   if (st != GW_OK)
     return st;
   for (size_t k = 0; c->layers && k < nl; k++) {
-    frame_cells(c->layers, f, index);
+    gw_cli_frame_cells(c->layers, f, index);
     gw_csv_int(c->layers, (long long)k, 0);
     gw_csv_num(c->layers, k * c->plan.dz, 0);
     gw_csv_num(c->layers, (k + 1) * c->plan.dz, 0);
@@ -417,7 +168,7 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index,
                           const frame_summary *s, const gw_crystal_front *cf)
 {
   FILE *fp = c->summary;
-  frame_cells(fp, f, index);
+  gw_cli_frame_cells(fp, f, index);
   gw_csv_int(fp, (long long)s->n, 0);
   for (int l = GW_LMIN; l <= GW_LMAX; l++) {
     if (c->plan.lmode & (1u << l)) {
@@ -438,7 +189,7 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index,
 static void summary_json(const order_ctx *c, const gw_frame *f, long index,
                          const frame_summary *s, const gw_crystal_front *cf)
 {
-  cJSON *o = frame_json(c->frames, f, index);
+  cJSON *o = gw_cli_frame_json(c->frames, f, index);
   cJSON_AddNumberToObject(o, "counted", (double)s->n);
   cJSON *q = cJSON_AddObjectToObject(o, "global");
   for (int l = GW_LMIN; l <= GW_LMAX; l++) {
@@ -587,7 +338,7 @@ static void order_json(cJSON *o, const gw_order_plan *p, const char *fields)
   cJSON_AddNumberToObject(sp, "min_bonds", p->sp.xi_c);
   gw_cli_json_num(o, "dz", p->dz);
   cJSON_AddBoolToObject(o, "cells_computed", p->need_vor);
-  voronoi_json(o, &p->vp);
+  gw_cli_voronoi_json(o, &p->vp);
 }
 
 /* neighbour mode, solid-bond and layer options into the plan */
@@ -606,7 +357,7 @@ static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
   p->sp.xi_c = (int)xi;
   if (!(p->dz > 0.0))
     return gw_cli_usage_error(cmd, "--dz must be positive, got %g", p->dz);
-  return voronoi_opts(cmd, opts, &p->vp);
+  return gw_cli_voronoi_opts(cmd, opts, &p->vp);
 }
 
 int gw_cmd_analyze_order_main(int argc, char **argv)
@@ -624,7 +375,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
       {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},
       {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},
-      VORONOI_OPTS,
+      GW_CLI_VORONOI_OPTS,
       GW_CLI_READ_OPTS,
       GW_CLI_SELECT_OPTS,
       {"quiet", 'q', NULL, NULL, "no progress line", NULL},
@@ -658,7 +409,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
   memset(af, 0, sizeof af);
   gw_status st = GW_OK;
   for (int k = 0; st == GW_OK && k < 4; k++)
-    st = open_opt(paths[k], &af[k]);
+    st = gw_cli_open_opt(paths[k], &af[k]);
   c.table = af[0].fp;
   c.xyz = af[1].fp;
   c.layers = af[2].fp;
@@ -673,7 +424,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
     st = gw_cli_stream(&src, "order", order_visit, &c, &nframes);
   }
   gw_frame_free(c.copy);
-  st = close_all(st, 4, af);
+  st = gw_cli_close_all(st, 4, af);
   if (json) {
     cJSON *sum = gw_cli_summary_begin("analyze order", &src, nframes);
     order_json(sum, &c.plan, gw_cli_str(opts, "fields"));

@@ -1,0 +1,179 @@
+/* cli/cmd_voronoi.c -- granwave analyze voronoi: streams the selected frames of a
+ * trajectory one at a time and writes the cell of every sphere and, on request, per-layer
+ * means of the local packing fraction over the cells that do not touch the top cut. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "gw_analyze.h"
+#include "order_cli.h"
+
+int gw_cmd_analyze_voronoi_main(int argc, char **argv);
+
+static const gw_cmd_info voronoi_cmd = {
+    "analyze voronoi", "[options] --in FILE -o cells.csv",
+    "Voronoi cells of every selected frame (CGAL Delaunay dual): periodic in x and y,\n"
+    "the base z = 0 a cell face, the top cut by a plane --top-margin above the highest\n"
+    "centre; cells touching that plane are flagged as surface.",
+    "cells.csv, one row per (frame, sphere):\n"
+    "  frame,shake,realization,index,id,x,y,z,volume,area,phi_local,faces,surface\n"
+    "(faces counts neighbour faces at or above --face-threshold; x, y wrapped into the box).\n"
+    "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
+    "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
+    "with the mean local packing fraction of the non-surface cells in the layer."};
+
+typedef struct voronoi_ctx {
+  gw_voronoi_params par;
+  double dz;
+  FILE *cells, *layers;
+  cJSON *frames; /* per-frame JSON summaries */
+} voronoi_ctx;
+
+/* the frame's totals for the JSON summary: cell volumes against the cut box, mean local
+ * phi of the non-surface cells */
+static void voronoi_frame_json(const voronoi_ctx *c, const gw_frame *f, long index,
+                               const gw_voronoi *v)
+{
+  cJSON *o = gw_cli_frame_json(c->frames, f, index);
+  double vol = 0.0, phi = 0.0;
+  long surface = 0;
+  for (size_t i = 0; i < v->n; i++) {
+    vol += v->volume[i];
+    surface += v->surface[i];
+    phi += v->surface[i] ? 0.0 : v->phi[i];
+  }
+  gw_cli_json_num(o, "cells_volume", vol);
+  gw_cli_json_num(o, "cut_box_volume", v->lx * v->ly * v->ztop);
+  gw_cli_json_num(o, "ztop", v->ztop);
+  cJSON_AddNumberToObject(o, "surface_cells", (double)surface);
+  gw_cli_json_num(o, "phi_local_mean", (long)v->n > surface ? phi / (double)((long)v->n - surface)
+                                                           : NAN);
+  cJSON *h = cJSON_AddArrayToObject(o, "halo_side_base_top");
+  for (int k = 0; k < 3; k++)
+    cJSON_AddItemToArray(h, cJSON_CreateNumber(v->halo[k]));
+}
+
+/* per-layer means of local phi over non-surface cells */
+static gw_status voronoi_layers(const voronoi_ctx *c, const gw_frame *f, long index,
+                                const gw_voronoi *v)
+{
+  size_t nl = (size_t)floor(v->ztop / c->dz) + 1;
+  double *sum = calloc(nl, sizeof *sum);
+  long *cnt = calloc(nl, sizeof *cnt);
+  if (!sum || !cnt) {
+    free(sum);
+    free(cnt);
+    return gw_error(GW_ERR_NOMEM, "out of memory for %zu layers", nl);
+  }
+  for (size_t i = 0; i < v->n; i++) {
+    size_t k = (size_t)floor(v->pos[3 * i + 2] / c->dz);
+    if (!v->surface[i] && k < nl) {
+      sum[k] += v->phi[i];
+      cnt[k]++;
+    }
+  }
+  for (size_t k = 0; k < nl; k++) {
+    gw_cli_frame_cells(c->layers, f, index);
+    gw_csv_int(c->layers, (long long)k, 0);
+    gw_csv_num(c->layers, k * c->dz, 0);
+    gw_csv_num(c->layers, (k + 1) * c->dz, 0);
+    gw_csv_int(c->layers, cnt[k], 0);
+    gw_csv_num(c->layers, cnt[k] ? sum[k] / cnt[k] : NAN, 0);
+    fputc('\n', c->layers);
+  }
+  free(sum);
+  free(cnt);
+  return GW_OK;
+}
+
+static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
+{
+  voronoi_ctx *c = ctx;
+  gw_voronoi *v = NULL;
+  gw_status st = gw_voronoi_compute(&c->par, f, &v);
+  if (st != GW_OK)
+    return st;
+  for (size_t i = 0; c->cells && i < f->n; i++) {
+    gw_cli_frame_cells(c->cells, f, index);
+    gw_csv_int(c->cells, (long long)i, 0);
+    gw_csv_int(c->cells, f->id[i], 0);
+    for (int k = 0; k < 3; k++)
+      gw_csv_num(c->cells, v->pos[3 * i + k], 0);
+    gw_csv_num(c->cells, v->volume[i], 0);
+    gw_csv_num(c->cells, v->area[i], 0);
+    gw_csv_num(c->cells, v->phi[i], 0);
+    gw_csv_int(c->cells, v->nface[i], 0);
+    gw_csv_int(c->cells, v->surface[i], 0);
+    fputc('\n', c->cells);
+  }
+  if (c->layers)
+    st = voronoi_layers(c, f, index, v);
+  voronoi_frame_json(c, f, index, v);
+  gw_voronoi_free(v);
+  return st;
+}
+
+int gw_cmd_analyze_voronoi_main(int argc, char **argv)
+{
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+                   {"out", 'o', "FILE", NULL, "per-sphere cells CSV ('-' for stdout)", NULL},
+                   {"layers", 0, "FILE", NULL, "per-layer mean local phi CSV", NULL},
+                   {"dz", 0, "DZ", "0.5", "layer thickness for --layers", NULL},
+                   {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   GW_CLI_VORONOI_OPTS,
+                   GW_CLI_READ_OPTS,
+                   GW_CLI_SELECT_OPTS,
+                   {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&voronoi_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0)
+    return rc;
+  voronoi_ctx c = {.dz = 0.5};
+  const char *out = gw_cli_str(opts, "out"), *layers = gw_cli_str(opts, "layers");
+  if (!out && !layers && !gw_cli_str(opts, "json"))
+    return gw_cli_usage_error(&voronoi_cmd, "missing -o cells.csv (or --layers, --json)");
+  if ((rc = gw_cli_voronoi_opts(&voronoi_cmd, opts, &c.par)) >= 0 ||
+      gw_cli_double(&voronoi_cmd, opts, "dz", &c.dz) >= 0)
+    return rc >= 0 ? rc : GW_EXIT_USAGE;
+  if (!(c.dz > 0.0))
+    return gw_cli_usage_error(&voronoi_cmd, "--dz must be positive, got %g", c.dz);
+  gw_cli_source src;
+  if ((rc = gw_cli_source_open(&voronoi_cmd, opts, npos, pos, &src)) >= 0)
+    return rc;
+  gw_afile af[2];
+  gw_status st = gw_cli_open_opt(out, &af[0]);
+  if (st == GW_OK)
+    st = gw_cli_open_opt(layers, &af[1]);
+  else
+    memset(&af[1], 0, sizeof af[1]);
+  c.cells = af[0].fp;
+  c.layers = af[1].fp;
+  if (st == GW_OK && c.cells) {
+    const char *h[] = {"frame", "shake", "realization", "index", "id", "x", "y", "z", "volume",
+                       "area", "phi_local", "faces", "surface"};
+    gw_csv_header(c.cells, 13, h);
+  }
+  if (st == GW_OK && c.layers) {
+    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
+                       "phi_local"};
+    gw_csv_header(c.layers, 8, h);
+  }
+  long nframes = 0;
+  c.frames = cJSON_CreateArray();
+  if (st == GW_OK)
+    st = gw_cli_stream(&src, "voronoi", voronoi_visit, &c, &nframes);
+  st = gw_cli_close_all(st, 2, af);
+  cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
+  gw_cli_voronoi_json(sum, &c.par);
+  gw_cli_json_num(sum, "dz", c.dz);
+  cJSON_AddItemToObject(sum, "per_frame", c.frames);
+  if (st == GW_OK)
+    st = gw_cli_summary_finish(opts, sum);
+  else
+    cJSON_Delete(sum);
+  free(src.idx);
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&voronoi_cmd);
+}

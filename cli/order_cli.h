@@ -1,0 +1,38 @@
+/* cli/order_cli.h -- what granwave analyze voronoi (cmd_voronoi.c) and analyze order
+ * (cmd_order.c) share; cli/order_cli.c. */
+#ifndef GW_ORDER_CLI_H
+#define GW_ORDER_CLI_H
+
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "cli.h"
+#include "order.h"
+
+/* The Voronoi options of both commands. */
+#define GW_CLI_VORONOI_OPTS                                                                       \
+  {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
+  {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
+  {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
+  {"threads", 0, "T", "1", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
+
+/* The three leading cells of every row: frame index, shake (or index), realization. */
+void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);
+
+/* A per-frame JSON object with the frame's index, shake and realization, added to frames. */
+cJSON *gw_cli_frame_json(cJSON *frames, const gw_frame *f, long index);
+
+/* The Voronoi parameters as a JSON object in o. */
+void gw_cli_voronoi_json(cJSON *o, const gw_voronoi_params *par);
+
+/* The Voronoi options into par; -1 when they are good, else the exit status. */
+int gw_cli_voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params *par);
+
+/* Open an optional output (path NULL: none). */
+gw_status gw_cli_open_opt(const char *path, gw_afile *af);
+
+/* Commit the n outputs that are open when st is GW_OK, else abort them all; the status. */
+gw_status gw_cli_close_all(gw_status st, int n, gw_afile *af);
+
+#endif
