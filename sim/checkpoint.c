@@ -7,7 +7,7 @@
 
 #include "gw_sim.h"
 
-#define GW_CKPT_MAGIC "granwave-checkpoint 1"
+#define GW_CKPT_MAGIC "granwave-checkpoint 2"
 
 /* FNV-1a over a byte string. */
 static uint64_t fnv(uint64_t h, const void *data, size_t len)
@@ -58,8 +58,8 @@ gw_status gw_sim_checkpoint_save(const char *path, const gw_sim_params *p, const
     return st;
   }
   FILE *fp = af.fp;
-  fprintf(fp, "%s\nfingerprint %016" PRIx64 "\nshake %lld\nties %llu\nn %zu\n", GW_CKPT_MAGIC,
-          gw_sim_fingerprint(p, r, s->n), s->shake, s->ties, s->n);
+  fprintf(fp, "%s\nfingerprint %016" PRIx64 "\nshake %lld\nn %zu\n", GW_CKPT_MAGIC,
+          gw_sim_fingerprint(p, r, s->n), s->shake, s->n);
   fprintf(fp, "traj_bytes %ld\nlog_bytes %ld\nrng ", traj_bytes, log_bytes);
   st = gw_rng_save(s->rng, fp);
   for (size_t i = 0; i < s->n && st == GW_OK; i++) {
@@ -114,14 +114,16 @@ gw_status gw_sim_checkpoint_load(const char *path, const gw_sim_params *p, gw_si
   char magic[64] = "";
   uint64_t fp_have = 0;
   long long shake = 0;
-  unsigned long long ties = 0;
   size_t n = 0;
   gw_status st = GW_OK;
   if (!fgets(magic, sizeof magic, fp) || strncmp(magic, GW_CKPT_MAGIC, strlen(GW_CKPT_MAGIC))) {
-    st = gw_error_at(GW_ERR_FORMAT, path, 1, "not a granwave checkpoint");
+    int older = strncmp(magic, "granwave-checkpoint ", 20) == 0;
+    st = gw_error_at(GW_ERR_FORMAT, path, 1,
+                     older ? "checkpoint of another granwave version (this one reads format 2)"
+                           : "not a granwave checkpoint");
   } else if (!key_is(fp, "fingerprint") || fscanf(fp, "%" SCNx64, &fp_have) != 1 ||
-             !key_is(fp, "shake") || fscanf(fp, "%lld", &shake) != 1 || !key_is(fp, "ties") ||
-             fscanf(fp, "%llu", &ties) != 1 || !key_is(fp, "n") || fscanf(fp, "%zu", &n) != 1 ||
+             !key_is(fp, "shake") || fscanf(fp, "%lld", &shake) != 1 || !key_is(fp, "n") ||
+             fscanf(fp, "%zu", &n) != 1 ||
              !key_is(fp, "traj_bytes") || fscanf(fp, "%ld", traj_bytes) != 1 ||
              !key_is(fp, "log_bytes") || fscanf(fp, "%ld", log_bytes) != 1) {
     st = gw_error_at(GW_ERR_FORMAT, path, 0, "checkpoint: malformed header");
@@ -145,7 +147,6 @@ gw_status gw_sim_checkpoint_load(const char *path, const gw_sim_params *p, gw_si
   fclose(fp);
   if (st == GW_OK) {
     s->shake = shake;
-    s->ties = ties;
     st = gw_sim_rebuild_cells(s);
   }
   return st;

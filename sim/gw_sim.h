@@ -189,7 +189,6 @@ typedef struct gw_sim_state {
   gw_nblist nb;           /* scratch neighbour list */
   gw_rng *rng;            /* this realization's generator */
   long long shake;        /* shakes done */
-  unsigned long long ties;/* counter feeding the tie-break angles (exactly-on-top cases) */
   /* diagnostics of the last shake */
   long mc_tried, mc_accepted; /* Monte Carlo trial moves and acceptances */
   gw_recomp_stats last;   /* the last recompression */

@@ -14,6 +14,7 @@
  * moving and no arches can form.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -142,12 +143,19 @@ static gw_status gather(gw_sim_state *s, const view *v, const double x[3], doubl
   return GW_OK;
 }
 
-/* A reproducible horizontal angle for the rare sphere balanced exactly on top. */
-static double tie_angle(gw_sim_state *s)
+/* A reproducible horizontal angle for the rare sphere balanced exactly on top: a hash of
+ * the shake, the step k (the round, or the advance of a sphere in the sequential mode)
+ * and the sphere, so it does not depend on which other spheres were advanced before. */
+static double tie_angle(const gw_sim_state *s, size_t i, long long k)
 {
-  s->ties++;
-  double u = (double)(s->ties * 0x9E3779B97F4A7C15ULL >> 11) / 9007199254740992.0;
-  return 2 * GW_PI * u;
+  uint64_t h = (uint64_t)s->shake * 0x9E3779B97F4A7C15ULL ^ (uint64_t)k * 0xC2B2AE3D27D4EB4FULL ^
+               (uint64_t)i * 0x165667B19E3779F9ULL;
+  h ^= h >> 31; /* splitmix64's finaliser */
+  h *= 0xBF58476D1CE4E5B9ULL;
+  h ^= h >> 27;
+  h *= 0x94D049BB133111EBULL;
+  h ^= h >> 31;
+  return 2 * GW_PI * (double)(h >> 11) / 9007199254740992.0;
 }
 
 /* Add sphere i to the contact list of sphere j if it is not there yet. */
@@ -187,14 +195,15 @@ static void record_contacts(const gw_sim_params *p, gw_sim_state *s, size_t i, c
   s->stamp[i] = s->round;
 }
 
-/* Move sphere i by at most budget among the m neighbours just gathered; re-file it. */
+/* Move sphere i by at most budget among the m neighbours just gathered (step k of its
+ * recompression, for the tie angle); re-file it. */
 static gw_status move_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                             double budget, int m, gw_advance *info)
+                             double budget, int m, long long k, gw_advance *info)
 {
   double *x = s->pos + 3 * i;
   gw_status st = GW_OK;
   double out[3];
-  gw_geom_advance(x, s->qbuf, m, budget, p->eps_c, tie_angle(s), out, info);
+  gw_geom_advance(x, s->qbuf, m, budget, p->eps_c, tie_angle(s, i, k), out, info);
   record_contacts(p, s, i, out, m);
   if (info->moved > 0) {
     x[0] = wrap_into(out[0], s->box.lx);
@@ -211,11 +220,11 @@ static gw_status move_sphere(const gw_sim_params *p, gw_sim_state *s, const view
 
 /* Gather the neighbours within reach of a move of at most budget, then move. */
 static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                                double budget, gw_advance *info)
+                                double budget, long long k, gw_advance *info)
 {
   int m;
   gw_status st = gather(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, &m);
-  return st == GW_OK ? move_sphere(p, s, v, i, budget, m, info) : st;
+  return st == GW_OK ? move_sphere(p, s, v, i, budget, m, k, info) : st;
 }
 
 /* Record the contacts of sphere i (centres within 1 + eps_c) in s->cont. */
@@ -538,7 +547,6 @@ static void repeat_fall(const gw_sim_params *p, gw_sim_state *s, size_t i)
   s->ncont[i] = 0;
   s->stamp[i] = s->round;
   s->fell[i] = 1;
-  s->ties++; /* keep the tie counter where a full advance would leave it */
   s->cells_stale = 1;
 }
 
@@ -591,7 +599,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
       continue;
     }
     gw_advance info;
-    rc = move_sphere(p, s, &all, i, p->delta, m_near, &info);
+    rc = move_sphere(p, s, &all, i, p->delta, m_near, st->rounds, &info);
     *moved += info.moved;
     /* a single free-fall segment of the full step, touching nothing at its end */
     int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
@@ -697,7 +705,7 @@ static gw_status settle(const gw_sim_params *p, gw_sim_state *s, const view *v, 
 {
   for (int it = 0; it < GW_SETTLE_MAX; it++) {
     gw_advance info;
-    gw_status rc = advance_sphere(p, s, v, i, p->seg_max, &info);
+    gw_status rc = advance_sphere(p, s, v, i, p->seg_max, it, &info);
     st->moves++;
     st->overlap_rejects += info.overlap_rejects;
     st->stuck_moves += info.stuck;
