@@ -44,8 +44,9 @@ int main(int argc, char **argv)
   int shakes = argc > 3 ? atoi(argv[3]) : 10;
   double delta = argc > 4 ? atof(argv[4]) : 0.02;
   printf("# bench_sim: delta %g, %d timed shakes per row, one core, CPU time\n", delta, shakes);
-  printf("%8s %6s %7s %10s %12s %14s %8s %10s %9s %8s\n", "N", "A", "box", "shakes/s",
-         "ms/shake", "us/particle-shake", "rounds", "adv/shake", "lockstep", "phi");
+  printf("%8s %6s %7s %10s %12s %14s %8s %10s %9s %7s %7s %8s\n", "N", "A", "box", "shakes/s",
+         "ms/shake", "us/particle-shake", "rounds", "adv/shake", "lockstep", "asleep", "idle",
+         "phi");
   for (int a = 0; a < nn; a++) {
     gw_sim_params p;
     gw_sim_params_default(&p);
@@ -62,7 +63,7 @@ int main(int argc, char **argv)
       for (int w = 0; w < 3; w++) {
         gw_sim_shake(&p, s, as[b]);
       }
-      long rounds = 0, moves = 0, lock = 0;
+      long rounds = 0, moves = 0, lock = 0, slept = 0, idle = 0;
       clock_t c0 = clock();
       for (int k = 0; k < shakes; k++) {
         if (gw_sim_shake(&p, s, as[b]) != GW_OK) {
@@ -72,13 +73,16 @@ int main(int argc, char **argv)
         rounds += s->last.rounds;
         moves += s->last.moves;
         lock += s->last.lockstep_moves;
+        slept += s->last.slept_moves;
+        idle += s->last.idle_moves;
       }
       double dt = (double)(clock() - c0) / CLOCKS_PER_SEC, Z;
       double phi = gw_sim_central_phi(s, &Z);
-      printf("%8zu %6.3g %7.2f %10.2f %12.2f %14.3f %8.0f %10.0f %9.3f %8.4f\n", p.n, as[b],
-             p.box.lx, shakes / dt, 1e3 * dt / shakes, 1e6 * dt / (shakes * (double)p.n),
-             (double)rounds / shakes, (double)moves / shakes,
-             moves ? (double)lock / (double)moves : 0.0, phi);
+      double share = moves ? 1.0 / (double)moves : 0.0;
+      printf("%8zu %6.3g %7.2f %10.2f %12.2f %14.3f %8.0f %10.0f %9.3f %7.3f %7.3f %8.4f\n",
+             p.n, as[b], p.box.lx, shakes / dt, 1e3 * dt / shakes,
+             1e6 * dt / (shakes * (double)p.n), (double)rounds / shakes, (double)moves / shakes,
+             (double)lock * share, (double)slept * share, (double)idle * share, phi);
       fflush(stdout);
       gw_sim_state_free(s);
     }

@@ -157,6 +157,7 @@ typedef struct gw_recomp_stats {
   long stuck_moves;      /* advances that ended in a degenerate loop */
   long idle_moves;       /* advances of spheres that could not move (blocked, waiting) */
   long lockstep_moves;   /* advances that repeated a free fall in lockstep without search */
+  long slept_moves;      /* of those, falls of sleeping spheres (not visited at all) */
 } gw_recomp_stats;
 
 /* Mutable state of one realization. */
@@ -178,6 +179,10 @@ typedef struct gw_sim_state {
   int *cand;              /* n, scratch: spheres that may pass the stability test this round */
   struct gw_sim_vgrid *vgrid; /* scratch: the cells the Verlet lists are swept from */
   unsigned char *fell;    /* n, scratch: 1 if its latest advance was a contact-free fall by delta */
+  unsigned char *asleep;  /* n, scratch: 1 while it falls in lockstep without being visited */
+  int *vat;               /* n, scratch: the Verlet build its list is from */
+  int vbuild;             /* Verlet builds so far */
+  struct gw_sim_dgrid *dgrid; /* scratch: where sleeping spheres wait, and the stable heights */
   long long round;        /* rounds run so far, all recompressions together */
   double *qbuf;           /* qcap x 3, scratch: neighbour centres as unwrapped images */
   int *qidx;              /* qcap, scratch: their indices */

@@ -46,12 +46,67 @@ static gw_status reserve_q(gw_sim_state *s, size_t m)
 /* Which spheres a moving sphere sees: all (map NULL: the state's own cells, or with verlet
  * set each sphere's Verlet list), or those filed in a separate cell list whose entry k is
  * sphere map[k] (the sequential mode's spheres at rest). */
+typedef struct rounds rounds;
 typedef struct view {
   gw_cells *cells;
   const int *map;
   int verlet; /* 1: moving spheres search their Verlet lists instead (cooperative rounds) */
   int sorted; /* 1: neighbours in index order, as the Verlet lists give them */
+  rounds *R;  /* the cooperative round under way, if spheres may sleep (else NULL) */
 } view;
+
+/* Sort key: height, then index, so the processing order is reproducible. */
+typedef struct zkey {
+  double z;
+  int i;
+} zkey;
+
+static int cmp_zkey(const void *a, const void *b)
+{
+  const zkey *x = a, *y = b;
+  if (x->z != y->z) {
+    return x->z < y->z ? -1 : 1;
+  }
+  return (x->i > y->i) - (x->i < y->i);
+}
+
+/* One cooperative round's visiting order, and the sleepers woken during it. */
+struct rounds {
+  zkey *keys;  /* the awake MOBILE spheres in ascending (height, index) at the round's start */
+  size_t m;
+  zkey *done;  /* visited this round and still awake, in visiting order */
+  size_t nd;
+  zkey *late;  /* heap: sleepers woken to be visited later in this round */
+  size_t nl;
+  int *woke;   /* sleepers woken after their turn (this round's fall made): next round */
+  size_t nw;
+  zkey cur;    /* the sphere being visited */
+  int dorm;    /* 1: spheres in lockstep may sleep (sim/dormant.c) */
+  double warn; /* a mover that did not fall purely wakes sleepers this close */
+};
+
+/* Bring sphere j's height to the end of round upto: one subtraction of delta per round it
+ * slept through, the arithmetic of repeat_fall, so the bits are those of a visit. */
+static void catch_up(double delta, gw_sim_state *s, size_t j, long long upto)
+{
+  double z = s->pos[3 * j + 2];
+  long long k = s->stamp[j];
+  for (; k < upto; k++) {
+    z -= delta;
+  }
+  s->pos[3 * j + 2] = z;
+  s->stamp[j] = k;
+}
+
+/* Sleeper j where the sphere being visited sees it: fallen this round too if it comes first. */
+static void catch_up_for(double delta, gw_sim_state *s, const rounds *R, size_t j)
+{
+  catch_up(delta, s, j, s->round - 1);
+  zkey kj = {s->pos[3 * j + 2], (int)j};
+  if (cmp_zkey(&kj, &R->cur) < 0) {
+    catch_up(delta, s, j, s->round);
+  }
+}
 
 /* Minimum-image separation b - a along a periodic axis of length l (|b - a| < 1.5 l). */
 static double wrap1(double d, double l)
@@ -75,14 +130,18 @@ static double wrap_into(double x, double l)
   return x >= l || x < 0 ? x - l * floor(x / l) : x;
 }
 
-/* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf. */
-static int gather_verlet(gw_sim_state *s, size_t i, double r)
+/* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf
+ * (sleepers brought up to date first: with R, delta is the fall of a round). */
+static int gather_verlet(gw_sim_state *s, const rounds *R, double delta, size_t i, double r)
 {
   const double *x = s->pos + 3 * i;
   const int *l = s->vl + i * GW_VERLET_CAP;
   double r2 = r * r;
   int m = 0;
   for (int k = 0; k < s->nvl[i]; k++) {
+    if (R && s->asleep[l[k]]) {
+      catch_up_for(delta, s, R, (size_t)l[k]);
+    }
     const double *y = s->pos + 3 * (size_t)l[k];
     double d[3] = {wrap1(y[0] - x[0], s->box.lx), wrap1(y[1] - x[1], s->box.ly), y[2] - x[2]};
     if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2) {
@@ -111,12 +170,13 @@ static void sort_by_index(gw_sim_state *s, int m)
   }
 }
 
-/* Neighbours of point x within r (skipping sphere skip) as unwrapped images in s->qbuf. */
+/* Neighbours of point x within r (skipping sphere skip) as unwrapped images in s->qbuf;
+ * delta: the fall of a round, for sleepers met in a Verlet list. */
 static gw_status gather(gw_sim_state *s, const view *v, const double x[3], double r, size_t skip,
-                        int *m)
+                        double delta, int *m)
 {
   if (v->verlet && s->nvl[skip] >= 0) {
-    *m = gather_verlet(s, skip, r);
+    *m = gather_verlet(s, v->R, delta, skip, r);
     return GW_OK;
   }
   gw_status st = v->cells == s->cells ? gw_sim_fresh_cells(s) : GW_OK;
@@ -223,7 +283,7 @@ static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const v
                                 double budget, long long k, gw_advance *info)
 {
   int m;
-  gw_status st = gather(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, &m);
+  gw_status st = gather(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, p->delta, &m);
   return st == GW_OK ? move_sphere(p, s, v, i, budget, m, k, info) : st;
 }
 
@@ -231,7 +291,7 @@ static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const v
 static gw_status find_contacts(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i)
 {
   int m;
-  gw_status st = gather(s, v, s->pos + 3 * i, 1 + p->eps_c, i, &m);
+  gw_status st = gather(s, v, s->pos + 3 * i, 1 + p->eps_c, i, p->delta, &m);
   if (st != GW_OK) {
     return st;
   }
@@ -265,8 +325,9 @@ static int passes(const gw_sim_params *p, const gw_sim_state *s, size_t i, int a
   int usable = 0;
   for (int k = 0; k < nc; k++) {
     int j = c[k];
-    double d[3];
-    double r = sqrt(gw_box_delta(&s->box, s->pos + 3 * (size_t)j, x, d));
+    const double *y = s->pos + 3 * (size_t)j; /* contacts: far inside half the box */
+    double d[3] = {wrap1(x[0] - y[0], s->box.lx), wrap1(x[1] - y[1], s->box.ly), x[2] - y[2]};
+    double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     for (int a = 0; a < 3; a++) {
       nrm[3 * k + a] = d[a] / r;
     }
@@ -289,35 +350,11 @@ static int passes(const gw_sim_params *p, const gw_sim_state *s, size_t i, int a
   return 1;
 }
 
-/* Sort key: height, then index, so the processing order is reproducible. */
-typedef struct zkey {
-  double z;
-  int i;
-} zkey;
-
-static int cmp_zkey(const void *a, const void *b)
+/* Insertion sort of keys by (height, index): nearly linear on the previous round's order,
+ * since spheres move at most delta per round. */
+static void insertion_sort(zkey *keys, size_t m)
 {
-  const zkey *x = a, *y = b;
-  if (x->z != y->z) {
-    return x->z < y->z ? -1 : 1;
-  }
-  return (x->i > y->i) - (x->i < y->i);
-}
-
-/* Keep the MOBILE spheres of keys (m of them) and re-sort by their new heights; spheres move
- * at most delta per round, so insertion sort on the previous order is nearly linear. */
-static size_t resort_mobile(const gw_sim_state *s, zkey *keys, size_t m)
-{
-  size_t k = 0;
-  for (size_t a = 0; a < m; a++) {
-    int i = keys[a].i;
-    if (s->mobile[i]) {
-      keys[k].i = i;
-      keys[k].z = s->pos[3 * (size_t)i + 2];
-      k++;
-    }
-  }
-  for (size_t a = 1; a < k; a++) {
+  for (size_t a = 1; a < m; a++) {
     zkey x = keys[a];
     size_t b = a;
     while (b > 0 && cmp_zkey(&keys[b - 1], &x) > 0) {
@@ -326,7 +363,74 @@ static size_t resort_mobile(const gw_sim_state *s, zkey *keys, size_t m)
     }
     keys[b] = x;
   }
-  return k;
+}
+
+/* The next round's order: this round's visited spheres still MOBILE and awake (nearly
+ * sorted), merged with the woken ones (sorted here); then R->keys holds it. */
+static void next_order(const gw_sim_state *s, rounds *R)
+{
+  size_t m = 0, nx = 0;
+  for (size_t a = 0; a < R->nd; a++) {
+    int i = R->done[a].i;
+    if (s->mobile[i]) {
+      R->keys[m].i = i;
+      R->keys[m++].z = s->pos[3 * (size_t)i + 2];
+    }
+  }
+  insertion_sort(R->keys, m);
+  for (size_t a = 0; a < R->nw; a++) {
+    int i = R->woke[a];
+    if (s->mobile[i]) {
+      R->late[nx].i = i; /* the heap is empty between rounds: scratch */
+      R->late[nx++].z = s->pos[3 * (size_t)i + 2];
+    }
+  }
+  qsort(R->late, nx, sizeof *R->late, cmp_zkey);
+  size_t a = 0, b = 0, k = 0;
+  while (a < m || b < nx) {
+    int first = b >= nx || (a < m && cmp_zkey(&R->keys[a], &R->late[b]) < 0);
+    R->done[k++] = first ? R->keys[a++] : R->late[b++];
+  }
+  zkey *t = R->keys;
+  R->keys = R->done;
+  R->done = t;
+  R->m = k;
+  R->nd = R->nw = 0;
+}
+
+/* The late heap: push and pop (a min-heap on (height, index)). */
+static void late_push(rounds *R, zkey e)
+{
+  size_t k = R->nl++;
+  while (k > 0 && cmp_zkey(&e, &R->late[(k - 1) / 2]) < 0) {
+    R->late[k] = R->late[(k - 1) / 2];
+    k = (k - 1) / 2;
+  }
+  R->late[k] = e;
+}
+
+static zkey late_pop(rounds *R)
+{
+  zkey top = R->late[0], e = R->late[--R->nl];
+  size_t k = 0;
+  for (;;) {
+    size_t c = 2 * k + 1;
+    if (c >= R->nl) {
+      break;
+    }
+    if (c + 1 < R->nl && cmp_zkey(&R->late[c + 1], &R->late[c]) < 0) {
+      c++;
+    }
+    if (cmp_zkey(&R->late[c], &e) >= 0) {
+      break;
+    }
+    R->late[k] = R->late[c];
+    k = c;
+  }
+  if (R->nl > 0) {
+    R->late[k] = e;
+  }
+  return top;
 }
 
 /* The MOBILE spheres in ascending height into keys; returns their number. */
@@ -571,59 +675,120 @@ static void note_candidates(const gw_sim_params *p, gw_sim_state *s, size_t i, i
   }
 }
 
-/* One cooperative round over the sorted mobile spheres: move each, then stabilise the
- * greatest self-supporting part of the blocked set; *newly gets how many became STABLE. */
-static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey *keys, size_t m,
-                            int *B, prune_work *w, gw_recomp_stats *st, size_t *newly,
-                            double *moved, int verlet)
+/* Sleeper j is woken: visited later in this round if its turn has not come, else from the
+ * next round on (its fall of this round made).  Its list is the last build's. */
+static void wake(double delta, gw_sim_state *s, rounds *R, size_t j)
 {
-  gw_status rc = GW_OK;
-  view all = {s->cells, NULL, verlet, 1};
-  size_t nc = 0;
-  *moved = 0;
-  for (size_t k = 0; k < m && rc == GW_OK; k++) {
-    size_t i = (size_t)keys[k].i;
-    st->moves++;
-    int m_near = 0, repeat = verlet && p->lockstep && in_lockstep(p, s, i);
-    if (!repeat) {
-      rc = gather(s, &all, s->pos + 3 * i, 1 + p->delta + 2 * p->eps_c, i, &m_near);
-      if (rc != GW_OK) {
-        break;
-      }
-      repeat = p->lockstep && reach_in_lockstep(p, s, i, m_near);
-    }
-    if (repeat) {
-      repeat_fall(p, s, i);
-      *moved += p->delta;
-      st->lockstep_moves++;
+  s->asleep[j] = 0;
+  if (s->vat[j] != s->vbuild) {
+    gw_sim_verlet_one(s, j);
+  }
+  catch_up_for(delta, s, R, j);
+  if (s->stamp[j] == s->round) {
+    R->woke[R->nw++] = (int)j;
+  } else {
+    zkey e = {s->pos[3 * j + 2], (int)j};
+    late_push(R, e);
+  }
+}
+
+/* Sphere i just moved in some way other than a pure fall, so the spheres near it can no
+ * longer count on lockstep: sleepers within R->warn wake, the awake ones may not sleep
+ * this round.  R->warn = reach + 2 delta covers this round and the next one's approach
+ * before i moves again (sim/dormant.c); the lists reach that far (see recompress_coop). */
+static void warn_near(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i)
+{
+  const double *x = s->pos + 3 * i;
+  const int *l = s->vl + i * GW_VERLET_CAP;
+  double w2 = R->warn * R->warn;
+  for (int k = 0; k < s->nvl[i]; k++) {
+    size_t j = (size_t)l[k];
+    if (!s->mobile[j]) {
       continue;
     }
-    gw_advance info;
-    rc = move_sphere(p, s, &all, i, p->delta, m_near, st->rounds, &info);
-    *moved += info.moved;
-    /* a single free-fall segment of the full step, touching nothing at its end */
-    int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
-               s->ncont[i] == 0;
-    s->fell[i] = (unsigned char)pure;
-    s->rigid[i] &= (unsigned char)pure;
-    st->idle_moves += info.moved == 0;
-    st->overlap_rejects += info.overlap_rejects;
-    st->stuck_moves += info.stuck;
-    note_candidates(p, s, i, s->cand, &nc);
+    if (s->asleep[j]) {
+      catch_up_for(p->delta, s, R, j);
+    }
+    const double *y = s->pos + 3 * j;
+    double dx = wrap1(y[0] - x[0], s->box.lx), dy = wrap1(y[1] - x[1], s->box.ly);
+    double dz = y[2] - x[2];
+    if (dx * dx + dy * dy + dz * dz > w2) {
+      continue;
+    }
+    if (s->asleep[j]) {
+      wake(p->delta, s, R, j);
+    } else {
+      gw_sim_dorm_warn(s, j, s->round);
+    }
   }
+}
+
+/* The next sphere of the round: the lower of the sorted order and the woken sleepers. */
+static int next_visit(rounds *R, size_t *k, zkey *e)
+{
+  if (R->nl > 0 && (*k >= R->m || cmp_zkey(&R->late[0], &R->keys[*k]) < 0)) {
+    *e = late_pop(R);
+  } else if (*k < R->m) {
+    *e = R->keys[(*k)++];
+  } else {
+    return 0;
+  }
+  return 1;
+}
+
+/* Visit sphere i: repeat its fall in lockstep, or gather and advance it exactly. */
+static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i, int verlet,
+                       gw_recomp_stats *st, size_t *nc, double *moved)
+{
+  view all = {s->cells, NULL, verlet, 1, R->dorm ? R : NULL};
+  int m_near = 0, repeat = verlet && p->lockstep && in_lockstep(p, s, i);
+  if (!repeat) {
+    gw_status rc = gather(s, &all, s->pos + 3 * i, 1 + p->delta + 2 * p->eps_c, i, p->delta,
+                          &m_near);
+    if (rc != GW_OK) {
+      return rc;
+    }
+    repeat = p->lockstep && reach_in_lockstep(p, s, i, m_near);
+  }
+  if (repeat) {
+    repeat_fall(p, s, i);
+    *moved += p->delta;
+    st->lockstep_moves++;
+    return GW_OK;
+  }
+  gw_advance info;
+  gw_status rc = move_sphere(p, s, &all, i, p->delta, m_near, st->rounds, &info);
+  *moved += info.moved;
+  /* a single free-fall segment of the full step, touching nothing at its end */
+  int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
+             s->ncont[i] == 0;
+  s->fell[i] = (unsigned char)pure;
+  s->rigid[i] &= (unsigned char)pure;
+  st->idle_moves += info.moved == 0;
+  st->overlap_rejects += info.overlap_rejects;
+  st->stuck_moves += info.stuck;
+  note_candidates(p, s, i, s->cand, nc);
+  if (R->dorm && !pure) {
+    warn_near(p, s, R, i);
+  }
+  return rc;
+}
+
+/* Stabilise the greatest self-supporting part of the blocked set (the nc candidates);
+ * *newly gets how many became STABLE. */
+static gw_status stabilise(const gw_sim_params *p, gw_sim_state *s, const rounds *R, size_t nc,
+                           int *B, prune_work *w, size_t *newly)
+{
   size_t nb = 0;
   int tri[3];
   for (size_t k = 0; k < nc; k++) {
     size_t i = (size_t)s->cand[k];
-    s->in_s[i] = rc == GW_OK && passes(p, s, i, ALLOW_ANY, tri);
+    s->in_s[i] = passes(p, s, i, ALLOW_ANY, tri);
     if (s->in_s[i]) {
       B[nb++] = (int)i;
     }
   }
-  if (rc != GW_OK) {
-    return rc;
-  }
-  rc = prune_to_fixed_point(p, s, B, nb, w);
+  gw_status rc = prune_to_fixed_point(p, s, B, nb, w);
   if (rc != GW_OK) {
     return rc;
   }
@@ -640,10 +805,46 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, const zkey 
       s->mobile[i] = 0;
       s->fell[i] = 0; /* at rest: never in lockstep (in_lockstep relies on this) */
       (*newly)++;
+      if (R->dorm) {
+        gw_sim_dorm_landed(s, i);
+      }
     }
     s->in_s[i] = 0;
   }
   return GW_OK;
+}
+
+/* One cooperative round: visit the awake MOBILE spheres (and the sleepers woken on the way)
+ * lowest first, count the sleepers' falls (nmob - visits of them), then stabilise. */
+static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t nmob,
+                            int *B, prune_work *w, gw_recomp_stats *st, size_t *newly,
+                            double *moved, int verlet)
+{
+  gw_status rc = GW_OK;
+  size_t nc = 0, k = 0, visits = 0;
+  zkey e;
+  *moved = 0;
+  while (rc == GW_OK && next_visit(R, &k, &e)) {
+    size_t i = (size_t)e.i;
+    R->cur = e;
+    st->moves++;
+    visits++;
+    rc = visit(p, s, R, i, verlet, st, &nc, moved);
+    if (rc == GW_OK && R->dorm && s->fell[i] && gw_sim_dorm_may_sleep(s, i, s->round)) {
+      rc = gw_sim_dorm_sleep(s, i, s->round);
+    } else {
+      R->done[R->nd++] = e;
+    }
+  }
+  size_t slept = nmob - visits; /* fell by delta in lockstep, unvisited */
+  st->moves += (long)slept;
+  st->lockstep_moves += (long)slept;
+  st->slept_moves += (long)slept;
+  *moved += (double)slept * p->delta;
+  for (size_t a = 0; a < nc && rc != GW_OK; a++) {
+    s->in_s[s->cand[a]] = 0;
+  }
+  return rc == GW_OK ? stabilise(p, s, R, nc, B, w, newly) : rc;
 }
 
 /* Spheres still MOBILE at the end are frozen where they are (a counted diagnostic). */
@@ -659,31 +860,111 @@ static long freeze_rest(gw_sim_state *s)
   return frozen;
 }
 
+/* Every sleeper's height up to the end of round upto; with wake, they are all awake. */
+static void catch_up_all(const gw_sim_params *p, gw_sim_state *s, long long upto, int wake)
+{
+  for (size_t i = 0; i < s->n; i++) {
+    if (s->asleep[i]) {
+      catch_up(p->delta, s, i, upto);
+      s->asleep[i] = (unsigned char)!wake;
+    }
+  }
+}
+
+/* Before a round: wake the sleepers that near the STABLE spheres and order the awake ones;
+ * with rebuild, their lists are made by the build that follows, else here. */
+static void start_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, int rebuild)
+{
+  if (R->dorm) {
+    size_t w0 = R->nw;
+    R->nw += gw_sim_dorm_wake_low(s, s->round, R->woke + R->nw);
+    for (size_t a = w0; a < R->nw; a++) {
+      size_t j = (size_t)R->woke[a];
+      catch_up(p->delta, s, j, s->round);
+      if (!rebuild && s->vat[j] != s->vbuild) {
+        gw_sim_verlet_one(s, j);
+      }
+    }
+  }
+  next_order(s, R);
+}
+
+/* Build the lists of the awake spheres.  A list that overflowed (never seen: it would take
+ * more than GW_VERLET_CAP spheres within the list radius) cannot warn its neighbours, so
+ * then every sleeper wakes and sleeping stops for this recompression. */
+static gw_status rebuild_lists(const gw_sim_params *p, gw_sim_state *s, rounds *R, double skin)
+{
+  if (R->dorm) {
+    catch_up_all(p, s, s->round, 0);
+    gw_sim_dorm_compact(s);
+  }
+  gw_status rc = build_verlet(p, s, R->m, skin);
+  for (size_t k = 0; rc == GW_OK && R->dorm && k < R->m; k++) {
+    if (s->nvl[R->keys[k].i] < 0) {
+      R->dorm = 0;
+      catch_up_all(p, s, s->round, 1);
+      R->m = mobile_by_height(s, R->keys);
+      rc = build_verlet(p, s, R->m, skin);
+    }
+  }
+  return rc;
+}
+
+static gw_status rounds_alloc(rounds *R, size_t n)
+{
+  memset(R, 0, sizeof *R);
+  n = n ? n : 1;
+  R->keys = malloc(n * sizeof *R->keys);
+  R->done = malloc(n * sizeof *R->done);
+  R->late = malloc(n * sizeof *R->late);
+  R->woke = malloc(n * sizeof *R->woke);
+  return R->keys && R->done && R->late && R->woke
+             ? GW_OK
+             : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+}
+
+static void rounds_free(rounds *R)
+{
+  free(R->keys);
+  free(R->done);
+  free(R->late);
+  free(R->woke);
+}
+
 static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
 {
   size_t nmob = start_recompression(p, s);
-  zkey *keys = malloc((s->n ? s->n : 1) * sizeof *keys);
+  rounds R;
   int *B = malloc((s->n ? s->n : 1) * sizeof *B);
-  gw_status rc = keys && B ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+  gw_status rc = rounds_alloc(&R, s->n);
+  rc = rc == GW_OK && !B ? gw_error(GW_ERR_NOMEM, "out of memory in recompression") : rc;
   prune_work w;
   gw_status wr = prune_work_alloc(&w, s->n);
   rc = rc == GW_OK ? wr : rc;
-  size_t m = keys ? mobile_by_height(s, keys) : 0;
   double skin = verlet_skin(p, s);
+  /* sleepers need the lists to reach the warning distance too (see warn_near) */
+  R.dorm = skin > 0 && p->lockstep;
+  R.warn = 1 + 3 * p->delta + 2 * p->eps_c;
+  double need = R.dorm ? skin - 2 * p->delta : skin;
+  if (rc == GW_OK && R.dorm) {
+    rc = gw_sim_dorm_start(s, 1 + p->delta + 2 * p->eps_c, p->delta);
+  }
+  R.m = rc == GW_OK ? mobile_by_height(s, R.keys) : 0;
   long since = 1000000; /* rounds since the Verlet lists were built (none yet) */
   while (rc == GW_OK && nmob > 0 && st->rounds < p->max_rounds) {
     size_t newly = 0;
+    /* lists built k rounds ago are exact for this round while 2 (k + 1) delta <= need */
+    int rebuild = skin > 0 && 2 * (double)(since + 1) * p->delta > need;
     if (st->rounds > 0) {
-      m = resort_mobile(s, keys, m);
+      start_round(p, s, &R, rebuild);
     }
-    /* lists built k rounds ago are exact for this round while 2 (k + 1) delta <= skin */
-    if (skin > 0 && 2 * (double)(since + 1) * p->delta > skin) {
-      rc = build_verlet(p, s, m, skin);
+    if (rebuild) {
+      rc = rebuild_lists(p, s, &R, skin);
       since = 0;
     }
     double moved = 0;
     s->round++;
-    rc = rc == GW_OK ? coop_round(p, s, keys, m, B, &w, st, &newly, &moved, skin > 0) : rc;
+    rc = rc == GW_OK ? coop_round(p, s, &R, nmob, B, &w, st, &newly, &moved, skin > 0) : rc;
     since++;
     st->rounds++;
     nmob -= newly;
@@ -691,7 +972,8 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
       break; /* nothing can change any more: the rest are stuck */
     }
   }
-  free(keys);
+  catch_up_all(p, s, s->round, 1);
+  rounds_free(&R);
   free(B);
   prune_work_free(&w);
   st->frozen = freeze_rest(s);
@@ -742,7 +1024,7 @@ static gw_status lift_clear(gw_sim_state *s, const view *v, size_t i)
   double *x = s->pos + 3 * i;
   for (int it = 0; it < 10000; it++) {
     int m;
-    gw_status rc = gather(s, v, x, 1, i, &m);
+    gw_status rc = gather(s, v, x, 1, i, 0, &m);
     if (rc != GW_OK) {
       return rc;
     }
@@ -783,7 +1065,7 @@ static gw_status recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
     }
   }
   rc = rc == GW_OK ? gw_cells_build(cc, k, cpos) : rc;
-  view rest = {cc, cmap, 0, 0};
+  view rest = {cc, cmap, 0, 0, NULL};
   size_t m = rc == GW_OK ? mobile_by_height(s, keys) : 0;
   for (size_t a = 0; a < m && rc == GW_OK; a++) {
     size_t i = (size_t)keys[a].i;
@@ -819,6 +1101,6 @@ gw_status gw_sim_recompress(const gw_sim_params *p, gw_sim_state *s, gw_recomp_s
 gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
                            gw_recomp_stats *st)
 {
-  view all = {s->cells, NULL, 0, 0};
+  view all = {s->cells, NULL, 0, 0, NULL};
   return settle_and_keep(p, s, &all, i, st);
 }

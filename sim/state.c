@@ -83,6 +83,8 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->rigid = calloc(m, 1);
   s->cand = calloc(m, sizeof *s->cand);
   s->fell = calloc(m, 1);
+  s->asleep = calloc(m, 1);
+  s->vat = calloc(m, sizeof *s->vat);
   s->qcap = 256;
   s->qbuf = malloc(3 * s->qcap * sizeof *s->qbuf);
   s->qidx = malloc(s->qcap * sizeof *s->qidx);
@@ -90,7 +92,8 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->cells = gw_cells_alloc(&p->box, s->cell_h);
   gw_status st = GW_OK;
   if (!s->pos || !s->id || !s->sup || !s->mobile || !s->in_s || !s->order || !s->ncont ||
-      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell || !s->qbuf || !s->qidx || !s->cells) {
+      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell || !s->asleep || !s->vat ||
+      !s->qbuf || !s->qidx || !s->cells) {
     st = gw_error(GW_ERR_NOMEM, "out of memory for %zu spheres", n);
   } else {
     st = gw_rng_alloc(p->rng_name, p->seed, &s->rng);
@@ -127,6 +130,9 @@ void gw_sim_state_free(gw_sim_state *s)
   free(s->cand);
   gw_sim_verlet_free(s->vgrid);
   free(s->fell);
+  free(s->asleep);
+  free(s->vat);
+  gw_sim_dorm_free(s->dgrid);
   free(s->qbuf);
   free(s->qidx);
   gw_cells_free(s->cells);

@@ -6,11 +6,15 @@
  * order, and the trajectory no longer depends on how or when the lists were built (the
  * skin, the cell grid, the build method are pure speed knobs).
  *
- * Two builders, chosen by the share of spheres that move:
- *  - a sweep over pairs of cells of side >= r (each pair of cells once, half the 27-cell
- *    stencil), which halves the distance work and has no per-query setup;
- *  - one query per moving sphere on the frozen core cell list, when few move (late in a
- *    recompression, or a deep bed with a thin moving top), so the cost follows the movers.
+ * Lists are made for the moving spheres that are awake (sim/dormant.c: a sleeping sphere
+ * needs none until it wakes).  Every sphere is filed in cells of side >= r; then, chosen by
+ * the share of spheres that need a list:
+ *  - a sweep over pairs of cells (each pair of cells once, half the 27-cell stencil), which
+ *    halves the distance work and has no per-query setup;
+ *  - one 27-cell query per sphere, when few need one (late in a recompression, or a deep
+ *    bed with a thin moving top), so the cost follows them.
+ * A sphere that wakes between builds gets its list by the same query at the positions of
+ * the last build, so it is exactly the list that build would have made.
  *
  * The sweep also skips most of a falling bed.  A sphere is rigid while it has done nothing
  * but fall by exactly delta each round since its list was built (x and y untouched, z
@@ -33,10 +37,12 @@ struct gw_sim_vgrid {
   int *start;          /* ncell + 1: spheres of cell c are slot start[c] .. start[c+1] */
   int *idx;            /* n, sphere of each slot */
   double *p;           /* n x 3, their centres */
-  unsigned char *mob;  /* n, their MOBILE flags */
+  unsigned char *mob;  /* n, their flags: needs a list (MOBILE and awake) */
   unsigned char *fix;  /* n, their rigid flags (the pair needs no new measurement) */
   unsigned char *cmob, *cfree; /* per cell: holds a MOBILE sphere, holds a non-rigid one */
   int *cell;           /* n, scratch: cell of each sphere */
+  int *slot;           /* n, the slot of each sphere */
+  double r;            /* the list radius of the last build */
 };
 
 void gw_sim_verlet_free(struct gw_sim_vgrid *g)
@@ -50,6 +56,7 @@ void gw_sim_verlet_free(struct gw_sim_vgrid *g)
     free(g->cmob);
     free(g->cfree);
     free(g->cell);
+    free(g->slot);
     free(g);
   }
 }
@@ -67,10 +74,12 @@ static gw_status vgrid_reserve(struct gw_sim_vgrid *g, size_t n, size_t ncell)
     unsigned char *e = c ? realloc(g->fix, n) : NULL;
     if (e) g->fix = e;
     int *d = e ? realloc(g->cell, n * sizeof *d) : NULL;
-    if (!d) {
+    if (d) g->cell = d;
+    int *f = d ? realloc(g->slot, n * sizeof *f) : NULL;
+    if (!f) {
       return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", n);
     }
-    g->cell = d;
+    g->slot = f;
     g->n = n;
   }
   if (ncell + 1 > g->ccap) {
@@ -117,6 +126,7 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
   g->z0 = zlo;
   g->hz = side;
   g->mz = (int)((zhi - zlo) / side) + 1;
+  g->r = r;
   g->ncell = (size_t)g->mx * (size_t)g->my * (size_t)g->mz;
   gw_status st = vgrid_reserve(g, s->n, g->ncell);
   if (st != GW_OK) {
@@ -131,7 +141,7 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
             axis_cell(x[0], g->hx, g->mx);
     g->cell[i] = c;
     g->start[c + 1]++;
-    g->cmob[c] |= s->mobile[i];
+    g->cmob[c] |= s->mobile[i] & !s->asleep[i];
     g->cfree[c] |= !s->rigid[i];
   }
   for (size_t c = 0; c < g->ncell; c++) {
@@ -140,8 +150,9 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
   for (size_t i = 0; i < s->n; i++) {
     int t = g->start[g->cell[i]]++; /* start[c] runs to the end of cell c ... */
     g->idx[t] = (int)i;
+    g->slot[i] = t;
     memcpy(g->p + 3 * t, s->pos + 3 * i, 3 * sizeof *g->p);
-    g->mob[t] = s->mobile[i];
+    g->mob[t] = s->mobile[i] & !s->asleep[i];
     g->fix[t] = s->rigid[i];
   }
   for (size_t c = g->ncell; c > 0; c--) {
@@ -171,7 +182,7 @@ static void cell_pairs(const struct gw_sim_vgrid *g, gw_sim_state *s, int a, int
     double qx = x[0] - sx, qy = x[1] - sy, qz = x[2];
     for (int v = same ? u + 1 : g->start[b]; v < g->start[b + 1]; v++) {
       if (!(g->mob[u] | g->mob[v]) || (g->fix[u] & g->fix[v])) {
-        continue; /* two at rest need no list; two rigid ones keep theirs */
+        continue; /* two that need no list; two rigid ones keep theirs */
       }
       const double *y = g->p + 3 * v;
       double dx = y[0] - qx, dy = y[1] - qy, dz = y[2] - qz;
@@ -235,35 +246,51 @@ static void sort_ints(int *a, int n)
   }
 }
 
-/* One query per moving sphere on the frozen core cell list. */
-static gw_status query_each(gw_sim_state *s, double r)
+/* The list of sphere i from the 27 cells around its slot (positions of the last fill).
+ * With fewer than 3 cells along an axis the stencil meets a cell more than once, under
+ * other periodic shifts; r < half the box keeps at most one image of a sphere within r. */
+static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
 {
-  gw_status st = gw_cells_freeze(s->cells); /* nothing moves while the lists are built */
-  for (size_t i = 0; i < s->n && st == GW_OK; i++) {
-    if (!s->mobile[i]) {
-      continue;
-    }
-    st = gw_cells_query_frozen(s->cells, s->pos + 3 * i, r, i, &s->nb);
-    if (st == GW_OK && s->nb.n > GW_VERLET_CAP) {
-      s->nvl[i] = -1;
-    } else if (st == GW_OK) {
-      for (size_t k = 0; k < s->nb.n; k++) {
-        s->vl[i * GW_VERLET_CAP + k] = (int)s->nb.idx[k];
+  const double *x = g->p + 3 * (size_t)g->slot[i];
+  double r2 = g->r * g->r;
+  int cx = axis_cell(x[0], g->hx, g->mx), cy = axis_cell(x[1], g->hy, g->my);
+  int cz = axis_cell(x[2] - g->z0, g->hz, g->mz);
+  s->nvl[i] = 0;
+  for (int jz = cz - 1; jz <= cz + 1; jz++) {
+    for (int dy = -1; dy <= 1 && jz >= 0 && jz < g->mz; dy++) {
+      int jy = cy + dy;
+      double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
+      jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
+      for (int dx = -1; dx <= 1; dx++) {
+        int jx = cx + dx;
+        double sx = jx < 0 ? -s->box.lx : (jx >= g->mx ? s->box.lx : 0);
+        jx = jx < 0 ? jx + g->mx : (jx >= g->mx ? jx - g->mx : jx);
+        int b = (jz * g->my + jy) * g->mx + jx;
+        for (int v = g->start[b]; v < g->start[b + 1]; v++) {
+          const double *y = g->p + 3 * v;
+          double ex = y[0] + sx - x[0], ey = y[1] + sy - x[1], ez = y[2] - x[2];
+          if (ex * ex + ey * ey + ez * ez <= r2 && g->idx[v] != i) {
+            list_add(s, i, g->idx[v]);
+          }
+        }
       }
-      s->nvl[i] = (int)s->nb.n;
     }
   }
-  return st;
 }
 
 /* Start the lists of a sweep: rigid spheres keep their rigid entries, the rest start empty.
- * Rigid here also needs a list to keep; s->rigid is left as this definition. */
+ * Rigid here also needs a list to keep; s->rigid is left as this definition.  A sleeping
+ * sphere stays rigid (it only falls) but its list is not made now. */
 static void keep_rigid(gw_sim_state *s, int keep)
 {
   for (size_t i = 0; i < s->n; i++) {
-    s->rigid[i] = (unsigned char)(keep && s->rigid[i] && s->mobile[i] && s->nvl[i] >= 0);
+    s->rigid[i] = (unsigned char)(keep && s->rigid[i] && s->mobile[i] &&
+                                  (s->asleep[i] || s->nvl[i] >= 0));
   }
   for (size_t i = 0; i < s->n; i++) {
+    if (s->asleep[i]) {
+      continue;
+    }
     int kept = 0, *l = s->vl + i * GW_VERLET_CAP;
     for (int k = 0; s->rigid[i] && k < s->nvl[i]; k++) {
       if (s->rigid[l[k]]) {
@@ -274,30 +301,48 @@ static void keep_rigid(gw_sim_state *s, int keep)
   }
 }
 
-gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nmobile, int keep)
+/* Sort a sphere's new list and note which build it is from. */
+static void finish_list(gw_sim_state *s, size_t i)
+{
+  if (s->nvl[i] > 0) {
+    sort_ints(s->vl + i * GW_VERLET_CAP, s->nvl[i]);
+  }
+  s->vat[i] = s->vbuild;
+}
+
+gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nawake, int keep)
 {
   /* at least 3 cells per axis, or the stencil would visit a neighbour cell twice */
   int sweepable = (int)(s->box.lx / cell_side(r)) >= 3 && (int)(s->box.ly / cell_side(r)) >= 3;
-  gw_status st = GW_OK;
-  if (sweepable && 4 * nmobile >= s->n) {
-    if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
-      return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells");
-    }
-    keep_rigid(s, keep);
-    st = vgrid_fill(s->vgrid, s, r);
-    if (st != GW_OK) {
-      return st;
-    }
-    sweep(s->vgrid, s, r);
-  } else {
-    st = gw_sim_fresh_cells(s);
-    st = st == GW_OK ? query_each(s, r) : st;
+  int swept = sweepable && 4 * nawake >= s->n;
+  if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
+    return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells");
   }
-  for (size_t i = 0; i < s->n && st == GW_OK; i++) {
-    if (s->mobile[i] && s->nvl[i] > 0) {
-      sort_ints(s->vl + i * GW_VERLET_CAP, s->nvl[i]);
+  if (swept) {
+    keep_rigid(s, keep);
+  }
+  gw_status st = vgrid_fill(s->vgrid, s, r);
+  if (st != GW_OK) {
+    return st;
+  }
+  s->vbuild++;
+  if (swept) {
+    sweep(s->vgrid, s, r);
+  }
+  for (size_t i = 0; i < s->n; i++) {
+    if (s->mobile[i] && !s->asleep[i]) {
+      if (!swept) {
+        query_one(s->vgrid, s, (int)i);
+      }
+      finish_list(s, i);
     }
     s->rigid[i] = s->mobile[i]; /* rigid from now on until it does anything but fall */
   }
-  return st;
+  return GW_OK;
+}
+
+void gw_sim_verlet_one(gw_sim_state *s, size_t i)
+{
+  query_one(s->vgrid, s, (int)i);
+  finish_list(s, i);
 }

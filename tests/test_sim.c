@@ -99,10 +99,11 @@ static gw_sim_state *shaken_copy(const gw_sim_params *q, const gw_frame *f)
   return s;
 }
 
-/* The neighbour lists, their skin, how they are built and the lockstep shortcuts are speed
- * devices only: neighbours are always visited in index order, so every setting gives the
- * same bed bit for bit.  The skins move the list rebuilds to other rounds, where other
- * builders run (the cell sweep while many spheres move, per-sphere queries after). */
+/* The neighbour lists, their skin, how they are built and the lockstep shortcuts (with the
+ * spheres that sleep through their lockstep) are speed devices only: neighbours are always
+ * visited in index order, so every setting gives the same bed bit for bit.  The skins move
+ * the list rebuilds to other rounds, where other builders run (the cell sweep while many
+ * spheres move, per-sphere queries after); lockstep off visits every sphere every round. */
 static void verlet_lists_change_nothing(size_t n, double l, unsigned long long seed)
 {
   gw_sim_params p = small_params(n, l, l, seed);
@@ -111,6 +112,8 @@ static void verlet_lists_change_nothing(size_t n, double l, unsigned long long s
   assert_int_equal(gw_sim_to_frame(bed, f), GW_OK);
   gw_sim_state_free(bed);
   gw_sim_state *a = shaken_copy(&p, f);
+  assert_true(a->last.slept_moves > 0); /* the comparison below covers sleeping spheres */
+  assert_true(a->last.slept_moves < a->last.lockstep_moves);
   double skins[] = {0, 0.1, 0.3, 0.9};
   for (int k = 0; k < 5; k++) {
     gw_sim_params q = p;
