@@ -4,6 +4,10 @@
 
 #include "gw_sim.h"
 
+/* Room for neighbour images in s->qbuf from the start: a whole Verlet list fits. */
+#define GW_QBUF_MIN 256
+_Static_assert(GW_VERLET_CAP <= GW_QBUF_MIN, "a Verlet list must fit the neighbour buffer");
+
 /* Let sphere i fall and roll to rest among the spheres filed in s->cells (all at rest) and
  * record its supports; counted in st->frozen if it cannot rest on them. */
 gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,

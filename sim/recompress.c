@@ -82,7 +82,15 @@ struct rounds {
   size_t nw;
   zkey cur;    /* the sphere being visited */
   int dorm;    /* 1: spheres in lockstep may sleep (sim/dormant.c) */
-  double warn; /* a mover that did not fall purely wakes sleepers this close */
+  double warn; /* a mover that did not fall purely wakes sleepers this close to its start */
+  int near[GW_VERLET_CAP]; /* MOBILE spheres within warn of the visited sphere (gathered) */
+  int nnear;
+  /* blocked spheres whose surroundings stand still repeat their last outcome (see idle) */
+  long long tick;         /* visits so far in this recompression */
+  long long *moved_at;    /* n: visit at which each sphere last changed position */
+  long long *seen_at;     /* n: visit at which each sphere was last advanced */
+  unsigned char *blocked; /* n: 1 if that advance moved it not at all (cleanly) */
+  int *own;               /* n: the contacts that advance found (later movers append) */
 };
 
 /* Bring sphere j's height to the end of round upto: one subtraction of delta per round it
@@ -130,26 +138,42 @@ static double wrap_into(double x, double l)
   return x >= l || x < 0 ? x - l * floor(x / l) : x;
 }
 
+/* Minimum image without branches (the same bits as wrap1: d - l, d + l or d). */
+static double wrap_nb(double d, double l)
+{
+  double k = (double)(d > 0.5 * l) - (double)(d < -0.5 * l);
+  return d - k * l;
+}
+
 /* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf
- * (sleepers brought up to date first: with R, delta is the fall of a round). */
-static int gather_verlet(gw_sim_state *s, const rounds *R, double delta, size_t i, double r)
+ * (sleepers brought up to date first: with R, delta is the fall of a round).  Written
+ * without branches on the distances, which are unpredictable: every entry is stored and
+ * only the ones within r are counted (a whole list fits: GW_QBUF_MIN). */
+static int gather_verlet(gw_sim_state *s, rounds *R, double delta, size_t i, double r)
 {
   const double *x = s->pos + 3 * i;
   const int *l = s->vl + i * GW_VERLET_CAP;
-  double r2 = r * r;
-  int m = 0;
+  double r2 = r * r, w2 = R ? R->warn * R->warn : -1;
+  int m = 0, nn = 0, near_dummy[GW_VERLET_CAP], *near = R ? R->near : near_dummy;
   for (int k = 0; k < s->nvl[i]; k++) {
-    if (R && s->asleep[l[k]]) {
-      catch_up_for(delta, s, R, (size_t)l[k]);
+    int j = l[k];
+    if (R && s->asleep[j]) {
+      catch_up_for(delta, s, R, (size_t)j);
     }
-    const double *y = s->pos + 3 * (size_t)l[k];
-    double d[3] = {wrap1(y[0] - x[0], s->box.lx), wrap1(y[1] - x[1], s->box.ly), y[2] - x[2]};
-    if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2) {
-      for (int c = 0; c < 3; c++) {
-        s->qbuf[3 * m + c] = x[c] + d[c];
-      }
-      s->qidx[m++] = l[k];
-    }
+    const double *y = s->pos + 3 * (size_t)j;
+    double d0 = wrap_nb(y[0] - x[0], s->box.lx), d1 = wrap_nb(y[1] - x[1], s->box.ly);
+    double d2z = y[2] - x[2];
+    double d2 = d0 * d0 + d1 * d1 + d2z * d2z;
+    near[nn] = j; /* for warn_near, should this advance not be a pure fall */
+    nn += (d2 <= w2) & s->mobile[j];
+    s->qbuf[3 * m] = x[0] + d0;
+    s->qbuf[3 * m + 1] = x[1] + d1;
+    s->qbuf[3 * m + 2] = x[2] + d2z;
+    s->qidx[m] = j;
+    m += d2 <= r2;
+  }
+  if (R) {
+    R->nnear = nn;
   }
   return m;
 }
@@ -680,6 +704,7 @@ static void note_candidates(const gw_sim_params *p, gw_sim_state *s, size_t i, i
 static void wake(double delta, gw_sim_state *s, rounds *R, size_t j)
 {
   s->asleep[j] = 0;
+  R->moved_at[j] = R->tick; /* it fell while asleep */
   if (s->vat[j] != s->vbuild) {
     gw_sim_verlet_one(s, j);
   }
@@ -693,28 +718,15 @@ static void wake(double delta, gw_sim_state *s, rounds *R, size_t j)
 }
 
 /* Sphere i just moved in some way other than a pure fall, so the spheres near it can no
- * longer count on lockstep: sleepers within R->warn wake, the awake ones may not sleep
- * this round.  R->warn = reach + 2 delta covers this round and the next one's approach
- * before i moves again (sim/dormant.c); the lists reach that far (see recompress_coop). */
-static void warn_near(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i)
+ * longer count on lockstep: sleepers wake, the awake ones may not fall asleep this round.
+ * Near: within reach + 2 delta of where i started (R->near, found by the gather), which
+ * holds every sphere within reach + delta of where it ended -- enough for this round and
+ * for the next one's approach before i moves again (sim/dormant.c).  The lists reach that
+ * far (see recompress_coop). */
+static void warn_near(const gw_sim_params *p, gw_sim_state *s, rounds *R)
 {
-  const double *x = s->pos + 3 * i;
-  const int *l = s->vl + i * GW_VERLET_CAP;
-  double w2 = R->warn * R->warn;
-  for (int k = 0; k < s->nvl[i]; k++) {
-    size_t j = (size_t)l[k];
-    if (!s->mobile[j]) {
-      continue;
-    }
-    if (s->asleep[j]) {
-      catch_up_for(p->delta, s, R, j);
-    }
-    const double *y = s->pos + 3 * j;
-    double dx = wrap1(y[0] - x[0], s->box.lx), dy = wrap1(y[1] - x[1], s->box.ly);
-    double dz = y[2] - x[2];
-    if (dx * dx + dy * dy + dz * dz > w2) {
-      continue;
-    }
+  for (int k = 0; k < R->nnear; k++) {
+    size_t j = (size_t)R->near[k];
     if (s->asleep[j]) {
       wake(p->delta, s, R, j);
     } else {
@@ -736,11 +748,55 @@ static int next_visit(rounds *R, size_t *k, zkey *e)
   return 1;
 }
 
-/* Visit sphere i: repeat its fall in lockstep, or gather and advance it exactly. */
+/* Has nothing in sphere i's list moved (or slept, which is falling) since i was last
+ * advanced, by a move that went nowhere?  Then that advance repeats exactly: the same
+ * blocked outcome and the same contacts, for the same neighbours at the same places.
+ * Sleeping spheres count as moving, so no sleeper can come near unwarned meanwhile. */
+static int still_blocked(const gw_sim_state *s, const rounds *R, size_t i)
+{
+  if (!R->blocked[i] || s->nvl[i] < 0) {
+    return 0;
+  }
+  const int *l = s->vl + i * GW_VERLET_CAP;
+  long long since = R->seen_at[i];
+  int changed = 0;
+  for (int k = 0; k < s->nvl[i]; k++) {
+    changed |= s->asleep[l[k]] | (R->moved_at[l[k]] >= since);
+  }
+  return !changed;
+}
+
+/* Sphere i repeats its last advance, which went nowhere (see still_blocked): its contacts
+ * are its own ones again, shared as record_contacts would, and it is a candidate again. */
+static void repeat_blocked(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i,
+                           size_t *nc)
+{
+  s->ncont[i] = R->own[i]; /* drop what later movers appended */
+  const int *c = s->cont + i * GW_MAX_CONTACTS;
+  for (int k = 0; k < s->ncont[i]; k++) {
+    size_t j = (size_t)c[k];
+    if (s->mobile[j] && s->stamp[j] == s->round) {
+      add_contact(s, j, (int)i);
+    }
+  }
+  s->stamp[i] = s->round;
+  s->rigid[i] = 0;
+  note_candidates(p, s, i, s->cand, nc);
+}
+
+/* Visit sphere i: repeat its fall in lockstep or its blocked stay, or gather and advance
+ * it exactly. */
 static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i, int verlet,
                        gw_recomp_stats *st, size_t *nc, double *moved)
 {
   view all = {s->cells, NULL, verlet, 1, R->dorm ? R : NULL};
+  long long now = ++R->tick;
+  if (R->dorm && still_blocked(s, R, i)) {
+    repeat_blocked(p, s, R, i, nc);
+    R->seen_at[i] = now;
+    st->idle_moves++;
+    return GW_OK;
+  }
   int m_near = 0, repeat = verlet && p->lockstep && in_lockstep(p, s, i);
   if (!repeat) {
     gw_status rc = gather(s, &all, s->pos + 3 * i, 1 + p->delta + 2 * p->eps_c, i, p->delta,
@@ -752,6 +808,8 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
   }
   if (repeat) {
     repeat_fall(p, s, i);
+    R->moved_at[i] = now;
+    R->blocked[i] = 0;
     *moved += p->delta;
     st->lockstep_moves++;
     return GW_OK;
@@ -759,6 +817,10 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
   gw_advance info;
   gw_status rc = move_sphere(p, s, &all, i, p->delta, m_near, st->rounds, &info);
   *moved += info.moved;
+  R->seen_at[i] = now;
+  R->moved_at[i] = info.moved > 0 ? now : R->moved_at[i];
+  R->blocked[i] = info.moved == 0 && info.overlap_rejects == 0 && !info.stuck;
+  R->own[i] = s->ncont[i];
   /* a single free-fall segment of the full step, touching nothing at its end */
   int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
              s->ncont[i] == 0;
@@ -769,7 +831,7 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
   st->stuck_moves += info.stuck;
   note_candidates(p, s, i, s->cand, nc);
   if (R->dorm && !pure) {
-    warn_near(p, s, R, i);
+    warn_near(p, s, R);
   }
   return rc;
 }
@@ -881,6 +943,7 @@ static void start_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, int 
     for (size_t a = w0; a < R->nw; a++) {
       size_t j = (size_t)R->woke[a];
       catch_up(p->delta, s, j, s->round);
+      R->moved_at[j] = R->tick;
       if (!rebuild && s->vat[j] != s->vbuild) {
         gw_sim_verlet_one(s, j);
       }
@@ -918,7 +981,12 @@ static gw_status rounds_alloc(rounds *R, size_t n)
   R->done = malloc(n * sizeof *R->done);
   R->late = malloc(n * sizeof *R->late);
   R->woke = malloc(n * sizeof *R->woke);
-  return R->keys && R->done && R->late && R->woke
+  R->moved_at = calloc(n, sizeof *R->moved_at);
+  R->seen_at = calloc(n, sizeof *R->seen_at);
+  R->blocked = calloc(n, 1);
+  R->own = calloc(n, sizeof *R->own);
+  return R->keys && R->done && R->late && R->woke && R->moved_at && R->seen_at &&
+                 R->blocked && R->own
              ? GW_OK
              : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
 }
@@ -929,6 +997,10 @@ static void rounds_free(rounds *R)
   free(R->done);
   free(R->late);
   free(R->woke);
+  free(R->moved_at);
+  free(R->seen_at);
+  free(R->blocked);
+  free(R->own);
 }
 
 static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
@@ -944,7 +1016,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   double skin = verlet_skin(p, s);
   /* sleepers need the lists to reach the warning distance too (see warn_near) */
   R.dorm = skin > 0 && p->lockstep;
-  R.warn = 1 + 3 * p->delta + 2 * p->eps_c;
+  R.warn = 1 + 3 * p->delta + 2 * p->eps_c; /* reach + 2 delta */
   double need = R.dorm ? skin - 2 * p->delta : skin;
   if (rc == GW_OK && R.dorm) {
     rc = gw_sim_dorm_start(s, 1 + p->delta + 2 * p->eps_c, p->delta);

@@ -85,7 +85,7 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->fell = calloc(m, 1);
   s->asleep = calloc(m, 1);
   s->vat = calloc(m, sizeof *s->vat);
-  s->qcap = 256;
+  s->qcap = GW_QBUF_MIN;
   s->qbuf = malloc(3 * s->qcap * sizeof *s->qbuf);
   s->qidx = malloc(s->qcap * sizeof *s->qidx);
   s->cell_h = 1 + p->delta + 1e-5; /* the reach of one round's neighbour search */

@@ -246,36 +246,67 @@ static void sort_ints(int *a, int n)
   }
 }
 
+/* Squared gap along one axis between coordinate x and cell k of side h (0 inside it). */
+static double cell_gap2(double x, int k, double h)
+{
+  double lo = k * h, hi = lo + h, g = x < lo ? lo - x : (x > hi ? x - hi : 0);
+  return g * g;
+}
+
 /* The list of sphere i from the 27 cells around its slot (positions of the last fill).
+ * Cells whose box lies beyond r are skipped (about a quarter: the stencil's corners), and
+ * each cell is scanned without branches on the distances (all stored, hits counted).
  * With fewer than 3 cells along an axis the stencil meets a cell more than once, under
  * other periodic shifts; r < half the box keeps at most one image of a sphere within r. */
 static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
 {
+  enum { ROOM = 1024 };
+  int found[ROOM];
   const double *x = g->p + 3 * (size_t)g->slot[i];
-  double r2 = g->r * g->r;
+  double r2 = g->r * g->r, cut = r2 * (1 + 1e-9); /* a gap is pruned only beyond rounding */
   int cx = axis_cell(x[0], g->hx, g->mx), cy = axis_cell(x[1], g->hy, g->my);
-  int cz = axis_cell(x[2] - g->z0, g->hz, g->mz);
-  s->nvl[i] = 0;
+  int cz = axis_cell(x[2] - g->z0, g->hz, g->mz), n = 0;
   for (int jz = cz - 1; jz <= cz + 1; jz++) {
-    for (int dy = -1; dy <= 1 && jz >= 0 && jz < g->mz; dy++) {
+    if (jz < 0 || jz >= g->mz) {
+      continue;
+    }
+    /* layer 0 reaches down to every centre, mz - 1 up to every centre */
+    double gz = jz == cz || (jz < cz && jz == 0) ? 0 : cell_gap2(x[2] - g->z0, jz, g->hz);
+    for (int dy = -1; dy <= 1; dy++) {
+      double gyz = gz + (dy ? cell_gap2(x[1], cy + dy, g->hy) : 0);
+      if (gyz > cut) {
+        continue;
+      }
       int jy = cy + dy;
       double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
       jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
       for (int dx = -1; dx <= 1; dx++) {
+        if (dx && gyz + cell_gap2(x[0], cx + dx, g->hx) > cut) {
+          continue;
+        }
         int jx = cx + dx;
         double sx = jx < 0 ? -s->box.lx : (jx >= g->mx ? s->box.lx : 0);
         jx = jx < 0 ? jx + g->mx : (jx >= g->mx ? jx - g->mx : jx);
         int b = (jz * g->my + jy) * g->mx + jx;
+        if (n + (g->start[b + 1] - g->start[b]) > ROOM) {
+          s->nvl[i] = -1; /* far more than a list holds */
+          return;
+        }
         for (int v = g->start[b]; v < g->start[b + 1]; v++) {
           const double *y = g->p + 3 * v;
           double ex = y[0] + sx - x[0], ey = y[1] + sy - x[1], ez = y[2] - x[2];
-          if (ex * ex + ey * ey + ez * ez <= r2 && g->idx[v] != i) {
-            list_add(s, i, g->idx[v]);
-          }
+          found[n] = g->idx[v];
+          n += (ex * ex + ey * ey + ez * ez <= r2) & (g->idx[v] != i);
         }
       }
     }
   }
+  if (n > GW_VERLET_CAP) {
+    s->nvl[i] = -1;
+    return;
+  }
+  memcpy(s->vl + (size_t)i * GW_VERLET_CAP, found, (size_t)n * sizeof *found);
+  s->nvl[i] = n;
 }
 
 /* Start the lists of a sweep: rigid spheres keep their rigid entries, the rest start empty.
