@@ -20,12 +20,6 @@ struct gw_cells {
   long *head;         /* mx x my x nz, first sphere of each cell or -1 */
   long *next, *prev;  /* n, neighbours in the cell's list or -1 */
   long *cell;         /* n, the cell each sphere is filed in */
-  /* a frozen copy (gw_cells_freeze): the lists laid out cell by cell, in list order, with
-   * the positions copied alongside so a burst of queries reads memory sequentially */
-  long *fstart;       /* mx x my x nz + 1, first entry of each cell */
-  long *fidx;         /* n, sphere of each entry */
-  double *fpos;       /* n x 3, its position at the freeze */
-  size_t fcells, fcap;/* cells and spheres the frozen arrays hold room for */
 };
 
 gw_cells *gw_cells_alloc(const gw_box *box, double h)
@@ -57,9 +51,6 @@ void gw_cells_free(gw_cells *c)
   free(c->next);
   free(c->prev);
   free(c->cell);
-  free(c->fstart);
-  free(c->fidx);
-  free(c->fpos);
   free(c);
 }
 
@@ -209,20 +200,31 @@ gw_status gw_cells_update(gw_cells *c, size_t i)
   return GW_OK;
 }
 
+/* room for need entries in a neighbour list */
+static gw_status nb_reserve(gw_nblist *l, size_t need)
+{
+  if (need <= l->cap) {
+    return GW_OK;
+  }
+  size_t cap = need < 2 * l->cap ? 2 * l->cap : (need > 32 ? need : 32);
+  size_t *a = realloc(l->idx, cap * sizeof *a);
+  if (a) l->idx = a;
+  double *b = a ? realloc(l->d, cap * 3 * sizeof *b) : NULL;
+  if (b) l->d = b;
+  double *e = b ? realloc(l->r2, cap * sizeof *e) : NULL;
+  if (e) l->r2 = e;
+  if (!e) {
+    return gw_error(GW_ERR_NOMEM, "out of memory for a neighbour list");
+  }
+  l->cap = cap;
+  return GW_OK;
+}
+
 static gw_status push(gw_nblist *l, size_t j, const double d[3], double r2)
 {
-  if (l->n == l->cap) {
-    size_t cap = l->cap ? 2 * l->cap : 32;
-    size_t *a = realloc(l->idx, cap * sizeof *a);
-    if (a) l->idx = a;
-    double *b = a ? realloc(l->d, cap * 3 * sizeof *b) : NULL;
-    if (b) l->d = b;
-    double *e = b ? realloc(l->r2, cap * sizeof *e) : NULL;
-    if (e) l->r2 = e;
-    if (!e) {
-      return gw_error(GW_ERR_NOMEM, "out of memory for a neighbour list");
-    }
-    l->cap = cap;
+  gw_status st = nb_reserve(l, l->n + 1);
+  if (st != GW_OK) {
+    return st;
   }
   l->idx[l->n] = j;
   memcpy(l->d + 3 * l->n, d, 3 * sizeof *d);
@@ -327,77 +329,6 @@ static gw_status scan_cell(const gw_cells *c, long j, const double q[3], double 
   return GW_OK;
 }
 
-/* room for need entries in a neighbour list */
-static gw_status nb_reserve(gw_nblist *l, size_t need)
-{
-  if (need <= l->cap) {
-    return GW_OK;
-  }
-  size_t cap = need < 2 * l->cap ? 2 * l->cap : (need > 32 ? need : 32);
-  size_t *a = realloc(l->idx, cap * sizeof *a);
-  if (a) l->idx = a;
-  double *b = a ? realloc(l->d, cap * 3 * sizeof *b) : NULL;
-  if (b) l->d = b;
-  double *e = b ? realloc(l->r2, cap * sizeof *e) : NULL;
-  if (e) l->r2 = e;
-  if (!e) {
-    return gw_error(GW_ERR_NOMEM, "out of memory for a neighbour list");
-  }
-  l->cap = cap;
-  return GW_OK;
-}
-
-/* Scan entries [t0, t1) of the frozen copy into out: the same separations, distances and
- * order as scan_cell over the lists at the freeze, bit for bit.  Without near_delta's early
- * exits and with every candidate written and only the count advanced on a hit, the loop
- * has no data-dependent branch to mispredict (about half the candidates are hits). */
-static gw_status scan_frozen(const gw_cells *c, long t0, long t1, const double q[3],
-                             double r2max, size_t skip, gw_nblist *out)
-{
-  gw_status st = nb_reserve(out, out->n + (size_t)(t1 - t0));
-  if (st != GW_OK) {
-    return st;
-  }
-  double lx = c->box.lx, ly = c->box.ly;
-  size_t n = out->n;
-  for (long t = t0; t < t1; t++) {
-    const double *b = c->fpos + 3 * t;
-    double *d = out->d + 3 * n;
-    d[2] = b[2] - q[2];
-    d[0] = b[0] - q[0];
-    d[1] = b[1] - q[1];
-    if (fabs(d[0]) > 0.5 * lx) {
-      d[0] -= lx * nearbyint(d[0] / lx); /* only columns across the periodic seam */
-    }
-    if (fabs(d[1]) > 0.5 * ly) {
-      d[1] -= ly * nearbyint(d[1] / ly);
-    }
-    double r2 = d[2] * d[2] + d[0] * d[0] + d[1] * d[1]; /* near_delta's order of sums */
-    size_t j = (size_t)c->fidx[t];
-    out->idx[n] = j;
-    out->r2[n] = r2;
-    n += (r2 <= r2max) & (j != skip);
-  }
-  out->n = n;
-  return GW_OK;
-}
-
-/* One row of covered cells (iz, y) from the frozen copy: the covered columns are
- * contiguous there, so the row is one run of entries, or two where it wraps in x --
- * no per-cell work, which matters because most covered cells hold no sphere or one. */
-static gw_status scan_frozen_row(const gw_cells *c, long row, int x0, int nxs, const double q[3],
-                                 double r2max, size_t skip, gw_nblist *out)
-{
-  int start = wrap_index(x0, c->mx);
-  int first = start + nxs <= c->mx ? nxs : c->mx - start;
-  gw_status st = scan_frozen(c, c->fstart[row + start], c->fstart[row + start + first], q, r2max,
-                             skip, out);
-  if (st == GW_OK && first < nxs) {
-    st = scan_frozen(c, c->fstart[row], c->fstart[row + nxs - first], q, r2max, skip, out);
-  }
-  return st;
-}
-
 /* What a query covers: columns x0 .. x0 + nxs - 1 (wrapped in xs), squared gaps to the
  * query point per column (gx), the radius and the pruning cut. */
 typedef struct span {
@@ -405,11 +336,11 @@ typedef struct span {
   double r2max, r2cut;  /* radius squared; gaps above r2cut cannot hold a neighbour */
   int x0, nxs, prune;   /* covered columns; prune 0: gaps not computed (very tall queries) */
   size_t skip;          /* sphere left out */
-  int xs[1025];         /* wrapped columns (plain lists only) */
+  int xs[1025];         /* wrapped columns */
   double gx[1025];      /* squared column gaps */
 } span;
 
-/* One row of the plain lists: its covered cells within reach, one by one. */
+/* One row of covered cells: those within reach, one by one. */
 static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g2,
                            gw_nblist *out)
 {
@@ -425,28 +356,8 @@ static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g
   return GW_OK;
 }
 
-/* One row of the frozen copy: skip it if empty, trim its out-of-reach end cells (gaps grow
- * away from the query point), scan the rest as contiguous runs. */
-static gw_status frozen_row(const gw_cells *c, const span *sp, long row, double g2,
-                            gw_nblist *out)
-{
-  if (c->fstart[row] == c->fstart[row + c->mx]) {
-    return GW_OK; /* common above the bed */
-  }
-  int lo = 0, hi = sp->nxs - 1;
-  while (sp->prune && lo <= hi && g2 + sp->gx[lo] > sp->r2cut) {
-    lo++;
-  }
-  while (sp->prune && hi >= lo && g2 + sp->gx[hi] > sp->r2cut) {
-    hi--;
-  }
-  return lo > hi ? GW_OK
-                 : scan_frozen_row(c, row, sp->x0 + lo, hi - lo + 1, sp->q, sp->r2max, sp->skip,
-                                   out);
-}
-
-static gw_status query(const gw_cells *c, const double p[3], double r, size_t skip,
-                       gw_nblist *out, int frozen)
+gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
+                         gw_nblist *out)
 {
   out->n = 0;
   if (!(r >= 0) || r > 0.5 * fmin(c->box.lx, c->box.ly)) {
@@ -467,7 +378,7 @@ static gw_status query(const gw_cells *c, const double p[3], double r, size_t sk
   /* wrap the covered columns once, not per cell: the modulos cost more than the distances */
   int ys[1025];
   double gy[1025], gz[64];
-  for (int b = 0; !frozen && b < sp.nxs; b++) {
+  for (int b = 0; b < sp.nxs; b++) {
     sp.xs[b] = wrap_index(sp.x0 + b, c->mx);
   }
   for (int a = 0; a < nys; a++) {
@@ -490,70 +401,13 @@ static gw_status query(const gw_cells *c, const double p[3], double r, size_t sk
         continue;
       }
       long row = ((long)iz * c->my + ys[a]) * c->mx;
-      gw_status st = frozen ? frozen_row(c, &sp, row, g2, out) : plain_row(c, &sp, row, g2, out);
+      gw_status st = plain_row(c, &sp, row, g2, out);
       if (st != GW_OK) {
         return st;
       }
     }
   }
   return GW_OK;
-}
-
-gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
-                         gw_nblist *out)
-{
-  return query(c, p, r, skip, out, 0);
-}
-
-/* room in the frozen arrays for the current grid and spheres */
-static gw_status reserve_frozen(gw_cells *c, size_t cells)
-{
-  if (cells + 1 > c->fcells) {
-    long *a = realloc(c->fstart, (cells + 1) * sizeof *a);
-    if (!a) {
-      return gw_error(GW_ERR_NOMEM, "out of memory freezing a cell list");
-    }
-    c->fstart = a;
-    c->fcells = cells + 1;
-  }
-  if (c->n > c->fcap) {
-    size_t cap = c->n < 2 * c->fcap ? 2 * c->fcap : c->n;
-    long *b = realloc(c->fidx, cap * sizeof *b);
-    if (b) c->fidx = b;
-    double *d = b ? realloc(c->fpos, 3 * cap * sizeof *d) : NULL;
-    if (d) c->fpos = d;
-    if (!d) {
-      return gw_error(GW_ERR_NOMEM, "out of memory freezing a cell list");
-    }
-    c->fcap = cap;
-  }
-  return GW_OK;
-}
-
-gw_status gw_cells_freeze(gw_cells *c)
-{
-  size_t cells = (size_t)c->mx * (size_t)c->my * (size_t)c->nz;
-  gw_status st = reserve_frozen(c, cells);
-  if (st != GW_OK) {
-    return st;
-  }
-  long t = 0;
-  for (size_t k = 0; k < cells; k++) {
-    c->fstart[k] = t;
-    for (long j = c->head[k]; j >= 0; j = c->next[j]) {
-      c->fidx[t] = j;
-      memcpy(c->fpos + 3 * t, c->pos + 3 * j, 3 * sizeof *c->fpos);
-      t++;
-    }
-  }
-  c->fstart[cells] = t;
-  return GW_OK;
-}
-
-gw_status gw_cells_query_frozen(const gw_cells *c, const double p[3], double r, size_t skip,
-                                gw_nblist *out)
-{
-  return query(c, p, r, skip, out, 1);
 }
 
 void gw_nblist_free(gw_nblist *l)

@@ -307,16 +307,6 @@ gw_status gw_cells_update(gw_cells *c, size_t i);
 gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
                          gw_nblist *out);
 
-/* Copy the lists cell by cell, positions alongside, for a burst of queries between moves:
- * gw_cells_query_frozen then reads memory sequentially.  Valid until the next build,
- * append or update (or a change of the positions). */
-gw_status gw_cells_freeze(gw_cells *c);
-
-/* gw_cells_query against the copy made by the last gw_cells_freeze: the same spheres in the
- * same order, bit for bit, as gw_cells_query gave at the freeze. */
-gw_status gw_cells_query_frozen(const gw_cells *c, const double p[3], double r, size_t skip,
-                                gw_nblist *out);
-
 /* Free a neighbour list's arrays. */
 void gw_nblist_free(gw_nblist *l);
 

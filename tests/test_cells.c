@@ -458,52 +458,6 @@ static void test_incremental_from_empty(void **state)
   gw_cells_free(c);
 }
 
-/* the frozen copy answers exactly as the live lists: same neighbours, same order, same bits */
-static void test_frozen_matches_live(void **state)
-{
-  (void)state;
-  long compared = 0;
-  for (size_t k = 0; k < sizeof CONFIGS / sizeof CONFIGS[0]; k++) {
-    const config *cf = &CONFIGS[k];
-    g_rng = 0xf0f0ULL + k;
-    gw_box box = {cf->lx, cf->ly, 0.0, {1, 1, 0}};
-    double *pos = malloc(3 * cf->n * sizeof *pos);
-    for (size_t i = 0; i < cf->n; i++) {
-      random_pos(cf, pos + 3 * i);
-    }
-    gw_cells *c = gw_cells_alloc(&box, cf->h);
-    assert_int_equal(gw_cells_build(c, cf->n, pos), GW_OK);
-    gw_nblist live = {0}, frozen = {0};
-    for (int round = 0; round < 3; round++) {
-      assert_int_equal(gw_cells_freeze(c), GW_OK);
-      for (int q = 0; q < 400; q++) {
-        double p[3];
-        random_pos(cf, p);
-        double r = uni_in(0.0, 0.5 * fmin(cf->lx, cf->ly));
-        size_t skip = below(cf->n + 1);
-        assert_int_equal(gw_cells_query(c, p, r, skip, &live), GW_OK);
-        assert_int_equal(gw_cells_query_frozen(c, p, r, skip, &frozen), GW_OK);
-        assert_int_equal(live.n, frozen.n);
-        assert_memory_equal(live.idx, frozen.idx, live.n * sizeof *live.idx);
-        assert_memory_equal(live.d, frozen.d, 3 * live.n * sizeof *live.d);
-        assert_memory_equal(live.r2, frozen.r2, live.n * sizeof *live.r2);
-        compared += (long)live.n;
-      }
-      /* move some spheres, then freeze again */
-      for (size_t m = 0; m < cf->n / 4; m++) {
-        size_t i = below(cf->n);
-        random_pos(cf, pos + 3 * i);
-        assert_int_equal(gw_cells_update(c, i), GW_OK);
-      }
-    }
-    gw_nblist_free(&live);
-    gw_nblist_free(&frozen);
-    gw_cells_free(c);
-    free(pos);
-  }
-  assert_true(compared > 10000);
-}
-
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -511,7 +465,6 @@ int main(void)
       cmocka_unit_test(test_brute_force),
       cmocka_unit_test(test_incremental_from_empty),
       cmocka_unit_test(test_errors),
-      cmocka_unit_test(test_frozen_matches_live),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
