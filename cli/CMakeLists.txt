@@ -4,7 +4,7 @@ set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 
 # later stages add their subcommands when their libraries are part of the build
 if(TARGET gw_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_sim.c)
-  target_sources(granwave PRIVATE cmd_sim.c)
+  target_sources(granwave PRIVATE cmd_sim.c sim_run.c)
   target_compile_definitions(granwave PRIVATE GW_HAVE_SIM)
   target_link_libraries(granwave PRIVATE gw_sim)
 endif()

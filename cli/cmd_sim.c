@@ -1,9 +1,7 @@
 /* cli/cmd_sim.c -- granwave sim deposit|shake|anneal: initial packings and shaking protocols.
  *
- * Outputs are never left half-written under their final names: single runs write
- * OUT.part and rename it at the end (the part file survives an interruption only when a
- * checkpoint was asked for, so --resume can continue it byte for byte); ensembles write
- * each realization to a temporary stream and the whole file through gw_afile.
+ * The options are parsed here; how shake and anneal run and write their outputs (part
+ * files, checkpoints, ensembles) is in sim_run.c.  Deposits write through gw_afile.
  */
 #include <errno.h>
 #include <math.h>
@@ -15,13 +13,12 @@
 
 #include "cli.h"
 #include "gw_sim.h"
-
-static volatile sig_atomic_t g_stop = 0;
+#include "sim_run.h"
 
 static void on_signal(int sig)
 {
   (void)sig;
-  g_stop = 1;
+  gw_sim_cli_stop = 1;
 }
 
 /* The algorithm knobs every subcommand takes (algorithm.md §3.5). */
@@ -41,20 +38,6 @@ static void on_signal(int sig)
   {"threads", 0, "T", NULL, "threads for an ensemble [default: all cores]", NULL},             \
   {"check", 0, NULL, NULL, "verify the invariants after every recompression", NULL},           \
   {"quiet", 'q', NULL, NULL, "no progress line or summary", NULL}
-
-/* What a subcommand parsed. */
-typedef struct sim_cli {
-  const gw_cmd_info *cmd;
-  gw_sim_params p;
-  unsigned long long master;
-  long long r0, count;   /* realizations to run */
-  int threads, quiet;
-  const char *out, *log, *in, *ckpt, *resume;
-  long long ckpt_every;
-  gw_run run;            /* template: schedule, every, at */
-  gw_frame **beds;       /* input frames (shake, anneal) */
-  long nbeds;
-} sim_cli;
 
 /* Start a subcommand: c gets the default parameters, then the options are parsed. */
 static int sim_begin(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
@@ -309,49 +292,6 @@ static void free_beds(sim_cli *c)
   free(c->beds);
 }
 
-/* The input frame of realization r: its own if the input has one per realization. */
-static const gw_frame *bed_of(const sim_cli *c, long long r)
-{
-  return c->nbeds > 1 ? c->beds[r] : c->beds[0];
-}
-
-/* The state of realization r at the start of its run (from the input bed). */
-static gw_status start_state(const sim_cli *c, long long r, gw_sim_params *p, gw_sim_state **s,
-                             gw_run *run)
-{
-  *p = c->p;
-  p->seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
-  const gw_frame *f = bed_of(c, r);
-  p->box.lx = f->box.lx;
-  p->box.ly = f->box.ly;
-  gw_status st = gw_sim_from_frame(p, f, s);
-  *run = c->run;
-  run->realization = r;
-  run->seed = p->seed;
-  return st;
-}
-
-static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
-{
-  const sim_cli *c = ctx;
-  gw_sim_params p;
-  gw_sim_state *s = NULL;
-  gw_run run;
-  gw_status st = start_state(c, r, &p, &s, &run);
-  if (st == GW_OK) {
-    run.traj = traj;
-    run.log = log;
-    run.log_header = 0;
-    run.stop = &g_stop;
-    st = gw_sim_run(&p, s, &run);
-    if (st == GW_END) {
-      st = gw_error(GW_ERR_IO, "interrupted");
-    }
-  }
-  gw_sim_state_free(s);
-  return st;
-}
-
 /* Default log path: OUT with .xyz replaced by .csv (none for standard output or a device). */
 static char *default_log(const char *out)
 {
@@ -368,128 +308,6 @@ static char *default_log(const char *out)
     strcat(l, ".csv");
   }
   return l;
-}
-
-/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special. */
-static char *part_name(const char *path)
-{
-  char *p = malloc(strlen(path) + 6);
-  if (p) {
-    sprintf(p, gw_path_is_special(path) ? "%s" : "%s.part", path);
-  }
-  return p;
-}
-
-/* Open OUT.part fresh, or at its checkpointed length when resuming. */
-static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
-{
-  if (resume_bytes < 0) {
-    *fp = fopen(path, "wb");
-  } else {
-    *fp = fopen(path, "r+b");
-    if (*fp && (ftruncate(fileno(*fp), resume_bytes) != 0 || fseek(*fp, 0, SEEK_END) != 0)) {
-      fclose(*fp);
-      *fp = NULL;
-    }
-  }
-  if (!*fp) {
-    return gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, path, 0, "cannot %s: %s",
-                       resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
-  }
-  return GW_OK;
-}
-
-/* Close part files: rename into place on success, else keep (checkpointed) or remove. */
-static gw_status close_part(FILE *fp, const char *part, const char *final, int ok, int keep)
-{
-  if (!fp) {
-    return GW_OK;
-  }
-  int bad = fclose(fp) != 0;
-  if (!strcmp(part, final)) {
-    return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
-  }
-  if (ok && !bad) {
-    if (rename(part, final) != 0) {
-      return gw_error_at(GW_ERR_IO, final, 0, "cannot rename into place: %s", strerror(errno));
-    }
-    return GW_OK;
-  }
-  if (!keep) {
-    remove(part);
-  }
-  return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
-}
-
-/* A single realization with part files, checkpoints and resume. */
-static gw_status run_single(sim_cli *c)
-{
-  gw_sim_params p;
-  gw_sim_state *s = NULL;
-  gw_run run;
-  long tb = -1, lb = -1;
-  gw_status st = start_state(c, c->r0, &p, &s, &run);
-  if (st == GW_OK && c->resume) {
-    st = gw_sim_checkpoint_load(c->resume, &p, s, &run, &tb, &lb);
-  }
-  char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
-  FILE *traj = NULL, *log = NULL;
-  if (st == GW_OK) {
-    st = open_part(tpart, tb, &traj);
-  }
-  if (st == GW_OK && c->log) {
-    st = open_part(lpart, c->resume ? lb : -1, &log);
-  }
-  if (st == GW_OK) {
-    run.traj = traj;
-    run.log = log;
-    run.log_header = 1;
-    run.checkpoint = c->ckpt;
-    run.checkpoint_every = c->ckpt_every;
-    run.stop = &g_stop;
-    gw_progress prog;
-    gw_progress_begin(&prog, c->cmd->name, (double)run.sched.total, c->quiet);
-    run.progress = &prog;
-    st = gw_sim_run(&p, s, &run);
-    gw_progress_end(&prog);
-  }
-  int ok = st == GW_OK, keep = c->ckpt != NULL;
-  gw_status s1 = close_part(traj, tpart, c->out, ok, keep);
-  gw_status s2 = close_part(log, lpart, c->log, ok, keep);
-  if (st == GW_END) {
-    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", s->shake,
-                  c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
-                  c->ckpt ? c->ckpt : "");
-  } else if (st == GW_OK) {
-    st = s1 != GW_OK ? s1 : s2;
-  }
-  free(tpart);
-  free(lpart);
-  gw_sim_state_free(s);
-  return st;
-}
-
-/* An ensemble: temporary streams per realization, then one atomic file each. */
-static gw_status run_ensemble(sim_cli *c)
-{
-  gw_afile af, lf;
-  memset(&lf, 0, sizeof lf);
-  gw_status st = gw_afile_open(c->out, &af);
-  if (st == GW_OK && c->log) {
-    st = gw_afile_open(c->log, &lf);
-    if (st != GW_OK) {
-      gw_afile_finish(&af, 0);
-      return st;
-    }
-    fputs(gw_sim_log_header(), lf.fp);
-  }
-  if (st != GW_OK) {
-    return st;
-  }
-  st = gw_sim_ensemble(c->r0, c->count, c->threads, shake_one, c, af.fp, c->log ? lf.fp : NULL);
-  gw_status s1 = gw_afile_finish(&af, st == GW_OK);
-  gw_status s2 = c->log ? gw_afile_finish(&lf, st == GW_OK) : GW_OK;
-  return st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
 }
 
 /* Options shared by shake and anneal after their schedules are set. */
@@ -517,9 +335,13 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (!c->in || !c->out) {
     return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
   }
-  if ((c->ckpt || c->resume) && (c->count != 1 || !strcmp(c->out, "-"))) {
-    return gw_cli_usage_error(c->cmd, "checkpoints need one realization (use --realization R) "
-                                      "and a file output");
+  if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
+    return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");
+  }
+  if ((c->ckpt || c->resume) && c->count > 1 &&
+      (gw_path_is_special(c->out) || (c->log && gw_path_is_special(c->log)))) {
+    return gw_cli_usage_error(c->cmd, "a checkpointed ensemble needs regular output files "
+                                      "(it writes OUT.rR.part beside them)");
   }
   return -1;
 }
@@ -542,7 +364,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   if (st == GW_OK) {
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    st = c->count == 1 ? run_single(c) : run_ensemble(c);
+    st = gw_sim_cli_run(c);
   }
   free_beds(c);
   free(dlog);
@@ -554,7 +376,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   {"out", 'o', "FILE", NULL, "output trajectory, extended XYZ", NULL},                         \
   {"every", 0, "K", "1", "write a frame every K shakes and at shake 0 (0: none)", NULL},       \
   {"log", 0, "FILE", NULL, "per-shake CSV log [default: OUT with .csv; 'none']", NULL},        \
-  {"checkpoint", 0, "FILE", NULL, "write a checkpoint here (atomically) and on SIGINT/SIGTERM", NULL}, \
+  {"checkpoint", 0, "FILE", NULL, "checkpoint here, atomically, and on SIGINT/SIGTERM (ensembles: FILE.rR each)", NULL}, \
   {"checkpoint-every", 0, "K", "0", "shakes between checkpoints (0: only on a signal)", NULL}, \
   {"resume", 0, "FILE", NULL, "continue the run saved in this checkpoint", NULL}
 

@@ -1,6 +1,7 @@
 #!/bin/sh
 # tests/cli/sim_cli_test.sh GRANWAVE -- granwave sim from the command line: help, exit codes,
-# nothing written on bad input, determinism, ensembles, interrupt + resume byte-identical.
+# nothing written on bad input, determinism, ensembles, interrupt + resume byte-identical
+# (one realization, and an ensemble with a checkpoint per realization).
 set -u
 G="$1"
 T=$(mktemp -d)
@@ -91,6 +92,42 @@ cmp -s "$T/full.csv" "$T/part.csv" || {
   cut -d, -f1-12 "$T/full.csv" >"$T/f1"; cut -d, -f1-12 "$T/part.csv" >"$T/f2"
   cmp -s "$T/f1" "$T/f2" || bad "resumed log differs"
 }
+
+# logs compared without the seconds column
+same_log() { cut -d, -f1-12 "$1" >"$T/l1"; cut -d, -f1-12 "$2" >"$T/l2"; cmp -s "$T/l1" "$T/l2"; }
+
+# a checkpointed ensemble writes what a plain one does, and leaves no parts or checkpoints
+EARGS="--in $T/bed.xyz --amplitude 0.4 --shakes 300 --every 5 --seed 9 --realizations 3 --threads 2"
+expect 0 "$G" sim shake $EARGS -o "$T/efull.xyz" -q
+expect 0 "$G" sim shake $EARGS -o "$T/eck.xyz" --checkpoint "$T/eck" --checkpoint-every 7 -q
+cmp -s "$T/efull.xyz" "$T/eck.xyz" || bad "checkpointed ensemble differs from the plain one"
+same_log "$T/efull.csv" "$T/eck.csv" || bad "checkpointed ensemble's log differs"
+ls "$T" | grep -q -e '\.part$' -e '^eck\.r' && bad "checkpointed ensemble left parts or checkpoints"
+
+# nothing to resume, and a checkpoint of another run: exit 2, nothing written
+expect 2 "$G" sim shake $EARGS -o "$T/enone.xyz" --resume "$T/nothing"
+[ -f "$T/enone.xyz" ] && bad "ensemble resume without checkpoints wrote output"
+
+# an interrupted ensemble resumes realization by realization, byte-identical
+"$G" sim shake $EARGS -o "$T/eint.xyz" --checkpoint "$T/eint" -q 2>"$T/err.txt" &
+pid=$!
+for i in $(seq 1 100); do [ -f "$T/eint.xyz.r0.part" ] && break; sleep 0.05; done
+sleep 0.2
+kill -INT $pid 2>/dev/null
+wait $pid
+if [ "$?" != 0 ]; then
+  grep -q "interrupted" "$T/err.txt" || bad "interrupted ensemble does not say so"
+  [ -f "$T/eint.xyz" ] && bad "interrupted ensemble left its final output"
+  [ -f "$T/eint.r0" ] || bad "interrupted ensemble left no checkpoint of realization 0"
+  expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.5 --shakes 300 --every 5 --seed 9 \
+    --realizations 3 -o "$T/eint.xyz" --resume "$T/eint"
+  [ -f "$T/eint.xyz" ] && bad "mismatched ensemble resume wrote output"
+  expect 0 "$G" sim shake $EARGS -o "$T/eint.xyz" --resume "$T/eint" -q
+else
+  say "note: the ensemble finished before the interrupt; resume identity checked trivially"
+fi
+cmp -s "$T/efull.xyz" "$T/eint.xyz" || bad "resumed ensemble differs from the uninterrupted one"
+same_log "$T/efull.csv" "$T/eint.csv" || bad "resumed ensemble's log differs"
 
 [ $fail = 0 ] && say "sim cli: all passed"
 exit $fail

@@ -1,0 +1,381 @@
+/* cli/sim_run.c -- running granwave sim shake|anneal and writing what they make.
+ *
+ * Outputs are never left half-written under their final names.  A single realization
+ * writes OUT.part (and LOG.part) and renames them at the end; they survive an interruption
+ * only when a checkpoint was asked for, so --resume can continue them byte for byte.  An
+ * ensemble writes each realization to a temporary stream and the whole file through
+ * gw_afile.  An ensemble with checkpoints writes each realization r to OUT.rR.part and
+ * LOG.rR.part with its own checkpoint CKPT.rR (the last one written when it finishes), so
+ * an interrupted ensemble resumes realization by realization; when all are done the parts
+ * are joined in realization order -- the bytes an ensemble without checkpoints writes --
+ * and removed with the checkpoints.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sim_run.h"
+
+volatile sig_atomic_t gw_sim_cli_stop = 0;
+
+/* The input frame of realization r: its own if the input has one per realization. */
+static const gw_frame *bed_of(const sim_cli *c, long long r)
+{
+  return c->nbeds > 1 ? c->beds[r] : c->beds[0];
+}
+
+/* The state of realization r at the start of its run (from the input bed). */
+static gw_status start_state(const sim_cli *c, long long r, gw_sim_params *p, gw_sim_state **s,
+                             gw_run *run)
+{
+  *p = c->p;
+  p->seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
+  const gw_frame *f = bed_of(c, r);
+  p->box.lx = f->box.lx;
+  p->box.ly = f->box.ly;
+  gw_status st = gw_sim_from_frame(p, f, s);
+  *run = c->run;
+  run->realization = r;
+  run->seed = p->seed;
+  return st;
+}
+
+static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  const sim_cli *c = ctx;
+  gw_sim_params p;
+  gw_sim_state *s = NULL;
+  gw_run run;
+  gw_status st = start_state(c, r, &p, &s, &run);
+  if (st == GW_OK) {
+    run.traj = traj;
+    run.log = log;
+    run.log_header = 0;
+    run.stop = &gw_sim_cli_stop;
+    st = gw_sim_run(&p, s, &run);
+    if (st == GW_END) {
+      st = gw_error(GW_ERR_IO, "interrupted");
+    }
+  }
+  gw_sim_state_free(s);
+  return st;
+}
+
+/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special. */
+static char *part_name(const char *path)
+{
+  char *p = malloc(strlen(path) + 6);
+  if (p) {
+    sprintf(p, gw_path_is_special(path) ? "%s" : "%s.part", path);
+  }
+  return p;
+}
+
+/* Open OUT.part fresh, or at its checkpointed length when resuming. */
+static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
+{
+  if (resume_bytes < 0) {
+    *fp = fopen(path, "wb");
+  } else {
+    *fp = fopen(path, "r+b");
+    if (*fp && (ftruncate(fileno(*fp), resume_bytes) != 0 || fseek(*fp, 0, SEEK_END) != 0)) {
+      fclose(*fp);
+      *fp = NULL;
+    }
+  }
+  if (!*fp) {
+    return gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, path, 0, "cannot %s: %s",
+                       resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
+  }
+  return GW_OK;
+}
+
+/* Close part files: rename into place on success, else keep (checkpointed) or remove. */
+static gw_status close_part(FILE *fp, const char *part, const char *final, int ok, int keep)
+{
+  if (!fp) {
+    return GW_OK;
+  }
+  int bad = fclose(fp) != 0;
+  if (!strcmp(part, final)) {
+    return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
+  }
+  if (ok && !bad) {
+    if (rename(part, final) != 0) {
+      return gw_error_at(GW_ERR_IO, final, 0, "cannot rename into place: %s", strerror(errno));
+    }
+    return GW_OK;
+  }
+  if (!keep) {
+    remove(part);
+  }
+  return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
+}
+
+/* A single realization with part files, checkpoints and resume. */
+static gw_status run_single(sim_cli *c)
+{
+  gw_sim_params p;
+  gw_sim_state *s = NULL;
+  gw_run run;
+  long tb = -1, lb = -1;
+  gw_status st = start_state(c, c->r0, &p, &s, &run);
+  if (st == GW_OK && c->resume) {
+    st = gw_sim_checkpoint_load(c->resume, &p, s, &run, &tb, &lb);
+  }
+  char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
+  FILE *traj = NULL, *log = NULL;
+  if (st == GW_OK) {
+    st = open_part(tpart, tb, &traj);
+  }
+  if (st == GW_OK && c->log) {
+    st = open_part(lpart, c->resume ? lb : -1, &log);
+  }
+  if (st == GW_OK) {
+    run.traj = traj;
+    run.log = log;
+    run.log_header = 1;
+    run.checkpoint = c->ckpt;
+    run.checkpoint_every = c->ckpt_every;
+    run.stop = &gw_sim_cli_stop;
+    gw_progress prog;
+    gw_progress_begin(&prog, c->cmd->name, (double)run.sched.total, c->quiet);
+    run.progress = &prog;
+    st = gw_sim_run(&p, s, &run);
+    gw_progress_end(&prog);
+  }
+  int ok = st == GW_OK, keep = c->ckpt != NULL;
+  gw_status s1 = close_part(traj, tpart, c->out, ok, keep);
+  gw_status s2 = close_part(log, lpart, c->log, ok, keep);
+  if (st == GW_END) {
+    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", s->shake,
+                  c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
+                  c->ckpt ? c->ckpt : "");
+  } else if (st == GW_OK) {
+    st = s1 != GW_OK ? s1 : s2;
+  }
+  free(tpart);
+  free(lpart);
+  gw_sim_state_free(s);
+  return st;
+}
+
+/* An ensemble: temporary streams per realization, then one atomic file each. */
+static gw_status run_ensemble(sim_cli *c)
+{
+  gw_afile af, lf;
+  memset(&lf, 0, sizeof lf);
+  gw_status st = gw_afile_open(c->out, &af);
+  if (st == GW_OK && c->log) {
+    st = gw_afile_open(c->log, &lf);
+    if (st != GW_OK) {
+      gw_afile_finish(&af, 0);
+      return st;
+    }
+    fputs(gw_sim_log_header(), lf.fp);
+  }
+  if (st != GW_OK) {
+    return st;
+  }
+  st = gw_sim_ensemble(c->r0, c->count, c->threads, shake_one, c, af.fp, c->log ? lf.fp : NULL);
+  gw_status s1 = gw_afile_finish(&af, st == GW_OK);
+  gw_status s2 = c->log ? gw_afile_finish(&lf, st == GW_OK) : GW_OK;
+  return st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
+}
+
+
+/* path with ".rR" and ext appended: the file of realization r in a checkpointed ensemble. */
+static char *realization_path(const char *path, long long r, const char *ext)
+{
+  size_t n = strlen(path) + strlen(ext) + 24;
+  char *p = malloc(n);
+  if (p) {
+    snprintf(p, n, "%s.r%lld%s", path, r, ext);
+  }
+  return p;
+}
+
+/* Close a part file of one realization; a write error is reported, the file is kept. */
+static gw_status close_kept(FILE *fp, const char *path)
+{
+  return fp && fclose(fp) != 0 ? gw_error_at(GW_ERR_IO, path, 0, "error writing") : GW_OK;
+}
+
+/* Realization r of a checkpointed ensemble, into its own part files and checkpoint: from
+ * that checkpoint when resuming and it exists, else from the start.  When the run is done
+ * a last checkpoint says so, and a later resume leaves it as it is. */
+static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unused, void *ctx)
+{
+  (void)traj_unused;
+  (void)log_unused;
+  const sim_cli *c = ctx;
+  if (gw_sim_cli_stop) {
+    return GW_END; /* interrupted before it began: a resume starts it */
+  }
+  char *tpart = realization_path(c->out, r, ".part");
+  char *lpart = c->log ? realization_path(c->log, r, ".part") : NULL;
+  char *ck = realization_path(c->ckpt, r, "");
+  gw_sim_params p;
+  gw_sim_state *s = NULL;
+  gw_run run;
+  long tb = -1, lb = -1;
+  FILE *traj = NULL, *log = NULL;
+  gw_status st = tpart && ck && (lpart || !c->log)
+                     ? start_state(c, r, &p, &s, &run)
+                     : gw_error(GW_ERR_NOMEM, "out of memory");
+  if (st == GW_OK && c->resume && access(ck, F_OK) == 0) {
+    st = gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb);
+  }
+  int resumed = tb >= 0;
+  st = st == GW_OK ? open_part(tpart, tb, &traj) : st;
+  if (st == GW_OK && c->log) {
+    st = open_part(lpart, resumed ? lb : -1, &log);
+  }
+  if (st == GW_OK) {
+    run.traj = traj;
+    run.log = log;
+    run.log_header = 0; /* the joined log gets the header once */
+    run.checkpoint = ck;
+    run.checkpoint_every = c->ckpt_every;
+    run.stop = &gw_sim_cli_stop;
+    st = gw_sim_run(&p, s, &run);
+  }
+  if (st == GW_OK && (fflush(traj) != 0 || (log && fflush(log) != 0))) {
+    st = gw_error_at(GW_ERR_IO, tpart, 0, "error writing");
+  }
+  if (st == GW_OK) {
+    st = gw_sim_checkpoint_save(ck, &p, s, &run, ftell(traj), log ? ftell(log) : 0);
+  }
+  gw_status s1 = close_kept(traj, tpart), s2 = close_kept(log, lpart);
+  st = st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
+  free(tpart);
+  free(lpart);
+  free(ck);
+  gw_sim_state_free(s);
+  return st;
+}
+
+/* Append the file at path to dst. */
+static gw_status append_file(FILE *dst, const char *path)
+{
+  FILE *src = fopen(path, "rb");
+  if (!src) {
+    return gw_error_at(GW_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+  }
+  char buf[1 << 16];
+  size_t got;
+  gw_status st = GW_OK;
+  while (st == GW_OK && (got = fread(buf, 1, sizeof buf, src)) > 0) {
+    if (fwrite(buf, 1, got, dst) != got) {
+      st = gw_error(GW_ERR_IO, "error writing the joined output");
+    }
+  }
+  if (st == GW_OK && ferror(src)) {
+    st = gw_error_at(GW_ERR_IO, path, 0, "error reading");
+  }
+  fclose(src);
+  return st;
+}
+
+/* Join the realizations' part files at path.rR.part into path (atomically), with header
+ * first (NULL: none); the parts are removed once the file is in place. */
+static gw_status join_parts(const sim_cli *c, const char *path, const char *header)
+{
+  gw_afile af;
+  gw_status st = gw_afile_open(path, &af);
+  if (st != GW_OK) {
+    return st;
+  }
+  if (header) {
+    fputs(header, af.fp);
+  }
+  for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
+    char *part = realization_path(path, r, ".part");
+    st = part ? append_file(af.fp, part) : gw_error(GW_ERR_NOMEM, "out of memory");
+    free(part);
+  }
+  gw_status sf = gw_afile_finish(&af, st == GW_OK);
+  st = st != GW_OK ? st : sf;
+  for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
+    char *part = realization_path(path, r, ".part");
+    if (part) {
+      remove(part);
+    }
+    free(part);
+  }
+  return st;
+}
+
+/* Remove every realization's checkpoint after a complete run. */
+static void remove_checkpoints(const sim_cli *c)
+{
+  for (long long r = c->r0; r < c->r0 + c->count; r++) {
+    char *ck = realization_path(c->ckpt, r, "");
+    if (ck) {
+      remove(ck);
+    }
+    free(ck);
+  }
+}
+
+/* Before resuming: every realization's checkpoint that exists must belong to this run (so
+ * none starts before a mismatch is found), and at least one must exist. */
+static gw_status check_checkpoints(const sim_cli *c)
+{
+  int found = 0;
+  gw_status st = GW_OK;
+  for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
+    char *ck = realization_path(c->resume, r, "");
+    if (ck && access(ck, F_OK) == 0) {
+      gw_sim_params p;
+      gw_sim_state *s = NULL;
+      gw_run run;
+      long tb, lb;
+      st = start_state(c, r, &p, &s, &run);
+      st = st == GW_OK ? gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb) : st;
+      gw_sim_state_free(s);
+      found = 1;
+    }
+    free(ck);
+  }
+  if (st == GW_OK && !found) {
+    st = gw_error_at(GW_ERR_ARG, c->resume, 0,
+                     "no checkpoint of any realization (%s.r%lld ... %s.r%lld) to resume",
+                     c->resume, c->r0, c->resume, c->r0 + c->count - 1);
+  }
+  return st;
+}
+
+/* An ensemble with a checkpoint per realization. */
+static gw_status run_ensemble_checkpointed(sim_cli *c)
+{
+  gw_status st0 = c->resume ? check_checkpoints(c) : GW_OK;
+  if (st0 != GW_OK) {
+    return st0;
+  }
+  gw_status st = gw_sim_ensemble(c->r0, c->count, c->threads, run_checkpointed, c, NULL, NULL);
+  if (st != GW_OK && gw_sim_cli_stop) {
+    return gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s.rR (resume with --resume %s)",
+                    c->ckpt, c->ckpt);
+  }
+  if (st == GW_OK) {
+    st = join_parts(c, c->out, NULL);
+  }
+  if (st == GW_OK && c->log) {
+    st = join_parts(c, c->log, gw_sim_log_header());
+  }
+  if (st == GW_OK) {
+    remove_checkpoints(c);
+  }
+  return st;
+}
+
+gw_status gw_sim_cli_run(sim_cli *c)
+{
+  if (c->count == 1) {
+    return run_single(c);
+  }
+  return c->ckpt ? run_ensemble_checkpointed(c) : run_ensemble(c);
+}
