@@ -65,18 +65,25 @@ expect 0 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05,0.15,0.05 --step 0.05 --e
 grep -q 'shake=2 A=0.15 branch=irreversible ramp=up' "$T/ann.xyz" || bad "anneal frame header lacks branch/ramp"
 grep -q 'shake=3 A=0.1 branch=reversible ramp=down' "$T/ann.xyz" || bad "reversible branch not marked"
 
+# interrupted PART CMD...: run CMD in the background, interrupt it (SIGINT) once it has
+# created PART (its handlers are installed before), return its exit status
+interrupted() {
+  part=$1; shift
+  "$@" 2>"$T/err.txt" &
+  pid=$!
+  for i in $(seq 1 100); do [ -f "$part" ] && break; sleep 0.05; done
+  sleep 0.2
+  kill -INT $pid 2>/dev/null
+  wait $pid
+}
+
+# logs compared without the seconds column (wall time)
+same_log() { cut -d, -f1-12 "$1" >"$T/l1"; cut -d, -f1-12 "$2" >"$T/l2"; cmp -s "$T/l1" "$T/l2"; }
+
 # interrupt and resume: byte-identical to the uninterrupted run
 ARGS="--in $T/bed.xyz --amplitude 0.4 --shakes 400 --every 5 --seed 9"
 expect 0 "$G" sim shake $ARGS -o "$T/full.xyz" -q
-"$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" -q 2>"$T/err.txt" &
-pid=$!
-# the handlers are installed before the part file is created: wait for it, then interrupt
-for i in $(seq 1 100); do [ -f "$T/part.xyz.part" ] && break; sleep 0.05; done
-sleep 0.2
-kill -INT $pid 2>/dev/null
-wait $pid
-st=$?
-if [ "$st" != 0 ]; then
+if ! interrupted "$T/part.xyz.part" "$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" -q; then
   [ -f "$T/ck" ] || bad "interrupted run left no checkpoint"
   [ -f "$T/part.xyz" ] && bad "interrupted run left its final output"
   # a checkpoint from another run is refused, nothing written
@@ -87,14 +94,7 @@ else
   say "note: the run finished before the interrupt; resume identity checked trivially"
 fi
 cmp -s "$T/full.xyz" "$T/part.xyz" || bad "resumed trajectory differs from the uninterrupted one"
-cmp -s "$T/full.csv" "$T/part.csv" || {
-  # the seconds column differs; everything else must match
-  cut -d, -f1-12 "$T/full.csv" >"$T/f1"; cut -d, -f1-12 "$T/part.csv" >"$T/f2"
-  cmp -s "$T/f1" "$T/f2" || bad "resumed log differs"
-}
-
-# logs compared without the seconds column
-same_log() { cut -d, -f1-12 "$1" >"$T/l1"; cut -d, -f1-12 "$2" >"$T/l2"; cmp -s "$T/l1" "$T/l2"; }
+same_log "$T/full.csv" "$T/part.csv" || bad "resumed log differs"
 
 # a checkpointed ensemble writes what a plain one does, and leaves no parts or checkpoints
 EARGS="--in $T/bed.xyz --amplitude 0.4 --shakes 300 --every 5 --seed 9 --realizations 3 --threads 2"
@@ -109,13 +109,7 @@ expect 2 "$G" sim shake $EARGS -o "$T/enone.xyz" --resume "$T/nothing"
 [ -f "$T/enone.xyz" ] && bad "ensemble resume without checkpoints wrote output"
 
 # an interrupted ensemble resumes realization by realization, byte-identical
-"$G" sim shake $EARGS -o "$T/eint.xyz" --checkpoint "$T/eint" -q 2>"$T/err.txt" &
-pid=$!
-for i in $(seq 1 100); do [ -f "$T/eint.xyz.r0.part" ] && break; sleep 0.05; done
-sleep 0.2
-kill -INT $pid 2>/dev/null
-wait $pid
-if [ "$?" != 0 ]; then
+if ! interrupted "$T/eint.xyz.r0.part" "$G" sim shake $EARGS -o "$T/eint.xyz" --checkpoint "$T/eint" -q; then
   grep -q "interrupted" "$T/err.txt" || bad "interrupted ensemble does not say so"
   [ -f "$T/eint.xyz" ] && bad "interrupted ensemble left its final output"
   [ -f "$T/eint.r0" ] || bad "interrupted ensemble left no checkpoint of realization 0"
