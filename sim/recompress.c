@@ -1,17 +1,15 @@
-/* sim/recompress.c -- stage (c): the cooperative recompression and its sequential control.
+/* sim/recompress.c -- stage (c), cooperative (algorithm.md §3c); the sequential control is
+ * in sequential.c, what a move sees and touches in contacts.c.
  *
- * Cooperative (algorithm.md §3c): in rounds, every MOBILE sphere, lowest first, advances
- * along its exact descent path by at most delta.  At the end of a round the blocked set B
- * (on the base, or with a triple of current contacts passing the cone test) is pruned to
- * its greatest subset S in which every member still has a passing triple drawn from S, the
- * STABLE spheres and the base; S becomes STABLE at once.  Spheres in S that support each
- * other have landed together: an arch.  Moving spheres find their neighbours in Verlet
- * lists rebuilt every skin / (2 delta) rounds, and the contacts a move makes are shared with
- * the spheres it touched, so a round costs one short list scan per moving sphere.
- *
- * Sequential (the control): lowest first, each sphere falls and rolls all the way to rest
- * among the spheres already at rest only, so no sphere is ever supported by one still
- * moving and no arches can form.
+ * In rounds, every MOBILE sphere, lowest first, advances along its exact descent path by at
+ * most delta.  At the end of a round the blocked set B (on the base, or with a triple of
+ * current contacts passing the cone test) is pruned to its greatest subset S in which every
+ * member still has a passing triple drawn from S, the STABLE spheres and the base; S becomes
+ * STABLE at once.  Spheres in S that support each other have landed together: an arch.
+ * Moving spheres find their neighbours in Verlet lists rebuilt every skin / (2 delta)
+ * rounds, and the contacts a move makes are shared with the spheres it touched, so a round
+ * costs one short list scan per moving sphere.  Spheres falling in lockstep repeat their
+ * fall without a search, and most of them sleep through it unvisited (dormant.c).
  */
 #include <math.h>
 #include <stdint.h>
@@ -20,55 +18,16 @@
 
 #include "internal.h"
 
-#define GW_PI 3.14159265358979323846
-#define GW_SETTLE_MAX 100000 /* advances of one sphere in the sequential mode */
-
-/* Make room for m neighbour images. */
-static gw_status reserve_q(gw_sim_state *s, size_t m)
-{
-  if (m <= s->qcap) {
-    return GW_OK;
-  }
-  size_t cap = 2 * m;
-  double *q = realloc(s->qbuf, 3 * cap * sizeof *q);
-  if (q) {
-    s->qbuf = q;
-  }
-  int *ix = q ? realloc(s->qidx, cap * sizeof *ix) : NULL;
-  if (!ix) {
-    return gw_error(GW_ERR_NOMEM, "out of memory for %zu neighbours", m);
-  }
-  s->qidx = ix;
-  s->qcap = cap;
-  return GW_OK;
-}
-
-/* Which spheres a moving sphere sees: all (map NULL: the state's own cells, or with verlet
- * set each sphere's Verlet list), or those filed in a separate cell list whose entry k is
- * sphere map[k] (the sequential mode's spheres at rest). */
+/* How the spheres of a cooperative round find their neighbours: Verlet lists (verlet) or
+ * the cells, and the round under way if spheres may sleep (else R is NULL). */
 typedef struct rounds rounds;
 typedef struct view {
-  gw_cells *cells;
-  const int *map;
-  int verlet; /* 1: moving spheres search their Verlet lists instead (cooperative rounds) */
-  int sorted; /* 1: neighbours in index order, as the Verlet lists give them */
-  rounds *R;  /* the cooperative round under way, if spheres may sleep (else NULL) */
+  int verlet;
+  rounds *R;
 } view;
 
-/* Sort key: height, then index, so the processing order is reproducible. */
-typedef struct zkey {
-  double z;
-  int i;
-} zkey;
-
-static int cmp_zkey(const void *a, const void *b)
-{
-  const zkey *x = a, *y = b;
-  if (x->z != y->z) {
-    return x->z < y->z ? -1 : 1;
-  }
-  return (x->i > y->i) - (x->i < y->i);
-}
+typedef gw_sim_zkey zkey;
+#define cmp_zkey gw_sim_cmp_zkey
 
 /* One cooperative round's visiting order, and the sleepers woken during it. */
 struct rounds {
@@ -85,7 +44,7 @@ struct rounds {
   double warn; /* a mover that did not fall purely wakes sleepers this close to its start */
   int near[GW_VERLET_CAP]; /* MOBILE spheres within warn of the visited sphere (gathered) */
   int nnear;
-  /* blocked spheres whose surroundings stand still repeat their last outcome (see idle) */
+  /* blocked spheres whose surroundings stand still repeat their last outcome (still_blocked) */
   long long tick;         /* visits so far in this recompression */
   long long *moved_at;    /* n: visit at which each sphere last changed position */
   long long *seen_at;     /* n: visit at which each sphere was last advanced */
@@ -114,28 +73,6 @@ static void catch_up_for(double delta, gw_sim_state *s, const rounds *R, size_t 
   if (cmp_zkey(&kj, &R->cur) < 0) {
     catch_up(delta, s, j, s->round);
   }
-}
-
-/* Minimum-image separation b - a along a periodic axis of length l (|b - a| < 1.5 l). */
-static double wrap1(double d, double l)
-{
-  if (d > 0.5 * l) {
-    d -= l;
-  } else if (d < -0.5 * l) {
-    d += l;
-  }
-  return d;
-}
-
-/* x wrapped into [0, l) (a move never takes a centre further than one box away). */
-static double wrap_into(double x, double l)
-{
-  if (x >= l) {
-    x -= l;
-  } else if (x < 0) {
-    x += l;
-  }
-  return x >= l || x < 0 ? x - l * floor(x / l) : x;
 }
 
 /* Minimum image without branches (the same bits as wrap1: d - l, d + l or d). */
@@ -178,200 +115,16 @@ static int gather_verlet(gw_sim_state *s, rounds *R, double delta, size_t i, dou
   return m;
 }
 
-/* Sort the m gathered neighbours by sphere index (insertion sort: a few tens). */
-static void sort_by_index(gw_sim_state *s, int m)
+/* Neighbours within r of sphere i: its Verlet list, or the cells when it has none (a list
+ * that overflowed, or lists off). */
+static gw_status gather(gw_sim_state *s, const view *v, size_t i, double r, double delta, int *m)
 {
-  for (int k = 1; k < m; k++) {
-    int j = s->qidx[k], b = k;
-    double q[3] = {s->qbuf[3 * k], s->qbuf[3 * k + 1], s->qbuf[3 * k + 2]};
-    while (b > 0 && s->qidx[b - 1] > j) {
-      s->qidx[b] = s->qidx[b - 1];
-      memcpy(s->qbuf + 3 * b, s->qbuf + 3 * (b - 1), sizeof q);
-      b--;
-    }
-    s->qidx[b] = j;
-    memcpy(s->qbuf + 3 * b, q, sizeof q);
-  }
-}
-
-/* Neighbours of point x within r (skipping sphere skip) as unwrapped images in s->qbuf;
- * delta: the fall of a round, for sleepers met in a Verlet list. */
-static gw_status gather(gw_sim_state *s, const view *v, const double x[3], double r, size_t skip,
-                        double delta, int *m)
-{
-  if (v->verlet && s->nvl[skip] >= 0) {
-    *m = gather_verlet(s, v->R, delta, skip, r);
+  if (v->verlet && s->nvl[i] >= 0) {
+    *m = gather_verlet(s, v->R, delta, i, r);
     return GW_OK;
   }
-  gw_status st = v->cells == s->cells ? gw_sim_fresh_cells(s) : GW_OK;
-  if (st != GW_OK) {
-    return st;
-  }
-  st = gw_cells_query(v->cells, x, r, v->map ? (size_t)-1 : skip, &s->nb);
-  if (st == GW_OK) {
-    st = reserve_q(s, s->nb.n);
-  }
-  if (st != GW_OK) {
-    return st;
-  }
-  for (size_t k = 0; k < s->nb.n; k++) {
-    for (int c = 0; c < 3; c++) {
-      s->qbuf[3 * k + c] = x[c] + s->nb.d[3 * k + c];
-    }
-    s->qidx[k] = v->map ? v->map[s->nb.idx[k]] : (int)s->nb.idx[k];
-  }
-  *m = (int)s->nb.n;
-  if (v->sorted) {
-    sort_by_index(s, *m); /* the order a Verlet list gives, so lists change nothing */
-  }
-  return GW_OK;
-}
-
-/* A reproducible horizontal angle for the rare sphere balanced exactly on top: a hash of
- * the shake, the step k (the round, or the advance of a sphere in the sequential mode)
- * and the sphere, so it does not depend on which other spheres were advanced before. */
-static double tie_angle(const gw_sim_state *s, size_t i, long long k)
-{
-  uint64_t h = (uint64_t)s->shake * 0x9E3779B97F4A7C15ULL ^ (uint64_t)k * 0xC2B2AE3D27D4EB4FULL ^
-               (uint64_t)i * 0x165667B19E3779F9ULL;
-  h ^= h >> 31; /* splitmix64's finaliser */
-  h *= 0xBF58476D1CE4E5B9ULL;
-  h ^= h >> 27;
-  h *= 0x94D049BB133111EBULL;
-  h ^= h >> 31;
-  return 2 * GW_PI * (double)(h >> 11) / 9007199254740992.0;
-}
-
-/* Add sphere i to the contact list of sphere j if it is not there yet. */
-static void add_contact(gw_sim_state *s, size_t j, int i)
-{
-  int *c = s->cont + j * GW_MAX_CONTACTS;
-  for (int k = 0; k < s->ncont[j]; k++) {
-    if (c[k] == i) {
-      return;
-    }
-  }
-  if (s->ncont[j] < GW_MAX_CONTACTS) {
-    c[s->ncont[j]++] = i;
-  }
-}
-
-/* Contacts of sphere i at its new position x among the neighbours just gathered; spheres
- * that already moved this round learn of i too, so no second search is needed.  Lists may
- * keep a contact that later moved away: passes() checks distances. */
-static void record_contacts(const gw_sim_params *p, gw_sim_state *s, size_t i, const double x[3],
-                            int m)
-{
-  double lim = (1 + p->eps_c) * (1 + p->eps_c);
-  int nc = 0;
-  for (int k = 0; k < m && nc < GW_MAX_CONTACTS; k++) {
-    const double *q = s->qbuf + 3 * k;
-    double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
-    if (dx * dx + dy * dy + dz * dz <= lim) {
-      int j = s->qidx[k];
-      s->cont[i * GW_MAX_CONTACTS + (size_t)nc++] = j;
-      if (s->mobile[j] && s->stamp[j] == s->round) {
-        add_contact(s, (size_t)j, (int)i);
-      }
-    }
-  }
-  s->ncont[i] = nc;
-  s->stamp[i] = s->round;
-}
-
-/* Move sphere i by at most budget among the m neighbours just gathered (step k of its
- * recompression, for the tie angle); re-file it. */
-static gw_status move_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                             double budget, int m, long long k, gw_advance *info)
-{
-  double *x = s->pos + 3 * i;
-  gw_status st = GW_OK;
-  double out[3];
-  gw_geom_advance(x, s->qbuf, m, budget, p->eps_c, tie_angle(s, i, k), out, info);
-  record_contacts(p, s, i, out, m);
-  if (info->moved > 0) {
-    x[0] = wrap_into(out[0], s->box.lx);
-    x[1] = wrap_into(out[1], s->box.ly);
-    x[2] = out[2];
-    if (v->verlet) {
-      s->cells_stale = 1; /* re-filed wholesale when the cells are next needed */
-    } else if (i < s->filed) {
-      st = gw_cells_update(s->cells, i);
-    }
-  }
-  return st;
-}
-
-/* Gather the neighbours within reach of a move of at most budget, then move. */
-static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                                double budget, long long k, gw_advance *info)
-{
-  int m;
-  gw_status st = gather(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, p->delta, &m);
-  return st == GW_OK ? move_sphere(p, s, v, i, budget, m, k, info) : st;
-}
-
-/* Record the contacts of sphere i (centres within 1 + eps_c) in s->cont. */
-static gw_status find_contacts(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i)
-{
-  int m;
-  gw_status st = gather(s, v, s->pos + 3 * i, 1 + p->eps_c, i, p->delta, &m);
-  if (st != GW_OK) {
-    return st;
-  }
-  int nc = 0;
-  for (int k = 0; k < m && nc < GW_MAX_CONTACTS; k++) {
-    s->cont[i * GW_MAX_CONTACTS + (size_t)nc++] = s->qidx[k];
-  }
-  s->ncont[i] = nc;
-  return GW_OK;
-}
-
-/* Which contacts may support: 0 any, 1 STABLE or in S, 2 STABLE only. */
-enum { ALLOW_ANY = 0, ALLOW_S = 1, ALLOW_STABLE = 2 };
-
-/* Does sphere i rest on the base or on a passing triple of its allowed contacts?  tri gets
- * the supports (sphere indices, or GW_SUP_BASE first). */
-static int passes(const gw_sim_params *p, const gw_sim_state *s, size_t i, int allow, int tri[3])
-{
-  const double *x = s->pos + 3 * i;
-  if (x[2] <= 0.5 + p->eps_c) {
-    tri[0] = GW_SUP_BASE;
-    tri[1] = tri[2] = GW_SUP_NONE;
-    return 1;
-  }
-  int nc = s->ncont[i], ok[GW_MAX_CONTACTS], loc[3];
-  if (nc < 3) {
-    return 0; /* most moving spheres: nothing to test */
-  }
-  const int *c = s->cont + i * GW_MAX_CONTACTS;
-  double nrm[3 * GW_MAX_CONTACTS];
-  int usable = 0;
-  for (int k = 0; k < nc; k++) {
-    int j = c[k];
-    const double *y = s->pos + 3 * (size_t)j; /* contacts: far inside half the box */
-    double d[3] = {wrap1(x[0] - y[0], s->box.lx), wrap1(x[1] - y[1], s->box.ly), x[2] - y[2]};
-    double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    for (int a = 0; a < 3; a++) {
-      nrm[3 * k + a] = d[a] / r;
-    }
-    ok[k] = r <= 1 + p->eps_c &&
-            (allow == ALLOW_ANY || !s->mobile[j] || (allow == ALLOW_S && s->in_s[j]));
-    usable += ok[k];
-  }
-  if (usable < 3) {
-    return 0;
-  }
-  /* supports from below or the side first; a sphere wedged under others (its cone needs a
-   * contact above -eps_lat) may use any contact when p->wedged allows it */
-  if (!gw_geom_stable_triple(nrm, nc, ok, p->eps_lat, p->eps_f, loc) &&
-      !(p->wedged && gw_geom_stable_triple(nrm, nc, ok, 1.0, p->eps_f, loc))) {
-    return 0;
-  }
-  for (int k = 0; k < 3; k++) {
-    tri[k] = c[loc[k]];
-  }
-  return 1;
+  gw_sim_view cv = {s->cells, NULL, 1}; /* in index order, as a list gives them */
+  return gw_sim_gather_cells(s, &cv, s->pos + 3 * i, r, i, m);
 }
 
 /* Insertion sort of keys by (height, index): nearly linear on the previous round's order,
@@ -455,44 +208,6 @@ static zkey late_pop(rounds *R)
     R->late[k] = e;
   }
   return top;
-}
-
-/* The MOBILE spheres in ascending height into keys; returns their number. */
-static size_t mobile_by_height(const gw_sim_state *s, zkey *keys)
-{
-  size_t m = 0;
-  for (size_t i = 0; i < s->n; i++) {
-    if (s->mobile[i]) {
-      keys[m].z = s->pos[3 * i + 2];
-      keys[m].i = (int)i;
-      m++;
-    }
-  }
-  qsort(keys, m, sizeof *keys, cmp_zkey);
-  return m;
-}
-
-/* Every sphere MOBILE except those on the base, which are STABLE at once. */
-static size_t start_recompression(const gw_sim_params *p, gw_sim_state *s)
-{
-  size_t nmob = 0;
-  for (size_t i = 0; i < s->n; i++) {
-    int *t = s->sup + 3 * i;
-    s->in_s[i] = 0;
-    s->fell[i] = 0;
-    s->rigid[i] = 0; /* no list yet to keep */
-    if (s->pos[3 * i + 2] <= 0.5 + p->eps_c) {
-      s->pos[3 * i + 2] = 0.5; /* within contact of the base: on it */
-      s->mobile[i] = 0;
-      t[0] = GW_SUP_BASE;
-      t[1] = t[2] = GW_SUP_NONE;
-    } else {
-      s->mobile[i] = 1;
-      t[0] = t[1] = t[2] = GW_SUP_NONE;
-      nmob++;
-    }
-  }
-  return nmob;
 }
 
 /* Scratch of the pruning worklist, sized once per recompression. */
@@ -593,7 +308,7 @@ static gw_status prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, c
     len--;
     w->queued[k] = 0;
     size_t i = (size_t)B[k];
-    if (!s->in_s[i] || passes(p, s, i, ALLOW_S, tri)) {
+    if (!s->in_s[i] || gw_sim_passes(p, s, i, GW_ALLOW_S, tri)) {
       continue;
     }
     s->in_s[i] = 0;
@@ -776,7 +491,7 @@ static void repeat_blocked(const gw_sim_params *p, gw_sim_state *s, rounds *R, s
   for (int k = 0; k < s->ncont[i]; k++) {
     size_t j = (size_t)c[k];
     if (s->mobile[j] && s->stamp[j] == s->round) {
-      add_contact(s, j, (int)i);
+      gw_sim_add_contact(s, j, (int)i);
     }
   }
   s->stamp[i] = s->round;
@@ -789,7 +504,7 @@ static void repeat_blocked(const gw_sim_params *p, gw_sim_state *s, rounds *R, s
 static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i, int verlet,
                        gw_recomp_stats *st, size_t *nc, double *moved)
 {
-  view all = {s->cells, NULL, verlet, 1, R->dorm ? R : NULL};
+  view all = {verlet, R->dorm ? R : NULL};
   long long now = ++R->tick;
   if (R->dorm && still_blocked(s, R, i)) {
     repeat_blocked(p, s, R, i, nc);
@@ -799,8 +514,7 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
   }
   int m_near = 0, repeat = verlet && p->lockstep && in_lockstep(p, s, i);
   if (!repeat) {
-    gw_status rc = gather(s, &all, s->pos + 3 * i, 1 + p->delta + 2 * p->eps_c, i, p->delta,
-                          &m_near);
+    gw_status rc = gather(s, &all, i, 1 + p->delta + 2 * p->eps_c, p->delta, &m_near);
     if (rc != GW_OK) {
       return rc;
     }
@@ -815,7 +529,7 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
     return GW_OK;
   }
   gw_advance info;
-  gw_status rc = move_sphere(p, s, &all, i, p->delta, m_near, st->rounds, &info);
+  gw_status rc = gw_sim_move(p, s, i, p->delta, m_near, st->rounds, verlet, &info);
   *moved += info.moved;
   R->seen_at[i] = now;
   R->moved_at[i] = info.moved > 0 ? now : R->moved_at[i];
@@ -845,7 +559,7 @@ static gw_status stabilise(const gw_sim_params *p, gw_sim_state *s, const rounds
   int tri[3];
   for (size_t k = 0; k < nc; k++) {
     size_t i = (size_t)s->cand[k];
-    s->in_s[i] = passes(p, s, i, ALLOW_ANY, tri);
+    s->in_s[i] = gw_sim_passes(p, s, i, GW_ALLOW_ANY, tri);
     if (s->in_s[i]) {
       B[nb++] = (int)i;
     }
@@ -858,7 +572,7 @@ static gw_status stabilise(const gw_sim_params *p, gw_sim_state *s, const rounds
   for (size_t k = 0; k < nb; k++) {
     size_t i = (size_t)B[k];
     if (s->in_s[i]) {
-      passes(p, s, i, ALLOW_S, s->sup + 3 * i);
+      gw_sim_passes(p, s, i, GW_ALLOW_S, s->sup + 3 * i);
     }
   }
   for (size_t k = 0; k < nb; k++) {
@@ -966,7 +680,7 @@ static gw_status rebuild_lists(const gw_sim_params *p, gw_sim_state *s, rounds *
     if (s->nvl[R->keys[k].i] < 0) {
       R->dorm = 0;
       catch_up_all(p, s, s->round, 1);
-      R->m = mobile_by_height(s, R->keys);
+      R->m = gw_sim_mobile_by_height(s, R->keys);
       rc = build_verlet(p, s, R->m, skin);
     }
   }
@@ -1005,7 +719,7 @@ static void rounds_free(rounds *R)
 
 static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
 {
-  size_t nmob = start_recompression(p, s);
+  size_t nmob = gw_sim_start_recompression(p, s);
   rounds R;
   int *B = malloc((s->n ? s->n : 1) * sizeof *B);
   gw_status rc = rounds_alloc(&R, s->n);
@@ -1021,7 +735,7 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   if (rc == GW_OK && R.dorm) {
     rc = gw_sim_dorm_start(s, 1 + p->delta + 2 * p->eps_c, p->delta);
   }
-  R.m = rc == GW_OK ? mobile_by_height(s, R.keys) : 0;
+  R.m = rc == GW_OK ? gw_sim_mobile_by_height(s, R.keys) : 0;
   long since = 1000000; /* rounds since the Verlet lists were built (none yet) */
   while (rc == GW_OK && nmob > 0 && st->rounds < p->max_rounds) {
     size_t newly = 0;
@@ -1053,126 +767,14 @@ static gw_status recompress_coop(const gw_sim_params *p, gw_sim_state *s, gw_rec
   return rc != GW_OK ? rc : cr;
 }
 
-/* Sequential mode: let sphere i fall and roll until it cannot descend. */
-static gw_status settle(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                        gw_recomp_stats *st)
-{
-  for (int it = 0; it < GW_SETTLE_MAX; it++) {
-    gw_advance info;
-    gw_status rc = advance_sphere(p, s, v, i, p->seg_max, it, &info);
-    st->moves++;
-    st->overlap_rejects += info.overlap_rejects;
-    st->stuck_moves += info.stuck;
-    if (rc != GW_OK) {
-      return rc;
-    }
-    if (info.mode == GW_MODE_BLOCKED || info.mode == GW_MODE_BASE || info.moved == 0 ||
-        info.stuck) {
-      return GW_OK;
-    }
-  }
-  return GW_OK;
-}
-
-/* Sequential mode: settle sphere i among the spheres of v (all STABLE) and keep it if it
- * rests on them or the base; otherwise it is frozen where it stopped (counted). */
-static gw_status settle_and_keep(const gw_sim_params *p, gw_sim_state *s, const view *v, size_t i,
-                                 gw_recomp_stats *st)
-{
-  gw_status rc = settle(p, s, v, i, st);
-  if (rc == GW_OK) {
-    rc = find_contacts(p, s, v, i);
-  }
-  if (rc == GW_OK && !passes(p, s, i, ALLOW_STABLE, s->sup + 3 * i)) {
-    st->frozen++;
-  }
-  s->mobile[i] = 0;
-  return rc;
-}
-
-/* Sequential mode: raise sphere i straight up until it clears every sphere of v. */
-static gw_status lift_clear(gw_sim_state *s, const view *v, size_t i)
-{
-  double *x = s->pos + 3 * i;
-  for (int it = 0; it < 10000; it++) {
-    int m;
-    gw_status rc = gather(s, v, x, 1, i, 0, &m);
-    if (rc != GW_OK) {
-      return rc;
-    }
-    double need = x[2];
-    for (int k = 0; k < m; k++) {
-      const double *q = s->qbuf + 3 * k;
-      double dx = x[0] - q[0], dy = x[1] - q[1], dz = x[2] - q[2];
-      if (dx * dx + dy * dy + dz * dz < 1) {
-        double h = q[2] + sqrt(fmax(0, 1 - dx * dx - dy * dy));
-        need = h > need ? h : need;
-      }
-    }
-    if (need == x[2]) {
-      return gw_cells_update(s->cells, i);
-    }
-    x[2] = need;
-  }
-  return gw_error(GW_ERR_NUMERIC, "sequential recompression: cannot clear sphere %zu", i);
-}
-
-/* Sequential mode, the control (after Jullien-Meakin): lowest first, each sphere is dropped
- * among the spheres already at rest only -- those not yet processed are out of the way, as
- * in a deposition one sphere at a time -- so none can rest on a moving one. */
-static gw_status recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
-{
-  start_recompression(p, s);
-  size_t n = s->n ? s->n : 1, k = 0;
-  zkey *keys = malloc(n * sizeof *keys);
-  double *cpos = malloc(3 * n * sizeof *cpos);
-  int *cmap = malloc(n * sizeof *cmap);
-  gw_cells *cc = gw_cells_alloc(&s->box, s->cell_h);
-  gw_status rc = keys && cpos && cmap && cc ? GW_OK
-                                           : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
-  for (size_t i = 0; i < s->n && rc == GW_OK; i++) {
-    if (!s->mobile[i]) {
-      memcpy(cpos + 3 * k, s->pos + 3 * i, 3 * sizeof *cpos);
-      cmap[k++] = (int)i;
-    }
-  }
-  rc = rc == GW_OK ? gw_cells_build(cc, k, cpos) : rc;
-  view rest = {cc, cmap, 0, 0, NULL};
-  size_t m = rc == GW_OK ? mobile_by_height(s, keys) : 0;
-  for (size_t a = 0; a < m && rc == GW_OK; a++) {
-    size_t i = (size_t)keys[a].i;
-    rc = lift_clear(s, &rest, i);
-    if (rc == GW_OK) {
-      rc = settle_and_keep(p, s, &rest, i, st);
-    }
-    if (rc == GW_OK) {
-      memcpy(cpos + 3 * k, s->pos + 3 * i, 3 * sizeof *cpos);
-      cmap[k++] = (int)i;
-      rc = gw_cells_append(cc, k, cpos);
-    }
-  }
-  st->rounds = 1;
-  gw_cells_free(cc);
-  free(keys);
-  free(cpos);
-  free(cmap);
-  return rc;
-}
-
 gw_status gw_sim_recompress(const gw_sim_params *p, gw_sim_state *s, gw_recomp_stats *st)
 {
   gw_recomp_stats local;
   st = st ? st : &local;
   memset(st, 0, sizeof *st);
-  gw_status rc = p->recomp == GW_RECOMP_SEQUENTIAL ? recompress_seq(p, s, st)
+  gw_status rc = p->recomp == GW_RECOMP_SEQUENTIAL ? gw_sim_recompress_seq(p, s, st)
                                                    : recompress_coop(p, s, st);
   s->last = *st;
   return rc;
 }
 
-gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
-                           gw_recomp_stats *st)
-{
-  view all = {s->cells, NULL, 0, 0, NULL};
-  return settle_and_keep(p, s, &all, i, st);
-}
