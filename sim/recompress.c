@@ -75,11 +75,12 @@ static void catch_up_for(double delta, gw_sim_state *s, const rounds *R, size_t 
   }
 }
 
-/* Minimum image without branches (the same bits as wrap1: d - l, d + l or d). */
-static double wrap_nb(double d, double l)
+/* Minimum image by two selects, which compile without branches (the same bits as
+ * gw_sim_wrap1: d - l, d + l or d); h is half of l. */
+static double wrap_nb(double d, double l, double h)
 {
-  double k = (double)(d > 0.5 * l) - (double)(d < -0.5 * l);
-  return d - k * l;
+  d = d > h ? d - l : d;
+  return d < -h ? d + l : d;
 }
 
 /* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf
@@ -90,7 +91,7 @@ static int gather_verlet(gw_sim_state *s, rounds *R, double delta, size_t i, dou
 {
   const double *x = s->pos + 3 * i;
   const int *l = s->vl + i * GW_VERLET_CAP;
-  double r2 = r * r, w2 = R ? R->warn * R->warn : -1;
+  double r2 = r * r, w2 = R ? R->warn * R->warn : -1, hx = 0.5 * s->box.lx, hy = 0.5 * s->box.ly;
   int m = 0, nn = 0, near_dummy[GW_VERLET_CAP], *near = R ? R->near : near_dummy;
   for (int k = 0; k < s->nvl[i]; k++) {
     int j = l[k];
@@ -98,7 +99,7 @@ static int gather_verlet(gw_sim_state *s, rounds *R, double delta, size_t i, dou
       catch_up_for(delta, s, R, (size_t)j);
     }
     const double *y = s->pos + 3 * (size_t)j;
-    double d0 = wrap_nb(y[0] - x[0], s->box.lx), d1 = wrap_nb(y[1] - x[1], s->box.ly);
+    double d0 = wrap_nb(y[0] - x[0], s->box.lx, hx), d1 = wrap_nb(y[1] - x[1], s->box.ly, hy);
     double d2z = y[2] - x[2];
     double d2 = d0 * d0 + d1 * d1 + d2z * d2z;
     near[nn] = j; /* for warn_near, should this advance not be a pure fall */
