@@ -271,22 +271,19 @@ int gw_geom_cone(const double n1[3], const double n2[3], const double n3[3], dou
 int gw_geom_stable_triple(const double *nrm, int m, const int *allowed, double eps_lat,
                           double eps_f, int tri[3])
 {
-  for (int a = 0; a < m; a++) {
-    if ((allowed && !allowed[a]) || nrm[3 * a + 2] < -eps_lat) {
-      continue;
+  int use[GW_MAX_CONTACTS], nu = 0; /* the contacts that may support, in order */
+  for (int a = 0; a < m && nu < GW_MAX_CONTACTS; a++) {
+    if ((!allowed || allowed[a]) && !(nrm[3 * a + 2] < -eps_lat)) {
+      use[nu++] = a;
     }
-    for (int b = a + 1; b < m; b++) {
-      if ((allowed && !allowed[b]) || nrm[3 * b + 2] < -eps_lat) {
-        continue;
-      }
-      for (int c = b + 1; c < m; c++) {
-        if ((allowed && !allowed[c]) || nrm[3 * c + 2] < -eps_lat) {
-          continue;
-        }
-        if (gw_geom_cone(nrm + 3 * a, nrm + 3 * b, nrm + 3 * c, eps_f, NULL)) {
-          tri[0] = a;
-          tri[1] = b;
-          tri[2] = c;
+  }
+  for (int a = 0; a < nu; a++) {
+    for (int b = a + 1; b < nu; b++) {
+      for (int c = b + 1; c < nu; c++) {
+        if (gw_geom_cone(nrm + 3 * use[a], nrm + 3 * use[b], nrm + 3 * use[c], eps_f, NULL)) {
+          tri[0] = use[a];
+          tri[1] = use[b];
+          tri[2] = use[c];
           return 1;
         }
       }

@@ -88,8 +88,9 @@ int gw_geom_path_roll2(const double p[3], const double qj[3], const double qk[3]
 int gw_geom_cone(const double n1[3], const double n2[3], const double n3[3], double eps_f,
                  double f[3]);
 
-/* First triple of the m unit normals nrm (m x 3) passing the cone test, using only normals
- * with allowed[k] != 0 (allowed nullable) and n_z >= -eps_lat.  Returns 1 and tri, or 0. */
+/* First triple of the m unit normals nrm (m x 3, m <= GW_MAX_CONTACTS) passing the cone
+ * test, using only normals with allowed[k] != 0 (allowed nullable) and n_z >= -eps_lat.
+ * Returns 1 and tri, or 0. */
 int gw_geom_stable_triple(const double *nrm, int m, const int *allowed, double eps_lat,
                           double eps_f, int tri[3]);
 
