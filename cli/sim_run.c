@@ -114,43 +114,59 @@ static gw_status close_part(FILE *fp, const char *part, const char *final, int o
   return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
 }
 
+/* One realization running into part files. */
+typedef struct part_run {
+  gw_sim_params p;
+  gw_sim_state *s;
+  gw_run run;
+  FILE *traj, *log; /* the open part files (log NULL: none) */
+} part_run;
+
+/* Set up realization r to write into the part files tpart and lpart (NULL: no log) and to
+ * checkpoint to ckpt (NULL: never); with resume, from that checkpoint, the parts cut back
+ * to the lengths it recorded.  The caller runs it, closes the parts and frees pr->s. */
+static gw_status part_run_open(const sim_cli *c, long long r, const char *tpart,
+                               const char *lpart, const char *resume, const char *ckpt,
+                               part_run *pr)
+{
+  long tb = -1, lb = -1;
+  pr->s = NULL;
+  pr->traj = pr->log = NULL;
+  gw_status st = start_state(c, r, &pr->p, &pr->s, &pr->run);
+  if (st == GW_OK && resume) {
+    st = gw_sim_checkpoint_load(resume, &pr->p, pr->s, &pr->run, &tb, &lb);
+  }
+  st = st == GW_OK ? open_part(tpart, tb, &pr->traj) : st;
+  if (st == GW_OK && lpart) {
+    st = open_part(lpart, resume ? lb : -1, &pr->log);
+  }
+  pr->run.traj = pr->traj;
+  pr->run.log = pr->log;
+  pr->run.checkpoint = ckpt;
+  pr->run.checkpoint_every = c->ckpt_every;
+  pr->run.stop = &gw_sim_cli_stop;
+  return st;
+}
+
 /* A single realization with part files, checkpoints and resume. */
 static gw_status run_single(sim_cli *c)
 {
-  gw_sim_params p;
-  gw_sim_state *s = NULL;
-  gw_run run;
-  long tb = -1, lb = -1;
-  gw_status st = start_state(c, c->r0, &p, &s, &run);
-  if (st == GW_OK && c->resume) {
-    st = gw_sim_checkpoint_load(c->resume, &p, s, &run, &tb, &lb);
-  }
   char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
-  FILE *traj = NULL, *log = NULL;
+  part_run pr;
+  gw_status st = part_run_open(c, c->r0, tpart, lpart, c->resume, c->ckpt, &pr);
   if (st == GW_OK) {
-    st = open_part(tpart, tb, &traj);
-  }
-  if (st == GW_OK && c->log) {
-    st = open_part(lpart, c->resume ? lb : -1, &log);
-  }
-  if (st == GW_OK) {
-    run.traj = traj;
-    run.log = log;
-    run.log_header = 1;
-    run.checkpoint = c->ckpt;
-    run.checkpoint_every = c->ckpt_every;
-    run.stop = &gw_sim_cli_stop;
+    pr.run.log_header = 1;
     gw_progress prog;
-    gw_progress_begin(&prog, c->cmd->name, (double)run.sched.total, c->quiet);
-    run.progress = &prog;
-    st = gw_sim_run(&p, s, &run);
+    gw_progress_begin(&prog, c->cmd->name, (double)pr.run.sched.total, c->quiet);
+    pr.run.progress = &prog;
+    st = gw_sim_run(&pr.p, pr.s, &pr.run);
     gw_progress_end(&prog);
   }
   int ok = st == GW_OK, keep = c->ckpt != NULL;
-  gw_status s1 = close_part(traj, tpart, c->out, ok, keep);
-  gw_status s2 = close_part(log, lpart, c->log, ok, keep);
+  gw_status s1 = close_part(pr.traj, tpart, c->out, ok, keep);
+  gw_status s2 = close_part(pr.log, lpart, c->log, ok, keep);
   if (st == GW_END) {
-    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", s->shake,
+    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", pr.s->shake,
                   c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
                   c->ckpt ? c->ckpt : "");
   } else if (st == GW_OK) {
@@ -158,7 +174,7 @@ static gw_status run_single(sim_cli *c)
   }
   free(tpart);
   free(lpart);
-  gw_sim_state_free(s);
+  gw_sim_state_free(pr.s);
   return st;
 }
 
@@ -217,43 +233,31 @@ static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unus
   char *tpart = realization_path(c->out, r, ".part");
   char *lpart = c->log ? realization_path(c->log, r, ".part") : NULL;
   char *ck = realization_path(c->ckpt, r, "");
-  gw_sim_params p;
-  gw_sim_state *s = NULL;
-  gw_run run;
-  long tb = -1, lb = -1;
-  FILE *traj = NULL, *log = NULL;
-  gw_status st = tpart && ck && (lpart || !c->log)
-                     ? start_state(c, r, &p, &s, &run)
-                     : gw_error(GW_ERR_NOMEM, "out of memory");
-  if (st == GW_OK && c->resume && access(ck, F_OK) == 0) {
-    st = gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb);
-  }
-  int resumed = tb >= 0;
-  st = st == GW_OK ? open_part(tpart, tb, &traj) : st;
-  if (st == GW_OK && c->log) {
-    st = open_part(lpart, resumed ? lb : -1, &log);
+  part_run pr = {.s = NULL};
+  gw_status st = GW_OK;
+  if (!tpart || !ck || (c->log && !lpart)) {
+    st = gw_error(GW_ERR_NOMEM, "out of memory");
+  } else {
+    int resume = c->resume && access(ck, F_OK) == 0;
+    st = part_run_open(c, r, tpart, lpart, resume ? ck : NULL, ck, &pr);
   }
   if (st == GW_OK) {
-    run.traj = traj;
-    run.log = log;
-    run.log_header = 0; /* the joined log gets the header once */
-    run.checkpoint = ck;
-    run.checkpoint_every = c->ckpt_every;
-    run.stop = &gw_sim_cli_stop;
-    st = gw_sim_run(&p, s, &run);
+    pr.run.log_header = 0; /* the joined log gets the header once */
+    st = gw_sim_run(&pr.p, pr.s, &pr.run);
   }
+  FILE *traj = pr.traj, *log = pr.log;
   if (st == GW_OK && (fflush(traj) != 0 || (log && fflush(log) != 0))) {
     st = gw_error_at(GW_ERR_IO, tpart, 0, "error writing");
   }
   if (st == GW_OK) {
-    st = gw_sim_checkpoint_save(ck, &p, s, &run, ftell(traj), log ? ftell(log) : 0);
+    st = gw_sim_checkpoint_save(ck, &pr.p, pr.s, &pr.run, ftell(traj), log ? ftell(log) : 0);
   }
   gw_status s1 = close_kept(traj, tpart), s2 = close_kept(log, lpart);
   st = st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
   free(tpart);
   free(lpart);
   free(ck);
-  gw_sim_state_free(s);
+  gw_sim_state_free(pr.s);
   return st;
 }
 
