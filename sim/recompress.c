@@ -26,20 +26,17 @@ typedef struct view {
   rounds *R;
 } view;
 
-typedef gw_sim_zkey zkey;
-#define cmp_zkey gw_sim_cmp_zkey
-
 /* One cooperative round's visiting order, and the sleepers woken during it. */
 struct rounds {
-  zkey *keys;  /* the awake MOBILE spheres in ascending (height, index) at the round's start */
+  gw_sim_zkey *keys;  /* the awake MOBILE spheres in ascending (height, index) at the round's start */
   size_t m;
-  zkey *done;  /* visited this round and still awake, in visiting order */
+  gw_sim_zkey *done;  /* visited this round and still awake, in visiting order */
   size_t nd;
-  zkey *late;  /* heap: sleepers woken to be visited later in this round */
+  gw_sim_zkey *late;  /* heap: sleepers woken to be visited later in this round */
   size_t nl;
   int *woke;   /* sleepers woken after their turn (this round's fall made): next round */
   size_t nw;
-  zkey cur;    /* the sphere being visited */
+  gw_sim_zkey cur;    /* the sphere being visited */
   int dorm;    /* 1: spheres in lockstep may sleep (sim/dormant.c) */
   double warn; /* a mover that did not fall purely wakes sleepers this close to its start */
   int near[GW_VERLET_CAP]; /* MOBILE spheres within warn of the visited sphere (gathered) */
@@ -69,8 +66,8 @@ static void catch_up(double delta, gw_sim_state *s, size_t j, long long upto)
 static void catch_up_for(double delta, gw_sim_state *s, const rounds *R, size_t j)
 {
   catch_up(delta, s, j, s->round - 1);
-  zkey kj = {s->pos[3 * j + 2], (int)j};
-  if (cmp_zkey(&kj, &R->cur) < 0) {
+  gw_sim_zkey kj = {s->pos[3 * j + 2], (int)j};
+  if (gw_sim_cmp_zkey(&kj, &R->cur) < 0) {
     catch_up(delta, s, j, s->round);
   }
 }
@@ -130,12 +127,12 @@ static gw_status gather(gw_sim_state *s, const view *v, size_t i, double r, doub
 
 /* Insertion sort of keys by (height, index): nearly linear on the previous round's order,
  * since spheres move at most delta per round. */
-static void insertion_sort(zkey *keys, size_t m)
+static void insertion_sort(gw_sim_zkey *keys, size_t m)
 {
   for (size_t a = 1; a < m; a++) {
-    zkey x = keys[a];
+    gw_sim_zkey x = keys[a];
     size_t b = a;
-    while (b > 0 && cmp_zkey(&keys[b - 1], &x) > 0) {
+    while (b > 0 && gw_sim_cmp_zkey(&keys[b - 1], &x) > 0) {
       keys[b] = keys[b - 1];
       b--;
     }
@@ -163,13 +160,13 @@ static void next_order(const gw_sim_state *s, rounds *R)
       R->late[nx++].z = s->pos[3 * (size_t)i + 2];
     }
   }
-  qsort(R->late, nx, sizeof *R->late, cmp_zkey);
+  qsort(R->late, nx, sizeof *R->late, gw_sim_cmp_zkey);
   size_t a = 0, b = 0, k = 0;
   while (a < m || b < nx) {
-    int first = b >= nx || (a < m && cmp_zkey(&R->keys[a], &R->late[b]) < 0);
+    int first = b >= nx || (a < m && gw_sim_cmp_zkey(&R->keys[a], &R->late[b]) < 0);
     R->done[k++] = first ? R->keys[a++] : R->late[b++];
   }
-  zkey *t = R->keys;
+  gw_sim_zkey *t = R->keys;
   R->keys = R->done;
   R->done = t;
   R->m = k;
@@ -177,29 +174,29 @@ static void next_order(const gw_sim_state *s, rounds *R)
 }
 
 /* The late heap: push and pop (a min-heap on (height, index)). */
-static void late_push(rounds *R, zkey e)
+static void late_push(rounds *R, gw_sim_zkey e)
 {
   size_t k = R->nl++;
-  while (k > 0 && cmp_zkey(&e, &R->late[(k - 1) / 2]) < 0) {
+  while (k > 0 && gw_sim_cmp_zkey(&e, &R->late[(k - 1) / 2]) < 0) {
     R->late[k] = R->late[(k - 1) / 2];
     k = (k - 1) / 2;
   }
   R->late[k] = e;
 }
 
-static zkey late_pop(rounds *R)
+static gw_sim_zkey late_pop(rounds *R)
 {
-  zkey top = R->late[0], e = R->late[--R->nl];
+  gw_sim_zkey top = R->late[0], e = R->late[--R->nl];
   size_t k = 0;
   for (;;) {
     size_t c = 2 * k + 1;
     if (c >= R->nl) {
       break;
     }
-    if (c + 1 < R->nl && cmp_zkey(&R->late[c + 1], &R->late[c]) < 0) {
+    if (c + 1 < R->nl && gw_sim_cmp_zkey(&R->late[c + 1], &R->late[c]) < 0) {
       c++;
     }
-    if (cmp_zkey(&R->late[c], &e) >= 0) {
+    if (gw_sim_cmp_zkey(&R->late[c], &e) >= 0) {
       break;
     }
     R->late[k] = R->late[c];
@@ -428,7 +425,7 @@ static void wake(double delta, gw_sim_state *s, rounds *R, size_t j)
   if (s->stamp[j] == s->round) {
     R->woke[R->nw++] = (int)j;
   } else {
-    zkey e = {s->pos[3 * j + 2], (int)j};
+    gw_sim_zkey e = {s->pos[3 * j + 2], (int)j};
     late_push(R, e);
   }
 }
@@ -452,9 +449,9 @@ static void warn_near(const gw_sim_params *p, gw_sim_state *s, rounds *R)
 }
 
 /* The next sphere of the round: the lower of the sorted order and the woken sleepers. */
-static int next_visit(rounds *R, size_t *k, zkey *e)
+static int next_visit(rounds *R, size_t *k, gw_sim_zkey *e)
 {
-  if (R->nl > 0 && (*k >= R->m || cmp_zkey(&R->late[0], &R->keys[*k]) < 0)) {
+  if (R->nl > 0 && (*k >= R->m || gw_sim_cmp_zkey(&R->late[0], &R->keys[*k]) < 0)) {
     *e = late_pop(R);
   } else if (*k < R->m) {
     *e = R->keys[(*k)++];
@@ -599,7 +596,7 @@ static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, 
 {
   gw_status rc = GW_OK;
   size_t nc = 0, k = 0, visits = 0;
-  zkey e;
+  gw_sim_zkey e;
   *moved = 0;
   while (rc == GW_OK && next_visit(R, &k, &e)) {
     size_t i = (size_t)e.i;
