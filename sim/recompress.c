@@ -28,7 +28,7 @@ typedef struct view {
 
 /* One cooperative round's visiting order, and the sleepers woken during it. */
 struct rounds {
-  gw_sim_zkey *keys;  /* the awake MOBILE spheres in ascending (height, index) at the round's start */
+  gw_sim_zkey *keys; /* the awake MOBILE spheres in ascending (height, index), round start */
   size_t m;
   gw_sim_zkey *done;  /* visited this round and still awake, in visiting order */
   size_t nd;

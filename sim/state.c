@@ -92,8 +92,8 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->cells = gw_cells_alloc(&p->box, s->cell_h);
   gw_status st = GW_OK;
   if (!s->pos || !s->id || !s->sup || !s->mobile || !s->in_s || !s->order || !s->ncont ||
-      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell || !s->asleep || !s->vat ||
-      !s->qbuf || !s->qidx || !s->cells) {
+      !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell ||
+      !s->asleep || !s->vat || !s->qbuf || !s->qidx || !s->cells) {
     st = gw_error(GW_ERR_NOMEM, "out of memory for %zu spheres", n);
   } else {
     st = gw_rng_alloc(p->rng_name, p->seed, &s->rng);
