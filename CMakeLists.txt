@@ -14,6 +14,19 @@ endif()
 
 option(GW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GW_WERROR "Treat warnings as errors" ON)
+option(GW_LTO "Link-time optimisation in Release builds" ON)
+
+# The simulator's inner loops call across files (contacts.c into geometry.c); link-time
+# optimisation inlines those calls: 4 % fewer instructions, the same output (bench/RESULTS.md).
+if(GW_LTO AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT GW_IPO_OK OUTPUT GW_IPO_WHY LANGUAGES C CXX)
+  if(GW_IPO_OK)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  else()
+    message(STATUS "granwave: no link-time optimisation (${GW_IPO_WHY})")
+  endif()
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-aliasing -Wformat=2)
 if(GW_WERROR)
