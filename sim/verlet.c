@@ -32,6 +32,7 @@
 struct gw_sim_vgrid {
   int mx, my, mz;      /* cells along x, y (periodic) and z */
   double hx, hy, z0, hz;
+  double ix, iy, iz;    /* 1 / hx, 1 / hy, 1 / hz: filing multiplies */
   size_t ncell, ccap;  /* cells, and room in start */
   size_t n;            /* spheres filed */
   int *start;          /* ncell + 1: spheres of cell c are slot start[c] .. start[c+1] */
@@ -97,10 +98,12 @@ static gw_status vgrid_reserve(struct gw_sim_vgrid *g, size_t n, size_t ncell)
   return GW_OK;
 }
 
-/* Cell index along an axis of m cells of size h (clamped: x, y are wrapped already). */
-static int axis_cell(double x, double h, int m)
+/* Cell index along an axis of m cells of size 1 / inv (clamped: x, y are wrapped already).
+ * A centre within rounding of a cell's edge may be filed on either side: the stencil and
+ * its gaps hold a margin of 1e-9 (cell_side, query_one's cut), far beyond that. */
+static int axis_cell(double x, double inv, int m)
 {
-  int k = (int)(x / h);
+  int k = (int)(x * inv);
   return k < 0 ? 0 : (k >= m ? m - 1 : k);
 }
 
@@ -115,8 +118,9 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
 {
   double zlo = INFINITY, zhi = -INFINITY;
   for (size_t i = 0; i < s->n; i++) {
-    zlo = fmin(zlo, s->pos[3 * i + 2]);
-    zhi = fmax(zhi, s->pos[3 * i + 2]);
+    double z = s->pos[3 * i + 2];
+    zlo = z < zlo ? z : zlo; /* not fmin: a libm call */
+    zhi = z > zhi ? z : zhi;
   }
   double side = cell_side(r);
   g->mx = (int)(s->box.lx / side);
@@ -125,6 +129,9 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
   g->hy = s->box.ly / g->my;
   g->z0 = zlo;
   g->hz = side;
+  g->ix = 1 / g->hx;
+  g->iy = 1 / g->hy;
+  g->iz = 1 / g->hz;
   g->mz = (int)((zhi - zlo) / side) + 1;
   g->r = r;
   g->ncell = (size_t)g->mx * (size_t)g->my * (size_t)g->mz;
@@ -137,8 +144,8 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
   memset(g->cfree, 0, g->ncell);
   for (size_t i = 0; i < s->n; i++) {
     const double *x = s->pos + 3 * i;
-    int c = (axis_cell(x[2] - zlo, g->hz, g->mz) * g->my + axis_cell(x[1], g->hy, g->my)) * g->mx +
-            axis_cell(x[0], g->hx, g->mx);
+    int c = (axis_cell(x[2] - zlo, g->iz, g->mz) * g->my + axis_cell(x[1], g->iy, g->my)) * g->mx +
+            axis_cell(x[0], g->ix, g->mx);
     g->cell[i] = c;
     g->start[c + 1]++;
     g->cmob[c] |= s->mobile[i] & !s->asleep[i];
@@ -253,26 +260,46 @@ static double cell_gap2(double x, int k, double h)
   return g * g;
 }
 
+/* Append to found (n entries so far) the spheres in slots v0 .. v1 - 1 within sqrt(r2) of
+ * x, shifted by (sx, sy), except sphere i; -1 if they might not fit in room.  Written
+ * without branches on the distances: every entry is stored, the hits are counted. */
+static int scan_slots(const struct gw_sim_vgrid *g, const double x[3], int i, int v0, int v1,
+                      double sx, double sy, double r2, int *found, int n, int room)
+{
+  if (n + (v1 - v0) > room) {
+    return -1;
+  }
+  for (int v = v0; v < v1; v++) {
+    const double *y = g->p + 3 * v;
+    double ex = y[0] + sx - x[0], ey = y[1] + sy - x[1], ez = y[2] - x[2];
+    found[n] = g->idx[v];
+    n += (ex * ex + ey * ey + ez * ez <= r2) & (g->idx[v] != i);
+  }
+  return n;
+}
+
 /* The list of sphere i from the 27 cells around its slot (positions of the last fill).
- * Cells whose box lies beyond r are skipped (about a quarter: the stencil's corners), and
- * each cell is scanned without branches on the distances (all stored, hits counted).
- * With fewer than 3 cells along an axis the stencil meets a cell more than once, under
- * other periodic shifts; r < half the box keeps at most one image of a sphere within r. */
+ * Cells whose box lies beyond r are skipped (about a quarter: the stencil's corners).  The
+ * kept cells of a row that need no periodic shift are consecutive in the fill, so they are
+ * scanned as one run of slots.  With fewer than 3 cells along an axis the stencil meets a
+ * cell more than once, under other periodic shifts; r < half the box keeps at most one
+ * image of a sphere within r. */
 static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
 {
   enum { ROOM = 1024 };
   int found[ROOM];
   const double *x = g->p + 3 * (size_t)g->slot[i];
   double r2 = g->r * g->r, cut = r2 * (1 + 1e-9); /* a gap is pruned only beyond rounding */
-  int cx = axis_cell(x[0], g->hx, g->mx), cy = axis_cell(x[1], g->hy, g->my);
-  int cz = axis_cell(x[2] - g->z0, g->hz, g->mz), n = 0;
-  for (int jz = cz - 1; jz <= cz + 1; jz++) {
+  int cx = axis_cell(x[0], g->ix, g->mx), cy = axis_cell(x[1], g->iy, g->my);
+  int cz = axis_cell(x[2] - g->z0, g->iz, g->mz), n = 0;
+  double gxlo = cell_gap2(x[0], cx - 1, g->hx), gxhi = cell_gap2(x[0], cx + 1, g->hx);
+  for (int jz = cz - 1; jz <= cz + 1 && n >= 0; jz++) {
     if (jz < 0 || jz >= g->mz) {
       continue;
     }
     /* layer 0 reaches down to every centre, mz - 1 up to every centre */
     double gz = jz == cz || (jz < cz && jz == 0) ? 0 : cell_gap2(x[2] - g->z0, jz, g->hz);
-    for (int dy = -1; dy <= 1; dy++) {
+    for (int dy = -1; dy <= 1 && n >= 0; dy++) {
       double gyz = gz + (dy ? cell_gap2(x[1], cy + dy, g->hy) : 0);
       if (gyz > cut) {
         continue;
@@ -280,29 +307,22 @@ static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
       int jy = cy + dy;
       double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
       jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
-      for (int dx = -1; dx <= 1; dx++) {
-        if (dx && gyz + cell_gap2(x[0], cx + dx, g->hx) > cut) {
-          continue;
-        }
-        int jx = cx + dx;
-        double sx = jx < 0 ? -s->box.lx : (jx >= g->mx ? s->box.lx : 0);
-        jx = jx < 0 ? jx + g->mx : (jx >= g->mx ? jx - g->mx : jx);
-        int b = (jz * g->my + jy) * g->mx + jx;
-        if (n + (g->start[b + 1] - g->start[b]) > ROOM) {
-          s->nvl[i] = -1; /* far more than a list holds */
-          return;
-        }
-        for (int v = g->start[b]; v < g->start[b + 1]; v++) {
-          const double *y = g->p + 3 * v;
-          double ex = y[0] + sx - x[0], ey = y[1] + sy - x[1], ez = y[2] - x[2];
-          found[n] = g->idx[v];
-          n += (ex * ex + ey * ey + ez * ez <= r2) & (g->idx[v] != i);
-        }
+      const int *row = g->start + (size_t)(jz * g->my + jy) * (size_t)g->mx;
+      int dlo = gyz + gxlo <= cut ? -1 : 0, dhi = gyz + gxhi <= cut ? 1 : 0;
+      int a = cx + dlo < 0 ? 0 : dlo, b = cx + dhi >= g->mx ? 0 : dhi; /* the unshifted run */
+      if (dlo < a) { /* the cell left of column 0: the last one, one box to the left */
+        n = scan_slots(g, x, i, row[g->mx - 1], row[g->mx], -s->box.lx, sy, r2, found, n, ROOM);
+      }
+      if (n >= 0) {
+        n = scan_slots(g, x, i, row[cx + a], row[cx + b + 1], 0, sy, r2, found, n, ROOM);
+      }
+      if (n >= 0 && dhi > b) { /* the cell right of the last column: column 0, shifted */
+        n = scan_slots(g, x, i, row[0], row[1], s->box.lx, sy, r2, found, n, ROOM);
       }
     }
   }
-  if (n > GW_VERLET_CAP) {
-    s->nvl[i] = -1;
+  if (n < 0 || n > GW_VERLET_CAP) {
+    s->nvl[i] = -1; /* far more than a list holds */
     return;
   }
   memcpy(s->vl + (size_t)i * GW_VERLET_CAP, found, (size_t)n * sizeof *found);
