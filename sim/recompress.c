@@ -286,7 +286,9 @@ static gw_status reverse_contacts(const gw_sim_state *s, const int *B, size_t nb
 /* Greatest fixed point: drop members of B until each keeps a triple within S, STABLE, base.
  * The fixed point is unique (dropping a sphere can only make others fail), so a worklist
  * that re-tests only the members touching a dropped sphere gives the same S as repeated
- * sweeps over all of B -- which at N = 10^5 took as many sweeps as the longest chain. */
+ * sweeps over all of B -- which at N = 10^5 took as many sweeps as the longest chain.
+ * A member's last test comes after the last drop among its contacts, so the triple it
+ * finds there is its triple in the final S: it goes straight to s->sup. */
 static gw_status prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, const int *B,
                                       size_t nb, prune_work *w)
 {
@@ -299,17 +301,17 @@ static gw_status prune_to_fixed_point(const gw_sim_params *p, gw_sim_state *s, c
     w->queued[k] = 1;
   }
   size_t head = 0, len = nb;
-  int tri[3];
   while (len > 0) {
     int k = w->queue[head];
     head = head + 1 == nb ? 0 : head + 1;
     len--;
     w->queued[k] = 0;
     size_t i = (size_t)B[k];
-    if (!s->in_s[i] || gw_sim_passes(p, s, i, GW_ALLOW_S, tri)) {
+    if (!s->in_s[i] || gw_sim_passes(p, s, i, GW_ALLOW_S, s->sup + 3 * i)) {
       continue;
     }
     s->in_s[i] = 0;
+    s->sup[3 * i] = s->sup[3 * i + 1] = s->sup[3 * i + 2] = GW_SUP_NONE; /* MOBILE again */
     for (int e = w->start[k]; e < w->start[k + 1]; e++) {
       int kk = w->edge[e];
       if (s->in_s[B[kk]] && !w->queued[kk]) {
@@ -567,12 +569,6 @@ static gw_status stabilise(const gw_sim_params *p, gw_sim_state *s, const rounds
     return rc;
   }
   *newly = 0;
-  for (size_t k = 0; k < nb; k++) {
-    size_t i = (size_t)B[k];
-    if (s->in_s[i]) {
-      gw_sim_passes(p, s, i, GW_ALLOW_S, s->sup + 3 * i);
-    }
-  }
   for (size_t k = 0; k < nb; k++) {
     size_t i = (size_t)B[k];
     if (s->in_s[i]) {
