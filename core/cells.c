@@ -356,58 +356,114 @@ static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g
   return GW_OK;
 }
 
-gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
-                         gw_nblist *out)
+/* The covered block of a query: its span in x, the wrapped rows (ys) and their gaps (gy),
+ * the layers z0 .. z1 and their gaps (gz).  0 if no layer is covered. */
+typedef struct block {
+  span sp;
+  int nys, z0, z1;
+  int ys[1025];
+  double gy[1025], gz[64];
+} block;
+
+static gw_status block_setup(const gw_cells *c, const double p[3], double r, size_t skip,
+                             block *bk, int *any)
 {
-  out->n = 0;
+  *any = 0;
   if (!(r >= 0) || r > 0.5 * fmin(c->box.lx, c->box.ly)) {
     return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r,
                     c->box.lx, c->box.ly);
   }
-  span sp;
-  memcpy(sp.q, p, sizeof sp.q);
-  gw_box_wrap(&c->box, sp.q);
-  int y0, nys;
-  axis_span(sp.q[0], r, c->hx, c->mx, &sp.x0, &sp.nxs);
-  axis_span(sp.q[1], r, c->hy, c->my, &y0, &nys);
-  int z0 = layer_of(c, sp.q[2] - r), z1 = layer_of(c, sp.q[2] + r);
-  z1 = z1 >= c->nz ? c->nz - 1 : z1;
-  if (z1 < z0) {
+  span *sp = &bk->sp;
+  memcpy(sp->q, p, sizeof sp->q);
+  gw_box_wrap(&c->box, sp->q);
+  int y0;
+  axis_span(sp->q[0], r, c->hx, c->mx, &sp->x0, &sp->nxs);
+  axis_span(sp->q[1], r, c->hy, c->my, &y0, &bk->nys);
+  bk->z0 = layer_of(c, sp->q[2] - r);
+  bk->z1 = layer_of(c, sp->q[2] + r);
+  bk->z1 = bk->z1 >= c->nz ? c->nz - 1 : bk->z1;
+  if (bk->z1 < bk->z0) {
     return GW_OK;
   }
   /* wrap the covered columns once, not per cell: the modulos cost more than the distances */
-  int ys[1025];
-  double gy[1025], gz[64];
-  for (int b = 0; b < sp.nxs; b++) {
-    sp.xs[b] = wrap_index(sp.x0 + b, c->mx);
+  for (int b = 0; b < sp->nxs; b++) {
+    sp->xs[b] = wrap_index(sp->x0 + b, c->mx);
   }
-  for (int a = 0; a < nys; a++) {
-    ys[a] = wrap_index(y0 + a, c->my);
+  for (int a = 0; a < bk->nys; a++) {
+    bk->ys[a] = wrap_index(y0 + a, c->my);
   }
-  sp.skip = skip;
-  sp.r2max = r * r;
+  sp->skip = skip;
+  sp->r2max = r * r;
   /* a cell is skipped only if its gap exceeds r by more than rounding could account for */
-  sp.r2cut = sp.r2max * (1 + 1e-9) + 1e-12;
-  sp.prune = z1 - z0 < 64;
-  if (sp.prune) {
-    axis_gaps(sp.q[0], sp.x0, sp.nxs, c->hx, sp.nxs == c->mx, sp.gx);
-    axis_gaps(sp.q[1], y0, nys, c->hy, nys == c->my, gy);
-    layer_gaps(c, sp.q[2], z0, z1, gz);
+  sp->r2cut = sp->r2max * (1 + 1e-9) + 1e-12;
+  sp->prune = bk->z1 - bk->z0 < 64;
+  if (sp->prune) {
+    axis_gaps(sp->q[0], sp->x0, sp->nxs, c->hx, sp->nxs == c->mx, sp->gx);
+    axis_gaps(sp->q[1], y0, bk->nys, c->hy, bk->nys == c->my, bk->gy);
+    layer_gaps(c, sp->q[2], bk->z0, bk->z1, bk->gz);
   }
-  for (int iz = z0; iz <= z1; iz++) {
-    for (int a = 0; a < nys; a++) {
-      double g2 = sp.prune ? gz[iz - z0] + gy[a] : 0;
-      if (g2 > sp.r2cut) {
-        continue;
-      }
-      long row = ((long)iz * c->my + ys[a]) * c->mx;
-      gw_status st = plain_row(c, &sp, row, g2, out);
-      if (st != GW_OK) {
-        return st;
+  *any = 1;
+  return GW_OK;
+}
+
+/* Squared gap of row a of layer iz of the block (0 when not pruning). */
+static double row_gap(const block *bk, int iz, int a)
+{
+  return bk->sp.prune ? bk->gz[iz - bk->z0] + bk->gy[a] : 0;
+}
+
+gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
+                         gw_nblist *out)
+{
+  out->n = 0;
+  block bk;
+  int any;
+  gw_status st = block_setup(c, p, r, skip, &bk, &any);
+  for (int iz = bk.z0; any && st == GW_OK && iz <= bk.z1; iz++) {
+    for (int a = 0; a < bk.nys && st == GW_OK; a++) {
+      double g2 = row_gap(&bk, iz, a);
+      if (g2 <= bk.sp.r2cut) {
+        st = plain_row(c, &bk.sp, ((long)iz * c->my + bk.ys[a]) * c->mx, g2, out);
       }
     }
   }
-  return GW_OK;
+  return st;
+}
+
+/* Is some sphere of cell list j (other than skip) closer than sqrt(r2) to q? */
+static int cell_has_closer(const gw_cells *c, long j, const double q[3], double r2, size_t skip)
+{
+  for (; j >= 0; j = c->next[j]) {
+    double d[3];
+    if (near_delta(&c->box, q, c->pos + 3 * j, r2, d) < r2 && (size_t)j != skip) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+gw_status gw_cells_any_closer(const gw_cells *c, const double p[3], double r, size_t skip,
+                              int *found)
+{
+  *found = 0;
+  block bk;
+  int any;
+  gw_status st = block_setup(c, p, r, skip, &bk, &any);
+  const span *sp = &bk.sp;
+  for (int iz = bk.z0; any && iz <= bk.z1; iz++) {
+    for (int a = 0; a < bk.nys; a++) {
+      double g2 = row_gap(&bk, iz, a);
+      long row = ((long)iz * c->my + bk.ys[a]) * c->mx;
+      for (int b = 0; g2 <= sp->r2cut && b < sp->nxs; b++) {
+        if (!(sp->prune && g2 + sp->gx[b] > sp->r2cut) &&
+            cell_has_closer(c, c->head[row + sp->xs[b]], sp->q, sp->r2max, skip)) {
+          *found = 1;
+          return GW_OK;
+        }
+      }
+    }
+  }
+  return st;
 }
 
 void gw_nblist_free(gw_nblist *l)

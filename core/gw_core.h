@@ -307,6 +307,11 @@ gw_status gw_cells_update(gw_cells *c, size_t i);
 gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t skip,
                          gw_nblist *out);
 
+/* *found = 1 if some sphere j != skip lies closer than r to p (strictly), else 0; stops at
+ * the first such sphere (r <= min(lx,ly)/2). */
+gw_status gw_cells_any_closer(const gw_cells *c, const double p[3], double r, size_t skip,
+                              int *found);
+
 /* Free a neighbour list's arrays. */
 void gw_nblist_free(gw_nblist *l);
 

@@ -33,14 +33,10 @@ static int trial_move(const gw_sim_params *p, gw_sim_state *s, size_t i, double 
   /* reject anything closer than exactly 1: a move that leaves two spheres a hair inside
    * contact would, at a horizontal distance just under 1, hold a falling sphere up by the
    * square root of that hair */
-  *rc = gw_cells_query(s->cells, y, 1, i, &s->nb);
-  if (*rc != GW_OK) {
+  int overlap = 0;
+  *rc = gw_cells_any_closer(s->cells, y, 1, i, &overlap); /* most trials stop at the first */
+  if (*rc != GW_OK || overlap) {
     return 0;
-  }
-  for (size_t k = 0; k < s->nb.n; k++) {
-    if (s->nb.r2[k] < 1) {
-      return 0;
-    }
   }
   gw_box_wrap(&s->box, y);
   memcpy(x, y, sizeof y);

@@ -106,6 +106,28 @@ typedef struct stats {
   long queries, hits, borderline;
 } stats;
 
+/* gw_cells_any_closer against brute force: some j != skip strictly closer than r?  Pairs
+ * within rounding of r may go either way; a clearly closer one must be found. */
+static void check_closer(const gw_cells *c, const gw_box *box, size_t n, const double *pos,
+                         const double p[3], double r, size_t skip)
+{
+  int found = -1;
+  assert_int_equal(gw_cells_any_closer(c, p, r, skip, &found), GW_OK);
+  double r2max = r * r, band = 1e-9 * (1.0 + r2max);
+  int clearly = 0, borderline = 0;
+  for (size_t j = 0; j < n; j++) {
+    double d[3];
+    double r2 = gw_box_delta(box, p, pos + 3 * j, d);
+    if (j != skip) {
+      clearly |= r2 < r2max - band;
+      borderline |= fabs(r2 - r2max) <= band;
+    }
+  }
+  if (clearly || !borderline) {
+    assert_int_equal(found, clearly);
+  }
+}
+
 /* compare one query of the cell list with brute force */
 static void check_query(const gw_cells *c, const gw_box *box, size_t n, const double *pos,
                         const double p[3], double r, size_t skip, stats *s)
@@ -185,6 +207,7 @@ static void check_query(const gw_cells *c, const gw_box *box, size_t n, const do
     assert_true(fabs(d[0]) <= 0.5 * box->lx + TOL);
     assert_true(fabs(d[1]) <= 0.5 * box->ly + TOL);
   }
+  check_closer(c, box, n, pos, p, r, skip);
   s->queries++;
   s->hits += (long)nw;
   free(got);
