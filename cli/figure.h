@@ -5,7 +5,8 @@
  * files it writes.  The runner (figure_run.c) skips a stage whose stamp file records the
  * same argv and the same size and mtime of every input, and whose outputs all exist;
  * otherwise it deletes the stamp, runs the stage and writes a new stamp on success.
- * The samples and their parameters are in cmd_figure.c and figure_params.c.
+ * The samples and their parameters are in cmd_figure.c and figure_params.c, the Fig. 5
+ * scene files in figure_scene.c.
  */
 #ifndef GW_FIGURE_H
 #define GW_FIGURE_H
@@ -57,6 +58,13 @@ void fig_plan_free(fig_plan *plan);
 
 /* mkdir -p; 0 on success (error set otherwise). */
 int fig_mkdirs(const char *path);
+
+/* 1 when the scene's input = file (relative to the scene's folder) is the file want. */
+int fig_scene_points_at(const char *scene, const char *want);
+
+/* Write scene to copy with every input = line pointing at the same file name in dir,
+ * unless copy already holds that text (so its mtime, and the render stamp, stay). */
+int fig_scene_rewrite(const char *scene, const char *copy, const char *dir);
 
 /* ------------------------------------------------------------------ parameters */
 
