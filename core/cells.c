@@ -357,7 +357,7 @@ static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g
 }
 
 /* The covered block of a query: its span in x, the wrapped rows (ys) and their gaps (gy),
- * the layers z0 .. z1 and their gaps (gz).  0 if no layer is covered. */
+ * the layers z0 .. z1 and their gaps (gz). */
 typedef struct block {
   span sp;
   int nys, z0, z1;
@@ -365,6 +365,7 @@ typedef struct block {
   double gy[1025], gz[64];
 } block;
 
+/* Set up the block a query of radius r around p covers; *any = 0 if it covers no layer. */
 static gw_status block_setup(const gw_cells *c, const double p[3], double r, size_t skip,
                              block *bk, int *any)
 {
@@ -453,8 +454,11 @@ gw_status gw_cells_any_closer(const gw_cells *c, const double p[3], double r, si
   for (int iz = bk.z0; any && iz <= bk.z1; iz++) {
     for (int a = 0; a < bk.nys; a++) {
       double g2 = row_gap(&bk, iz, a);
+      if (g2 > sp->r2cut) {
+        continue;
+      }
       long row = ((long)iz * c->my + bk.ys[a]) * c->mx;
-      for (int b = 0; g2 <= sp->r2cut && b < sp->nxs; b++) {
+      for (int b = 0; b < sp->nxs; b++) {
         if (!(sp->prune && g2 + sp->gx[b] > sp->r2cut) &&
             cell_has_closer(c, c->head[row + sp->xs[b]], sp->q, sp->r2max, skip)) {
           *found = 1;
