@@ -25,8 +25,12 @@ static void on_signal(int sig)
 #define SIM_KNOB_OPTS                                                                          \
   {"delta", 0, "D", "0.02", "recompression: largest move of a sphere per round", NULL},        \
   {"recompression", 0, "MODE", "cooperative", "cooperative or sequential (the control)", NULL}, \
-  {"sweeps", 0, "K", "1", "Monte Carlo sweeps per shake (step A/sqrt(K))", NULL},              \
-  {"field", 0, "G", "1", "field: upward moves accepted with exp(-G dz/A)", NULL},              \
+  {"mc-rule", 0, "RULE", "reach", "Monte Carlo: reach (adaptive step, sweeps until the reach) or fixed", NULL}, \
+  {"mc-reach", 0, "R", "1", "reach rule: free-flight lateral path per shake, in units of A", NULL}, \
+  {"mc-accept", 0, "F", "0.5", "reach rule: acceptance the trial step adapts to, in (0, 1)", NULL}, \
+  {"mc-max-sweeps", 0, "K", "100", "reach rule: cap on sweeps per shake", NULL},               \
+  {"sweeps", 0, "K", "1", "fixed rule: Monte Carlo sweeps per shake (step A/sqrt(K))", NULL},  \
+  {"field", 0, "G", "3", "field: upward moves accepted with exp(-G dz/A)", NULL},              \
   {"eps-c", 0, "E", "1e-6", "centres within 1+E touch", NULL},                                 \
   {"eps-lat", 0, "E", "0.1", "contacts with n_z >= -E may support", NULL},                     \
   {"no-wedged", 0, NULL, NULL, "freeze spheres jammed under others instead of resting them", NULL}, \
@@ -61,17 +65,69 @@ static int parse_mode(const gw_cmd_info *cmd, const char *v, gw_recomp_mode *m)
   return -1;
 }
 
+/* A real knob that must lie in [lo, hi] (open ends where lo_open / hi_open). */
+static int knob_in(const gw_cmd_info *cmd, gw_opt *o, const char *name, double lo, int lo_open,
+                   double hi, int hi_open, double *out)
+{
+  double v = *out;
+  int rc = gw_cli_double(cmd, o, name, &v);
+  if (rc >= 0) {
+    return rc;
+  }
+  if ((lo_open ? !(v > lo) : !(v >= lo)) || (hi_open ? !(v < hi) : !(v <= hi))) {
+    return gw_cli_usage_error(cmd, "--%s must be in %c%g, %g%c, got %g", name, lo_open ? '(' : '[',
+                              lo, hi, hi_open ? ')' : ']', v);
+  }
+  *out = v;
+  return -1;
+}
+
+static int parse_mc_rule(const gw_cmd_info *cmd, const char *v, gw_mc_rule *m)
+{
+  if (!v) {
+    return -1;
+  }
+  if (!strcmp(v, "reach")) {
+    *m = GW_MC_REACH;
+  } else if (!strcmp(v, "fixed")) {
+    *m = GW_MC_FIXED;
+  } else {
+    return gw_cli_usage_error(cmd, "--mc-rule must be reach or fixed, not '%s'", v);
+  }
+  return -1;
+}
+
+/* The Monte Carlo knobs of stage (b) into c. */
+static int parse_mc(sim_cli *c, gw_opt *o)
+{
+  const gw_cmd_info *cmd = c->cmd;
+  long long sweeps = 1, cap = c->p.mc_max_sweeps;
+  int rc;
+  if ((rc = parse_mc_rule(cmd, gw_cli_str(o, "mc-rule"), &c->p.mc_rule)) >= 0 ||
+      (rc = knob_in(cmd, o, "mc-reach", 0, 1, 100, 0, &c->p.mc_reach)) >= 0 ||
+      (rc = knob_in(cmd, o, "mc-accept", 0, 1, 1, 1, &c->p.mc_accept)) >= 0 ||
+      (rc = knob_in(cmd, o, "field", 0, 0, 1e6, 0, &c->p.g_mc)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "sweeps", 1, 1000, &sweeps)) >= 0 ||
+      (rc = gw_cli_long(cmd, o, "mc-max-sweeps", 1, 100000, &cap)) >= 0) {
+    return rc;
+  }
+  if (gw_cli_flag(o, "sweeps") && c->p.mc_rule != GW_MC_FIXED) {
+    return gw_cli_usage_error(cmd, "--sweeps belongs to --mc-rule fixed (the reach rule sets its own)");
+  }
+  c->p.n_sweeps = (int)sweeps;
+  c->p.mc_max_sweeps = (int)cap;
+  return -1;
+}
+
 /* The knobs and ensemble options into c. */
 static int parse_knobs(sim_cli *c, gw_opt *o)
 {
   const gw_cmd_info *cmd = c->cmd;
-  long long sweeps = 1, rounds = 0, seed = 1, count = 1, one = -1, threads = 0;
+  long long rounds = 0, seed = 1, count = 1, one = -1, threads = 0;
   int rc;
-  if ((rc = gw_cli_double(cmd, o, "delta", &c->p.delta)) >= 0 ||
-      (rc = gw_cli_double(cmd, o, "field", &c->p.g_mc)) >= 0 ||
+  if ((rc = parse_mc(c, o)) >= 0 || (rc = gw_cli_double(cmd, o, "delta", &c->p.delta)) >= 0 ||
       (rc = gw_cli_double(cmd, o, "eps-c", &c->p.eps_c)) >= 0 ||
       (rc = gw_cli_double(cmd, o, "eps-lat", &c->p.eps_lat)) >= 0 ||
-      (rc = gw_cli_long(cmd, o, "sweeps", 1, 1000, &sweeps)) >= 0 ||
       (rc = gw_cli_long(cmd, o, "max-rounds", 1, 100000000, &rounds)) >= 0 ||
       (rc = gw_cli_long(cmd, o, "seed", 0, 0x7fffffffffffffffLL, &seed)) >= 0 ||
       (rc = gw_cli_long(cmd, o, "realizations", 1, 100000, &count)) >= 0 ||
@@ -80,7 +136,6 @@ static int parse_knobs(sim_cli *c, gw_opt *o)
       (rc = parse_mode(cmd, gw_cli_str(o, "recompression"), &c->p.recomp)) >= 0) {
     return rc;
   }
-  c->p.n_sweeps = (int)sweeps;
   c->p.max_rounds = (long)rounds;
   c->p.rng_name = gw_cli_str(o, "rng");
   c->p.wedged = !gw_cli_flag(o, "no-wedged");

@@ -34,6 +34,9 @@ uint64_t gw_sim_fingerprint(const gw_sim_params *p, const gw_run *r, size_t n)
            p->n_sweeps, p->g_mc, (int)p->recomp, p->delta, p->eps_c, p->eps_lat, p->eps_f,
            p->wedged, p->max_rounds, p->seg_max);
   h = fnv_text(h, buf);
+  snprintf(buf, sizeof buf, "mc %d %a %a %d|", (int)p->mc_rule, p->mc_reach, p->mc_accept,
+           p->mc_max_sweeps);
+  h = fnv_text(h, buf);
   const gw_schedule *s = &r->sched;
   snprintf(buf, sizeof buf, "%d %a %lld %lld %lld %d|", s->nends, s->step, s->total, r->every,
            r->realization, r->nat);

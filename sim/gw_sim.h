@@ -113,6 +113,21 @@ typedef enum gw_recomp_mode {
   GW_RECOMP_SEQUENTIAL = 1   /* the control: each sphere falls to rest on stable ones alone */
 } gw_recomp_mode;
 
+/* How stage (b) chooses its sweeps and trial step. */
+typedef enum gw_mc_rule {
+  GW_MC_REACH = 0, /* step adapted to an acceptance target, sweeps until the reach is A (default) */
+  GW_MC_FIXED = 1  /* the first wave's rule: n_sweeps sweeps of step A / sqrt(n_sweeps) */
+} gw_mc_rule;
+
+/* What stage (b) did in one shake. */
+typedef struct gw_mc_stats {
+  long tried, accepted; /* trial moves and acceptances */
+  int sweeps;           /* sweeps run */
+  double step;          /* trial step of the last sweep (half-width of the uniform cube) */
+  double reach;         /* free-flight lateral r.m.s. path: sqrt(sum of accepted dx^2 + dy^2 / n) */
+  double rms_xy, rms_z; /* r.m.s. displacement of a sphere over stage (b), lateral and vertical */
+} gw_mc_stats;
+
 /* Supports stored per sphere: a sphere index, the base, or none. */
 enum { GW_SUP_BASE = -1, GW_SUP_NONE = -2 };
 
@@ -122,9 +137,14 @@ typedef struct gw_sim_params {
   size_t n;                   /* spheres to deposit (default 1300, the seed's N) */
   unsigned long long seed;    /* seed of this realization's generator (default 1) */
   const char *rng_name;       /* GSL generator type (default "mt19937") */
-  /* stage (b): Monte Carlo rearrangement in a field */
-  int n_sweeps;               /* sweeps per shake (1); trial step s = A / sqrt(n_sweeps) */
-  double g_mc;                /* field: upward trial moves accepted with exp(-g_mc dz / A) (1) */
+  /* stage (b): Monte Carlo rearrangement in a field (sim/README.md, "Stage (b)") */
+  gw_mc_rule mc_rule;         /* how many sweeps and how large a step (GW_MC_REACH) */
+  int n_sweeps;               /* GW_MC_FIXED: sweeps per shake (1); trial step s = A / sqrt(n_sweeps) */
+  double mc_reach;            /* GW_MC_REACH: a sphere's free-flight lateral r.m.s. path per shake,
+                               * in units of A: sweeps run until it is reached (1) */
+  double mc_accept;           /* GW_MC_REACH: acceptance the trial step adapts to, in (0, 1) (0.5) */
+  int mc_max_sweeps;          /* GW_MC_REACH: cap on sweeps per shake (100) */
+  double g_mc;                /* field: upward trial moves accepted with exp(-g_mc dz / A) (3) */
   /* stage (c): recompression */
   gw_recomp_mode recomp;      /* cooperative (default) or sequential */
   double delta;               /* largest arc length a sphere moves in one round (0.02) */
@@ -196,7 +216,10 @@ typedef struct gw_sim_state {
   gw_rng *rng;            /* this realization's generator */
   long long shake;        /* shakes done */
   /* diagnostics of the last shake */
-  long mc_tried, mc_accepted; /* Monte Carlo trial moves and acceptances */
+  gw_mc_stats mc;         /* stage (b) of the last shake */
+  double rms_xy, rms_z;   /* r.m.s. displacement of a sphere over the whole last shake */
+  double *disp;           /* n x 3, scratch: unwrapped displacement of each sphere in stage (b) */
+  double *pos0;           /* n x 3, scratch: positions at the start of the shake */
   gw_recomp_stats last;   /* the last recompression */
 } gw_sim_state;
 
@@ -253,7 +276,8 @@ gw_status gw_sim_deposit(const gw_sim_params *p, gw_sim_state **out);
 /* Stage (a): z <- 0.5 + (1 + A)(z - 0.5). */
 void gw_sim_dilate(gw_sim_state *s, double A);
 
-/* Stage (b): Monte Carlo sweeps of trial moves of size A / sqrt(n_sweeps) in the field. */
+/* Stage (b): Monte Carlo sweeps of trial moves in the field, as p->mc_rule says; s->mc gets
+ * what they did. */
 gw_status gw_sim_mc(const gw_sim_params *p, gw_sim_state *s, double A);
 
 /* One shake cycle (a, b, c) at amplitude A. */

@@ -143,7 +143,8 @@ gw_status gw_sim_write_frame(const gw_sim_state *s, const gw_run *r, long long t
 const char *gw_sim_log_header(void)
 {
   return "realization,shake,A,branch,ramp,phi_central,Z,accepted_fraction,rounds,arches,"
-         "frozen,overlap_rejects,seconds\n";
+         "frozen,overlap_rejects,sweeps,mc_step,mc_reach,mc_rms_xy,mc_rms_z,rms_xy,rms_z,"
+         "seconds\n";
 }
 
 /* One CSV row for shake t. */
@@ -153,11 +154,14 @@ static void log_row(const gw_sim_state *s, const gw_run *r, long long t, double 
   const char *branch, *dir;
   double A = gw_schedule_at(&r->sched, t, &ramp, &branch, &dir), Z;
   double phi = gw_sim_central_phi(s, &Z);
-  double acc = s->mc_tried ? (double)s->mc_accepted / (double)s->mc_tried : 0;
+  const gw_mc_stats *mc = &s->mc;
+  double acc = mc->tried ? (double)mc->accepted / (double)mc->tried : 0;
   char a[32];
-  fprintf(r->log, "%lld,%lld,%s,%s,%s,%.10f,%.10f,%.6f,%ld,%ld,%ld,%ld,%.6f\n", r->realization, t,
+  fprintf(r->log, "%lld,%lld,%s,%s,%s,%.10f,%.10f,%.6f,%ld,%ld,%ld,%ld,", r->realization, t,
           gw_format_double(A, a, sizeof a), branch, dir, phi, Z, acc, s->last.rounds,
-          gw_sim_count_arches(s), s->last.frozen, s->last.overlap_rejects, secs);
+          gw_sim_count_arches(s), s->last.frozen, s->last.overlap_rejects);
+  fprintf(r->log, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f\n", mc->sweeps, mc->step, mc->reach,
+          mc->rms_xy, mc->rms_z, s->rms_xy, s->rms_z, secs);
 }
 
 /* Flush outputs and write a checkpoint recording how far they got. */

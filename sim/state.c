@@ -18,8 +18,12 @@ void gw_sim_params_default(gw_sim_params *p)
   p->n = 1300;
   p->seed = 1;
   p->rng_name = "mt19937";
+  p->mc_rule = GW_MC_REACH;
   p->n_sweeps = 1;
-  p->g_mc = 1;
+  p->mc_reach = 1;
+  p->mc_accept = 0.5;
+  p->mc_max_sweeps = 100;
+  p->g_mc = 3;
   p->recomp = GW_RECOMP_COOPERATIVE;
   p->delta = 0.02;
   p->eps_c = 1e-6;
@@ -46,6 +50,11 @@ gw_status gw_sim_params_check(const gw_sim_params *p)
   }
   if (p->n_sweeps < 1 || !(p->g_mc >= 0) || !isfinite(p->g_mc)) {
     return gw_error(GW_ERR_ARG, "need sweeps >= 1 and a finite field g >= 0");
+  }
+  if (!(p->mc_reach > 0 && p->mc_reach <= 100) || !(p->mc_accept > 0 && p->mc_accept < 1) ||
+      p->mc_max_sweeps < 1 || p->mc_max_sweeps > 100000) {
+    return gw_error(GW_ERR_ARG, "need a reach in (0, 100], an acceptance target in (0, 1) and "
+                                "1 to 100000 sweeps at most");
   }
   if (!(p->eps_c > 0 && p->eps_c < 1e-3) || !(p->eps_lat >= 0 && p->eps_lat < 1)) {
     return gw_error(GW_ERR_ARG, "contact tolerance must be in (0, 1e-3), eps_lat in [0, 1)");
@@ -85,6 +94,8 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->fell = calloc(m, 1);
   s->asleep = calloc(m, 1);
   s->vat = calloc(m, sizeof *s->vat);
+  s->disp = calloc(3 * m, sizeof *s->disp);
+  s->pos0 = calloc(3 * m, sizeof *s->pos0);
   s->qcap = GW_QBUF_MIN;
   s->qbuf = malloc(3 * s->qcap * sizeof *s->qbuf);
   s->qidx = malloc(s->qcap * sizeof *s->qidx);
@@ -93,7 +104,7 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   gw_status st = GW_OK;
   if (!s->pos || !s->id || !s->sup || !s->mobile || !s->in_s || !s->order || !s->ncont ||
       !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell ||
-      !s->asleep || !s->vat || !s->qbuf || !s->qidx || !s->cells) {
+      !s->asleep || !s->vat || !s->disp || !s->pos0 || !s->qbuf || !s->qidx || !s->cells) {
     st = gw_error(GW_ERR_NOMEM, "out of memory for %zu spheres", n);
   } else {
     st = gw_rng_alloc(p->rng_name, p->seed, &s->rng);
@@ -132,6 +143,8 @@ void gw_sim_state_free(gw_sim_state *s)
   free(s->fell);
   free(s->asleep);
   free(s->vat);
+  free(s->disp);
+  free(s->pos0);
   gw_sim_dorm_free(s->dgrid);
   free(s->qbuf);
   free(s->qidx);
