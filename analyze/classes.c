@@ -113,28 +113,13 @@ gw_status gw_class_layers(const gw_frame *f, const int *cls, const int *skip, do
   return GW_OK;
 }
 
-gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
-                                const double *frac, double surface, gw_crystal_front *out)
+/* the smooth-step fit of the crystalline fraction y at the m layer heights z */
+static gw_status crystal_fit(size_t m, const double *z, const double *y, double surface,
+                             gw_crystal_front *out)
 {
-  memset(out, 0, sizeof *out);
-  out->h = out->h_err = out->w = out->w_err = out->h_mid = NAN;
-  double *z = malloc(2 * (nlayer ? nlayer : 1) * sizeof *z);
-  if (!z)
-    return gw_error(GW_ERR_NOMEM, "out of memory for a front of %zu layers", nlayer);
-  double *y = z + nlayer;
-  size_t m = 0;
-  // empty layers carry no fraction; the fit runs over the layers that hold spheres
-  for (size_t k = 0; k < nlayer; k++) {
-    if (count[k] == 0)
-      continue;
-    const double *fk = frac + k * GW_NCLASS;
-    z[m] = (k + 0.5) * dz;
-    y[m++] = fk[GW_CLASS_FCC] + fk[GW_CLASS_HCP] + fk[GW_CLASS_BCC];
-  }
   gw_front_params fp = gw_front_params_default();
   gw_front fr;
   gw_status st = gw_front_find(&fp, m, z, y, NULL, surface, &fr);
-  free(z);
   if (st != GW_OK)
     return st;
   out->fit_ok = fr.fit_ok;
@@ -147,4 +132,66 @@ gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
   out->h_mid = fr.mid_ok ? fr.h_mid : NAN;
   memcpy(out->why, fr.why, sizeof out->why);
   return GW_OK;
+}
+
+/* A layer's crystalline (fcc + hcp + bcc) fraction from its class fractions. */
+static double crystalline(const double *frac)
+{
+  return frac[GW_CLASS_FCC] + frac[GW_CLASS_HCP] + frac[GW_CLASS_BCC];
+}
+
+/* Fit on the layers holding spheres at heights zc with crystalline fractions y (both
+ * nlayer, overwritten): empty layers carry no fraction and are left out. */
+static gw_status crystal_front_run(size_t nlayer, const long *count, double *zc, double *y,
+                                   double surface, gw_crystal_front *out)
+{
+  memset(out, 0, sizeof *out);
+  out->h = out->h_err = out->w = out->w_err = out->h_mid = NAN;
+  size_t m = 0;
+  for (size_t k = 0; k < nlayer; k++)
+    if (count[k] != 0) {
+      zc[m] = zc[k];
+      y[m++] = y[k];
+    }
+  return crystal_fit(m, zc, y, surface, out);
+}
+
+gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
+                                const double *frac, double surface, gw_crystal_front *out)
+{
+  double *zc = malloc(2 * (nlayer ? nlayer : 1) * sizeof *zc);
+  if (!zc)
+    return gw_error(GW_ERR_NOMEM, "out of memory for a front of %zu layers", nlayer);
+  double *y = zc + nlayer;
+  for (size_t k = 0; k < nlayer; k++) {
+    zc[k] = (k + 0.5) * dz;
+    y[k] = crystalline(frac + k * GW_NCLASS);
+  }
+  gw_status st = crystal_front_run(nlayer, count, zc, y, surface, out);
+  free(zc);
+  return st;
+}
+
+gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface,
+                                  gw_crystal_front *out)
+{
+  size_t nl = lo->nlayer;
+  double *zc = malloc(2 * (nl ? nl : 1) * sizeof *zc);
+  long *count = malloc((nl ? nl : 1) * sizeof *count);
+  gw_status st = zc && count ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for a front");
+  double *y = st == GW_OK ? zc + nl : NULL;
+  int classes = 1;
+  for (size_t k = 0; st == GW_OK && k < nl; k++) {
+    zc[k] = lo->stats[k].z;
+    y[k] = crystalline(lo->stats[k].frac);
+    count[k] = lo->stats[k].count;
+    classes &= count[k] == 0 || !isnan(y[k]);
+  }
+  if (st == GW_OK && !classes)
+    st = gw_error(GW_ERR_ARG, "the crystalline front needs the classes of the layers");
+  if (st == GW_OK)
+    st = crystal_front_run(nl, count, zc, y, surface, out);
+  free(zc);
+  free(count);
+  return st;
 }

@@ -1,6 +1,6 @@
-/* analyze/fields.c -- per-sphere order fields by name (q6, q6bar, q6w, class, phi, ...):
- * a plan of what a list of fields needs (cells, bonds, q_lm, solid bonds), computed once
- * per frame.  Used by `granwave analyze order` and by the renderer's colour fields. */
+/* analyze/fields.c -- per-sphere order fields by name (q6, q6bar, q6w, class, phi, psi6,
+ * ...): a plan of what a list of fields needs (cells, bonds, q_lm, solid bonds, layers),
+ * computed once per frame.  Used by `granwave analyze order` and by the renderer's colour fields. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,12 +15,13 @@ int gw_order_field_parse(const char *s, gw_order_field *f)
     const char *name;
     gw_order_kind kind;
   } fixed[] = {{"class", GW_OF_CLASS}, {"solid", GW_OF_SOLID}, {"bonds", GW_OF_BONDS},
-               {"phi", GW_OF_PHI},     {"surface", GW_OF_SURF}};
+               {"phi", GW_OF_PHI},     {"surface", GW_OF_SURF}, {"psi4", GW_OF_PSI},
+               {"psi6", GW_OF_PSI}};
   snprintf(f->name, sizeof f->name, "%s", s);
   for (size_t k = 0; k < sizeof fixed / sizeof fixed[0]; k++)
     if (!strcmp(s, fixed[k].name)) {
       f->kind = fixed[k].kind;
-      f->l = 6;
+      f->l = f->kind == GW_OF_PSI ? s[3] - '0' : 6;
       return 1;
     }
   if ((s[0] != 'q' && s[0] != 'w') || s[1] < '0' || s[1] > '9')
@@ -46,6 +47,7 @@ int gw_order_field_parse(const char *s, gw_order_field *f)
 void gw_order_plan_finish(gw_order_plan *p, int layers_or_summary)
 {
   p->need_class |= layers_or_summary;
+  p->need_layers |= layers_or_summary;
   p->need_solid |= p->need_class;
   if (p->need_solid)
     p->lmode |= 1u << 6;
@@ -70,6 +72,7 @@ void gw_order_frame_release(gw_order_frame *o)
   free(o->xi);
   free(o->solid);
   free(o->cls);
+  gw_layer_order_free(o->lay);
   memset(o, 0, sizeof *o);
 }
 
@@ -143,6 +146,11 @@ gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_o
   }
   if (st == GW_OK && p->need_solid)
     st = frame_classes(p, f->n, o);
+  // surface cells (when cells exist) are left out of the layer statistics, as elsewhere
+  if (st == GW_OK && p->need_layers)
+    st = gw_layer_order_compute(&p->lop, f, p->need_solid ? o->solid : NULL,
+                                p->need_class ? o->cls : NULL, o->vor ? o->vor->surface : NULL,
+                                &o->lay);
   return st;
 }
 
@@ -161,6 +169,7 @@ double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, s
   case GW_OF_BONDS: return o->xi[i];
   case GW_OF_PHI: return o->vor->phi[i];
   case GW_OF_SURF: return o->vor->surface[i];
+  case GW_OF_PSI: return fd->l == 4 ? o->lay->psi4[i] : o->lay->psi6[i];
   }
   return NAN;
 }
@@ -176,7 +185,7 @@ gw_status gw_order_plan_add(gw_order_plan *p, const char *list)
     if (!gw_order_field_parse(tok, f))
       return gw_error(GW_ERR_ARG, "unknown field '%s' (want q<l>, w<l>, q<l>bar, w<l>bar, "
                                   "q<l>w, w<l>w with l = 2..12, class, solid, bonds, phi, "
-                                  "surface)", tok);
+                                  "surface, psi4, psi6)", tok);
     unsigned bit = 1u << f->l;
     switch (f->kind) {
     case GW_OF_Q: case GW_OF_W: p->lmode |= bit; break;
@@ -185,6 +194,7 @@ gw_status gw_order_plan_add(gw_order_plan *p, const char *list)
     case GW_OF_CLASS: p->need_class = 1; break;
     case GW_OF_SOLID: case GW_OF_BONDS: p->need_solid = 1; break;
     case GW_OF_PHI: case GW_OF_SURF: p->need_vor = 1; break;
+    case GW_OF_PSI: p->need_layers = 1; break;
     }
   }
   return p->nf == 0 ? gw_error(GW_ERR_ARG, "the field list is empty") : GW_OK;

@@ -12,7 +12,9 @@ add_library(gw_order STATIC
   ${CMAKE_CURRENT_LIST_DIR}/bonds.c
   ${CMAKE_CURRENT_LIST_DIR}/nbgrid.c
   ${CMAKE_CURRENT_LIST_DIR}/order.c
-  ${CMAKE_CURRENT_LIST_DIR}/classes.c)
+  ${CMAKE_CURRENT_LIST_DIR}/classes.c
+  ${CMAKE_CURRENT_LIST_DIR}/layers.c
+  ${CMAKE_CURRENT_LIST_DIR}/layer_order.c)
 target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_LIST_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gw_order PUBLIC gw_analyze gw_core PkgConfig::GSL PRIVATE m Threads::Threads)

@@ -159,10 +159,121 @@ typedef struct gw_crystal_front {
 gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
                                 const double *frac, double surface, gw_crystal_front *out);
 
+/* ------------------------------------------------------ layer-resolved order */
+
+/* How to cut a bed into horizontal layers.  A zeroed struct means the defaults (the
+ * automatic cut); gw_layer_params_default() gives them explicitly. */
+typedef struct gw_layer_params {
+  double dz;        /* > 0: slabs [k dz, (k + 1) dz) from the base; 0: cut at the minima of
+                       the centre-height profile (close-packed layers are 0.816 apart, which
+                       aliases against 1-diameter slabs) */
+  double bin;       /* automatic cut: histogram bin of centre heights (default 0.05) */
+  double smooth;    /* automatic cut: Gaussian smoothing length of the histogram (0.1) */
+  double depth;     /* automatic cut: a minimum separates two peaks when it lies below
+                       (1 - depth) x the lower peak (default 0.5) */
+  double max_thick; /* automatic cut: thicker stretches without such a minimum are split
+                       into equal parts no thicker than this (default 1.2) */
+} gw_layer_params;
+
+/* Default layer parameters: the automatic cut. */
+gw_layer_params gw_layer_params_default(void);
+
+/* Layers as their boundaries: layer k holds centre heights in [z[k], z[k + 1]). */
+typedef struct gw_layers {
+  size_t n;   /* layers */
+  double *z;  /* n + 1 boundaries, increasing */
+  double dz;  /* slab thickness, 0 for the automatic cut */
+} gw_layers;
+
+/* Cut the n centre heights z (non-finite ones ignored) into layers reaching every one of
+ * them: slabs from 0, or the automatic cut from min(0.5, lowest centre). */
+gw_status gw_layers_cut(const gw_layer_params *par, size_t n, const double *z, gw_layers *out);
+
+/* Layer of height z, or -1 outside them all. */
+long gw_layers_index(const gw_layers *L, double z);
+
+/* Free the boundaries (not L itself). */
+void gw_layers_free(gw_layers *L);
+
+/* What an ordered layer is, for the ordered front. */
+typedef enum gw_front_by {
+  GW_FRONT_CRYSTAL = 0, /* fcc + hcp fraction (default) */
+  GW_FRONT_SOLID = 1    /* ten Wolde solid-like fraction */
+} gw_front_by;
+
+/* Layer-resolved order.  A zeroed struct means the defaults. */
+typedef struct gw_layer_order_params {
+  gw_layer_params cut;
+  double cutoff;    /* lateral (x-y) neighbour cutoff of psi_n within a layer (default 1.4) */
+  gw_front_by by;   /* which fraction makes a layer ordered */
+  double level;     /* a layer is ordered when that fraction exceeds this (default 0.5) */
+} gw_layer_order_params;
+
+/* Default layer-order parameters (automatic cut, cutoff 1.4, fcc + hcp above 0.5). */
+gw_layer_order_params gw_layer_order_params_default(void);
+
+/* What one layer holds.  Means are over the counted spheres (skip[i] zero). */
+typedef struct gw_layer_stats {
+  double z_lo, z_hi;       /* boundaries */
+  double z;                /* height of the layer: the slab middle, or (automatic cut) the
+                              mean centre height of its counted spheres */
+  long count;              /* counted centres */
+  double areal;            /* count / (lx ly) */
+  double areal_rel;        /* areal / (2 / sqrt 3), the close-packed (triangular) value */
+  long psi_count;          /* counted spheres with at least one in-layer neighbour */
+  double psi6_local;       /* mean |psi_6(i)| over those */
+  double psi6_global;      /* |mean psi_6(i)| over those */
+  double psi4_local, psi4_global;
+  double solid;            /* solid-like fraction (NaN without solid flags) */
+  double frac[GW_NCLASS];  /* class fractions (NaN without classes) */
+} gw_layer_stats;
+
+/* The ordered front: the top of the contiguous run of ordered layers from the base. */
+typedef struct gw_ordered_front {
+  double h;      /* where the ordered fraction falls through the level, interpolated
+                    linearly between the layer heights on either side; the top boundary of
+                    the highest layer when every layer is ordered; NaN when the base layer
+                    is not */
+  double h_err;  /* 1 sigma: the layer-resolution term (gap between those layer heights)
+                    / sqrt(12) and a binomial bootstrap of the layer fractions, in
+                    quadrature */
+  int nordered;  /* layers in the run */
+  char why[96];  /* "" or why there is no front ("the base layer is not ordered", ...) */
+} gw_ordered_front;
+
+/* The layer-resolved order of one frame. */
+typedef struct gw_layer_order {
+  gw_layers cut;          /* the layers (reaching every sphere) */
+  size_t nlayer;          /* layers in stats: up to the highest counted sphere */
+  gw_layer_stats *stats;  /* nlayer */
+  double spacing;         /* mean distance between the heights of consecutive non-empty
+                             layers (NaN with fewer than two) */
+  size_t n;               /* spheres */
+  long *layer;            /* n, layer of each sphere (-1: none) */
+  double *psi6, *psi4;    /* n, |psi_n(i)| (0 without in-layer neighbours) */
+  gw_ordered_front front;
+} gw_layer_order;
+
+/* psi_n(i) = (1/N_i) sum_j exp(i n theta_ij) over the N_i spheres j of the same layer
+ * within the lateral cutoff (theta_ij: angle of the minimum-image bond in the x-y plane),
+ * per-layer areal density, psi_4 and psi_6, solid and class fractions, and the ordered
+ * front of frame f.  solid, cls and skip (n each) are nullable; spheres with skip[i]
+ * nonzero are left out of every layer statistic but still count as neighbours. */
+gw_status gw_layer_order_compute(const gw_layer_order_params *par, const gw_frame *f,
+                                 const int *solid, const int *cls, const int *skip,
+                                 gw_layer_order **out);
+
+/* Free a layer order. NULL is allowed. */
+void gw_layer_order_free(gw_layer_order *lo);
+
+/* The crystalline front of gw_crystal_front_find fitted on these layers at their heights. */
+gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface,
+                                  gw_crystal_front *out);
+
 /* ------------------------------------------------------- per-sphere fields */
 
 /* What a per-sphere order field is. */
-typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW, GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF } gw_order_kind;
+typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW, GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF, GW_OF_PSI } gw_order_kind;
 
 /* One requested field: its kind, its l and its name. */
 typedef struct gw_order_field {
@@ -183,7 +294,8 @@ typedef struct gw_order_plan {
   gw_solid_params sp;
   unsigned lmode, lbar, lw; /* bit l: q_lm needed with the mode's bonds, averaged, weighted */
   int need_vor, need_solid, need_class;
-  double dz;
+  int need_layers;             /* layer-resolved order (psi fields, layer tables) */
+  gw_layer_order_params lop;   /* its parameters (zeroed: the defaults) */
 } gw_order_plan;
 
 /* Per-frame working data. */
@@ -194,15 +306,18 @@ typedef struct gw_order_frame {
   gw_qlm *qbar[GW_LMAX + 1];        /* averaged */
   gw_qlm *qw[GW_LMAX + 1];          /* weighted */
   int *xi, *solid, *cls;            /* n each */
+  gw_layer_order *lay;              /* layer-resolved order (plan's need_layers) */
 } gw_order_frame;
 
-/* Parse one field name ("q6", "w4bar", "q6w", "class", "phi", ...) into f; 1 if known. */
+/* Parse one field name ("q6", "w4bar", "q6w", "class", "phi", "psi6", ...) into f; 1 if
+ * known. */
 int gw_order_field_parse(const char *s, gw_order_field *f);
 
 /* Add a comma list of fields to p (which starts zeroed, with its parameters set). */
 gw_status gw_order_plan_add(gw_order_plan *p, const char *list);
 
-/* Finish p: classes need q4, q6, w4, w6 and solid bonds (forced on by classes != 0). */
+/* Finish p: classes need q4, q6, w4, w6 and solid bonds; classes != 0 forces them and the
+ * layer-resolved order on (layer tables, summaries, fronts). */
 void gw_order_plan_finish(gw_order_plan *p, int classes);
 
 /* Compute everything p asks for on frame f into o (release it after). */

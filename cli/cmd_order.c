@@ -2,8 +2,10 @@
  *
  * Streams the selected frames of a trajectory one at a time and writes the requested
  * per-sphere fields, and on request the same fields as extra columns of an extended XYZ
- * copy (for OVITO, ASE and the renderer), per-layer class fractions, and a per-frame
- * summary with the frame-global Q_l and the crystalline front (in JSON with its speed).
+ * copy (for OVITO, ASE and the renderer), per-layer order (areal density, in-plane psi_4
+ * and psi_6, solid and class fractions) in slabs or layers cut at the minima of the centre
+ * profile, and a per-frame summary with the frame-global Q_l, the crystalline front and the
+ * ordered front (in JSON with their speeds).
  * Only what the fields need is computed: no triangulation unless a field or the neighbour
  * mode uses Voronoi cells.
  */
@@ -26,14 +28,30 @@ static const gw_cmd_info order_cmd = {
     "Fields (l from 2 to 12): q<l>, w<l> (normalised), q<l>bar, w<l>bar (Lechner-Dellago),\n"
     "q<l>w, w<l>w (Minkowski: Voronoi-weighted whatever --neighbors says), solid (0/1),\n"
     "bonds (solid-bond count), class (disordered, fcc, hcp, bcc, ico; an integer 0-4 in\n"
-    "--xyz-out), phi (local packing fraction), surface (cell touches the top cut).\n"
+    "--xyz-out), phi (local packing fraction), surface (cell touches the top cut),\n"
+    "psi6, psi4 (|psi_n(i)| = |mean of exp(i n theta_ij)| over the spheres j of the same\n"
+    "layer within --psi-cutoff laterally, theta_ij the bond's angle in the x-y plane; 0\n"
+    "without such neighbours).\n"
     "order.csv has one row per (frame, sphere): frame,shake,realization,index,id,z,FIELDS.\n"
-    "--layers writes per (frame, layer) class fractions; --summary per frame the global\n"
-    "Q_l and W_l of the q/w fields, class fractions and the crystalline front (a smooth\n"
-    "step fitted to the fcc+hcp+bcc fraction of the layers) with its uncertainty; --json\n"
-    "also gives each fitted front its speed (per realization, a weighted linear fit of\n"
-    "the fitted heights over shakes t +- --speed-window).\n"
-    "Surface spheres are left out of layers, summary and front when cells are computed."};
+    "Layers: --layer-cut D (or --dz D) cuts slabs [k D, (k+1) D) from the base;\n"
+    "--layer-cut auto cuts at the minima of the centre-height profile (bins of 0.05\n"
+    "smoothed over 0.1; a minimum counts when it is below half the lower of its two\n"
+    "peaks; the base layer starts at 0.5; stretches over 1.2 thick are split evenly).\n"
+    "--layers writes per (frame, layer): z_lo,z_hi,count, class fractions, crystalline\n"
+    "(fcc+hcp+bcc), z (slab middle, or the mean centre height of an automatic layer),\n"
+    "areal_density (centres per unit area) and areal_rel (over 2/sqrt(3), close\n"
+    "packing), solid (solid-like fraction), psi_count (spheres with in-layer\n"
+    "neighbours), psi6_local / psi4_local (mean |psi_n(i)|) and psi6_global /\n"
+    "psi4_global (|mean psi_n(i)|).\n"
+    "--summary per frame: the global Q_l and W_l of the q/w fields, class fractions, the\n"
+    "crystalline front (a smooth step fitted to the fcc+hcp+bcc fraction of the layers)\n"
+    "with its uncertainty, the layer count and mean spacing, and the ordered front: the\n"
+    "top of the run of layers from the base whose --front-by fraction exceeds\n"
+    "--front-level, interpolated between layer heights; its error combines the layer\n"
+    "resolution (gap / sqrt 12) with a binomial bootstrap of the layer fractions.\n"
+    "--json also gives both fronts their speeds (per realization, a weighted linear fit\n"
+    "of the heights over shakes t +- --speed-window).\n"
+    "Surface spheres are left out of layers, summary and fronts when cells are computed."};
 
 /* the field list and what it needs */
 static int plan_fields(const gw_cmd_info *cmd, const char *list, gw_order_plan *p)
@@ -102,35 +120,38 @@ static const int *skip_mask(const gw_order_frame *o)
   return o->vor ? o->vor->surface : NULL;
 }
 
-/* per-layer class fractions, and the front they give */
+/* one --layers row: bounds, count, class fractions, then the layer-resolved order */
+static void layer_row(FILE *fp, const gw_frame *f, long index, size_t k, const gw_layer_stats *s)
+{
+  gw_cli_frame_cells(fp, f, index);
+  gw_csv_int(fp, (long long)k, 0);
+  gw_csv_num(fp, s->z_lo, 0);
+  gw_csv_num(fp, s->z_hi, 0);
+  gw_csv_int(fp, s->count, 0);
+  for (int cl = 0; cl < GW_NCLASS; cl++)
+    gw_csv_num(fp, s->frac[cl], 0);
+  gw_csv_num(fp, s->frac[GW_CLASS_FCC] + s->frac[GW_CLASS_HCP] + s->frac[GW_CLASS_BCC], 0);
+  double more[4] = {s->z, s->areal, s->areal_rel, s->solid};
+  for (int a = 0; a < 4; a++)
+    gw_csv_num(fp, more[a], 0);
+  gw_csv_int(fp, s->psi_count, 0);
+  double psi[4] = {s->psi6_local, s->psi6_global, s->psi4_local, s->psi4_global};
+  for (int a = 0; a < 4; a++)
+    gw_csv_num(fp, psi[a], 0);
+  fputc('\n', fp);
+}
+
+/* the per-layer rows, and the crystalline front the layers give */
 static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long index,
                                     const gw_order_frame *o, gw_crystal_front *cf)
 {
-  size_t nl;
-  long *count;
-  double *frac, surface = 0.0;
-  gw_status st = gw_class_layers(f, o->cls, skip_mask(o), c->plan.dz, &nl, &count, &frac);
-  if (st != GW_OK)
-    return st;
-  for (size_t k = 0; c->layers && k < nl; k++) {
-    gw_cli_frame_cells(c->layers, f, index);
-    gw_csv_int(c->layers, (long long)k, 0);
-    gw_csv_num(c->layers, k * c->plan.dz, 0);
-    gw_csv_num(c->layers, (k + 1) * c->plan.dz, 0);
-    gw_csv_int(c->layers, count[k], 0);
-    const double *fk = frac + k * GW_NCLASS;
-    for (int cl = 0; cl < GW_NCLASS; cl++)
-      gw_csv_num(c->layers, fk[cl], 0);
-    gw_csv_num(c->layers, fk[GW_CLASS_FCC] + fk[GW_CLASS_HCP] + fk[GW_CLASS_BCC], 0);
-    fputc('\n', c->layers);
-  }
+  const gw_layer_order *lo = o->lay;
+  double surface = 0.0;
+  for (size_t k = 0; c->layers && k < lo->nlayer; k++)
+    layer_row(c->layers, f, index, k, &lo->stats[k]);
   for (size_t i = 0; i < f->n; i++)
     surface = fmax(surface, f->pos[3 * i + 2]);
-  if (c->summary || c->frames)
-    st = gw_crystal_front_find(nl, c->plan.dz, count, frac, surface, cf);
-  free(count);
-  free(frac);
-  return st;
+  return c->summary || c->frames ? gw_crystal_front_layers(lo, surface, cf) : GW_OK;
 }
 
 /* What a frame's summary holds: global Q_l and W_l, class fractions, the front. */
@@ -138,6 +159,9 @@ typedef struct frame_summary {
   size_t n;                  /* spheres counted (surface cells left out) */
   double Q[GW_LMAX + 1], W[GW_LMAX + 1];
   double frac[GW_NCLASS];
+  size_t nlayer;             /* layers, their mean spacing and the ordered front */
+  double spacing;
+  gw_ordered_front of;
 } frame_summary;
 
 /* the global order and class fractions of the non-surface spheres */
@@ -160,6 +184,9 @@ static void summarise(const order_ctx *c, const gw_frame *f, const gw_order_fram
   }
   for (int cl = 0; cl < GW_NCLASS; cl++)
     s->frac[cl] = s->n ? (double)cnt[cl] / (double)s->n : NAN;
+  s->nlayer = o->lay->nlayer;
+  s->spacing = o->lay->spacing;
+  s->of = o->lay->front;
   free(mask);
 }
 
@@ -182,6 +209,12 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index,
   for (int k = 0; k < 6; k++)
     gw_csv_num(fp, fr[k], 0);
   gw_csv_str(fp, cf->why, 0);
+  gw_csv_int(fp, (long long)s->nlayer, 0);
+  gw_csv_num(fp, s->spacing, 0);
+  gw_csv_num(fp, s->of.h, 0);
+  gw_csv_num(fp, s->of.h_err, 0);
+  gw_csv_int(fp, s->of.nordered, 0);
+  gw_csv_str(fp, s->of.why, 0);
   fputc('\n', fp);
 }
 
@@ -212,6 +245,13 @@ static void summary_json(const order_ctx *c, const gw_frame *f, long index,
   gw_cli_json_num(fr, "h_mid", cf->h_mid);
   cJSON_AddBoolToObject(fr, "fit_ok", cf->fit_ok);
   cJSON_AddStringToObject(fr, "why", cf->why);
+  // the model-free ordered front beside the fit, on the same layers
+  gw_cli_json_num(fr, "ordered_h", s->of.h);
+  gw_cli_json_num(fr, "ordered_h_err", s->of.h_err);
+  cJSON_AddNumberToObject(fr, "ordered_layers", s->of.nordered);
+  cJSON_AddStringToObject(fr, "ordered_why", s->of.why);
+  cJSON_AddNumberToObject(o, "layers", (double)s->nlayer);
+  gw_cli_json_num(o, "layer_spacing", s->spacing);
 }
 
 static gw_status order_visit(const gw_frame *f, long index, void *ctx)
@@ -246,10 +286,16 @@ static double json_num(const cJSON *o, const char *key)
   return cJSON_IsNumber(x) ? x->valuedouble : NAN;
 }
 
-/* The crystalline front's speed in every per-frame JSON summary: for each realization a
- * linear fit of the fitted heights over shakes t +- window (gw_front_speed, weighted by
- * the heights' errors), null where fewer than 3 fitted fronts are in the window. */
-static gw_status front_speeds_json(cJSON *frames, double window)
+/* Key names of one front in the per-frame "crystalline_front" objects. */
+typedef struct front_keys {
+  const char *h, *err, *speed, *speed_err;
+} front_keys;
+
+/* A front's speed in every per-frame JSON summary: for each realization a linear fit of
+ * the heights (key k->h, present where the front was found) over shakes t +- window
+ * (gw_front_speed, weighted by the heights' errors), null where fewer than 3 fronts are
+ * in the window. */
+static gw_status front_speeds_json(cJSON *frames, double window, const front_keys *key)
 {
   int n = cJSON_GetArraySize(frames);
   double *t = malloc(((size_t)n + 1) * 3 * sizeof *t), *h = t + n + 1, *e = h + n + 1;
@@ -264,17 +310,17 @@ static gw_status front_speeds_json(cJSON *frames, double window)
       cJSON *cf = cJSON_GetObjectItemCaseSensitive(o, "crystalline_front");
       double rz = json_num(o, "realization");
       more |= rz > r;
-      if (rz == r && cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(cf, "fit_ok"))) {
+      if (rz == r && isfinite(json_num(cf, key->h))) {
         t[m] = json_num(o, "shake");
-        h[m] = json_num(cf, "h");
-        e[m] = json_num(cf, "h_err");
+        h[m] = json_num(cf, key->h);
+        e[m] = json_num(cf, key->err);
         fr[m++] = cf;
       }
     }
     if (m > 0 && (st = gw_front_speed(m, t, h, e, window, v, ve)) == GW_OK) {
       for (size_t a = 0; a < m; a++) {
-        gw_cli_json_num(fr[a], "speed", v[a]);
-        gw_cli_json_num(fr[a], "speed_err", ve[a]);
+        gw_cli_json_num(fr[a], key->speed, v[a]);
+        gw_cli_json_num(fr[a], key->speed_err, ve[a]);
       }
     }
   }
@@ -305,8 +351,10 @@ static void order_headers(const order_ctx *c)
   }
   if (c->layers) {
     const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
-                       "disordered", "fcc", "hcp", "bcc", "ico", "crystalline"};
-    gw_csv_header(c->layers, 13, h);
+                       "disordered", "fcc", "hcp", "bcc", "ico", "crystalline", "z",
+                       "areal_density", "areal_rel", "solid", "psi_count", "psi6_local",
+                       "psi6_global", "psi4_local", "psi4_global"};
+    gw_csv_header(c->layers, 22, h);
   }
   if (c->summary) {
     header_cells(c->summary, 3, lead, 1);
@@ -321,8 +369,10 @@ static void order_headers(const order_ctx *c)
       gw_csv_str(c->summary, w, 0);
     }
     const char *rest[] = {"disordered", "fcc", "hcp", "bcc", "ico", "front_h", "front_h_err",
-                          "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why"};
-    header_cells(c->summary, 12, rest, 0);
+                          "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why",
+                          "layers", "layer_spacing", "ordered_h", "ordered_h_err",
+                          "ordered_layers", "ordered_why"};
+    header_cells(c->summary, 18, rest, 0);
     fputc('\n', c->summary);
   }
 }
@@ -336,9 +386,56 @@ static void order_json(cJSON *o, const gw_order_plan *p, const char *fields)
   cJSON *sp = cJSON_AddObjectToObject(o, "solid_bonds");
   gw_cli_json_num(sp, "threshold", p->sp.d_c);
   cJSON_AddNumberToObject(sp, "min_bonds", p->sp.xi_c);
-  gw_cli_json_num(o, "dz", p->dz);
+  const gw_layer_order_params *lp = &p->lop;
+  if (lp->cut.dz > 0.0)
+    gw_cli_json_num(o, "layer_cut", lp->cut.dz);
+  else
+    cJSON_AddStringToObject(o, "layer_cut", "auto");
+  gw_cli_json_num(o, "psi_cutoff", lp->cutoff);
+  cJSON_AddStringToObject(o, "front_by", lp->by == GW_FRONT_SOLID ? "solid" : "crystal");
+  gw_cli_json_num(o, "front_level", lp->level);
   cJSON_AddBoolToObject(o, "cells_computed", p->need_vor);
   gw_cli_voronoi_json(o, &p->vp);
+}
+
+/* --layer-cut auto|D or --dz D (slabs of 1 when neither is given) into lp */
+static int layer_cut_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_params *lp)
+{
+  const char *cut = gw_cli_opt(opts, "layer-cut")->value, *dz = gw_cli_str(opts, "dz");
+  *lp = gw_layer_params_default();
+  lp->dz = 1.0;
+  if (cut && dz)
+    return gw_cli_usage_error(cmd, "--layer-cut and --dz both give the layers; use one");
+  if (cut && !strcmp(cut, "auto")) {
+    lp->dz = 0.0;
+    return -1;
+  }
+  if (cut && (gw_parse_double(cut, &lp->dz) != GW_OK || !(lp->dz > 0.0)))
+    return gw_cli_usage_error(cmd, "--layer-cut needs auto or a positive thickness, got \"%s\"",
+                              cut);
+  if (gw_cli_double(cmd, opts, "dz", &lp->dz) >= 0)
+    return GW_EXIT_USAGE;
+  if (!(lp->dz > 0.0))
+    return gw_cli_usage_error(cmd, "--dz must be positive, got %g", lp->dz);
+  return -1;
+}
+
+/* the layer-resolved order's options: layers, lateral cutoff, ordered front */
+static int layer_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_order_params *lp)
+{
+  *lp = gw_layer_order_params_default();
+  int rc = layer_cut_opts(cmd, opts, &lp->cut);
+  if (rc >= 0 || (rc = gw_cli_positive(cmd, opts, "psi-cutoff", &lp->cutoff)) >= 0 ||
+      (rc = gw_cli_double(cmd, opts, "front-level", &lp->level)) >= 0)
+    return rc;
+  if (!(lp->level > 0.0 && lp->level < 1.0))
+    return gw_cli_usage_error(cmd, "--front-level must be between 0 and 1, got %g", lp->level);
+  const char *by = gw_cli_str(opts, "front-by");
+  if (!strcmp(by, "solid"))
+    lp->by = GW_FRONT_SOLID;
+  else if (strcmp(by, "crystal"))
+    return gw_cli_usage_error(cmd, "--front-by needs crystal or solid, got \"%s\"", by);
+  return -1;
 }
 
 /* neighbour mode, solid-bond and layer options into the plan */
@@ -346,18 +443,15 @@ static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
 {
   p->bp = gw_bond_params_default();
   p->sp = gw_solid_params_default();
-  p->dz = 1.0;
   if (gw_bond_mode_parse(gw_cli_str(opts, "neighbors"), &p->bp) != GW_OK)
     return gw_cli_usage_error(cmd, "%s", gw_error_message());
   long long xi = p->sp.xi_c;
   if (gw_cli_double(cmd, opts, "solid-threshold", &p->sp.d_c) >= 0 ||
-      gw_cli_long(cmd, opts, "solid-bonds", 0, 1000, &xi) >= 0 ||
-      gw_cli_double(cmd, opts, "dz", &p->dz) >= 0)
+      gw_cli_long(cmd, opts, "solid-bonds", 0, 1000, &xi) >= 0)
     return GW_EXIT_USAGE;
   p->sp.xi_c = (int)xi;
-  if (!(p->dz > 0.0))
-    return gw_cli_usage_error(cmd, "--dz must be positive, got %g", p->dz);
-  return gw_cli_voronoi_opts(cmd, opts, &p->vp);
+  int rc = layer_opts(cmd, opts, &p->lop);
+  return rc >= 0 ? rc : gw_cli_voronoi_opts(cmd, opts, &p->vp);
 }
 
 int gw_cmd_analyze_order_main(int argc, char **argv)
@@ -371,7 +465,11 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"layers", 0, "FILE", NULL, "per-layer class fractions CSV", NULL},
       {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and front CSV", NULL},
       {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds", NULL},
-      {"dz", 0, "DZ", "1", "layer thickness for --layers and the front", NULL},
+      {"layer-cut", 0, "auto|D", "1", "layers: slabs D thick, or cut at the profile's minima", NULL},
+      {"dz", 0, "D", NULL, "the same as --layer-cut D", NULL},
+      {"psi-cutoff", 0, "R", "1.4", "psi_n: same-layer neighbours within R laterally", NULL},
+      {"front-by", 0, "WHAT", "crystal", "ordered front: crystal (fcc+hcp) or solid fraction", NULL},
+      {"front-level", 0, "F", "0.5", "ordered front: a layer is ordered above fraction F", NULL},
       {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
       {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},
       {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},
@@ -429,8 +527,13 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
     cJSON *sum = gw_cli_summary_begin("analyze order", &src, nframes);
     order_json(sum, &c.plan, gw_cli_str(opts, "fields"));
     cJSON_AddNumberToObject(sum, "speed_window", window);
+    const front_keys fit = {"h", "h_err", "speed", "speed_err"};
+    const front_keys ordered = {"ordered_h", "ordered_h_err", "ordered_speed",
+                                "ordered_speed_err"};
     if (st == GW_OK)
-      st = front_speeds_json(c.frames, window);
+      st = front_speeds_json(c.frames, window, &fit);
+    if (st == GW_OK)
+      st = front_speeds_json(c.frames, window, &ordered);
     cJSON_AddItemToObject(sum, "per_frame", c.frames);
     if (st == GW_OK)
       st = gw_cli_summary_finish(opts, sum);

@@ -70,7 +70,7 @@ n=$(awk -F, 'NR > 1 && $5 >= 100 && $5 < 400 && ($7 - 0.574524)^2 < 1e-10 && ($1
 if [ "$n" -eq 600 ]; then ok; else bad "$n interior spheres with fcc q6, q'6 and class, wanted 600"; fi
 contains "$T/out/o.xyz" "Properties=species:S:1:pos:R:3:id:I:1:q6:R:1:w6:R:1:q6bar:R:1:q6w:R:1:class:I:1"
 expect 0 "$G" info "$T/out/o.xyz"
-contains "$T/out/ol.csv" "^frame,shake,realization,layer,z_lo,z_hi,count,disordered,fcc,hcp,bcc,ico,crystalline$"
+contains "$T/out/ol.csv" "^frame,shake,realization,layer,z_lo,z_hi,count,disordered,fcc,hcp,bcc,ico,crystalline,z,areal_density,areal_rel,solid,psi_count,psi6_local,psi6_global,psi4_local,psi4_global$"
 contains "$T/out/s.csv" "front_h"
 # JSON summaries: parameters, per-frame totals, the front
 expect 0 "$G" analyze voronoi --in "$T/fcc.xyz" --json "$T/out/v.json"
