@@ -126,6 +126,7 @@ typedef struct gw_mc_stats {
   double step;          /* trial step of the last sweep (half-width of the uniform cube) */
   double reach;         /* free-flight lateral r.m.s. path: sqrt(sum of accepted dx^2 + dy^2 / n) */
   double rms_xy, rms_z; /* r.m.s. displacement of a sphere over stage (b), lateral and vertical */
+  double seconds;       /* wall time of stage (b) */
 } gw_mc_stats;
 
 /* Supports stored per sphere: a sphere index, the base, or none. */

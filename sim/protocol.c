@@ -144,7 +144,7 @@ const char *gw_sim_log_header(void)
 {
   return "realization,shake,A,branch,ramp,phi_central,Z,accepted_fraction,rounds,arches,"
          "frozen,overlap_rejects,sweeps,mc_step,mc_reach,mc_rms_xy,mc_rms_z,rms_xy,rms_z,"
-         "seconds\n";
+         "mc_seconds,seconds\n";
 }
 
 /* One CSV row for shake t. */
@@ -160,8 +160,8 @@ static void log_row(const gw_sim_state *s, const gw_run *r, long long t, double 
   fprintf(r->log, "%lld,%lld,%s,%s,%s,%.10f,%.10f,%.6f,%ld,%ld,%ld,%ld,", r->realization, t,
           gw_format_double(A, a, sizeof a), branch, dir, phi, Z, acc, s->last.rounds,
           gw_sim_count_arches(s), s->last.frozen, s->last.overlap_rejects);
-  fprintf(r->log, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f\n", mc->sweeps, mc->step, mc->reach,
-          mc->rms_xy, mc->rms_z, s->rms_xy, s->rms_z, secs);
+  fprintf(r->log, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f,%.6f\n", mc->sweeps, mc->step,
+          mc->reach, mc->rms_xy, mc->rms_z, s->rms_xy, s->rms_z, mc->seconds, secs);
 }
 
 /* Flush outputs and write a checkpoint recording how far they got. */

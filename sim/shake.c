@@ -115,6 +115,7 @@ gw_status gw_sim_mc(const gw_sim_params *p, gw_sim_state *s, double A)
   if (!(A > 0) || s->n == 0) {
     return GW_OK; /* no free volume, no moves */
   }
+  double t0 = gw_clock();
   gw_status rc = GW_OK;
   double path2 = 0; /* summed squared lateral lengths of accepted moves */
   if (p->mc_rule == GW_MC_FIXED) {
@@ -135,6 +136,7 @@ gw_status gw_sim_mc(const gw_sim_params *p, gw_sim_state *s, double A)
   }
   s->mc.reach = sqrt(path2 / (double)s->n);
   mc_rms(s);
+  s->mc.seconds = gw_clock() - t0;
   return rc;
 }
 
