@@ -1,6 +1,7 @@
 # Analysis II tests, included from tests/CMakeLists.txt (gw_add_test builds tests/<name>.c).
 gw_add_test(test_voronoi LIBS gw_order)
 gw_add_test(test_order LIBS gw_order)
+gw_add_test(test_layers LIBS gw_order)
 
 # the independent cross-check: voro++'s library (Debian voro++-dev) on the same packing
 find_path(GW_VORO_INCLUDE voro++/voro++.hh)
