@@ -17,3 +17,6 @@ endif()
 add_test(NAME cli_order
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/order/cli_order_test.sh $<TARGET_FILE:granwave>)
 set_tests_properties(cli_order PROPERTIES TIMEOUT 300)
+add_test(NAME cli_layers
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/order/cli_layers_test.sh $<TARGET_FILE:granwave>)
+set_tests_properties(cli_layers PROPERTIES TIMEOUT 300)
