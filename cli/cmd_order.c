@@ -24,7 +24,8 @@ static const gw_cmd_info order_cmd = {
     "analyze order", "[options] --in FILE --fields q4,q6,w6,q6bar,q6w,class -o order.csv",
     "Bond-orientational order of every sphere of every selected frame: Steinhardt q_l and\n"
     "normalised w_l, Lechner-Dellago averages, Voronoi-facet-weighted (Minkowski) q'_l,\n"
-    "ten Wolde solid bonds and fcc / hcp / bcc / ico classes.",
+    "ten Wolde solid bonds and fcc / hcp / bcc / ico classes; layer by layer the areal\n"
+    "density, in-plane psi_4 / psi_6 and those fractions, and the ordered front.",
     "Fields (l from 2 to 12): q<l>, w<l> (normalised), q<l>bar, w<l>bar (Lechner-Dellago),\n"
     "q<l>w, w<l>w (Minkowski: Voronoi-weighted whatever --neighbors says), solid (0/1),\n"
     "bonds (solid-bond count), class (disordered, fcc, hcp, bcc, ico; an integer 0-4 in\n"
@@ -462,8 +463,8 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"fields", 'f', "LIST", "q4,q6", "comma list of fields (see below)", NULL},
       {"neighbors", 'n', "MODE", "12nn", "12nn, cutoff:R, voronoi, voronoi-weighted", NULL},
       {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},
-      {"layers", 0, "FILE", NULL, "per-layer class fractions CSV", NULL},
-      {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and front CSV", NULL},
+      {"layers", 0, "FILE", NULL, "per-layer CSV: density, psi4/psi6, solid and class fractions", NULL},
+      {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and fronts CSV", NULL},
       {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds", NULL},
       {"layer-cut", 0, "auto|D", "1", "layers: slabs D thick, or cut at the profile's minima", NULL},
       {"dz", 0, "D", NULL, "the same as --layer-cut D", NULL},
