@@ -26,8 +26,8 @@ static void on_signal(int sig)
   {"delta", 0, "D", "0.02", "recompression: largest move of a sphere per round", NULL},        \
   {"recompression", 0, "MODE", "cooperative", "cooperative or sequential (the control)", NULL}, \
   {"mc-rule", 0, "RULE", "reach", "Monte Carlo: reach (adaptive step, sweeps until the reach) or fixed", NULL}, \
-  {"mc-reach", 0, "R", "1", "reach rule: free-flight lateral path per shake, in units of A", NULL}, \
-  {"mc-accept", 0, "F", "0.5", "reach rule: acceptance the trial step adapts to, in (0, 1)", NULL}, \
+  {"mc-reach", 0, "R", "0.4", "reach rule: free-flight lateral path per shake, in units of A", NULL}, \
+  {"mc-accept", 0, "F", "0.2", "reach rule: acceptance the trial step adapts to, in (0, 1)", NULL}, \
   {"mc-max-sweeps", 0, "K", "100", "reach rule: cap on sweeps per shake", NULL},               \
   {"sweeps", 0, "K", "1", "fixed rule: Monte Carlo sweeps per shake (step A/sqrt(K))", NULL},  \
   {"field", 0, "G", "3", "field: upward moves accepted with exp(-G dz/A)", NULL},              \

@@ -39,7 +39,7 @@ static const fig_default defaults[] = {
     {"fig4", "step", "0.002", "0.01"},
     {"fig4", "every", "5", "1"},
     {"fig4", "at", FIG5_AT, FIG5_AT},
-    {"fig4", "realizations", "4", "8"},
+    {"fig4", "realizations", "8", "8"},
     {"front", "dz", "0.5", "0.5"},
     {"front", "speed_window", "50", "20"},
     {"front", "min_signif", "5", "3"}, /* small beds and ensembles: weaker steps */

@@ -142,8 +142,10 @@ typedef struct gw_sim_params {
   gw_mc_rule mc_rule;         /* how many sweeps and how large a step (GW_MC_REACH) */
   int n_sweeps;               /* GW_MC_FIXED: sweeps per shake (1); trial step s = A / sqrt(n_sweeps) */
   double mc_reach;            /* GW_MC_REACH: a sphere's free-flight lateral r.m.s. path per shake,
-                               * in units of A: sweeps run until it is reached (1) */
-  double mc_accept;           /* GW_MC_REACH: acceptance the trial step adapts to, in (0, 1) (0.5) */
+                               * in units of A: sweeps run until it is reached (0.4, calibrated
+                               * against the seed's claims, docs/CALIBRATION.md) */
+  double mc_accept;           /* GW_MC_REACH: acceptance the trial step adapts to, in (0, 1) (0.2;
+                               * a cost knob: 0.2 and 0.5 give the same beds, 0.2 fewer trials) */
   int mc_max_sweeps;          /* GW_MC_REACH: cap on sweeps per shake (100) */
   double g_mc;                /* field: upward trial moves accepted with exp(-g_mc dz / A) (3) */
   /* stage (c): recompression */

@@ -20,8 +20,8 @@ void gw_sim_params_default(gw_sim_params *p)
   p->rng_name = "mt19937";
   p->mc_rule = GW_MC_REACH;
   p->n_sweeps = 1;
-  p->mc_reach = 1;
-  p->mc_accept = 0.5;
+  p->mc_reach = 0.4;
+  p->mc_accept = 0.2;
   p->mc_max_sweeps = 100;
   p->g_mc = 3;
   p->recomp = GW_RECOMP_COOPERATIVE;

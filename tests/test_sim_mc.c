@@ -89,6 +89,7 @@ static void test_reach_rule_in_free_space(void **st)
   gw_sim_params p0, p;
   gw_sim_params_default(&p0);
   p0.g_mc = 0; /* every move accepted: the step grows to its cap, A */
+  p0.mc_reach = 1;
   const double A = 0.3;
   gw_sim_state *s = free_gas(&p0, 20, &p);
   assert_int_equal(gw_sim_mc(&p, s, A), GW_OK);
