@@ -37,6 +37,22 @@ expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude -0.1 --shakes 3 -o "$T/x.x
 expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude abc --shakes 3 -o "$T/x.xyz"
 expect 2 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05,1.0 --step 0.3 -o "$T/x.xyz"
 expect 2 "$G" sim anneal --in "$T/bed.xyz" --ramp 0.05 --step 0.01 -o "$T/x.xyz"
+# the Monte Carlo knobs: one line naming the option, exit 2, nothing written
+for bad_mc in "--mc-accept 0" "--mc-accept 1" "--mc-accept 1.5" "--mc-accept x" \
+              "--mc-reach 0" "--mc-reach -1" "--mc-reach abc" "--mc-max-sweeps 0" \
+              "--field -1" "--mc-rule sometimes" "--sweeps 4"; do
+  # shellcheck disable=SC2086
+  expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.1 --shakes 3 -o "$T/x.xyz" $bad_mc
+  opt=${bad_mc%% *}
+  grep -q -- "$opt" "$T/err.txt" || bad "the error for $bad_mc does not name $opt"
+  [ "$(grep -c . "$T/err.txt")" -le 2 ] || bad "more than one error line for $bad_mc"
+done
+# the log has stage (b)'s columns, and the fixed rule still runs
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 2 --every 2 -o "$T/m.xyz" --log "$T/m.csv" -q
+head -1 "$T/m.csv" | grep -q "accepted_fraction,.*sweeps,mc_step,mc_reach,mc_rms_xy,mc_rms_z,rms_xy,rms_z,mc_seconds,seconds" \
+  || bad "the log lacks stage (b)'s columns"
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 2 --every 2 -o "$T/m.xyz" --log "$T/m.csv" -q --mc-rule fixed --sweeps 3 --field 1
+awk -F, 'NR == 3 && $13 != 3 { exit 1 }' "$T/m.csv" || bad "the fixed rule did not run 3 sweeps"
 printf '3\nLattice="5 0 0 0 5 0 0 0 5" Properties=species:S:1:pos:R:3 pbc="T T F"\nX 1 1 0.5\nX 1.5 1 0.5\nX 3 3 0.5\n' >"$T/overlap.xyz"
 expect 2 "$G" sim shake --in "$T/overlap.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
 grep -q "overlap (distance 0.5" "$T/err.txt" || bad "overlap message does not name the pair and distance"
