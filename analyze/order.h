@@ -2,7 +2,9 @@
  * normalised w_l (l = 2..12), the Lechner-Dellago average, the Voronoi-facet-weighted
  * (Minkowski) q'_l of Mickel et al. 2013, ten Wolde solid bonds, fcc / hcp / bcc /
  * icosahedral classes by nearest reference, per-layer class fractions and the crystalline
- * front.  Definitions and reference values: reference/analysis.md §4.
+ * front; layer-resolved order (areal density, in-plane psi_4 / psi_6, slabs or layers cut
+ * at the minima of the centre profile, the ordered front; docs/ORDER.md).  Definitions
+ * and reference values: reference/analysis.md §4.
  *
  * Units as in gw_core.h.  Every function that can fail returns a gw_status and leaves a
  * message in gw_error_message(); none calls exit().
