@@ -21,7 +21,7 @@ static void on_signal(int sig)
   gw_sim_cli_stop = 1;
 }
 
-/* The algorithm knobs every subcommand takes (algorithm.md §3.5). */
+/* The algorithm knobs every subcommand takes (sim/README.md, "Parameters"). */
 #define SIM_KNOB_OPTS                                                                          \
   {"delta", 0, "D", "0.02", "recompression: largest move of a sphere per round", NULL},        \
   {"recompression", 0, "MODE", "cooperative", "cooperative or sequential (the control)", NULL}, \
@@ -438,7 +438,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
 static const gw_cmd_info shake_cmd = {
     "sim shake", "--in BED.xyz --amplitude A --shakes T [options] -o RUN.xyz",
     "Shake a bed T times at constant amplitude A: each shake is a dilation, Monte Carlo\n"
-    "moves in a field, and a cooperative recompression (algorithm.md §3).",
+    "moves in a field, and a cooperative recompression (sim/README.md).",
     "The CSV log has one row per shake: realization, shake, A, branch, ramp, central phi,\n"
     "Z, accepted-move fraction, recompression rounds, spheres in arches, frozen spheres\n"
     "(expected 0), refused overlapping moves (expected 0), seconds."};

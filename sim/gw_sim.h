@@ -1,7 +1,8 @@
 /* sim/gw_sim.h -- granwave simulator: loose packings, the Barker-Mehta shake cycle,
- * constant and annealed protocols, ensembles and checkpoints (DESIGN.md §4).
+ * constant and annealed protocols, ensembles and checkpoints.
  *
- * The algorithm is the reconstruction of ../shared/reference/algorithm.md §2-3; every
+ * The algorithm is a reconstruction of the seed's outline, written up in sim/README.md
+ * ("The algorithm as built") and docs/CALIBRATION.md (stage b); every
  * choice that the seed leaves open is a named field of gw_sim_params with its default
  * documented beside it.  Units: sphere diameter 1, centres at z >= 0.5 above a hard
  * base, x and y periodic.  Functions return a gw_status and never exit.
@@ -151,7 +152,7 @@ typedef struct gw_sim_params {
   /* stage (c): recompression */
   gw_recomp_mode recomp;      /* cooperative (default) or sequential */
   double delta;               /* largest arc length a sphere moves in one round (0.02) */
-  double eps_c;               /* centres within 1 + eps_c touch (1e-6; algorithm.md proposed 1e-7,
+  double eps_c;               /* centres within 1 + eps_c touch (1e-6; the first proposal was 1e-7,
                                * too tight for tight crystal layers, see sim/README.md) */
   double eps_lat;             /* contacts with n_z >= -eps_lat may support (0.1) */
   double eps_f;               /* cone test accepts force components >= -eps_f (1e-12) */
@@ -167,7 +168,7 @@ typedef struct gw_sim_params {
                                * speed knob only, results identical bit for bit) */
   /* deposit */
   double gas_phi;             /* packing fraction of the random-addition gas (0.20; tuned so the
-                               * central phi is 0.54-0.55; algorithm.md proposed 0.10) */
+                               * central phi is 0.54-0.55; the first proposal was 0.10) */
   gw_recomp_mode deposit;     /* cooperative deposit (default) or sequential deposition */
   int check;                  /* check the invariants after every recompression (0) */
 } gw_sim_params;

@@ -1,4 +1,4 @@
-/* sim/recompress.c -- stage (c), cooperative (algorithm.md §3c); the sequential control is
+/* sim/recompress.c -- stage (c), cooperative (sim/README.md); the sequential control is
  * in sequential.c, what a move sees and touches in contacts.c.
  *
  * In rounds, every MOBILE sphere, lowest first, advances along its exact descent path by at

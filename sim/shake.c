@@ -1,5 +1,5 @@
 /* sim/shake.c -- one shake cycle: (a) dilation, (b) Monte Carlo rearrangement in a field,
- * (c) cooperative recompression (algorithm.md §3). */
+ * (c) cooperative recompression (sim/README.md, "The algorithm as built"). */
 #include <math.h>
 #include <string.h>
 
