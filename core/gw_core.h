@@ -308,8 +308,11 @@ gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t 
                          gw_nblist *out);
 
 /* *found = 1 if some sphere j != skip lies closer than r to p (strictly), else 0; stops at
- * the first such sphere (r <= min(lx,ly)/2). */
-gw_status gw_cells_any_closer(const gw_cells *c, const double p[3], double r, size_t skip,
+ * the first such sphere (r <= min(lx,ly)/2).  It reads its own copy of the positions,
+ * made at its first call after a build or an append (hence c is not const) and kept by
+ * gw_cells_update: every change of pos must be followed by gw_cells_update or a build,
+ * and two threads must not query one list at once. */
+gw_status gw_cells_any_closer(gw_cells *c, const double p[3], double r, size_t skip,
                               int *found);
 
 /* Free a neighbour list's arrays. */

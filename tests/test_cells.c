@@ -106,13 +106,41 @@ typedef struct stats {
   long queries, hits, borderline;
 } stats;
 
-/* gw_cells_any_closer against brute force: some j != skip strictly closer than r?  Pairs
- * within rounding of r may go either way; a clearly closer one must be found. */
-static void check_closer(const gw_cells *c, const gw_box *box, size_t n, const double *pos,
+/* The answer gw_cells_any_closer must give bit for bit (the Monte Carlo trajectory rests on
+ * it): the point wrapped by gw_box_wrap, each sphere's minimum image as the lists measure it
+ * (nearbyint only past half the box; squares summed z, x, y), strictly below r^2. */
+static int closer_exact(const gw_box *box, size_t n, const double *pos, const double p[3],
+                        double r, size_t skip)
+{
+  double q[3] = {p[0], p[1], p[2]};
+  gw_box_wrap(box, q);
+  for (size_t j = 0; j < n; j++) {
+    const double *b = pos + 3 * j;
+    double dz = b[2] - q[2], dx = b[0] - q[0], dy = b[1] - q[1];
+    if (fabs(dx) > 0.5 * box->lx) {
+      dx -= box->lx * nearbyint(dx / box->lx);
+    }
+    if (fabs(dy) > 0.5 * box->ly) {
+      dy -= box->ly * nearbyint(dy / box->ly);
+    }
+    double r2 = dz * dz;
+    r2 += dx * dx;
+    if (j != skip && r2 + dy * dy < r * r) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* gw_cells_any_closer against brute force: some j != skip strictly closer than r?  Exactly
+ * the answer of closer_exact; geometrically, pairs within rounding of r may go either way
+ * but a clearly closer one must be found. */
+static void check_closer(gw_cells *c, const gw_box *box, size_t n, const double *pos,
                          const double p[3], double r, size_t skip)
 {
   int found = -1;
   assert_int_equal(gw_cells_any_closer(c, p, r, skip, &found), GW_OK);
+  assert_int_equal(found, closer_exact(box, n, pos, p, r, skip));
   double r2max = r * r, band = 1e-9 * (1.0 + r2max);
   int clearly = 0, borderline = 0;
   for (size_t j = 0; j < n; j++) {
@@ -129,7 +157,7 @@ static void check_closer(const gw_cells *c, const gw_box *box, size_t n, const d
 }
 
 /* compare one query of the cell list with brute force */
-static void check_query(const gw_cells *c, const gw_box *box, size_t n, const double *pos,
+static void check_query(gw_cells *c, const gw_box *box, size_t n, const double *pos,
                         const double p[3], double r, size_t skip, stats *s)
 {
   gw_nblist nb = {0};
@@ -217,7 +245,7 @@ static void check_query(const gw_cells *c, const gw_box *box, size_t n, const do
 
 /* a batch of queries of every size from small to half the box, around random points,
  * around the spheres themselves (skipping them), and on the periodic edges */
-static void check_many(const gw_cells *c, const config *cf, const gw_box *box, size_t n,
+static void check_many(gw_cells *c, const config *cf, const gw_box *box, size_t n,
                        const double *pos, stats *s)
 {
   double half = 0.5 * fmin(cf->lx, cf->ly);
@@ -345,6 +373,126 @@ static void test_brute_force(void **state)
   assert_true(s.queries > 10000);
   assert_true(s.hits > 100000);
   assert_true(s.borderline * 1000 < s.hits);
+}
+
+/* ------------------------------------------------------------ Monte Carlo beds */
+
+/* A simple cubic stack of spacing exactly 1 (every neighbour touches at exactly 1) in an
+ * lx x ly box, nz layers from z = 0.5, plus two spheres far above; returns the count. */
+static size_t cubic_bed(double lx, double ly, int nz, double *pos)
+{
+  size_t n = 0;
+  for (int k = 0; k < nz; k++) {
+    for (int j = 0; j < (int)ly; j++) {
+      for (int i = 0; i < (int)lx; i++, n++) {
+        pos[3 * n] = i + 0.5;
+        pos[3 * n + 1] = j + 0.5;
+        pos[3 * n + 2] = k + 0.5;
+      }
+    }
+  }
+  const double high[2][3] = {{0.0, 0.0, 40.0}, {nextafter(lx, 0.0), 0.5, 41.0}};
+  memcpy(pos + 3 * n, high, sizeof high);
+  return n + 2;
+}
+
+/* Trials as gw_sim_mc makes them: a displacement, the query, and on acceptance the wrap
+ * and the update; every answer must equal closer_exact's. */
+static void mc_trials(gw_cells *c, const gw_box *box, size_t n, double *pos, double step,
+                      int trials, long *accepted)
+{
+  for (int t = 0; t < trials; t++) {
+    size_t i = below(n);
+    double y[3];
+    for (int k = 0; k < 3; k++) {
+      y[k] = pos[3 * i + k] + uni_in(-step, step);
+    }
+    int found = -1;
+    assert_int_equal(gw_cells_any_closer(c, y, 1.0, i, &found), GW_OK);
+    assert_int_equal(found, closer_exact(box, n, pos, y, 1.0, i));
+    if (!found && y[2] >= 0.5) {
+      gw_box_wrap(box, y);
+      memcpy(pos + 3 * i, y, sizeof y);
+      assert_int_equal(gw_cells_update(c, i), GW_OK);
+      (*accepted)++;
+    }
+  }
+}
+
+/* Points at and a rounding step either side of exactly touching, on the periodic edges,
+ * and far above the bed. */
+static void touching_queries(gw_cells *c, const gw_box *box, size_t n, const double *pos)
+{
+  for (size_t i = 0; i < n; i += 7) {
+    const double *x = pos + 3 * i;
+    for (int k = 0; k < 3; k++) {
+      double y[3] = {x[0], x[1], x[2]};
+      check_closer(c, box, n, pos, y, 1.0, i); /* its neighbours touch: not closer */
+      y[k] = nextafter(x[k], 1e9);
+      check_closer(c, box, n, pos, y, 1.0, i);
+      y[k] = nextafter(x[k], -1e9);
+      check_closer(c, box, n, pos, y, 1.0, i);
+      y[k] = x[k] + 1.0; /* exactly on a neighbour's centre, or on an empty site above */
+      check_closer(c, box, n, pos, y, 1.0, SIZE_MAX);
+    }
+  }
+  const double lx = box->lx, ly = box->ly;
+  const double edge[][3] = {{0.0, 0.5, 0.5},
+                            {nextafter(lx, 0.0), 0.5, 0.5},
+                            {-1e-17, ly - 0.5, 1.5},
+                            {lx, ly, 2.5},
+                            {lx - 0.5, nextafter(ly, 0.0), 0.5},
+                            {-0.5, -0.5, 1.0},
+                            {0.0, 0.0, 39.0},   /* exactly 1 below the high sphere */
+                            {0.0, 0.0, 39.01},  /* inside it */
+                            {lx + 1e-12, 0.5, 40.5},
+                            {0.5, 0.5, 25.0},   /* nothing near */
+                            {0.5, 0.5, -3.0}};  /* below the base */
+  for (size_t e = 0; e < sizeof edge / sizeof edge[0]; e++) {
+    check_closer(c, box, n, pos, edge[e], 1.0, SIZE_MAX);
+    check_closer(c, box, n, pos, edge[e], 0.999, SIZE_MAX);
+  }
+}
+
+/* The Monte Carlo query on beds of touching spheres, exact against brute force: as
+ * sim/state.c sizes the cells (1.02 + 1e-5), in a box of 9 cells across and one of 2. */
+static void test_any_closer_beds(void **state)
+{
+  (void)state;
+  const double sizes[][2] = {{10.0, 10.0}, {10.0, 7.0}, {3.0, 2.5}};
+  for (size_t b = 0; b < sizeof sizes / sizeof sizes[0]; b++) {
+    g_rng = 0xbed0ULL + b;
+    gw_box box = {sizes[b][0], sizes[b][1], 10.0, {1, 1, 0}};
+    gw_cells *c = gw_cells_alloc(&box, 1.02001);
+    assert_non_null(c);
+    double *pos = malloc(3 * (10 * 10 * 5 + 2) * sizeof *pos);
+    assert_non_null(pos);
+    size_t n = cubic_bed(box.lx, box.ly, 5, pos);
+    assert_int_equal(gw_cells_build(c, n, pos), GW_OK);
+    touching_queries(c, &box, n, pos);
+    /* every other site emptied (room to move) and the rest dilated as a shake does, then
+     * trials that move spheres between cells and layers */
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+      const double *x = pos + 3 * i;
+      if (i + 2 >= n || (long)(x[0] + x[1] + x[2] - 1.5) % 2 == 0) {
+        memmove(pos + 3 * m, x, 3 * sizeof *pos);
+        pos[3 * m + 2] = 0.5 + 1.3 * (pos[3 * m + 2] - 0.5);
+        m++;
+      }
+    }
+    n = m;
+    assert_int_equal(gw_cells_build(c, n, pos), GW_OK);
+    long accepted = 0;
+    mc_trials(c, &box, n, pos, 0.3, 4000, &accepted);
+    mc_trials(c, &box, n, pos, 1.5, 2000, &accepted); /* long jumps, up and across edges */
+    assert_true(accepted > 300);
+    /* a rebuild of the moved bed answers the same */
+    assert_int_equal(gw_cells_build(c, n, pos), GW_OK);
+    mc_trials(c, &box, n, pos, 0.3, 1000, &accepted);
+    free(pos);
+    gw_cells_free(c);
+  }
 }
 
 /* a hand-made case: four spheres around the corner of a 4 x 4 box */
@@ -488,6 +636,7 @@ int main(void)
       cmocka_unit_test(test_brute_force),
       cmocka_unit_test(test_incremental_from_empty),
       cmocka_unit_test(test_errors),
+      cmocka_unit_test(test_any_closer_beds),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
