@@ -116,14 +116,20 @@ static const gw_cmd_info bulk_cmd = {
     "Per frame: the mean centre height Z, the top surface (highest sphere top), the exact\n"
     "packing fraction of the central zone 0.2Z-1.8Z and the product phi*Z.  With\n"
     "--ensemble, also the mean and standard error over realizations grouped by shake, and\n"
-    "the product normalised by its late-time value (the mean over the last K shakes).",
+    "the product normalised two ways: by its late-time value (the mean over the last K\n"
+    "shakes) and by the value of a uniform bed.",
     "Frame rows: frame,shake,realization,A,branch,ramp,n,Z,top,h0,h1,phi,phiZ.\n"
     "Ensemble rows: shake,A,branch,ramp,count, then NAME_mean,NAME_stderr for Z, top, phi\n"
-    "and phiZ, then product_norm,product_norm_stderr.  An ensemble needs the same N in\n"
+    "and phiZ, then product_norm,product_norm_stderr (<phi Z> / <phi Z>(late)), then\n"
+    "product_uniform,product_uniform_stderr: <phi Z / (N v / (2 Lx Ly))>, v = pi/6, N and\n"
+    "the box of each frame.  A bed of uniform packing fraction phi up to height H has\n"
+    "Z = H/2 and phi H Lx Ly = N v, so its phi Z is N v / (2 Lx Ly) whatever phi is: 1\n"
+    "means the central zone is as dense as a uniform bed of the same height, and unlike\n"
+    "product_norm it does not depend on the late window.  An ensemble needs the same N in\n"
     "every frame; a standard error needs two realizations (else it is left empty).  Frames\n"
     "without a shake number are grouped by their index in the file."};
 
-enum { BULK_Z, BULK_TOP, BULK_PHI, BULK_PHIZ, BULK_A, BULK_NVAR };
+enum { BULK_Z, BULK_TOP, BULK_PHI, BULK_PHIZ, BULK_A, BULK_UNIFORM, BULK_NVAR };
 
 typedef struct bulk_ctx {
   gw_bulk_params par;
@@ -147,6 +153,15 @@ static void bulk_write_row(FILE *fp, const gw_frame *f, long index, const gw_bul
   fputc('\n', fp);
 }
 
+/* phi Z of a bed of uniform packing fraction holding the same spheres in the same box:
+ * phi H A = N v and Z = H / 2 give N v / (2 A), independent of phi and H */
+static double bulk_uniform_phiZ(const gw_bulk *b, double radius)
+{
+  const double pi = 3.14159265358979323846;
+  double v = 4.0 / 3.0 * pi * radius * radius * radius;
+  return (double)b->n * v / (2.0 * b->area);
+}
+
 static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
 {
   bulk_ctx *c = ctx;
@@ -165,7 +180,8 @@ static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
   }
   st = gw_ensemble_require_n(c->ens, f->n, index);
   double x[BULK_NVAR] = {b.Z, b.top, b.phi, b.phiZ,
-                         (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN};
+                         (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN,
+                         b.phiZ / bulk_uniform_phiZ(&b, c->par.radius)};
   const char *tags[GW_ENS_TAGS] = {f->meta.branch, f->meta.ramp};
   return st == GW_OK ? gw_ensemble_add(c->ens, gw_cli_frame_time(f, index), x, tags) : st;
 }
@@ -181,8 +197,9 @@ static gw_status bulk_write_ensemble(const gw_ensemble *e, size_t k, FILE *fp, d
   static const char *const head[] = {
       "shake",      "A",         "branch",   "ramp",       "count",        "Z_mean",
       "Z_stderr",   "top_mean",  "top_stderr", "phi_mean", "phi_stderr",   "phiZ_mean",
-      "phiZ_stderr", "product_norm", "product_norm_stderr"};
-  gw_csv_header(fp, 15, head);
+      "phiZ_stderr", "product_norm", "product_norm_stderr", "product_uniform",
+      "product_uniform_stderr"};
+  gw_csv_header(fp, 17, head);
   for (size_t g = 0; g < e->ngroup; g++) {
     gw_csv_int(fp, e->key[g], 1);
     gw_csv_num(fp, gw_ensemble_mean(e, g, BULK_A), 0);
@@ -199,6 +216,9 @@ static gw_status bulk_write_ensemble(const gw_ensemble *e, size_t k, FILE *fp, d
     double rel = sqrt(pow(se / m, 2) + pow(*lerr / *late, 2));
     gw_csv_num(fp, p, 0);
     gw_csv_num(fp, fabs(p) * rel, 0);
+    // the uniform bed's value is exact, so its error is the mean ratio's own
+    gw_csv_num(fp, gw_ensemble_mean(e, g, BULK_UNIFORM), 0);
+    gw_csv_num(fp, gw_ensemble_stderr(e, g, BULK_UNIFORM), 0);
     fputc('\n', fp);
   }
   return GW_OK;

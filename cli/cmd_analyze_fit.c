@@ -18,8 +18,12 @@ static const gw_cmd_info fit_cmd = {
     "phi_inf - (phi_inf - phi_0) exp(-(t/tau)^beta), with 1-sigma errors (covariance\n"
     "scaled by chi2/dof), reduced chi2, AICc, BIC and Akaike weights.",
     "Rows whose x, y (or sigma) are empty are left out.  A law that does not converge is\n"
-    "reported in the JSON with converged=false and the reason; the command fails only if\n"
-    "no law could be fitted."};
+    "reported in the JSON with converged=false and the reason; the command fails (exit 1,\n"
+    "no output) only if no law could be fitted.  With --allow-no-fit that is a result, not\n"
+    "a failure: the JSON is written with \"converged\": false at the top, each law's\n"
+    "reason, \"preferred\": null, the curves' columns empty, one warning line on stderr\n"
+    "and exit 0 (granwave figure fits this way).  \"converged\" at the top is true when\n"
+    "at least one law converged."};
 
 /* x, y and sigma of the usable rows */
 typedef struct fit_data {
@@ -153,23 +157,40 @@ static gw_status fit_write_curve(const char *path, const fit_data *d, int nlaw,
   return gw_afile_commit(&af);
 }
 
+/* one warning line for a table no law fits (--allow-no-fit): every law's reason */
+static void fit_warn_none(gw_opt *opts, int nlaw, char why[][512])
+{
+  fprintf(stderr, "granwave analyze fit: warning: %s: no law converged (", gw_cli_str(opts, "in"));
+  for (int k = 0; k < nlaw; k++) {
+    fprintf(stderr, "%s%s", k ? "; " : "", why[k]);
+  }
+  fprintf(stderr, "); writing converged=false to %s\n", gw_cli_str(opts, "out"));
+}
+
 /* fit every law, report each, and write the JSON (and curves) */
 static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law *laws)
 {
   gw_law_fit fits[2];
   gw_status sts[2];
   char why[2][512];
-  int nok = 0;
+  int nok = 0, allow = gw_cli_flag(opts, "allow-no-fit");
   for (int k = 0; k < nlaw; k++) {
     sts[k] = gw_law_fit_run(laws[k], d->n, d->t, d->y, d->s, &fits[k]);
     snprintf(why[k], sizeof why[k], "%s", sts[k] == GW_OK ? "" : gw_error_message());
     nok += sts[k] == GW_OK;
+  }
+  // with --allow-no-fit a table no law fits is one warning line, not a line per law
+  for (int k = 0; k < nlaw && !(allow && nok == 0); k++) {
     if (sts[k] != GW_OK) {
       fprintf(stderr, "granwave analyze fit: %s\n", why[k]);
     }
   }
+  if (nok == 0 && !allow) {
+    return gw_error(sts[0], "%s: no law could be fitted: %s (--allow-no-fit writes the "
+                    "JSON with converged=false)", gw_cli_str(opts, "in"), why[0]);
+  }
   if (nok == 0) {
-    return gw_error(sts[0], "no law could be fitted: %s", why[0]);
+    fit_warn_none(opts, nlaw, why);
   }
   // Akaike weights over the laws that converged
   gw_law_fit okfits[2];
@@ -179,7 +200,9 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
       okfits[j++] = fits[k];
     }
   }
-  gw_law_akaike_weights(nok, okfits, w);
+  if (nok > 0) {
+    gw_law_akaike_weights(nok, okfits, w);
+  }
   for (int k = 0, j = 0; k < nlaw; k++) {
     wk[k] = sts[k] == GW_OK ? w[j++] : NAN;
   }
@@ -192,13 +215,18 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
     cJSON_AddStringToObject(o, "sigma", gw_cli_str(opts, "sigma"));
   }
   cJSON_AddNumberToObject(o, "points", (double)d->n);
+  cJSON_AddBoolToObject(o, "converged", nok > 0);
   cJSON *arr = cJSON_AddArrayToObject(o, "fits");
   int best = -1;
   for (int k = 0; k < nlaw; k++) {
     cJSON_AddItemToArray(arr, fit_json_law(laws[k], sts[k], why[k], &fits[k], wk[k]));
     best = sts[k] == GW_OK && (best < 0 || wk[k] > wk[best]) ? k : best;
   }
-  cJSON_AddStringToObject(o, "preferred", gw_law_name(laws[best]));
+  if (best >= 0) {
+    cJSON_AddStringToObject(o, "preferred", gw_law_name(laws[best]));
+  } else {
+    cJSON_AddNullToObject(o, "preferred");
+  }
   gw_status st = gw_cli_write_json(gw_cli_str(opts, "out"), o);
   cJSON_Delete(o);
   const char *curve = gw_cli_str(opts, "curve");
@@ -219,6 +247,7 @@ int gw_cmd_analyze_fit_main(int argc, char **argv)
                    {"tmin", 0, "T", NULL, "use rows with t >= T", NULL},
                    {"tmax", 0, "T", NULL, "use rows with t <= T", NULL},
                    {"curve", 0, "FILE", NULL, "also write the fitted curves as CSV", NULL},
+                   {"allow-no-fit", 0, NULL, NULL, "no law converging is a result: write converged=false, exit 0", NULL},
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, nlaw, rc = gw_cli_parse(&fit_cmd, opts, argc, argv, &npos, pos);

@@ -216,6 +216,9 @@ static int add_fig13_results(fig_ctx *c)
     fig_arg(s, "--out=%s/fit-A%s.json", dir, a);
     fig_arg(s, "--sigma=phi_stderr");
     fig_arg(s, "--curve=%s/fit-A%s-curve.csv", dir, a);
+    // a law that does not converge on a small or short run is a result to record
+    // (converged=false and why, checked by check_figure.py), not a reason to stop
+    fig_arg(s, "--allow-no-fit");
     fig_in(s, "%s/ens-A%s.csv", dir, a);
     fig_out(s, "%s/fit-A%s.json", dir, a);
   }

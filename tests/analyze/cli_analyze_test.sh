@@ -147,8 +147,59 @@ print('shake,phi_mean')
 for t in range(50): print('%d,0.58' % t)" >flat.csv
 expect 1 "fit of data with no relaxation" "$G" analyze fit --in flat.csv -o f.json
 has_msg "non-converging fit is reported" "not determined\|did not converge"
+absent "no JSON after a fit that did not converge" f.json
+# --allow-no-fit: the same table is a recorded result: JSON with converged=false and each
+# law's reason, empty curve columns, one warning line, exit 0
+expect 0 "fit --allow-no-fit of data with no relaxation" "$G" analyze fit --in flat.csv -o f.json --curve fc.csv --allow-no-fit
+has_msg "--allow-no-fit warns" "warning: flat.csv: no law converged"
+[ "$(wc -l <"$T/err")" -eq 1 ] && ok "--allow-no-fit warns in one line" || bad "--allow-no-fit warns in one line ($(cat "$T/err"))"
+"$PY" - <<'PY' && ok "--allow-no-fit JSON says converged=false and why" || bad "--allow-no-fit JSON says converged=false and why"
+import csv, json
+d = json.load(open("f.json"))
+assert d["converged"] is False and d["preferred"] is None, d
+assert [f["law"] for f in d["fits"]] == ["knight", "kww"]
+assert all(f["converged"] is False and f["error"] for f in d["fits"]), d["fits"]
+rows = list(csv.DictReader(open("fc.csv")))
+assert len(rows) == 50 and all(r["knight"] == "" and r["kww"] == "" for r in rows)
+PY
+expect 0 "fit --allow-no-fit of data that fits" "$G" analyze fit --in ens.csv --sigma phi_stderr -o fit2.json --allow-no-fit
+"$PY" -c "import json; d = json.load(open('fit2.json')); assert d['converged'] is True and d['preferred']" \
+  && ok "--allow-no-fit changes nothing when a law converges" || bad "--allow-no-fit changes nothing when a law converges"
 expect 1 "fit of a missing column" "$G" analyze fit --in ens.csv --y nope -o f.json
 has_msg "missing column message" 'no column "nope"'
+
+# product_uniform = <phi Z / (N v / (2 Lx Ly))>, by hand on two simple-cubic stacks of 64
+# spheres (one per realization, shakes 0 and 1).  r0: 4 layers of 4 x 4 in a 4 x 4 box,
+# Z = 2, zone [0.4, 3.6]: 3 whole periods plus two caps 0.1 deep, phi Z / (pi/3) = 1.03.
+# r1: 2 layers of 4 x 8 in a 4 x 8 box, Z = 1, zone [0.2, 1.8]: one period plus two caps
+# 0.3 deep, phi Z / (pi/6) = 1.12.  Mean 1.075, standard error |1.12 - 1.03| / 2 = 0.045.
+"$PY" - <<'PY' >stack.xyz
+for r, (ly, nl) in enumerate(((4, 4), (8, 2))):
+    for t in (0, 1):
+        print(64)
+        print('Lattice="4 0 0 0 %d 0 0 0 10" Properties=species:S:1:pos:R:3 pbc="T T F" '
+              'shake=%d realization=%d' % (ly, t, r))
+        for k in range(nl):
+            for i in range(4):
+                for j in range(ly):
+                    print("S %g %g %g" % (i + 0.5, j + 0.5, k + 0.5))
+PY
+expect 0 "bulk --ensemble of two stacks" "$G" analyze bulk stack.xyz -o stack.csv --ensemble stack-ens.csv --late 1 -q
+"$PY" - <<'PY' && ok "product_uniform of the stacks by hand" || bad "product_uniform of the stacks by hand"
+import csv
+rows = list(csv.DictReader(open("stack-ens.csv")))
+assert len(rows) == 2, rows
+for r in rows:
+    assert abs(float(r["product_uniform"]) - 1.075) < 1e-12, r["product_uniform"]
+    assert abs(float(r["product_uniform_stderr"]) - 0.045) < 1e-12, r["product_uniform_stderr"]
+PY
+"$PY" - <<'PY' && ok "product_uniform of the planted front is phiZ_mean over N v / (2 Lx Ly)" || bad "product_uniform of the planted front"
+import csv, math
+u = 1300 * math.pi / 6 / (2 * 10.0 * 8.660254)
+for r in csv.DictReader(open("ens.csv")):
+    assert abs(float(r["product_uniform"]) - float(r["phiZ_mean"]) / u) < 1e-12
+    assert abs(float(r["product_uniform_stderr"]) - float(r["phiZ_stderr"]) / u) < 1e-12
+PY
 
 echo "$fails failure(s)"
 [ "$fails" -eq 0 ]
