@@ -32,15 +32,20 @@ static const gw_cmd_info cmd = {
     "          normalised product (fig1.png, fig2.png, fig3.png), compaction-law fits\n"
     "  fig4    the annealed run 0.05 -> 1 -> 0.05 -> 1: phi against A (fig4.png from the\n"
     "          ensemble, fig4-single.png from the one realization Fig. 5 shows)\n"
-    "  fig5    the Fig. 5 strips (render strip --scene samples/fig5/*.ini), with the\n"
-    "          fig4 realization and its structure classes; and its Fig. 4 curve\n"
-    "  front   the consolidation front and the crystalline front against shake, and the\n"
-    "          consolidation-wave model against the simulation\n"
+    "  fig5    the Fig. 5 strips (render strip --scene samples/fig5/*.ini: height.png,\n"
+    "          class.png, psi6.png), with the fig4 realization, its structure classes and\n"
+    "          its in-layer order psi6; and its Fig. 4 curve\n"
+    "  front   the consolidation front and the crystalline front against shake, the\n"
+    "          layer-resolved order of the anneal (front/order-layers.csv, the ordered\n"
+    "          front per frame in order-summary.csv and order.json, ordered-front.png),\n"
+    "          and the consolidation-wave model against the simulation\n"
     "  all     every one of the above\n"
     "Outputs go to DIR/NAME/ (fig5 also uses DIR/fig4/).  A stage whose command and\n"
     "inputs (size and mtime) match its stamp in DIR/NAME/.stamps/ and whose outputs exist\n"
     "is reused.  Parameters: SAMPLES/NAME/params.ini, section [full] or [small], over\n"
-    "built-in defaults of the same values.  Progress goes to stderr.\n"
+    "built-in defaults of the same values.  Progress goes to stderr.  A compaction fit\n"
+    "that does not converge is recorded (fit-A*.json with converged=false and why, one\n"
+    "warning line), not a failed stage.\n"
     "Exit status: 0 success, 1 runtime error (a stage failed), 2 usage error."};
 
 /* what a pipeline builder needs */
@@ -331,6 +336,38 @@ static int add_fig4_order(fig_ctx *c)
   return 0;
 }
 
+/* layer-resolved order of realization 0 on layers cut at the minima of the centre-height
+ * profile: per-sphere psi6/psi4 (fig4/anneal-psi.xyz, the Fig. 5 psi6 strip), the per-layer
+ * table and the ordered front per frame (front/order-*.csv, speeds in front/order.json).
+ * A stage of its own because psi6 needs physical layers: in the 1-diameter slabs of the
+ * class stage a slab can hold two close-packed layers and psi6 cancels (docs/ORDER.md). */
+static int add_layer_order(fig_ctx *c)
+{
+  char d4[600], df[600];
+  snprintf(d4, sizeof d4, D4, c->out);
+  snprintf(df, sizeof df, "%s/front", c->out);
+  fig_stage *s = stage(c, "front: layer-resolved order", df, gw_cmd_analyze_main, "analyze");
+  if (!s) {
+    return -1;
+  }
+  fig_arg(s, "order");
+  fig_arg(s, "--in=%s/anneal.xyz", d4);
+  fig_arg(s, "--fields=%s", fig_param(&c->pf, "layer_fields"));
+  fig_arg(s, "--layer-cut=%s", fig_param(&c->pf, "layer_cut"));
+  fig_arg(s, "--speed-window=%s", fig_param(&c->pf, "speed_window"));
+  fig_arg(s, "--xyz-out=%s/anneal-psi.xyz", d4);
+  fig_arg(s, "--layers=%s/order-layers.csv", df);
+  fig_arg(s, "--summary=%s/order-summary.csv", df);
+  fig_arg(s, "--json=%s/order.json", df);
+  quiet_arg(c, s);
+  fig_in(s, "%s/anneal.xyz", d4);
+  fig_out(s, "%s/anneal-psi.xyz", d4);
+  fig_out(s, "%s/order-layers.csv", df);
+  fig_out(s, "%s/order-summary.csv", df);
+  fig_out(s, "%s/order.json", df);
+  return 0;
+}
+
 /* -------------------------------------------------------------------- fig5 */
 
 /* one strip: the sample's scene when it points at our trajectory, else a rewritten copy */
@@ -494,6 +531,18 @@ static int add_front_curves(fig_ctx *c, const char *df)
   for (int k = 0; k < 3; k++) {
     table(s, d4, "order-summary", "");
   }
+  // the ordered front and the count of ordered layers under it: the count is always
+  // finite, so the figure is drawn (a flat 0) even when no frame has a front
+  if (!(s = xy_plot(c, df, "ordered-front.png", "ordered_h,ordered_layers", "ordered_h_err,",
+                    "ordered front height,ordered layers from the base"))) {
+    return -1;
+  }
+  fig_arg(s, "--ylabel=height (diameters) / layers");
+  fig_arg(s, "--title=annealed run, realization 0: the ordered front");
+  fig_arg(s, "--legend=tl");
+  for (int k = 0; k < 2; k++) {
+    table(s, df, "order-summary", "");
+  }
   return 0;
 }
 
@@ -553,12 +602,13 @@ static int build(fig_ctx *c, const char *name)
     if (!all) {
       rc = rc || add_fig4_single(c);
     }
-    rc = rc || add_fig4_order(c) || add_strip(c, "height", "anneal.xyz") ||
-         add_strip(c, "class", "anneal-classes.xyz");
+    rc = rc || add_fig4_order(c) || add_layer_order(c) || add_strip(c, "height", "anneal.xyz") ||
+         add_strip(c, "class", "anneal-classes.xyz") || add_strip(c, "psi6", "anneal-psi.xyz");
   }
   if (all || !strcmp(name, "front")) {
     if (!all) {
-      rc = rc || add_fig13_sim(c) || add_fig4_single(c) || add_fig4_order(c);
+      rc = rc || add_fig13_sim(c) || add_fig4_single(c) || add_fig4_order(c) ||
+           add_layer_order(c);
     }
     const char *amps = fig_param(&c->p13, "amplitudes");
     char a[64];

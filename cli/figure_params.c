@@ -45,6 +45,8 @@ static const fig_default defaults[] = {
     {"front", "min_signif", "5", "3"}, /* small beds and ensembles: weaker steps */
     {"front", "order_fields", "q6,class", "q6,class"},
     {"front", "order_dz", "1", "1"},
+    {"front", "layer_fields", "psi6,psi4", "psi6,psi4"},
+    {"front", "layer_cut", "auto", "auto"},
 };
 
 /* what the INI handler needs */
