@@ -20,7 +20,7 @@
 
 #include "gw_core.h"
 
-#if defined(__SSE__)
+#if defined(__SSE__) && !defined(GW_NO_SSE) /* GW_NO_SSE: the portable loop, for testing */
 #include <xmmintrin.h>
 #endif
 
@@ -819,7 +819,7 @@ static int rquery_setup(const gw_cells *c, const double p[3], double r, size_t s
 static unsigned slots_near(const gw_slots *r, const float qx[4], const float qy[4],
                            const float qz[4], const float hi4[4], float d2[GW_SLOTS])
 {
-#if defined(__SSE__) && GW_SLOTS == 4
+#if defined(__SSE__) && !defined(GW_NO_SSE) && GW_SLOTS == 4
   __m128 dx = _mm_sub_ps(_mm_load_ps(r->x), _mm_load_ps(qx));
   __m128 dy = _mm_sub_ps(_mm_load_ps(r->y), _mm_load_ps(qy));
   __m128 dz = _mm_sub_ps(_mm_load_ps(r->z), _mm_load_ps(qz));
