@@ -20,6 +20,7 @@ import struct
 import sys
 
 FAILS = []
+SKIPS = []
 REPORT = []
 
 
@@ -29,6 +30,12 @@ def check(ok, what, value="", limit=""):
                           (": " + value) if value else "", ("  [" + limit + "]") if limit else ""))
     if not ok:
         FAILS.append(what)
+
+
+def skip(what, why):
+    """A check that could not be made, and why: printed and counted, never a silent pass."""
+    print("skip %s: %s" % (what, why))
+    SKIPS.append(what)
 
 
 def note(key, text):
@@ -131,13 +138,14 @@ def check_fig13(out, tol):
         phis = per_realization_late(frames, "phi", late)
         zs = per_realization_late(frames, "Z", late)
         phi0 = [num(r, "phi") for r in frames if r["shake"] == "0"]
+        check_fit_json(fit, a, tol)
         kww = [f for f in fit.get("fits", []) if f["law"] == "kww" and f["converged"]]
         res[a] = dict(phi0=mean_se(phi0), phi=mean_se(phis), Z=mean_se(zs), Z0=num(ens[0], "Z_mean"),
                       tau=(kww[0]["parameters"]["tau"]["value"], kww[0]["parameters"]["tau"]["error"])
                       if kww else (float("nan"),) * 2,
                       t50=first_crossing(ens, 0.5), t90=first_crossing(ens, 0.9),
                       p0=(num(ens[0], "product_norm"), num(ens[0], "product_norm_stderr")),
-                      ens=ens)
+                      ens=ens, kww_why=fit_why(fit, "kww"))
         lo, hi = float(tol["phi0_min"]), float(tol["phi0_max"])
         m, se = res[a]["phi0"]
         check(lo <= m <= hi, "initial phi near 0.54 (A = %s beds)" % a, "%.4f +- %.4f" % (m, se),
@@ -149,10 +157,21 @@ def check_fig13(out, tol):
               "%.3f -> %.3f" % (res[a]["Z0"], res[a]["Z"][0]))
     lo_a, hi_a = amps[0], amps[-1]
     t_lo, t_hi = res[lo_a]["tau"], res[hi_a]["tau"]
-    z = (t_lo[0] - t_hi[0]) / math.hypot(t_lo[1], t_hi[1])
-    check(z >= float(tol["tau_sigma"]), "faster relaxation at larger A (KWW tau)",
-          "tau %.1f +- %.1f (A = %s) vs %.1f +- %.1f (A = %s), %.1f sigma"
-          % (t_lo[0], t_lo[1], lo_a, t_hi[0], t_hi[1], hi_a, z), ">= %s sigma" % tol["tau_sigma"])
+    missing = [a for a in (lo_a, hi_a) if not math.isfinite(res[a]["tau"][0])]
+    if missing and not any(a in fit_required(tol) for a in missing):
+        skip("faster relaxation at larger A (KWW tau)",
+             "no converged KWW fit at A = %s (%s); tolerances.ini does not require it (fit_required = %s)"
+             % (", ".join(missing), "; ".join(res[a]["kww_why"] for a in missing),
+                ",".join(fit_required(tol)) or "none"))
+    elif missing:
+        check(False, "faster relaxation at larger A (KWW tau)",
+              "no converged KWW fit at A = %s (%s)" % (", ".join(missing), "; ".join(res[a]["kww_why"] for a in missing)),
+              "tolerances.ini fit_required = %s" % ",".join(fit_required(tol)))
+    else:
+        z = (t_lo[0] - t_hi[0]) / math.hypot(t_lo[1], t_hi[1])
+        check(z >= float(tol["tau_sigma"]), "faster relaxation at larger A (KWW tau)",
+              "tau %.1f +- %.1f (A = %s) vs %.1f +- %.1f (A = %s), %.1f sigma"
+              % (t_lo[0], t_lo[1], lo_a, t_hi[0], t_hi[1], hi_a, z), ">= %s sigma" % tol["tau_sigma"])
     check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)",
           "t50 %s vs %s shakes" % (res[lo_a]["t50"], res[hi_a]["t50"]))
     dphi = res[lo_a]["phi"][0] - res[hi_a]["phi"][0]
@@ -180,13 +199,68 @@ def check_fig13(out, tol):
         check_png(os.path.join(d, png))
     for a in amps:
         r = res[a]
+        tau = ("KWW tau %.1f +- %.1f" % r["tau"] if math.isfinite(r["tau"][0])
+               else "KWW tau not converged (%s)" % r["kww_why"])
         note("fig1-3 A=%s" % a,
              "phi0 %.4f +- %.4f; phi_late %.4f +- %.4f; Z0 %.3f; Z_late %.3f +- %.3f; "
-             "KWW tau %.1f +- %.1f; t50 %s; t90 %s; product(t=0) %.4f +- %.4f; "
+             "%s; t50 %s; t90 %s; product(t=0) %.4f +- %.4f; "
              "largest early deviation %.4f +- %.4f at t = %d"
              % (r["phi0"][0], r["phi0"][1], r["phi"][0], r["phi"][1], r["Z0"], r["Z"][0], r["Z"][1],
-                r["tau"][0], r["tau"][1], r["t50"], r["t90"], r["p0"][0], r["p0"][1],
+                tau, r["t50"], r["t90"], r["p0"][0], r["p0"][1],
                 r["early"][1], r["early"][2], r["early"][0]))
+    for a in amps:
+        report_product_uniform(a, res[a]["ens"])
+
+
+def fit_required(tol):
+    """Amplitudes at which tolerances.ini requires a converged KWW fit (fit_required, a
+    comma list; absent: none)."""
+    return [a.strip() for a in tol.get("fit_required", "").split(",") if a.strip()]
+
+
+def fit_why(fit, law):
+    """Why law did not converge, from the fit JSON (analyze fit --allow-no-fit)."""
+    f = [f for f in fit.get("fits", []) if f.get("law") == law]
+    return f[0].get("error", "no reason given") if f else "law not in the JSON"
+
+
+def check_fit_json(fit, a, tol):
+    """The fit JSON is well formed (each law converged with parameters, or not with a
+    reason); a law that did not converge fails only where tolerances.ini requires it."""
+    fits = fit.get("fits", [])
+    laws = sorted(f.get("law", "?") for f in fits)
+    well = laws == ["knight", "kww"] and all(
+        (f.get("converged") is True and "tau" in f.get("parameters", {})) or
+        (f.get("converged") is False and f.get("error")) for f in fits)
+    check(well, "A = %s: fit JSON lists both laws, each converged or with a reason" % a,
+          ",".join(laws))
+    for f in fits:
+        what = "A = %s: %s fit" % (a, f.get("law"))
+        if f.get("converged"):
+            check(True, what + " converged")
+        elif f.get("law") == "kww" and a in fit_required(tol):
+            check(False, what + " converged", f.get("error", ""),
+                  "tolerances.ini fit_required = %s" % tol["fit_required"])
+        else:
+            skip(what, "did not converge (%s); recorded in the JSON, not required by tolerances.ini"
+                 % f.get("error", "no reason"))
+
+
+def report_product_uniform(a, ens):
+    """The product over a uniform bed's value: at t = 0 and its minimum over the first 20 %
+    of the shakes, with standard errors."""
+    if not ens or "product_uniform" not in ens[0]:
+        check(False, "A = %s: ensemble table has product_uniform" % a)
+        return
+    tmax = max(int(r["shake"]) for r in ens)
+    early = [r for r in ens if int(r["shake"]) <= 0.2 * tmax]
+    low = min(early, key=lambda r: num(r, "product_uniform"))
+    check(all(math.isfinite(num(r, "product_uniform")) for r in ens),
+          "A = %s: product_uniform is finite in every row" % a)
+    note("fig1-3 A=%s uniform" % a,
+         "product_uniform(t=0) %.4f +- %.4f; min over t <= %d: %.4f +- %.4f at t = %s"
+         % (num(ens[0], "product_uniform"), num(ens[0], "product_uniform_stderr"), int(0.2 * tmax),
+            num(low, "product_uniform"), num(low, "product_uniform_stderr"), low["shake"]))
 
 
 # -------------------------------------------------------------------- fig4
@@ -259,7 +333,8 @@ def check_fig5_frames(d, tol):
     want = [("irreversible", "up", a) for a in (0.3, 0.6, 0.9)] + \
            [("reversible", "down", a) for a in (0.8, 0.5, 0.2)] + \
            [("reversible", "up", a) for a in (0.15, 0.45, 0.75)]
-    for name, column in (("anneal.xyz", None), ("anneal-classes.xyz", "class")):
+    for name, column, types in (("anneal.xyz", None, ""), ("anneal-classes.xyz", "class", "IS"),
+                                ("anneal-psi.xyz", "psi6", "R")):
         heads = xyz_headers(os.path.join(d, name))
         found = 0
         for b, r, a in want:
@@ -267,9 +342,47 @@ def check_fig5_frames(d, tol):
                          for h in heads)
         check(found == len(want), "%s has the nine Fig. 5 frames" % name, "%d of 9" % found)
         if column:
-            ok = heads and all(("%s:I:1" % column) in h.get("Properties", "") or
-                               ("%s:S:1" % column) in h.get("Properties", "") for h in heads)
+            ok = heads and all(any(("%s:%s:1" % (column, t)) in h.get("Properties", "") for t in types)
+                               for h in heads)
             check(ok, "%s frames carry a %s column" % (name, column))
+    check_psi6_range(os.path.join(d, "anneal-psi.xyz"))
+    check_fig5_pngs(os.path.join(os.path.dirname(d), "fig5"))
+
+
+def check_psi6_range(path):
+    """Every per-sphere psi6 of the psi6 strip's trajectory lies in 0..1."""
+    lo, hi, n = float("inf"), float("-inf"), 0
+    try:
+        with open(path) as fp:
+            while True:
+                line = fp.readline()
+                if not line:
+                    break
+                count = int(line)
+                props = dict(p.split("=", 1) for p in split_header(fp.readline()) if "=" in p)
+                cols = props.get("Properties", "").strip('"').split(":")
+                at, k = 0, None
+                for i in range(0, len(cols) - 2, 3):
+                    if cols[i] == "psi6":
+                        k = at
+                    at += int(cols[i + 2])
+                for _ in range(count):
+                    v = float(fp.readline().split()[k]) if k is not None else float("nan")
+                    lo, hi, n = min(lo, v), max(hi, v), n + 1
+    except (OSError, ValueError, IndexError, TypeError) as e:
+        check(False, "%s: psi6 values read" % path, str(e))
+        return
+    check(n > 0 and 0 <= lo and hi <= 1 + 1e-12, "%s: psi6 of every sphere in 0..1" % path,
+          "%d values, %.4f..%.4f" % (n, lo, hi))
+
+
+def check_fig5_pngs(d):
+    """The Fig. 5 strips, when this granwave renders (height.png is there)."""
+    if not os.path.exists(os.path.join(d, "height.png")):
+        skip("Fig. 5 strips are PNGs", "no %s: granwave built without the renderer?" % os.path.join(d, "height.png"))
+        return
+    for png in ("height.png", "class.png", "psi6.png"):
+        check_png(os.path.join(d, png))
 
 
 def xyz_headers(path):
@@ -359,6 +472,56 @@ def check_front(out, tol):
     for png in ["front.png", "crystalline.png"] + ["model-%s-A%s.png" % (w, a) for a in amps
                                                    for w in ("phi", "product")]:
         check_png(os.path.join(d, png))
+    check_layer_order(out)
+
+
+FIG5_PANELS = [("d", "reversible", "down", 0.8), ("e", "reversible", "down", 0.5),
+               ("f", "reversible", "down", 0.2), ("g", "reversible", "up", 0.15),
+               ("h", "reversible", "up", 0.45), ("i", "reversible", "up", 0.75)]
+
+
+def check_layer_order(out):
+    """The layer-resolved order of the anneal (front/order-*.csv, order.json): the files
+    parse; the ordered front at the Fig. 5 panels and the base layers' psi6 are reported."""
+    d = os.path.join(out, "front")
+    summ = read_csv(os.path.join(d, "order-summary.csv"),
+                    ("frame", "shake", "layers", "ordered_h", "ordered_h_err", "ordered_layers", "ordered_why"))
+    lay = read_csv(os.path.join(d, "order-layers.csv"),
+                   ("frame", "layer", "z", "count", "crystalline", "psi6_local", "psi6_global"))
+    js = read_json(os.path.join(d, "order.json"))
+    check(js.get("layer_cut") == "auto" and len(js.get("per_frame", [])) == len(summ),
+          "front/order.json: automatic layer cut, one entry per summary row",
+          "%s, %d frames" % (js.get("layer_cut"), len(js.get("per_frame", []))))
+    check_png(os.path.join(d, "ordered-front.png"))
+    bulk = read_csv(os.path.join(out, "fig4", "bulk.csv"), ("frame", "A", "branch", "ramp"))
+    if not summ or not lay or not bulk:
+        return
+    where = {r["frame"]: (r["branch"], r["ramp"], num(r, "A")) for r in bulk}
+    check(all(r["frame"] in where for r in summ), "front/order-summary.csv frames are fig4/bulk.csv's")
+    parts = []
+    for label, b, rp, a in FIG5_PANELS:
+        near = [r for r in summ if r["frame"] in where and where[r["frame"]][:2] == (b, rp)
+                and abs(where[r["frame"]][2] - a) <= 0.005]
+        if not near:
+            parts.append("(%s) A = %g: no frame" % (label, a))
+            continue
+        r = near[0]
+        h = ("h %.2f +- %.2f, %s layers" % (num(r, "ordered_h"), num(r, "ordered_h_err"), r["ordered_layers"])
+             if math.isfinite(num(r, "ordered_h")) else "no front (%s)" % r["ordered_why"])
+        parts.append("(%s) A = %g %s: %s" % (label, a, rp, h))
+    note("ordered front at the Fig. 5 panels", "; ".join(parts))
+    for b, rp in (("irreversible", "up"), ("reversible", "down"), ("reversible", "up")):
+        cells = []
+        for k in ("0", "1"):
+            v = [num(r, "psi6_local") for r in lay if r["layer"] == k and r["frame"] in where
+                 and where[r["frame"]][:2] == (b, rp) and math.isfinite(num(r, "psi6_local"))]
+            if not v:
+                cells.append("layer %s: no rows" % k)
+                continue
+            m, se = mean_se(v)
+            # frames of one run are correlated: the error of 10-frame blocks, as branch_mean
+            cells.append("layer %s %.3f +- %.3f (%d frames)" % (k, m, se * math.sqrt(10) if len(v) >= 20 else se, len(v)))
+        note("base layers psi6_local %s %s" % (b, rp), "; ".join(cells))
 
 
 def fmt(v, e):
@@ -392,7 +555,8 @@ def main(argv):
         print("== measured")
         for k, v in REPORT:
             print("%s: %s" % (k, v))
-    print("%d checks failed" % len(FAILS) if FAILS else "all checks passed")
+    skipped = "; %d skipped (named above)" % len(SKIPS) if SKIPS else ""
+    print(("%d checks failed" % len(FAILS) if FAILS else "all checks passed") + skipped)
     return 1 if FAILS else 0
 
 

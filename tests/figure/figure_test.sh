@@ -46,7 +46,7 @@ cp "$T/err.txt" "$T/first.txt"
 n_run=$(grep -c ': running$' "$T/first.txt")
 [ "$n_run" -ge 25 ] || bad "only $n_run stages ran"
 if "$G" render --help >/dev/null 2>&1; then
-  for png in height class; do
+  for png in height class psi6; do
     [ -s "$O/fig5/$png.png" ] || bad "render is built but $O/fig5/$png.png is missing"
   done
 else
@@ -58,6 +58,9 @@ fi
 "$PY" "$SRC/tests/figure/check_figure.py" "$O" "$SRC/samples" small --report >"$T/check.txt" 2>&1 ||
   { bad "check_figure.py"; grep -v '^ok ' "$T/check.txt"; }
 grep -c '^ok ' "$T/check.txt" | sed 's/^/checks passed: /'
+# checks that could not be made (e.g. a compaction fit that did not converge and that
+# tolerances.ini does not require) are named, never passed in silence
+grep '^skip ' "$T/check.txt"
 
 # a second run reuses every stage and leaves the outputs alone
 ls -l --time-style=full-iso "$O"/*/ >"$T/ls1.txt"
