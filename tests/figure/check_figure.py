@@ -6,7 +6,9 @@ usage: check_figure.py OUT SAMPLES SIZE [--report]
 OUT is the figure output root (OUT/fig1-3, OUT/fig4, OUT/front), SAMPLES the samples
 folder (its NAME/tolerances.ini give the limits), SIZE "small" or "full" (the section of
 tolerances.ini to use).  Every check prints one line, "ok" or "FAIL", with the measured
-value and the limit; the exit status is 1 when any check failed, 2 on a usage error.
+value and the limit, or "skip" with the reason it could not be made (a compaction fit that
+did not converge; such a check FAILs instead where tolerances.ini lists the amplitude in
+fit_required = LIST); the exit status is 1 when any check failed, 2 on a usage error.
 With --report the measured numbers are also printed as a table for docs/RESULTS.md.
 
 Only the standard library is used (no numpy), so the system python3 runs it.
