@@ -42,10 +42,10 @@ static const gw_cmd_info cmd = {
     "  all     every one of the above\n"
     "Outputs go to DIR/NAME/ (fig5 also uses DIR/fig4/ and DIR/front/).  A stage whose\n"
     "command and inputs (size and mtime) match its stamp in DIR/NAME/.stamps/ and whose\n"
-    "outputs exist is reused.  Parameters: SAMPLES/NAME/params.ini, section [full] or [small], over\n"
-    "built-in defaults of the same values.  Progress goes to stderr.  A compaction fit\n"
-    "that does not converge is recorded (fit-A*.json with converged=false and why, one\n"
-    "warning line), not a failed stage.\n"
+    "outputs exist is reused.  Parameters: SAMPLES/NAME/params.ini, section [full] or\n"
+    "[small], over built-in defaults of the same values.  Progress goes to stderr.  A\n"
+    "compaction fit that does not converge is recorded (fit-A*.json with converged=false\n"
+    "and why, one warning line), not a failed stage.\n"
     "Exit status: 0 success, 1 runtime error (a stage failed), 2 usage error."};
 
 /* what a pipeline builder needs */
