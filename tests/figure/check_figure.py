@@ -174,8 +174,12 @@ def check_fig13(out, tol):
         check(z >= float(tol["tau_sigma"]), "faster relaxation at larger A (KWW tau)",
               "tau %.1f +- %.1f (A = %s) vs %.1f +- %.1f (A = %s), %.1f sigma"
               % (t_lo[0], t_lo[1], lo_a, t_hi[0], t_hi[1], hi_a, z), ">= %s sigma" % tol["tau_sigma"])
-    check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)",
-          "t50 %s vs %s shakes" % (res[lo_a]["t50"], res[hi_a]["t50"]))
+    t50 = "t50 %s vs %s shakes" % (res[lo_a]["t50"], res[hi_a]["t50"])
+    if tol.get("half_rise_required", "1").strip() == "0":
+        skip("faster relaxation at larger A (half rise)",
+             t50 + "; tolerances.ini half_rise_required = 0 (see its comment)")
+    else:
+        check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)", t50)
     dphi = res[lo_a]["phi"][0] - res[hi_a]["phi"][0]
     sphi = math.hypot(res[lo_a]["phi"][1], res[hi_a]["phi"][1])
     check(dphi / sphi >= float(tol["phi_order_sigma"]), "more compaction at small A",
