@@ -169,6 +169,13 @@ def check_fig13(out, tol):
         check(False, "faster relaxation at larger A (KWW tau)",
               "no converged KWW fit at A = %s (%s)" % (", ".join(missing), "; ".join(res[a]["kww_why"] for a in missing)),
               "tolerances.ini fit_required = %s" % ",".join(fit_required(tol)))
+    elif any(not (t[1] < t[0]) for t in (t_lo, t_hi)):
+        # a converged fit whose tau is larger than its error says nothing about tau: a
+        # two-stage rise (fast settling, then the slow ordering of the base) fitted with
+        # one stretched exponential drives beta to ~0.2 and tau off to infinity
+        skip("faster relaxation at larger A (KWW tau)",
+             "tau unconstrained: %.3g +- %.3g (A = %s), %.3g +- %.3g (A = %s); the half-rise and "
+             "90 %% times below compare the relaxation instead" % (t_lo[0], t_lo[1], lo_a, t_hi[0], t_hi[1], hi_a))
     else:
         z = (t_lo[0] - t_hi[0]) / math.hypot(t_lo[1], t_hi[1])
         check(z >= float(tol["tau_sigma"]), "faster relaxation at larger A (KWW tau)",
@@ -180,6 +187,8 @@ def check_fig13(out, tol):
              t50 + "; tolerances.ini half_rise_required = 0 (see its comment)")
     else:
         check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)", t50)
+        check(res[hi_a]["t90"] < res[lo_a]["t90"], "faster relaxation at larger A (90 % of the rise)",
+              "t90 %s vs %s shakes" % (res[lo_a]["t90"], res[hi_a]["t90"]))
     dphi = res[lo_a]["phi"][0] - res[hi_a]["phi"][0]
     sphi = math.hypot(res[lo_a]["phi"][1], res[hi_a]["phi"][1])
     check(dphi / sphi >= float(tol["phi_order_sigma"]), "more compaction at small A",
