@@ -288,7 +288,12 @@ static const gw_cmd_info model_cmd = {
     "the surface.  From --sim, phi0 defaults to the first phi, z00 to 2 Z(0) and phimax\n"
     "to the mean phi of the last --late rows.  phimax = phi0 is allowed (the bed then does\n"
     "not change).  Rows: shake,z_max,z0,Z,phi,product,regime, and with --sim also\n"
-    "Z_sim,Z_sim_err,phi_sim,phi_sim_err,product_sim,product_sim_err."};
+    "Z_sim,Z_sim_err,phi_sim,phi_sim_err,product_sim,product_sim_err.  The JSON names\n"
+    "the --front table in \"front\".  A --front table with no fitted height fails (exit\n"
+    "1, no output), unless --allow-no-front: then it is a result (a bed that compacts\n"
+    "without a resolvable front): one warning line, exit 0, the same table with the\n"
+    "model columns empty, and the JSON with \"front\": null, \"why\" and the model's\n"
+    "rms and product_min_model null (granwave figure runs the model this way)."};
 
 /* A front trajectory: measured points (t, h) or a constant speed. */
 typedef struct front_path {
@@ -296,6 +301,8 @@ typedef struct front_path {
   size_t n;
   double *t, *h;
   double tail_speed; /* beyond the last point */
+  int none;          /* --allow-no-front and the table has no height: no model */
+  char why[512];     /* why there is no model, when none */
 } front_path;
 
 /* the simulation columns the model compares with */
@@ -321,8 +328,21 @@ static double front_at(const front_path *fp, double t)
   return fp->h[fp->n - 1] + fp->tail_speed * (t - fp->t[fp->n - 1]);
 }
 
+/* no fitted height in the front table: an error, or with allow the result "no front"
+ * (a bed can compact without a resolvable front; that is physics, not a failure) */
+static gw_status front_path_none(const char *path, size_t nrow, int allow, front_path *fp)
+{
+  snprintf(fp->why, sizeof fp->why, "%s holds no fitted front heights (analyze front "
+           "resolved no step in its %zu rows)", path, nrow);
+  if (!allow) {
+    return gw_error(GW_ERR_FORMAT, "%s; --allow-no-front records that as a result", fp->why);
+  }
+  fp->none = 1;
+  return GW_OK;
+}
+
 /* a measured front: fitted heights averaged per shake, in shake order */
-static gw_status front_path_load(const char *path, front_path *fp)
+static gw_status front_path_load(const char *path, int allow, front_path *fp)
 {
   gw_table *tab;
   gw_status st = gw_table_read(path, &tab);
@@ -342,9 +362,12 @@ static gw_status front_path_load(const char *path, front_path *fp)
       st = gw_ensemble_add(e, (long long)t, &h, NULL);
     }
   }
+  size_t nrow = tab->nrow;
   gw_table_free(tab);
   if (st == GW_OK && e->ngroup == 0) {
-    st = gw_error(GW_ERR_FORMAT, "%s holds no fitted front heights", path);
+    st = front_path_none(path, nrow, allow, fp);
+    gw_ensemble_free(e);
+    return st;
   }
   fp->t = st == GW_OK ? malloc(2 * e->ngroup * sizeof *fp->t) : NULL;
   if (st == GW_OK && !fp->t) {
@@ -421,21 +444,27 @@ static gw_status model_defaults(const sim_cols *s, gw_opt *opts, long long late,
 /* accumulated squared differences model - simulation */
 typedef struct model_diff {
   double phi2, Z2, prod2;
-  size_t n, nprod;
+  size_t n, nprod, nsim; /* rows compared, of them with a product, simulation rows */
   double dip_model, dip_sim;
 } model_diff;
 
-/* one output row; with a simulation also its columns and the differences */
+/* one output row; with a simulation also its columns and the differences.  w is NULL
+ * when there is no model (no front): its columns are left empty, the row keeps its shape */
 static void model_row(FILE *fp, double t, const gw_wave_state *w, const sim_cols *s,
                       size_t r, double late_phiZ, model_diff *d)
 {
   gw_csv_num(fp, t, 1);
-  const double v[] = {w->zmax, w->z0, w->Z, w->phi, w->product};
+  const double v[] = {w ? w->zmax : NAN, w ? w->z0 : NAN, w ? w->Z : NAN,
+                      w ? w->phi : NAN, w ? w->product : NAN};
   for (int k = 0; k < 5; k++) {
     gw_csv_num(fp, v[k], 0);
   }
-  gw_csv_int(fp, w->regime, 0);
-  d->dip_model = fmin(d->dip_model, w->product);
+  if (w) {
+    gw_csv_int(fp, w->regime, 0);
+    d->dip_model = fmin(d->dip_model, w->product);
+  } else {
+    gw_csv_num(fp, NAN, 0);
+  }
   if (s) {
     double Z = sim_num(s, r, s->Z), phi = sim_num(s, r, s->phi);
     double prod = s->prod >= 0 ? sim_num(s, r, s->prod) : phi * Z / late_phiZ;
@@ -444,13 +473,18 @@ static void model_row(FILE *fp, double t, const gw_wave_state *w, const sim_cols
     for (int k = 0; k < 6; k++) {
       gw_csv_num(fp, u[k], 0);
     }
-    d->Z2 += (w->Z - Z) * (w->Z - Z);
-    d->phi2 += (w->phi - phi) * (w->phi - phi);
-    d->n++;
+    d->nsim++;
     if (isfinite(prod)) {
+      d->dip_sim = fmin(d->dip_sim, prod);
+    }
+    if (w) {
+      d->Z2 += (w->Z - Z) * (w->Z - Z);
+      d->phi2 += (w->phi - phi) * (w->phi - phi);
+      d->n++;
+    }
+    if (w && isfinite(prod)) {
       d->prod2 += (w->product - prod) * (w->product - prod);
       d->nprod++;
-      d->dip_sim = fmin(d->dip_sim, prod);
     }
   }
   fputc('\n', fp);
@@ -494,7 +528,8 @@ static gw_status model_fit_speed(const sim_cols *s, const gw_wave_params *wp,
 
 /* the model summary */
 static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp,
-                            const model_diff *d, int with_sim, const gw_wave_speed_fit *sf)
+                            const char *front, const model_diff *d, int with_sim,
+                            const gw_wave_speed_fit *sf)
 {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "command", "analyze model");
@@ -504,7 +539,13 @@ static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp,
   cJSON_AddNumberToObject(o, "zone_lo", wp->zone_lo);
   cJSON_AddNumberToObject(o, "zone_hi", wp->zone_hi);
   cJSON_AddNumberToObject(o, "z_final", gw_wave_zfinal(wp));
-  if (fp->n) {
+  if (front && fp->none) {
+    cJSON_AddNullToObject(o, "front");
+    cJSON_AddStringToObject(o, "why", fp->why);
+  } else if (front) {
+    cJSON_AddStringToObject(o, "front", front);
+  }
+  if (front) {
     cJSON_AddNumberToObject(o, "front_points", (double)fp->n);
   } else {
     cJSON_AddNumberToObject(o, "speed", fp->speed);
@@ -518,10 +559,11 @@ static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp,
     gw_cli_json_num(f, "chi2_red", sf->chi2_red);
   }
   gw_cli_json_num(o, "product_min_model", d->dip_model);
-  if (with_sim && d->n) {
+  // with no front there is no model to compare: its keys stay, null, so readers find them
+  if (with_sim && d->nsim) {
     gw_cli_json_num(o, "product_min_sim", d->dip_sim);
-    gw_cli_json_num(o, "rms_phi", sqrt(d->phi2 / (double)d->n));
-    gw_cli_json_num(o, "rms_Z", sqrt(d->Z2 / (double)d->n));
+    gw_cli_json_num(o, "rms_phi", d->n ? sqrt(d->phi2 / (double)d->n) : NAN);
+    gw_cli_json_num(o, "rms_Z", d->n ? sqrt(d->Z2 / (double)d->n) : NAN);
     gw_cli_json_num(o, "rms_product", d->nprod ? sqrt(d->prod2 / (double)d->nprod) : NAN);
   }
   return o;
@@ -548,8 +590,10 @@ static gw_status model_write(const char *out, const gw_wave_params *wp, const fr
   for (size_t r = 0; r < n; r++) {
     double t = s ? sim_num(s, r, s->t) : (double)r * dt;
     gw_wave_state w;
-    gw_wave_eval(wp, front_at(fp, t), &w);
-    model_row(af.fp, t, &w, s, r, late_phiZ, d);
+    if (!fp->none) {
+      gw_wave_eval(wp, front_at(fp, t), &w);
+    }
+    model_row(af.fp, t, fp->none ? NULL : &w, s, r, late_phiZ, d);
   }
   return gw_afile_commit(&af);
 }
@@ -579,6 +623,9 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
   if (fit && !gw_cli_str(opts, "sim")) {
     return gw_cli_usage_error(&model_cmd, "--fit-speed needs --sim");
   }
+  if (gw_cli_flag(opts, "allow-no-front") && !have_front) {
+    return gw_cli_usage_error(&model_cmd, "--allow-no-front goes with --front FILE");
+  }
   if (have_speed && !(fp->speed >= 0.0)) {
     return gw_cli_usage_error(&model_cmd, "--speed must be >= 0");
   }
@@ -591,6 +638,15 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
     return gw_cli_usage_error(&model_cmd, "missing -o OUT");
   }
   return -1;
+}
+
+/* the one warning line of --allow-no-front: which table, and what is written */
+static void model_warn_none(const front_path *fp, gw_opt *opts)
+{
+  const char *json = gw_cli_str(opts, "json");
+  fprintf(stderr, "granwave analyze model: warning: %s; writing %s with the model columns "
+          "empty%s%s\n", fp->why, gw_cli_str(opts, "out"),
+          json ? " and \"front\": null to " : "", json ? json : "");
 }
 
 int gw_cmd_analyze_model_main(int argc, char **argv)
@@ -609,6 +665,7 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
                    {"zone-lo", 0, "F", "0.2", "lower zone plane, F * Z", NULL},
                    {"zone-hi", 0, "F", "1.8", "upper zone plane, F * Z", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   {"allow-no-front", 0, NULL, NULL, "a --front table with no fitted height is a result: no model, \"front\": null, exit 0", NULL},
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&model_cmd, opts, argc, argv, &npos, pos);
@@ -629,7 +686,10 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
     st = sim ? model_defaults(&s, opts, late, &wp) : gw_wave_check(&wp);
   }
   if (st == GW_OK && front) {
-    st = front_path_load(front, &fp);
+    st = front_path_load(front, gw_cli_flag(opts, "allow-no-front"), &fp);
+  }
+  if (st == GW_OK && fp.none) {
+    model_warn_none(&fp, opts);
   }
   gw_wave_speed_fit sf;
   int fit = gw_cli_flag(opts, "fit-speed");
@@ -643,7 +703,7 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
   }
   const char *json = gw_cli_str(opts, "json");
   if (st == GW_OK && json) {
-    cJSON *o = model_summary(&wp, &fp, &d, sim != NULL, fit ? &sf : NULL);
+    cJSON *o = model_summary(&wp, &fp, front, &d, sim != NULL, fit ? &sf : NULL);
     st = gw_cli_write_json(json, o);
     cJSON_Delete(o);
   }

@@ -45,7 +45,9 @@ static const gw_cmd_info cmd = {
     "outputs exist is reused.  Parameters: SAMPLES/NAME/params.ini, section [full] or\n"
     "[small], over built-in defaults of the same values.  Progress goes to stderr.  A\n"
     "compaction fit that does not converge is recorded (fit-A*.json with converged=false\n"
-    "and why, one warning line), not a failed stage.\n"
+    "and why, one warning line), not a failed stage; so is an amplitude whose beds show\n"
+    "no resolvable consolidation front (front/model-front-A*.json with \"front\": null\n"
+    "and why, the model columns empty, its curve \"(no data)\" in the model plots).\n"
     "Exit status: 0 success, 1 runtime error (a stage failed), 2 usage error."};
 
 /* what a pipeline builder needs */
@@ -459,6 +461,9 @@ static int add_front_amp(fig_ctx *c, const char *a)
     fig_arg(s, "--sim=%s/ens-A%s.csv", d13, a);
     if (k == 0) {
       fig_arg(s, "--front=%s/front-A%s.csv", df, a);
+      // a bed that compacts without a resolvable front is a result to record ("front":
+      // null and why, checked by check_figure.py), as a fit that does not converge is
+      fig_arg(s, "--allow-no-front");
     } else {
       fig_arg(s, "--fit-speed");
     }

@@ -20,7 +20,8 @@ static const gw_cmd_info cmd = {
     "  xy              any columns: --x, --y and optionally --err",
     "Tables come from analyze bulk: an ensemble table (--ensemble) gives standard-error\n"
     "bars, a per-frame table bare curves.  Curves are labelled by --labels, else by the\n"
-    "table's amplitude A, else by its file name."};
+    "table's amplitude A, else by its file name.  Empty cells are gaps; a curve with no\n"
+    "finite point is drawn as none, its label followed by \"(no data)\"."};
 
 /* what one kind of figure draws */
 typedef struct plot_kind {
@@ -98,7 +99,7 @@ static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int
   if (!b) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a curve");
   }
-  size_t m = 0, n1 = t->nrow + 1;
+  size_t m = 0, n1 = t->nrow + 1, drawn = 0;
   for (size_t r = 0; r < t->nrow; r++) {
     int other = branch && (strcmp(gw_table_str(t, r, cb), branch) ||
                            strcmp(gw_table_str(t, r, cr), ramp));
@@ -107,10 +108,14 @@ static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int
     }
     b[m] = gw_table_num(t, r, cx);
     b[n1 + m] = gw_table_num(t, r, cy);
-    b[2 * n1 + m++] = ce >= 0 ? gw_table_num(t, r, ce) : NAN;
+    b[2 * n1 + m] = ce >= 0 ? gw_table_num(t, r, ce) : NAN;
+    drawn += isfinite(b[m]) && isfinite(b[n1 + m]);
+    m++;
   }
   ps->buf[k] = b;
-  snprintf(ps->label[k], sizeof ps->label[k], "%s", label);
+  // a curve with no finite point (e.g. a model without a front) keeps its legend entry,
+  // which says why nothing is drawn instead of showing a line that is not there
+  snprintf(ps->label[k], sizeof ps->label[k], "%s%s", label, drawn ? "" : " (no data)");
   ps->s[k] = (gw_plot_series){.label = ps->label[k], .n = m, .x = b, .y = b + n1,
                               .yerr = ce >= 0 ? b + 2 * n1 : NULL, .symbol_only = 0};
   ps->n++;

@@ -104,6 +104,35 @@ import csv
 for r in csv.DictReader(open('m.csv')):
     assert abs(float(r['product']) - 1) < 1e-12 and r['phi'] != ''" && ok "model finite at phimax = phi0" || bad "model finite at phimax = phi0"
 expect 2 "model needs a front" "$G" analyze model --phi0 0.55 --phimax 0.6 --z00 14 -o m2.csv
+# a front table with no fitted height (a bed without a resolvable step, here the planted
+# step asked to be 10^6 sigma): exit 1 and nothing written; with --allow-no-front a result:
+# one warning line, exit 0, the table in its normal shape with the model columns empty
+expect 0 "front with no resolvable step" "$G" analyze front run.xyz --ensemble --min-signif 1e6 -o nofront.csv -q
+expect 1 "model of a front table with no heights" "$G" analyze model --sim ens.csv --front nofront.csv -o mn.csv --json mn.json
+has_msg "no-heights message names the table" "nofront.csv holds no fitted front heights"
+absent "no table after a front with no heights" mn.csv
+absent "no JSON after a front with no heights" mn.json
+expect 0 "model --allow-no-front" "$G" analyze model --sim ens.csv --front nofront.csv -o mn.csv --json mn.json --allow-no-front
+has_msg "--allow-no-front warns" "warning: nofront.csv holds no fitted front heights"
+[ "$(wc -l <"$T/err")" -eq 1 ] && ok "--allow-no-front warns in one line" || bad "--allow-no-front warns in one line ($(cat "$T/err"))"
+"$PY" - <<'PY' && ok "--allow-no-front outputs well formed" || bad "--allow-no-front outputs well formed"
+import csv, json
+d = json.load(open("mn.json"))
+assert d["front"] is None and "no fitted front heights" in d["why"] and d["front_points"] == 0, d
+assert d["rms_phi"] is None and d["product_min_model"] is None and d["product_min_sim"] > 0, d
+assert json.load(open("model.json"))["front"] == "fronte.csv"
+head = next(csv.reader(open("mn.csv")))
+assert head == next(csv.reader(open("model.csv"))), head
+rows = list(csv.DictReader(open("mn.csv")))
+sim = list(csv.DictReader(open("ens.csv")))
+assert len(rows) == len(sim) == 40, len(rows)
+for r, s in zip(rows, sim):
+    assert all(r[k] == "" for k in ("z_max", "z0", "Z", "phi", "product", "regime")), r
+    assert float(r["phi_sim"]) == float(s["phi_mean"]) and r["Z_sim"] != "", r
+PY
+expect 0 "plot xy of a model without a front" "$G" plot xy --x shake --y phi_sim,phi --labels "sim,model" -o mn.png mn.csv mn.csv
+"$PY" -c "assert open('mn.png','rb').read(8) == b'\x89PNG\r\n\x1a\n'" && ok "mn.png is a PNG" || bad "mn.png is a PNG"
+expect 2 "--allow-no-front needs --front" "$G" analyze model --sim ens.csv --fit-speed --allow-no-front -o mn2.csv
 
 # plots
 expect 0 "plot phi" "$G" plot phi -o fig1.png ens.csv bulk.csv --labels "ensemble,frames"

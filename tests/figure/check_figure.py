@@ -7,8 +7,10 @@ OUT is the figure output root (OUT/fig1-3, OUT/fig4, OUT/front), SAMPLES the sam
 folder (its NAME/tolerances.ini give the limits), SIZE "small" or "full" (the section of
 tolerances.ini to use).  Every check prints one line, "ok" or "FAIL", with the measured
 value and the limit, or "skip" with the reason it could not be made (a compaction fit that
-did not converge; such a check FAILs instead where tolerances.ini lists the amplitude in
-fit_required = LIST); the exit status is 1 when any check failed, 2 on a usage error.
+did not converge, or an amplitude without a measured consolidation front; such a check
+FAILs instead where the tolerances.ini lists the amplitude in fit_required = LIST, resp.
+the front section's front_required = LIST); the exit status is 1 when any check failed, 2
+on a usage error.
 With --report the measured numbers are also printed as a table for docs/RESULTS.md.
 
 Only the standard library is used (no numpy), so the system python3 runs it.
@@ -450,25 +452,32 @@ def check_front(out, tol):
         check(fr and all(r["fit_ok"] in ("0", "1") for r in fr), "A = %s: front rows say fit_ok 0/1" % a)
         ok = [r for r in fr if r["fit_ok"] == "1"]
         bad = [r for r in ok if not (num(r, "h_err") > 0 and 0 < num(r, "h") < 2 * num(r, "Z") + 1)]
-        check(not bad, "A = %s: fitted fronts lie in the bed with positive errors" % a,
-              "%d fitted of %d" % (len(ok), len(fr)))
+        what = "A = %s: fitted fronts lie in the bed with positive errors" % a
+        if ok:
+            check(not bad, what, "%d fitted of %d" % (len(ok), len(fr)))
+        else:
+            front_missing(a, "none of the %d rows has a fitted front" % len(fr), what, tol)
         for kind in ("front", "fit"):
             m = read_json(os.path.join(d, "model-%s-A%s.json" % (kind, a)))
             rows = read_csv(os.path.join(d, "model-%s-A%s.csv" % (kind, a)),
                             ("shake", "z_max", "phi", "product", "phi_sim", "product_sim"))
-            rms = m.get("rms_phi", float("nan"))
+            rms = jnum(m, "rms_phi")
             lim = tol["model_%s_rms_phi_max" % kind]
-            check(rms < float(lim), "A = %s: model (%s) phi within tolerance" % (a, kind),
-                  "rms %.4f" % rms, "< %s" % lim)
+            what = "A = %s: model (%s) phi within tolerance" % (a, kind)
+            if kind == "front" and "front" in m and m["front"] is None:
+                front_missing(a, m.get("why", "no reason given"), what, tol)
+                note("front A=%s front" % a, "no measured front: %s" % m.get("why", "no reason given"))
+                continue
+            check(rms < float(lim), what, "rms %.4f" % rms, "< %s" % lim)
             if kind == "fit":
                 check(m.get("speed", 0) > 0, "A = %s: fitted front speed positive" % a,
                       "%.4g +- %.2g" % (m.get("speed", float("nan")), m.get("speed_fit", {}).get("error", float("nan"))))
             note("front A=%s %s" % (a, kind),
                  "speed %s; phimax %.4f; rms phi %.4f; rms Z %.4f; rms product %.4f; "
                  "product min model %.4f, sim %.4f; fronts fitted %d of %d"
-                 % (fmt(m.get("speed"), m.get("speed_fit", {}).get("error")), m.get("phimax", float("nan")),
-                    rms, m.get("rms_Z", float("nan")), m.get("rms_product", float("nan")),
-                    m.get("product_min_model", float("nan")), m.get("product_min_sim", float("nan")),
+                 % (fmt(m.get("speed"), m.get("speed_fit", {}).get("error")), jnum(m, "phimax"),
+                    rms, jnum(m, "rms_Z"), jnum(m, "rms_product"),
+                    jnum(m, "product_min_model"), jnum(m, "product_min_sim"),
                     len(ok), len(fr)))
         if ok:
             note("front A=%s fronts" % a, ", ".join("t %s: h %.2f +- %.2f" % (r["shake"], num(r, "h"), num(r, "h_err"))
@@ -488,6 +497,29 @@ def check_front(out, tol):
                                                    for w in ("phi", "product")]:
         check_png(os.path.join(d, png))
     check_layer_order(out)
+
+
+def jnum(obj, key):
+    """A number of a JSON summary; NaN when absent or null (analyze writes null for NaN)."""
+    v = obj.get(key)
+    return float("nan") if v is None else v
+
+
+def front_required(tol):
+    """Amplitudes at which tolerances.ini requires a measured front (front_required, a
+    comma list; absent: none)."""
+    return [a.strip() for a in tol.get("front_required", "").split(",") if a.strip()]
+
+
+def front_missing(a, why, what, tol):
+    """A check that needs a measured front at A = a, which there is not: a skip line with
+    why, or a FAIL where tolerances.ini lists a in front_required."""
+    if a in front_required(tol):
+        check(False, what, "no measured front (%s)" % why,
+              "tolerances.ini front_required = %s" % ",".join(front_required(tol)))
+    else:
+        skip(what, "no measured front (%s); not required by tolerances.ini (front_required = %s)"
+             % (why, ",".join(front_required(tol)) or "none"))
 
 
 FIG5_PANELS = [("d", "reversible", "down", 0.8), ("e", "reversible", "down", 0.5),
