@@ -277,7 +277,7 @@ static int add_anneal_plot(fig_ctx *c, const char *dir, const char *table, const
   }
   fig_arg(s, "anneal");
   fig_arg(s, "--out=%s/%s", dir, png);
-  fig_arg(s, "--legend=br");
+  fig_arg(s, "--legend=tr"); /* the branches meet low on the right, at high A */
   fig_arg(s, "--title=%s", title);
   fig_arg(s, "%s/%s.csv", dir, table);
   fig_in(s, "%s/%s.csv", dir, table);
