@@ -509,6 +509,25 @@ static void table(fig_stage *s, const char *dir, const char *prefix, const char 
   fig_in(s, "%s/%s%s.csv", dir, prefix, a);
 }
 
+/* the ordered front against A, one curve per branch and ramp (Fig. 5's measurement) */
+static int add_front_vs_A(fig_ctx *c, const char *df)
+{
+  fig_stage *s = stage(c, "front: plot ordered-front-A.png", df, gw_cmd_plot_main, "plot");
+  if (!s) {
+    return -1;
+  }
+  fig_arg(s, "anneal");
+  fig_arg(s, "--out=%s/ordered-front-A.png", df);
+  fig_arg(s, "--y=ordered_h");
+  fig_arg(s, "--err=ordered_h_err");
+  fig_arg(s, "--ylabel=ordered front height (diameters)");
+  fig_arg(s, "--title=annealed run, realization 0: the ordered front against A");
+  fig_arg(s, "%s/order-summary.csv", df);
+  fig_in(s, "%s/order-summary.csv", df);
+  fig_out(s, "%s/ordered-front-A.png", df);
+  return 0;
+}
+
 /* the consolidation fronts of every amplitude, and the class fractions of the anneal */
 static int add_front_curves(fig_ctx *c, const char *df)
 {
@@ -548,7 +567,7 @@ static int add_front_curves(fig_ctx *c, const char *df)
   for (int k = 0; k < 2; k++) {
     table(s, df, "order-summary", "");
   }
-  return 0;
+  return add_front_vs_A(c, df);
 }
 
 /* the model against the simulation at amplitude a: phi (w = 0) or the product (w = 1) */

@@ -216,6 +216,10 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index,
   gw_csv_num(fp, s->of.h_err, 0);
   gw_csv_int(fp, s->of.nordered, 0);
   gw_csv_str(fp, s->of.why, 0);
+  // where the frame lies on the schedule, so the front can be plotted against A per ramp
+  gw_csv_num(fp, (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN, 0);
+  gw_csv_str(fp, f->meta.branch, 0);
+  gw_csv_str(fp, f->meta.ramp, 0);
   fputc('\n', fp);
 }
 
@@ -372,8 +376,8 @@ static void order_headers(const order_ctx *c)
     const char *rest[] = {"disordered", "fcc", "hcp", "bcc", "ico", "front_h", "front_h_err",
                           "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why",
                           "layers", "layer_spacing", "ordered_h", "ordered_h_err",
-                          "ordered_layers", "ordered_why"};
-    header_cells(c->summary, 18, rest, 0);
+                          "ordered_layers", "ordered_why", "A", "branch", "ramp"};
+    header_cells(c->summary, 21, rest, 0);
     fputc('\n', c->summary);
   }
 }

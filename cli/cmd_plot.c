@@ -16,7 +16,7 @@ static const gw_cmd_info cmd = {
     "  phi     (fig1)  central-zone phi against t, one curve per table\n"
     "  height  (fig2)  mean height Z against t\n"
     "  product (fig3)  normalised product phi Z / (phi Z)(late) against t\n"
-    "  anneal  (fig4)  phi against A, branches and ramp directions told apart\n"
+    "  anneal  (fig4)  phi (or the --y column) against A, branches and ramps told apart\n"
     "  xy              any columns: --x, --y and optionally --err",
     "Tables come from analyze bulk: an ensemble table (--ensemble) gives standard-error\n"
     "bars, a per-frame table bare curves.  Curves are labelled by --labels, else by the\n"
@@ -142,15 +142,17 @@ static gw_status kind_columns(const plot_kind *kd, gw_opt *opts, int i, const gw
 {
   char ybuf[128], ebuf[128];
   const char *x = kd->x ? kd->x : gw_cli_str(opts, "x");
-  const char *y = kd->y ? kd->y : list_item(gw_cli_str(opts, "y"), i, ybuf, sizeof ybuf);
-  const char *e = kd->err ? kd->err : list_item(gw_cli_str(opts, "err"), i, ebuf, sizeof ebuf);
+  // anneal draws any column against A when --y names one (the ordered front, say)
+  int own = kd->y && !(strcmp(kd->name, "anneal") == 0 && gw_cli_str(opts, "y"));
+  const char *y = own ? kd->y : list_item(gw_cli_str(opts, "y"), i, ybuf, sizeof ybuf);
+  const char *e = own ? kd->err : list_item(gw_cli_str(opts, "err"), i, ebuf, sizeof ebuf);
   if (!y) {
     return gw_error(GW_ERR_ARG, "--y names no column for table %d (%s)", i + 1, path);
   }
   *cx = gw_table_col(t, x);
   *cy = gw_table_col(t, y);
   *ce = e ? gw_table_col(t, e) : -1;
-  if (*cy < 0 && kd->y_alt) {
+  if (*cy < 0 && kd->y_alt && own) {
     *cy = gw_table_col(t, kd->y_alt);
     *ce = -1;
   }
@@ -254,7 +256,7 @@ int gw_cmd_plot_main(int argc, char **argv)
                    {"xlabel", 0, "TEXT", NULL, "x-axis label", NULL},
                    {"ylabel", 0, "TEXT", NULL, "y-axis label", NULL},
                    {"x", 0, "COL", NULL, "xy: x column", NULL},
-                   {"y", 0, "COL", NULL, "xy: y column (a comma list: one per table, the last repeats)", NULL},
+                   {"y", 0, "COL", NULL, "xy, anneal: y column (a comma list: one per table, the last repeats)", NULL},
                    {"err", 0, "COL", NULL, "xy: column of 1-sigma errors (a list, as --y; empty: none)", NULL},
                    {"logx", 0, NULL, NULL, "logarithmic t axis", NULL},
                    {"legend", 0, "CORNER", "tr", "legend corner: tr, br, tl or bl", NULL},

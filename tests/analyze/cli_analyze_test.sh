@@ -146,8 +146,13 @@ rows += [(1.0 - 0.01 * k, 'reversible', 'down') for k in range(96)]
 rows += [(0.05 + 0.01 * k, 'reversible', 'up') for k in range(96)]
 for i, (a, b, r) in enumerate(rows): print('%d,%d,0,%r,%s,%s,%r' % (i, i, a, b, r, 0.55 + 0.05 * a))" >anneal.csv
 expect 0 "plot anneal, three branches" "$G" plot fig4 -o fig4b.png anneal.csv --legend bl
+# plot anneal --y: any column against A by branch; a missing one is an error, not phi
+sed 's/,phi$/,phi,h/; 2,$ s/$/,1.5/' anneal.csv >anneal-h.csv
+expect 0 "plot anneal --y h" "$G" plot anneal --y h -o fig4h.png anneal-h.csv
+expect 1 "plot anneal --y without the column" "$G" plot anneal --y nosuch -o fig4x.png anneal-h.csv
+[ ! -e fig4x.png ] && ok "no PNG for a missing --y column" || bad "a PNG for a missing --y column"
 expect 0 "plot xy" "$G" plot xy --x shake --y h --err h_err -o front.png fronte.csv
-for f in fig1 fig2 fig3 fig4 fig4b front; do
+for f in fig1 fig2 fig3 fig4 fig4b fig4h front; do
   "$PY" -c "import sys; assert open('$f.png','rb').read(8) == b'\x89PNG\r\n\x1a\n'" && ok "$f.png is a PNG" || bad "$f.png is a PNG"
 done
 expect 1 "plot product needs an ensemble table" "$G" plot product -o p.png bulk.csv

@@ -540,6 +540,7 @@ def check_layer_order(out):
           "front/order.json: automatic layer cut, one entry per summary row",
           "%s, %d frames" % (js.get("layer_cut"), len(js.get("per_frame", []))))
     check_png(os.path.join(d, "ordered-front.png"))
+    check_png(os.path.join(d, "ordered-front-A.png"))
     bulk = read_csv(os.path.join(out, "fig4", "bulk.csv"), ("frame", "A", "branch", "ramp"))
     if not summ or not lay or not bulk:
         return

@@ -88,7 +88,7 @@ n=$(awk -F, 'NR > 1 && $7 == 100 && ($19 - 1)^2 < 1e-20 && ($20 - 1)^2 < 1e-20 &
 if [ "$n" -eq 8 ]; then ok; else bad "$n automatic layers of 100 with psi6 = 1, wanted 8"; fi
 sp=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR == 2 { print $c["layer_spacing"] }' "$T/out/s.csv")
 if awk -v s="$sp" 'BEGIN { exit !((s - sqrt(2 / 3))^2 < 1e-18) }'; then ok; else bad "layer spacing $sp, wanted 0.8164966"; fi
-contains "$T/out/s.csv" "layers,layer_spacing,ordered_h,ordered_h_err,ordered_layers,ordered_why$"
+contains "$T/out/s.csv" "layers,layer_spacing,ordered_h,ordered_h_err,ordered_layers,ordered_why,A,branch,ramp$"
 contains "$T/out/o.csv" "^frame,shake,realization,index,id,z,q6,psi6,psi4$"
 contains "$T/out/o.xyz" "Properties=species:S:1:pos:R:3:id:I:1:q6:R:1:psi6:R:1:psi4:R:1"
 n=$(awk -F, 'NR > 1 && ($8 - 1)^2 < 1e-20 && $9 * $9 < 1e-20' "$T/out/o.csv" | wc -l)
