@@ -1,7 +1,7 @@
 #!/bin/sh
 # The demo: the paper's Fig. 4 curve and (when the renderer is built) its Fig. 5 strips,
 # end to end from the built-in parameters (samples/fig4/params.ini holds the same values).
-# usage: scripts/demo.sh BUILD_DIR   (run from the repository root; about 2 minutes on 2 cores)
+# usage: scripts/demo.sh BUILD_DIR   (run from the repository root; 1 to 2½ minutes on 2 cores)
 set -eu
 B=${1:-build}
 G="$B/granwave"
