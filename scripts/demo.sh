@@ -19,6 +19,7 @@ echo "   out/fig4/fig4-single.png   Fig. 4: packing fraction against A, branches
 if [ -s out/fig5/height.png ]; then
   echo "   out/fig5/height.png        Fig. 5: nine side views coloured by height"
   echo "   out/fig5/class.png         Fig. 5: the same coloured by local structure"
+  echo "   out/fig5/psi6.png          Fig. 5: the same coloured by in-layer order psi6"
 else
   echo "   (no Fig. 5 strips: this build has no render command; the frames are ready in"
   echo "    out/fig4/anneal.xyz and out/fig4/anneal-classes.xyz)"
