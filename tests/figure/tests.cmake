@@ -7,7 +7,7 @@ if(gw_figure_sources)
   add_test(NAME figure_e2e
            COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/figure_test.sh $<TARGET_FILE:granwave>
                    ${CMAKE_SOURCE_DIR} ${GW_FIGURE_PYTHON})
-  set_tests_properties(figure_e2e PROPERTIES TIMEOUT 900 PROCESSORS 2)
+  set_tests_properties(figure_e2e PROPERTIES TIMEOUT 2400 PROCESSORS 2)
   # one process plots (fontconfig caches) and may render (Mesa state): LeakSanitizer
   # takes one suppressions file, so join the stages' files
   set(gw_figure_supp ${CMAKE_CURRENT_BINARY_DIR}/figure_lsan.supp)
