@@ -3,7 +3,7 @@
 # CI size (`granwave figure all --small`): the outputs exist and are well formed, the
 # claims that are robust at a few hundred spheres hold (tests/figure/check_figure.py with
 # samples/*/tolerances.ini [small]), a second run reuses every stage, a touched input
-# re-runs what depends on it, and usage errors exit 2.  About 30 s on 2 cores.
+# re-runs what depends on it, and usage errors exit 2.  About 2 minutes on 2 cores.
 set -u
 G="$1"
 SRC="$2"
