@@ -15,9 +15,10 @@ void gw_sim_dilate(gw_sim_state *s, double A)
   }
 }
 
-/* One trial move of sphere i; returns 1 if accepted and adds the move to s->disp. */
+/* One trial move of sphere i; returns 1 if accepted, adds the move to s->disp and its
+ * squared lateral length to *path2. */
 static int trial_move(const gw_sim_params *p, gw_sim_state *s, size_t i, double step, double A,
-                      gw_status *rc)
+                      double *path2, gw_status *rc)
 {
   double *x = s->pos + 3 * i, y[3], d[3];
   for (int k = 0; k < 3; k++) {
@@ -43,6 +44,7 @@ static int trial_move(const gw_sim_params *p, gw_sim_state *s, size_t i, double 
   for (int k = 0; k < 3; k++) {
     s->disp[3 * i + k] += d[k];
   }
+  *path2 += d[0] * d[0] + d[1] * d[1];
   *rc = gw_cells_update(s->cells, i);
   return 1;
 }
@@ -70,13 +72,7 @@ static long sweep(const gw_sim_params *p, gw_sim_state *s, double step, double A
   long acc = 0;
   permute(s, s->order);
   for (size_t k = 0; k < s->n && *rc == GW_OK; k++) {
-    size_t i = (size_t)s->order[k];
-    double dx = s->disp[3 * i], dy = s->disp[3 * i + 1];
-    if (trial_move(p, s, i, step, A, rc)) {
-      double ex = s->disp[3 * i] - dx, ey = s->disp[3 * i + 1] - dy;
-      *path2 += ex * ex + ey * ey;
-      acc++;
-    }
+    acc += trial_move(p, s, (size_t)s->order[k], step, A, path2, rc);
   }
   s->mc.tried += (long)s->n;
   s->mc.accepted += acc;
@@ -146,12 +142,15 @@ static void shake_rms(gw_sim_state *s)
 {
   double xy = 0, z = 0;
   for (size_t i = 0; i < s->n; i++) {
-    const double *a = s->pos0 + 3 * i, *b = s->pos + 3 * i, *d = s->disp + 3 * i;
-    double rx = b[0] - a[0] - d[0], ry = b[1] - a[1] - d[1];
-    double dx = d[0] + rx - s->box.lx * floor(rx / s->box.lx + 0.5);
-    double dy = d[1] + ry - s->box.ly * floor(ry / s->box.ly + 0.5);
+    const double *d = s->disp + 3 * i;
+    double a[3], r[3];
+    for (int k = 0; k < 3; k++) {
+      a[k] = s->pos0[3 * i + k] + d[k]; /* where stage (b) left it, unwrapped */
+    }
+    gw_box_delta(&s->box, a, s->pos + 3 * i, r);
+    double dx = d[0] + r[0], dy = d[1] + r[1], dz = d[2] + r[2];
     xy += dx * dx + dy * dy;
-    z += (b[2] - a[2]) * (b[2] - a[2]);
+    z += dz * dz;
   }
   double n = s->n ? (double)s->n : 1;
   s->rms_xy = sqrt(xy / n);

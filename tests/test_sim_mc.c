@@ -40,6 +40,17 @@ static gw_sim_state *free_gas(const gw_sim_params *p0, int side, gw_sim_params *
   return s;
 }
 
+/* Default parameters for a bed of n spheres in an l x l box. */
+static gw_sim_params bed_params(size_t n, double l, unsigned long long seed)
+{
+  gw_sim_params p;
+  gw_sim_params_default(&p);
+  p.n = n;
+  p.box.lx = p.box.ly = l;
+  p.seed = seed;
+  return p;
+}
+
 /* Expected accepted dz of one trial: dz uniform on [-h, h], rises kept with exp(-c dz). */
 static double metropolis_drift(double h, double c)
 {
@@ -107,11 +118,7 @@ static void test_reach_rule_in_free_space(void **st)
 static void test_reach_rule_in_a_bed(void **st)
 {
   (void)st;
-  gw_sim_params p;
-  gw_sim_params_default(&p);
-  p.n = 400;
-  p.box.lx = p.box.ly = 6;
-  p.seed = 21;
+  gw_sim_params p = bed_params(400, 6, 21);
   p.mc_accept = 0.3;
   gw_sim_state *s = NULL;
   assert_int_equal(gw_sim_deposit(&p, &s), GW_OK);
@@ -152,11 +159,7 @@ static void test_fixed_rule_is_the_first_wave(void **st)
   /* --mc-rule fixed --sweeps 1 --field 1 is the first wave's stage (b): the same trial
    * moves in the same order from the same random numbers.  The hash was taken with the
    * simulator before the reach rule existed (commit 0d660c1). */
-  gw_sim_params p;
-  gw_sim_params_default(&p);
-  p.n = 300;
-  p.box.lx = p.box.ly = 6;
-  p.seed = 5;
+  gw_sim_params p = bed_params(300, 6, 5);
   p.mc_rule = GW_MC_FIXED;
   p.n_sweeps = 1;
   p.g_mc = 1;
