@@ -17,39 +17,9 @@
 #include <time.h>
 
 #include "gw_sim.h"
+#include "bench_util.h"
 
 enum { MAX_LIST = 8, MAX_REPEATS = 50 };
-
-static int parse_list(const char *s, double *out, int max)
-{
-  int n = 0;
-  char buf[512];
-  snprintf(buf, sizeof buf, "%s", s);
-  for (char *save = NULL, *t = strtok_r(buf, ",", &save); t && n < max;
-       t = strtok_r(NULL, ",", &save)) {
-    out[n++] = atof(t);
-  }
-  return n;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *t, int n)
-{
-  qsort(t, (size_t)n, sizeof *t, cmp);
-  return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-}
-
-static double cpu_seconds(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* FNV-1a over the bytes of the positions: equal hashes, (almost surely) equal trajectories */
 static uint64_t hash_positions(const gw_sim_state *s)
@@ -78,11 +48,11 @@ static double rng_ns(void)
   }
   volatile double sink = 0;
   long m = 2000000;
-  double t0 = cpu_seconds();
+  double t0 = bench_cpu_seconds();
   for (long k = 0; k < m; k++) {
     sink += gw_rng_uniform(r);
   }
-  double dt = cpu_seconds() - t0;
+  double dt = bench_cpu_seconds() - t0;
   gw_rng_free(r);
   return 1e9 * dt / (double)m;
 }
@@ -103,9 +73,9 @@ static int time_row(const gw_sim_params *p, gw_sim_state *s, double A, int repea
     if (gw_sim_rebuild_cells(s) != GW_OK) {
       break;
     }
-    double t0 = cpu_seconds();
+    double t0 = bench_cpu_seconds();
     gw_status st = gw_sim_mc(p, s, A);
-    t[r] = cpu_seconds() - t0;
+    t[r] = bench_cpu_seconds() - t0;
     if (st != GW_OK) {
       fprintf(stderr, "bench_mc: %s\n", gw_error_message());
       free(bed);
@@ -115,7 +85,7 @@ static int time_row(const gw_sim_params *p, gw_sim_state *s, double A, int repea
     h = r == 0 ? hash_positions(s) : h;
   }
   free(bed);
-  double med = median(t, repeats), lo = t[0], hi = t[repeats - 1];
+  double med = bench_median(t, repeats), lo = t[0], hi = t[repeats - 1];
   double per = 1e9 / (double)tried;
   printf("%8zu %6.3g %6.1f %7d %10ld %9.4f %10.1f %10.1f %10.1f  %016llx\n", s->n, A,
          p->box.lx, p->n_sweeps, tried, (double)acc / (double)tried, med * per, lo * per,
@@ -127,8 +97,8 @@ static int time_row(const gw_sim_params *p, gw_sim_state *s, double A, int repea
 int main(int argc, char **argv)
 {
   double ns[MAX_LIST] = {1300, 10000, 100000}, as[MAX_LIST] = {0.05, 0.3, 1.0};
-  int nn = argc > 1 ? parse_list(argv[1], ns, MAX_LIST) : 3;
-  int na = argc > 2 ? parse_list(argv[2], as, MAX_LIST) : 3;
+  int nn = argc > 1 ? bench_parse_list(argv[1], ns, MAX_LIST) : 3;
+  int na = argc > 2 ? bench_parse_list(argv[2], as, MAX_LIST) : 3;
   int sweeps = argc > 3 ? atoi(argv[3]) : 20;
   int repeats = argc > 4 ? atoi(argv[4]) : 5;
   int coop = argc > 5 && strcmp(argv[5], "cooperative") == 0;

@@ -25,6 +25,7 @@
 
 #include "gw_core.h"
 #include "gw_render.h"
+#include "bench_util.h"
 
 static int quick = 0;
 
@@ -126,12 +127,6 @@ static void quality(gw_render_params *p)
   p->height = 1600;
 }
 
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 /* median time of reps renders after one warm-up; stats of the last */
 static double time_render(gw_renderer *r, const gw_render_params *p, const spheres *s, int reps,
                           gw_render_stats *st, gw_image *keep)
@@ -155,7 +150,7 @@ static double time_render(gw_renderer *r, const gw_render_params *p, const spher
     }
   }
   *st = *gw_renderer_stats(r);
-  qsort(t, (size_t)reps, sizeof *t, cmp);
+  qsort(t, (size_t)reps, sizeof *t, bench_cmp);
   return t[reps / 2];
 }
 

@@ -15,18 +15,7 @@
 #include <sys/resource.h>
 
 #include "gw_sim.h"
-
-static int parse_list(const char *s, double *out, int max)
-{
-  int n = 0;
-  char buf[512];
-  snprintf(buf, sizeof buf, "%s", s);
-  for (char *save = NULL, *t = strtok_r(buf, ",", &save); t && n < max;
-       t = strtok_r(NULL, ",", &save)) {
-    out[n++] = atof(t);
-  }
-  return n;
-}
+#include "bench_util.h"
 
 /* Peak resident memory of this process so far, bytes (Linux reports kilobytes). */
 static double peak_bytes(void)
@@ -39,8 +28,8 @@ static double peak_bytes(void)
 int main(int argc, char **argv)
 {
   double ns[8] = {1300, 10000}, as[8] = {0.05, 0.5, 1.0};
-  int nn = argc > 1 ? parse_list(argv[1], ns, 8) : 2;
-  int na = argc > 2 ? parse_list(argv[2], as, 8) : 3;
+  int nn = argc > 1 ? bench_parse_list(argv[1], ns, 8) : 2;
+  int na = argc > 2 ? bench_parse_list(argv[2], as, 8) : 3;
   int shakes = argc > 3 ? atoi(argv[3]) : 10;
   double delta = argc > 4 ? atof(argv[4]) : 0.02;
   printf("# bench_sim: delta %g, %d timed shakes per row, one core, CPU time\n", delta, shakes);

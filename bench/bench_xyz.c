@@ -11,18 +11,7 @@
 #include <unistd.h>
 
 #include "gw_core.h"
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *t, int n)
-{
-  qsort(t, (size_t)n, sizeof *t, cmp);
-  return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-}
+#include "bench_util.h"
 
 static gw_frame *make_bed(size_t n)
 {
@@ -103,7 +92,7 @@ int main(int argc, char **argv)
     fclose(fp2);
   }
   remove(path);
-  double mw = median(tw, reps), mr = median(tr, reps), mc = median(tc, reps);
+  double mw = bench_median(tw, reps), mr = bench_median(tr, reps), mc = bench_median(tc, reps);
   double mb = (double)bytes / 1e6;
   printf("extended XYZ, one frame of %zu spheres (%.1f MB), median of %d runs\n", n, mb, reps);
   printf("| step | median s | min s | max s | spheres/s | MB/s |\n|---|---|---|---|---|---|\n");
