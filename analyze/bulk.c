@@ -1,6 +1,6 @@
 /* analyze/bulk.c -- per-frame bulk measures: the mean height Z, the top surface, and the
- * exact packing fraction of the central zone 0.2Z-1.8Z (DESIGN.md §5; the seed's "0.8Z"
- * is a typo, reference/algorithm.md §8).
+ * exact packing fraction of the central zone 0.2Z-1.8Z (the seed's "0.8Z" read as the zone
+ * symmetric about Z that its "central 80 %" describes; docs/RESULTS.md).
  */
 #include <math.h>
 

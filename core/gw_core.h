@@ -2,7 +2,7 @@
  * errors, random numbers, progress and atomic output.
  *
  * Units: lengths in sphere diameters; the box is periodic in x and y and has a
- * hard base at z = 0 and a free top (DESIGN.md §2).  Every function that can
+ * hard base at z = 0 and a free top (README.md, "Conventions and file formats").  Every function that can
  * fail returns a gw_status and leaves a message in gw_error_message(); no
  * function in this library calls exit().
  */
