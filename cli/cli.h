@@ -38,6 +38,17 @@ typedef struct gw_cmd_info {
 int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv,
                  int *npos, char **pos);
 
+/* Refuse (usage error, GW_EXIT_USAGE) an output path that is the same file as other, by device
+ * and inode; -1 when they differ or either is NULL or "none".  what and other_what name them
+ * in the message ("output --log").  gw_cli_parse already checks the options that name files;
+ * commands call this for paths they derive or read from elsewhere (a default log, a scene). */
+int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *path,
+                        const char *other_what, const char *other);
+
+/* Refuse "-" (standard output) for a binary output when standard output is a terminal;
+ * -1 to go on, else GW_EXIT_USAGE. */
+int gw_cli_binary_output(const gw_cmd_info *cmd, const char *path);
+
 /* Print a subcommand's help to fp. */
 void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts);
 
@@ -58,7 +69,7 @@ int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double
 int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo,
                 long long hi, long long *out);
 
-/* Print "granwave CMD: message" plus a hint to --help; returns GW_EXIT_USAGE. */
+/* Print "granwave CMD: message (see 'granwave CMD --help')", one line; returns GW_EXIT_USAGE. */
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
@@ -105,6 +116,10 @@ typedef gw_status (*gw_cli_visit)(const gw_frame *f, long index, void *ctx);
  * else an exit status (a usage error, or 1 when the selection matches nothing). */
 int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos,
                        gw_cli_source *src);
+
+/* Copy standard input to a temporary file (removed at exit) and point *path at it: for
+ * commands that must read their input more than once. */
+gw_status gw_cli_spool_stdin(const char **path);
 
 /* Read every selected frame of src and hand it to fn; errors are prefixed with the frame. */
 gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visit fn, void *ctx,

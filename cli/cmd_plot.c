@@ -281,6 +281,9 @@ int gw_cmd_plot_main(int argc, char **argv)
   if (!gw_cli_str(opts, "out") || npos < 2) {
     return gw_cli_usage_error(&cmd, "need -o FIG.png and at least one TABLE");
   }
+  if ((rc = gw_cli_binary_output(&cmd, gw_cli_str(opts, "out"))) >= 0) {
+    return rc;
+  }
   if (!kd->x && (!gw_cli_str(opts, "x") || !gw_cli_str(opts, "y"))) {
     return gw_cli_usage_error(&cmd, "plot xy needs --x COL and --y COL");
   }

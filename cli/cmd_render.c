@@ -135,6 +135,9 @@ static int strip_main(int argc, char **argv)
   if (!scene || !out) {
     return gw_cli_usage_error(&strip_cmd, "need --scene FILE and -o OUT.png");
   }
+  if ((rc = gw_cli_binary_output(&strip_cmd, out)) >= 0) {
+    return rc;
+  }
   gw_scene s;
   gw_status st = gw_scene_load(scene, &s);
   if (st != GW_OK) {
@@ -266,8 +269,14 @@ static int frame_main(int argc, char **argv)
     rc = gw_cli_usage_error(&frame_cmd, "give exactly one input (--in FILE or FILE)");
   }
   in = in ? in : (npos ? pos[0] : NULL);
+  if (rc < 0 && in && !strcmp(in, "-") && gw_cli_spool_stdin(&in) != GW_OK) {
+    rc = gw_cli_runtime_fail(&frame_cmd);
+  }
   if (rc < 0 && !out) {
     rc = gw_cli_usage_error(&frame_cmd, "missing -o OUT.png");
+  }
+  if (rc < 0) {
+    rc = gw_cli_binary_output(&frame_cmd, out);
   }
   long long w = 400, h = 800;
   if (rc < 0 && (gw_cli_long(&frame_cmd, opts, "width", 1, 16384, &w) >= 0 ||

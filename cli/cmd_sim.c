@@ -183,21 +183,30 @@ static int parse_list(const gw_cmd_info *cmd, const char *name, const char *v, d
                       int *n)
 {
   char buf[4096];
-  snprintf(buf, sizeof buf, "%s", v);
+  if (snprintf(buf, sizeof buf, "%s", v) >= (int)sizeof buf) {
+    return gw_cli_usage_error(cmd, "--%s: list too long", name);
+  }
   *n = 0;
-  for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+  /* every item counts: "0.05,,1" and a trailing comma are errors, not shorter lists */
+  for (char *t = buf, *comma;; t = comma + 1) {
+    comma = strchr(t, ',');
+    if (comma) {
+      *comma = '\0';
+    }
     if (*n >= max) {
       return gw_cli_usage_error(cmd, "--%s: more than %d values", name, max);
+    }
+    if (!*t) {
+      return gw_cli_usage_error(cmd, "--%s: empty item %d in \"%s\"", name, *n + 1, v);
     }
     if (gw_parse_double(t, &out[*n]) != GW_OK) {
       return gw_cli_usage_error(cmd, "--%s: '%s' is not a number", name, t);
     }
     (*n)++;
+    if (!comma) {
+      return -1;
+    }
   }
-  if (*n == 0) {
-    return gw_cli_usage_error(cmd, "--%s: empty list", name);
-  }
-  return -1;
 }
 
 /* --------------------------------------------------------------- deposit */
@@ -347,6 +356,25 @@ static void free_beds(sim_cli *c)
   free(c->beds);
 }
 
+/* Every input bed must load (no overlaps, none below the base), before any run starts:
+ * a bad bed is bad data, named by its file and frame. */
+static gw_status check_beds(const sim_cli *c)
+{
+  for (long k = 0; k < c->nbeds; k++) {
+    gw_sim_params p = c->p;
+    gw_sim_state *s = NULL;
+    gw_status st = gw_sim_from_frame(&p, c->beds[k], &s);
+    gw_sim_state_free(s);
+    if (st != GW_OK) {
+      char why[768];
+      snprintf(why, sizeof why, "%s", gw_error_message());
+      return gw_error(st == GW_ERR_NOMEM ? st : GW_ERR_FORMAT, "%s: frame %ld: %s",
+                      !strcmp(c->in, "-") ? "<stdin>" : c->in, k, why);
+    }
+  }
+  return GW_OK;
+}
+
 /* Default log path: OUT with .xyz replaced by .csv (none for standard output or a device). */
 static char *default_log(const char *out)
 {
@@ -411,10 +439,19 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   } else {
     c->log = log ? log : (dlog = default_log(c->out));
   }
+  if (dlog && (gw_cli_check_output(c->cmd, "the default log", dlog, "input --in", c->in) >= 0 ||
+               gw_cli_check_output(c->cmd, "the default log", dlog, "output -o", c->out) >= 0 ||
+               gw_cli_check_output(c->cmd, "the default log", dlog, "--checkpoint", c->ckpt) >= 0)) {
+    free(dlog);
+    return GW_EXIT_USAGE;
+  }
   gw_status st = read_beds(c);
   if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
     st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
                   c->nbeds, c->r0 + c->count - 1);
+  }
+  if (st == GW_OK) {
+    st = check_beds(c);
   }
   if (st == GW_OK) {
     signal(SIGINT, on_signal);
@@ -447,7 +484,7 @@ static int cmd_shake(int argc, char **argv)
 {
   gw_opt opts[] = {RUN_OPTS,
                    {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
-                   {"shakes", 'T', "T", NULL, "number of shakes", NULL},
+                   {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
                    SIM_KNOB_OPTS,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
@@ -462,7 +499,7 @@ static int cmd_shake(int argc, char **argv)
     return gw_cli_usage_error(c.cmd, "need --amplitude A and --shakes T");
   }
   if ((rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0 ||
-      (rc = gw_cli_long(c.cmd, opts, "shakes", 0, 1LL << 40, &T)) >= 0) {
+      (rc = gw_cli_long(c.cmd, opts, "shakes", 0, GW_MAX_SHAKES, &T)) >= 0) {
     return rc;
   }
   if (!(A >= 0)) {
@@ -483,11 +520,29 @@ static const gw_cmd_info anneal_cmd = {
     "reversible), ramp (up or down), realization and seed.  --at writes a frame at the\n"
     "shake of each ramp nearest each listed amplitude."};
 
+/* Every --at amplitude must lie on the ramps (within half a step of their range). */
+static int check_at(const gw_cmd_info *cmd, const gw_run *run)
+{
+  const gw_schedule *s = &run->sched;
+  double lo = s->ends[0], hi = s->ends[0];
+  for (int k = 1; k < s->nends; k++) {
+    lo = fmin(lo, s->ends[k]);
+    hi = fmax(hi, s->ends[k]);
+  }
+  for (int a = 0; a < run->nat; a++) {
+    if (run->at[a] < lo - 0.5 * s->step || run->at[a] > hi + 0.5 * s->step) {
+      return gw_cli_usage_error(cmd, "--at %g lies outside the ramps' range [%g, %g]", run->at[a],
+                                lo, hi);
+    }
+  }
+  return -1;
+}
+
 static int cmd_anneal(int argc, char **argv)
 {
   gw_opt opts[] = {RUN_OPTS,
                    {"ramp", 0, "LIST", "0.05,1.0,0.05,1.0", "ramp end points (comma list)", NULL},
-                   {"step", 0, "DA", "0.002", "amplitude change per shake", NULL},
+                   {"step", 0, "DA", "0.002", "amplitude change per shake (the ramps may imply at most 10^8 shakes)", NULL},
                    {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
                    SIM_KNOB_OPTS,
                    {0}};
@@ -510,6 +565,9 @@ static int cmd_anneal(int argc, char **argv)
   gw_status st = gw_schedule_ramps(&c.run.sched, ends, nends, step);
   if (st != GW_OK) {
     return gw_cli_fail(c.cmd, st);
+  }
+  if ((rc = check_at(c.cmd, &c.run)) >= 0) {
+    return rc;
   }
   if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
     return rc;

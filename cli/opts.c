@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -59,7 +61,7 @@ int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
   va_start(ap, fmt);
   fprintf(stderr, "granwave %s: ", cmd->name);
   vfprintf(stderr, fmt, ap);
-  fprintf(stderr, "\n(see 'granwave %s --help')\n", cmd->name);
+  fprintf(stderr, " (see 'granwave %s --help')\n", cmd->name);
   va_end(ap);
   return GW_EXIT_USAGE;
 }
@@ -100,6 +102,97 @@ static gw_opt *lookup(gw_opt *opts, const char *arg, const char **inline_value)
   return len == 4 && !strncmp(name, "help", 4) ? &help_opt : NULL;
 }
 
+/* Options that name files a command reads, and files it writes, in every subcommand. */
+static const char *const input_opts[] = {"in", "scene", "resume", "sim", "front", "font",
+                                         "samples", NULL};
+static const char *const output_opts[] = {"out", "log", "json", "xyz-out", "layers", "summary",
+                                          "ensemble", "curve", "checkpoint", NULL};
+
+static int listed(const char *const *names, const char *name)
+{
+  for (; *names; names++) {
+    if (!strcmp(*names, name)) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* A checkpoint is both: --resume F keeps checkpointing to F (and --checkpoint F --resume F). */
+static int may_share(const gw_opt *in, const gw_opt *out)
+{
+  return in && !strcmp(in->name, "resume") && !strcmp(out->name, "checkpoint");
+}
+
+int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *path,
+                        const char *other_what, const char *other)
+{
+  if (path && other && strcmp(path, "none") && strcmp(other, "none") && gw_path_same(path, other)) {
+    return gw_cli_usage_error(cmd, "%s \"%s\" is the same file as %s \"%s\"; refusing to "
+                              "overwrite it", what, path, other_what, other);
+  }
+  return -1;
+}
+
+int gw_cli_binary_output(const gw_cmd_info *cmd, const char *path)
+{
+  if (path && !strcmp(path, "-") && isatty(STDOUT_FILENO)) {
+    return gw_cli_usage_error(cmd, "refusing to write a PNG to a terminal: redirect standard "
+                              "output or give a file name");
+  }
+  return -1;
+}
+
+/* True if output path is the regular file standard input was redirected from. */
+static int is_stdin_file(const char *path)
+{
+  struct stat a, b;
+  return strcmp(path, "-") && fstat(STDIN_FILENO, &a) == 0 && S_ISREG(a.st_mode) &&
+         stat(path, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+/* Output path against input in: "-" reads standard input, a stream apart from standard output
+ * unless that was redirected from the output file itself. */
+static int check_input(const gw_cmd_info *cmd, const char *what, const char *path,
+                       const char *in_what, const char *in)
+{
+  if (!strcmp(in, "-")) {
+    return is_stdin_file(path) ? gw_cli_usage_error(cmd, "%s \"%s\" is the file standard input "
+                                                    "comes from; refusing to overwrite it", what,
+                                                    path)
+                               : -1;
+  }
+  return gw_cli_check_output(cmd, what, path, in_what, in);
+}
+
+/* Before any work: no output may be an input, or another output. */
+static int check_paths(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos)
+{
+  char a[64], b[64];
+  for (gw_opt *o = opts; o->name; o++) {
+    if (!o->value || !o->metavar || !listed(output_opts, o->name)) {
+      continue;
+    }
+    snprintf(a, sizeof a, "output --%s", o->name);
+    for (int k = 0; k < npos; k++) {
+      if (check_input(cmd, a, o->value, "input", pos[k]) >= 0) {
+        return GW_EXIT_USAGE;
+      }
+    }
+    for (gw_opt *q = opts; q->name; q++) {
+      int in = listed(input_opts, q->name), out = q > o && listed(output_opts, q->name);
+      if (!q->value || !q->metavar || (!in && !out) || (in && may_share(q, o))) {
+        continue;
+      }
+      snprintf(b, sizeof b, "%s --%s", in ? "input" : "output", q->name);
+      if ((in ? check_input : gw_cli_check_output)(cmd, a, o->value, b, q->value) >= 0) {
+        return GW_EXIT_USAGE;
+      }
+    }
+  }
+  return -1;
+}
+
 int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
                  char **pos)
 {
@@ -137,7 +230,7 @@ int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, in
       return gw_cli_usage_error(cmd, "option --%s needs a value (%s)", o->name, o->metavar);
     }
   }
-  return -1;
+  return check_paths(cmd, opts, *npos, pos);
 }
 
 int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double *out)

@@ -63,12 +63,12 @@ static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
-/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special. */
+/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special or "-". */
 static char *part_name(const char *path)
 {
   char *p = malloc(strlen(path) + 6);
   if (p) {
-    sprintf(p, gw_path_is_special(path) ? "%s" : "%s.part", path);
+    sprintf(p, !strcmp(path, "-") || gw_path_is_special(path) ? "%s" : "%s.part", path);
   }
   return p;
 }
@@ -76,6 +76,10 @@ static char *part_name(const char *path)
 /* Open OUT.part fresh, or at its checkpointed length when resuming. */
 static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
 {
+  if (!strcmp(path, "-")) { /* standard output: never resumed (refused with checkpoints) */
+    *fp = stdout;
+    return GW_OK;
+  }
   if (resume_bytes < 0) {
     *fp = fopen(path, "wb");
   } else {
@@ -98,7 +102,7 @@ static gw_status close_part(FILE *fp, const char *part, const char *final, int o
   if (!fp) {
     return GW_OK;
   }
-  int bad = fclose(fp) != 0;
+  int bad = fp == stdout ? fflush(fp) != 0 || ferror(fp) : fclose(fp) != 0;
   if (!strcmp(part, final)) {
     return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
   }

@@ -1,8 +1,10 @@
 /* cli/source.c -- what streaming subcommands share: the input and frame selection from
  * the options, one pass over the selected frames, JSON summaries. */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -62,6 +64,53 @@ gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visi
   return st;
 }
 
+static char spool_path[4096];
+
+static void remove_spool(void)
+{
+  if (spool_path[0]) {
+    unlink(spool_path);
+  }
+}
+
+/* Standard input copied to a temporary file, for commands that read their input twice (a
+ * selection is resolved on the headers first); removed when the program exits. */
+gw_status gw_cli_spool_stdin(const char **path)
+{
+  if (spool_path[0]) {
+    *path = spool_path;
+    return GW_OK;
+  }
+  const char *dir = getenv("TMPDIR");
+  snprintf(spool_path, sizeof spool_path, "%s/granwave-stdin.XXXXXX", dir && *dir ? dir : "/tmp");
+  int fd = mkstemp(spool_path);
+  FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
+  if (!fp) {
+    gw_status st = gw_error_at(GW_ERR_IO, spool_path, 0, "cannot hold standard input: %s",
+                               strerror(errno));
+    if (fd >= 0) {
+      close(fd);
+      unlink(spool_path);
+    }
+    spool_path[0] = '\0';
+    return st;
+  }
+  atexit(remove_spool);
+  char buf[1 << 16];
+  size_t got;
+  int bad = 0;
+  while (!bad && (got = fread(buf, 1, sizeof buf, stdin)) > 0) {
+    bad = fwrite(buf, 1, got, fp) != got;
+  }
+  bad |= ferror(stdin) != 0;
+  bad |= fclose(fp) != 0;
+  if (bad) {
+    return gw_error_at(GW_ERR_IO, spool_path, 0, "cannot hold standard input: %s", strerror(errno));
+  }
+  *path = spool_path;
+  return GW_OK;
+}
+
 /* --in FILE or one positional FILE, read and selection options */
 int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos,
                        gw_cli_source *src)
@@ -83,7 +132,10 @@ int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
     return rc;
   }
   gw_status st = GW_OK;
-  if (!gw_select_is_all(&sel)) {
+  if (!gw_select_is_all(&sel) && !strcmp(src->in, "-")) {
+    st = gw_cli_spool_stdin(&src->in);
+  }
+  if (st == GW_OK && !gw_select_is_all(&sel)) {
     st = gw_select_resolve(&sel, src->in, &src->ro, &src->idx, &src->nidx);
   }
   gw_select_free(&sel);

@@ -20,6 +20,58 @@ static char *temp_name(const char *path)
   return t;
 }
 
+/* dev and inode of path; of a file not yet made, those of its folder with *missing set */
+static int identity(const char *path, struct stat *st, int *missing)
+{
+  *missing = 0;
+  if (stat(path, st) == 0) {
+    return 0;
+  }
+  if (errno != ENOENT) {
+    return -1;
+  }
+  *missing = 1;
+  const char *slash = strrchr(path, '/');
+  if (!slash) {
+    return stat(".", st);
+  }
+  if (slash == path) {
+    return stat("/", st);
+  }
+  char *dir = strndup(path, (size_t)(slash - path));
+  int rc = dir ? stat(dir, st) : -1;
+  free(dir);
+  return rc;
+}
+
+static const char *base_name(const char *path)
+{
+  const char *slash = strrchr(path, '/');
+  return slash ? slash + 1 : path;
+}
+
+/* Device and inode, not strings: "./a", "a" and a hard link to a are the same file.  Devices
+ * such as /dev/null may be shared by several outputs; "-" is a stream, equal only to "-". */
+int gw_path_same(const char *a, const char *b)
+{
+  int ia = !strcmp(a, "-"), ib = !strcmp(b, "-");
+  if (ia || ib) {
+    return ia && ib;
+  }
+  struct stat sa, sb;
+  int ma, mb;
+  if (identity(a, &sa, &ma) != 0 || identity(b, &sb, &mb) != 0) {
+    return 0;
+  }
+  if (sa.st_dev != sb.st_dev || sa.st_ino != sb.st_ino || ma != mb) {
+    return 0;
+  }
+  if (ma) { /* neither exists yet: the same folder, so the same name */
+    return !strcmp(base_name(a), base_name(b));
+  }
+  return S_ISREG(sa.st_mode) || S_ISDIR(sa.st_mode);
+}
+
 /* renaming a temporary over /dev/null or a FIFO would replace the device: write those in place */
 int gw_path_is_special(const char *path)
 {

@@ -236,6 +236,10 @@ void gw_afile_abort(gw_afile *af);
 /* True if path exists and is not a regular file (a device or FIFO; "-" is not). */
 int gw_path_is_special(const char *path);
 
+/* True if paths a and b name one file (same device and inode; for files not yet made, the
+ * same folder and name).  "-" is the same only as "-"; devices such as /dev/null never are. */
+int gw_path_same(const char *a, const char *b);
+
 /* Commit when ok, else abort (returning GW_OK): the one call at the end of a command. */
 gw_status gw_afile_finish(gw_afile *af, int ok);
 

@@ -44,7 +44,8 @@ gw_status gw_field_check(const gw_frame *f, const char *name)
   for (int k = 0; k < f->ncol && len + GW_KEY_MAX + 3 < sizeof valid; k++) {
     len += (size_t)snprintf(valid + len, sizeof valid - len, ", %s", f->col[k].name);
   }
-  return gw_error(GW_ERR_ARG, "unknown colour field \"%s\" (this frame has: %s)", name, valid);
+  /* the frame lacks it: a mismatch of command and data, exit 1 in render frame and strip alike */
+  return gw_error(GW_ERR_RANGE, "unknown colour field \"%s\" (this frame has: %s)", name, valid);
 }
 
 int gw_field_is_categorical(const gw_frame *f, const char *name)

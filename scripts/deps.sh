@@ -25,6 +25,19 @@ if [ "$(id -u)" -ne 0 ]; then
   sudo="sudo"
 fi
 export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
+# Another apt-get or unattended-upgrades may hold the dpkg and lists locks: wait for them
+# (DPkg::Lock::Timeout covers the dpkg lock; the lists lock of "update" is retried).
+wait=${GW_APT_LOCK_WAIT:-600}
+tries=$((wait / 10 + 1))
+n=1
+until $sudo apt-get -o DPkg::Lock::Timeout="$wait" update -qq; do
+  if [ "$n" -ge "$tries" ]; then
+    echo "deps: apt-get update failed (the package lists stayed locked or unreachable for ${wait} s)" >&2
+    exit 1
+  fi
+  echo "deps: apt-get update failed, retrying in 10 s (another package manager running?)" >&2
+  n=$((n + 1))
+  sleep 10
+done
 # shellcheck disable=SC2086
-$sudo apt-get install -y -qq --no-install-recommends $missing
+$sudo apt-get -o DPkg::Lock::Timeout="$wait" install -y -qq --no-install-recommends $missing

@@ -291,6 +291,9 @@ gw_status gw_sim_shake(const gw_sim_params *p, gw_sim_state *s, double A);
 
 #define GW_MAX_RAMP_ENDS 64 /* end points of an annealing schedule */
 #define GW_MAX_AT 64        /* amplitudes at which frames are also written */
+/* The most shakes one schedule may imply: 10^8 shakes of a 1300-sphere bed take about two
+ * weeks of one core; a longer schedule is almost surely a typo (--step 1e-12). */
+#define GW_MAX_SHAKES 100000000LL
 
 /* An amplitude schedule: constant A for T shakes, or linear ramps through end points. */
 typedef struct gw_schedule {
@@ -301,11 +304,12 @@ typedef struct gw_schedule {
   long long seg[GW_MAX_RAMP_ENDS];    /* ramps: shakes in ramp k (from ends[k] to ends[k+1]) */
 } gw_schedule;
 
-/* Constant amplitude A (finite, >= 0) for shakes >= 0 shakes. */
+/* Constant amplitude A (finite, >= 0) for 0 <= shakes <= GW_MAX_SHAKES shakes. */
 gw_status gw_schedule_constant(gw_schedule *s, double A, long long shakes);
 
 /* Ramps through nends >= 2 amplitudes with change step per shake; each ramp must be a
- * whole, non-zero number of steps.  The first shake of a ramp is one step from its start. */
+ * whole, non-zero number of steps, and all ramps together at most GW_MAX_SHAKES shakes.  The
+ * first shake of a ramp is one step from its start. */
 gw_status gw_schedule_ramps(gw_schedule *s, const double *ends, int nends, double step);
 
 /* Amplitude of shake t (1-based; t = 0 gives the start), its ramp index (-1 for constant),

@@ -11,8 +11,9 @@ gw_status gw_schedule_constant(gw_schedule *s, double A, long long shakes)
   if (!(A >= 0) || !isfinite(A)) {
     return gw_error(GW_ERR_ARG, "amplitude A = %g must be finite and >= 0", A);
   }
-  if (shakes < 0) {
-    return gw_error(GW_ERR_ARG, "number of shakes %lld must be >= 0", shakes);
+  if (shakes < 0 || shakes > GW_MAX_SHAKES) {
+    return gw_error(GW_ERR_ARG, "number of shakes %lld must be in [0, %lld]", shakes,
+                    GW_MAX_SHAKES);
   }
   s->nends = 1;
   s->ends[0] = A;
@@ -34,6 +35,14 @@ gw_status gw_schedule_ramps(gw_schedule *s, const double *ends, int nends, doubl
       return gw_error(GW_ERR_ARG, "ramp end point %g must be finite and >= 0", ends[k]);
     }
     s->ends[k] = ends[k];
+  }
+  double implied = 0;
+  for (int k = 0; k + 1 < nends; k++) {
+    implied += fabs(ends[k + 1] - ends[k]) / step;
+  }
+  if (!(implied <= (double)GW_MAX_SHAKES)) { /* checked before any count becomes an integer */
+    return gw_error(GW_ERR_ARG, "ramp step %g implies %.3g shakes, more than the limit of %lld",
+                    step, implied, GW_MAX_SHAKES);
   }
   for (int k = 0; k + 1 < nends; k++) {
     double steps = fabs(ends[k + 1] - ends[k]) / step;

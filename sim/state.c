@@ -194,7 +194,7 @@ static gw_status check_overlaps(gw_sim_state *s, const char *what)
     for (size_t k = 0; k < s->nb.n; k++) {
       size_t j = s->nb.idx[k];
       if (j > i) {
-        return gw_error(GW_ERR_ARG, "%s: spheres %lld and %lld overlap (distance %.12g < 1)",
+        return gw_error(GW_ERR_FORMAT, "%s: spheres %lld and %lld overlap (distance %.12g < 1)",
                         what, s->id[i], s->id[j], sqrt(s->nb.r2[k]));
       }
     }
@@ -213,7 +213,7 @@ static gw_status read_supports(gw_sim_state *s, const gw_frame *f)
       long long v = f->col[k].integer[3 * i + c];
       long j = v >= 0 ? index_of_id(s, v) : (v == -1 ? GW_SUP_BASE : GW_SUP_NONE);
       if (v >= 0 && j < 0) {
-        return gw_error(GW_ERR_ARG, "sphere %lld is supported by unknown sphere id %lld", s->id[i], v);
+        return gw_error(GW_ERR_FORMAT, "sphere %lld is supported by unknown sphere id %lld", s->id[i], v);
       }
       s->sup[3 * i + c] = (int)j;
     }
@@ -225,7 +225,7 @@ gw_status gw_sim_from_frame(const gw_sim_params *p, const gw_frame *f, gw_sim_st
 {
   *out = NULL;
   if (f->n == 0) {
-    return gw_error(GW_ERR_ARG, "the input bed has no spheres");
+    return gw_error(GW_ERR_FORMAT, "the input bed has no spheres");
   }
   gw_sim_params q = *p;
   q.box.lx = f->box.lx;
@@ -243,7 +243,7 @@ gw_status gw_sim_from_frame(const gw_sim_params *p, const gw_frame *f, gw_sim_st
     memcpy(s->pos + 3 * i, f->pos + 3 * i, 3 * sizeof(double));
     s->id[i] = f->id[i];
     if (!(s->pos[3 * i + 2] >= 0.5 - 1e-9)) {
-      st = gw_error(GW_ERR_ARG, "sphere %lld is below the base (centre height %.12g < 0.5)",
+      st = gw_error(GW_ERR_FORMAT, "sphere %lld is below the base (centre height %.12g < 0.5)",
                     s->id[i], s->pos[3 * i + 2]);
     } else if (s->pos[3 * i + 2] < 0.5) {
       s->pos[3 * i + 2] = 0.5; /* within rounding of the base: put it on it */

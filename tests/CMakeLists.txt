@@ -26,6 +26,9 @@ endforeach()
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:granwave>
          ${GW_TEST_DATA})
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
+add_test(NAME cli_hardening COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening_test.sh
+         $<TARGET_FILE:granwave> ${GW_TEST_DATA})
+set_tests_properties(cli_hardening PROPERTIES TIMEOUT 300)
 
 # a real client reads what we write: Debian's python3-ase (the system interpreter)
 find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -428,20 +428,20 @@ static void test_bad_input(void **st)
   f->box.lx = f->box.ly = 5;
   double pos[9] = {1, 1, 0.5, 2, 1, 0.5, 2.6, 1.2, 0.7};
   memcpy(f->pos, pos, sizeof pos);
-  /* spheres 1 and 2 overlap: named with their distance */
-  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_ARG);
+  /* spheres 1 and 2 overlap: named with their distance; a bad bed is bad data, not usage */
+  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_FORMAT);
   assert_non_null(strstr(gw_error_message(), "spheres 1 and 2 overlap"));
   assert_null(s);
   f->pos[6] = 3.2;
   f->pos[8] = 0.3; /* below the base */
-  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_ARG);
+  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_FORMAT);
   assert_non_null(strstr(gw_error_message(), "below the base"));
   f->pos[8] = 0.5;
   f->box.lx = 0.8; /* narrower than one diameter */
   assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_ARG);
   gw_frame_resize(f, 0);
   f->box.lx = 5;
-  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_ARG);
+  assert_int_equal(gw_sim_from_frame(&p, f, &s), GW_ERR_FORMAT);
   /* N = 0 and a nonsensical step for a deposit */
   p.n = 0;
   assert_int_equal(gw_sim_deposit(&p, &s), GW_ERR_ARG);

@@ -46,7 +46,7 @@ only_files "strip.png "
 rm -f "$T/out"/*.png
 
 # --- failures leave nothing behind ---
-expect 2 "$G" render frame "$DATA/render/classes.xyz" --color q_eight -o "$T/out/x.png"
+expect 1 "$G" render frame "$DATA/render/classes.xyz" --color q_eight -o "$T/out/x.png"
 contains "$T/stderr" "unknown colour field"
 expect 1 "$G" render frame "$DATA/render/classes.xyz" --amplitude 0.95 --tol 0.01 -o "$T/out/x.png"
 contains "$T/stderr" "no frame within"
