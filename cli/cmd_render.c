@@ -20,7 +20,8 @@ static const gw_cmd_info strip_cmd = {
     "render strip", "[options] --scene SCENE.ini -o STRIP.png",
     "Render the panels of an INI scene file side by side, with labels and a colour bar.",
     "See samples/fig5/README.md for the scene keys.  Errors in the scene name its file\n"
-    "and line; nothing is written unless the whole strip was drawn."};
+    "and line; nothing is written unless the whole strip was drawn.  All panels together\n"
+    "may hold at most 2^28 pixels (one 16384 x 16384 panel, or nine of 5461 x 5461)."};
 
 /* "A:B" or "A,B" as two numbers; 0 on success */
 static int two_numbers(const char *text, double *a, double *b)

@@ -271,7 +271,12 @@ gw_panel *gw_scene_add_panel(gw_scene *s, const char *name);
 /* Free everything a scene owns. */
 void gw_scene_free(gw_scene *s);
 
-/* Render every panel of s with r and lay them out into out (labels, title, colour bar). */
+/* The most pixels the panels of one strip may hold together: 2^28, one 16384 x 16384 panel
+ * (1 GiB as RGBA; every panel is kept until the page is laid out, and the page repeats them). */
+#define GW_STRIP_MAX_PIXELS (1LL << 28)
+
+/* Render every panel of s with r and lay them out into out (labels, title, colour bar).
+ * A strip whose panels exceed GW_STRIP_MAX_PIXELS is refused before anything is read. */
 gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out);
 
 /* The tEXt chunks describing a rendered scene (into text, using buf of size len). */

@@ -203,6 +203,14 @@ gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
                             s->params.height);
     return at_line(s, s->size_line, st);
   }
+  long long px = (long long)s->npanel * s->params.width * s->params.height;
+  if (px > GW_STRIP_MAX_PIXELS) {
+    gw_status st = gw_error(GW_ERR_ARG, "%d panels of %d x %d pixels make %.0f M pixels, more "
+                            "than a strip's limit of %lld M (one 16384 x 16384 panel)",
+                            s->npanel, s->params.width, s->params.height, (double)px / 1048576.0,
+                            GW_STRIP_MAX_PIXELS >> 20);
+    return at_line(s, s->size_line, st);
+  }
   gw_strip_data *d = calloc(1, sizeof *d);
   if (!d) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a strip");

@@ -88,6 +88,14 @@ expect 1 "$G" render frame --in bed.xyz --color nosuch -o o.png -q
 contains "$T/stderr" "unknown colour field"
 rm -f overlap.xyz
 
+# --- a strip of nine 16384 x 16384 panels is refused before anything is drawn ---
+printf '[scene]\ninput = bed.xyz\nwidth = 16384\nheight = 16384\n' >big.ini
+for k in 1 2 3 4 5 6 7 8 9; do printf '[panel p%d]\nframe = 0\n' "$k" >>big.ini; done
+expect 1 "$G" render strip --scene big.ini -o big.png -q
+contains "$T/stderr" "big.ini:3: 9 panels of 16384 x 16384 pixels"
+one_line
+rm -f big.ini
+
 # --- lists with holes and implausible schedules ---
 expect 2 "$G" sim anneal --in bed.xyz -o o.xyz --ramp 0.05,,1 -q
 contains "$T/stderr" "empty item 2"
