@@ -139,6 +139,10 @@ static int strip_main(int argc, char **argv)
   if ((rc = gw_cli_binary_output(&strip_cmd, out)) >= 0) {
     return rc;
   }
+  if (!strcmp(scene, "-")) { /* its paths are relative to its folder: it must be a file */
+    return gw_cli_usage_error(&strip_cmd, "a scene is read from a file, not standard input "
+                              "(its input paths are relative to the scene's folder)");
+  }
   gw_scene s;
   gw_status st = gw_scene_load(scene, &s);
   if (st != GW_OK) {

@@ -69,6 +69,8 @@ expect 0 "$G" analyze bulk --in - -o - --frames 0 -q <bed.xyz
 contains "$T/stdout" "^0,0,"
 expect 0 "$G" render frame --in bed.xyz -o - -W 40 -H 60 -q
 contains "$T/stdout" "PNG"
+expect 2 "$G" render strip --scene - -o strip.png </dev/null
+contains "$T/stderr" "a scene is read from a file"
 # a PNG is not written to a terminal (script gives the command one)
 script -qec "'$G' render frame --in bed.xyz -o - -W 40 -H 60" /dev/null >"$T/tty.txt" 2>&1
 contains "$T/tty.txt" "refusing to write a PNG to a terminal"
