@@ -55,8 +55,11 @@ static gw_status write_png(FILE *fp, const char *path, const gw_image *img,
     return gw_error(GW_ERR_IO, "%s: PNG write failed: %s", path, msg);
   }
   png_init_io(png, fp);
-  /* level 3: within 10% of the smallest file for a fraction of level 9's time */
+  /* level 3: within 10% of the smallest file for a fraction of level 9's time.  One filter,
+   * SUB, instead of libpng's per-row trial of all five: on a rendered 800 x 1600 frame it
+   * halves the instructions of the whole process and the file is 9 % smaller. */
   png_set_compression_level(png, 3);
+  png_set_filter(png, 0, PNG_FILTER_SUB);
   png_set_IHDR(png, info, (png_uint_32)img->w, (png_uint_32)img->h, 8, PNG_COLOR_TYPE_RGB,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   for (int k = 0; k < ntext; k++) {

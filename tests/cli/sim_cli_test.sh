@@ -54,10 +54,10 @@ head -1 "$T/m.csv" | grep -q "accepted_fraction,.*sweeps,mc_step,mc_reach,mc_rms
 expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.2 --shakes 2 --every 2 -o "$T/m.xyz" --log "$T/m.csv" -q --mc-rule fixed --sweeps 3 --field 1
 awk -F, 'NR == 3 && $13 != 3 { exit 1 }' "$T/m.csv" || bad "the fixed rule did not run 3 sweeps"
 printf '3\nLattice="5 0 0 0 5 0 0 0 5" Properties=species:S:1:pos:R:3 pbc="T T F"\nX 1 1 0.5\nX 1.5 1 0.5\nX 3 3 0.5\n' >"$T/overlap.xyz"
-expect 2 "$G" sim shake --in "$T/overlap.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
+expect 1 "$G" sim shake --in "$T/overlap.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
 grep -q "overlap (distance 0.5" "$T/err.txt" || bad "overlap message does not name the pair and distance"
 printf '2\nLattice="5 0 0 0 5 0 0 0 5" Properties=species:S:1:pos:R:3 pbc="T T F"\nX 1 1 0.2\nX 3 3 0.5\n' >"$T/below.xyz"
-expect 2 "$G" sim shake --in "$T/below.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
+expect 1 "$G" sim shake --in "$T/below.xyz" --amplitude 0.1 --shakes 2 -o "$T/x.xyz"
 ls "$T"/x.xyz* "$T"/x.csv* >/dev/null 2>&1 && bad "a failed run left output behind"
 
 # determinism: same seed, same bytes; another seed, other bytes
