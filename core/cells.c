@@ -2,7 +2,10 @@
  *
  * Spheres are threaded through doubly linked lists per cell so one sphere can be
  * re-filed in O(1) after a move.  The grid grows upward as spheres rise; anything
- * below z = 0 is filed in the bottom layer, so queries stay correct there too.
+ * below z = 0 is filed in the bottom layer, anything above the last layer the list may
+ * have in the top one, so queries stay correct there too.  gw_cells_alloc_n bounds the
+ * columns and layers by the number of spheres (gw_grid_budget): in a huge sparse box the
+ * columns are wider, in a normal one the grid is the dense one.
  *
  * gw_cells_any_closer (the Monte Carlo overlap test) reads a second copy: per cell one
  * 64-byte record of up to GW_SLOTS positions as floats relative to the cell's corner.  A
@@ -41,6 +44,7 @@ _Static_assert(sizeof(gw_slots) == 64, "one record is one cache line");
 struct gw_cells {
   gw_box box;
   int mx, my, nz;     /* cells along x, y, z */
+  int nzmax;          /* most layers: the top one also holds everything above */
   double hx, hy, hz;  /* cell edges, each >= the requested size */
   double ihx, ihy, ihz; /* their inverses */
   double hmax, rmax;  /* the longest edge; the largest query radius, half the box */
@@ -58,7 +62,37 @@ struct gw_cells {
   signed char *slot;  /* cap, each sphere's slot in its cell's record, -1 if listed */
 };
 
-gw_cells *gw_cells_alloc(const gw_box *box, double h)
+size_t gw_grid_budget(size_t n)
+{
+  const size_t most = (size_t)1 << 30;
+  return n > (most - GW_GRID_MIN_CELLS) / 8 ? most : GW_GRID_MIN_CELLS + 8 * n;
+}
+
+/* floor(l / h) in [1, cap] (NaN counts as 1) */
+static double axis_count(double l, double h, double cap)
+{
+  double m = floor(l / h);
+  return !(m >= 1) ? 1 : (m > cap ? cap : m);
+}
+
+void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
+                     int *my)
+{
+  double fx = axis_count(lx, h, cap), fy = axis_count(ly, h, cap);
+  double b = budget < 1 ? 1 : (double)budget;
+  if (fx * fy > b) {
+    /* both shrunk by s keep the aspect; the thinner axis, at most sqrt(b) then, may end at
+     * 1 column, and the other takes what remains of the budget */
+    double s = sqrt(fx * fy / b), *thin = fx <= fy ? &fx : &fy, *wide = fx <= fy ? &fy : &fx;
+    *thin = fmax(1.0, floor(*thin / s));
+    *wide = fmin(*wide, fmax(1.0, floor(b / *thin)));
+  }
+  *mx = (int)fx;
+  *my = (int)fy;
+}
+
+/* A cell list of at most budget columns and cells cells in all (SIZE_MAX: no bound). */
+static gw_cells *cells_alloc(const gw_box *box, double h, size_t budget, size_t cells)
 {
   if (!(box->lx > 0 && box->ly > 0 && h > 0 && isfinite(h))) {
     gw_error(GW_ERR_ARG, "cell list needs a positive box and cell size");
@@ -70,8 +104,10 @@ gw_cells *gw_cells_alloc(const gw_box *box, double h)
     return NULL;
   }
   c->box = *box;
-  c->mx = (int)fmax(1.0, fmin(1024.0, floor(box->lx / h)));
-  c->my = (int)fmax(1.0, fmin(1024.0, floor(box->ly / h)));
+  gw_grid_columns(box->lx, box->ly, h, 1024.0, budget, &c->mx, &c->my);
+  size_t per = (size_t)c->mx * (size_t)c->my, layers = cells / per;
+  /* as many layers as the budget leaves, at least 64; a layer index stays below 1e8 + 1 */
+  c->nzmax = layers > 100000001 ? 100000001 : (layers < 64 ? 64 : (int)layers);
   c->hx = box->lx / c->mx;
   c->hy = box->ly / c->my;
   c->hz = h;
@@ -81,6 +117,16 @@ gw_cells *gw_cells_alloc(const gw_box *box, double h)
   c->hmax = fmax(c->hz, fmax(c->hx, c->hy));
   c->rmax = 0.5 * fmin(box->lx, box->ly);
   return c;
+}
+
+gw_cells *gw_cells_alloc(const gw_box *box, double h)
+{
+  return cells_alloc(box, h, SIZE_MAX, SIZE_MAX);
+}
+
+gw_cells *gw_cells_alloc_n(const gw_box *box, double h, size_t n)
+{
+  return cells_alloc(box, h, gw_grid_budget(n), gw_grid_budget(n > SIZE_MAX / 4 ? n : 4 * n));
 }
 
 void gw_cells_free(gw_cells *c)
@@ -114,11 +160,17 @@ static int floor_div_fast(double x, double ih)
 static int layer_of(const gw_cells *c, double z)
 {
   int f = floor_div_fast(z, c->ihz);
-  if (f >= 0) {
-    return f;
+  if (f < 0) {
+    double k = floor(z / c->hz);
+    f = k < 0 ? 0 : (k >= c->nzmax ? c->nzmax - 1 : (int)k);
   }
-  double k = floor(z / c->hz);
-  return k < 0 ? 0 : (k > 1e8 ? 100000000 : (int)k);
+  return f >= c->nzmax ? c->nzmax - 1 : f;
+}
+
+/* Upper bound of layer iz: the top layer reaches up without end. */
+static double layer_top(const gw_cells *c, int iz)
+{
+  return iz >= c->nzmax - 1 ? INFINITY : (iz + 1) * c->hz;
 }
 
 /* x wrapped into [0, l), then its cell; x < l (1 - 2^-50) wraps to itself */
@@ -146,6 +198,7 @@ static gw_status grow_layers(gw_cells *c, int iz)
   while (nz <= iz) {
     nz *= 2;
   }
+  nz = nz > c->nzmax ? c->nzmax : nz;
   size_t per = (size_t)c->mx * (size_t)c->my;
   long *h = realloc(c->head, per * (size_t)nz * sizeof *h);
   if (!h) {
@@ -554,7 +607,7 @@ static void axis_gaps(double x, int lo, int count, double hcell, int full, doubl
 static void layer_gaps(const gw_cells *c, double z, int z0, int z1, double *gap)
 {
   for (int iz = z0; iz <= z1; iz++) {
-    double lo = iz == 0 ? -INFINITY : iz * c->hz, hi = (iz + 1) * c->hz;
+    double lo = iz == 0 ? -INFINITY : iz * c->hz, hi = layer_top(c, iz);
     double g = z < lo ? lo - z : (z > hi ? z - hi : 0);
     gap[iz - z0] = g * g;
   }
@@ -791,7 +844,10 @@ static int rquery_setup(const gw_cells *c, const double p[3], double r, size_t s
   double z = rq->q[2];
   rq->z0 = floor_int((z - r - GW_PAD) * c->ihz);
   rq->z1 = floor_int((z + r + GW_PAD) * c->ihz);
-  /* layer 0 holds everything below z = 0, so a point below the base still covers it */
+  /* layer 0 holds everything below z = 0, so a point below the base still covers it, and
+   * the top layer everything above */
+  rq->z0 = rq->z0 >= c->nzmax ? c->nzmax - 1 : rq->z0;
+  rq->z1 = rq->z1 >= c->nzmax ? c->nzmax - 1 : rq->z1;
   rq->z0 = rq->z0 < 0 ? 0 : rq->z0;
   rq->z1 = rq->z1 < 0 ? 0 : (rq->z1 >= c->snz ? c->snz - 1 : rq->z1);
   if (!cover_axis(rq->q[0], r, c->hx, c->ihx, c->mx, 1, &rq->cx) ||
@@ -889,7 +945,7 @@ static int row_closer(const gw_cells *c, const rquery *rq, long layer, int a, co
 static int layer_closer(const gw_cells *c, const rquery *rq, int iz)
 {
   /* layer 0 also holds everything below z = 0 */
-  double z = rq->q[2], lo = iz * c->hz, hi = lo + c->hz;
+  double z = rq->q[2], lo = iz * c->hz, hi = iz >= c->nzmax - 1 ? INFINITY : lo + c->hz;
   double g = z > hi ? z - hi : (z < lo && iz > 0 ? lo - z : 0);
   _Alignas(16) float fz[4];
   lanes((float)(z - lo), fz);

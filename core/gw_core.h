@@ -288,8 +288,29 @@ typedef struct gw_nblist {
   double *r2;    /* n */
 } gw_nblist;
 
-/* A cell list over spheres in box with cells of at least size h (x, y periodic, z open). */
+/* A cell list over spheres in box with cells of at least size h (x, y periodic, z open):
+ * at most 1024 columns per axis, layers without bound (what the box needs). */
 gw_cells *gw_cells_alloc(const gw_box *box, double h);
+
+/* The same for about n spheres, with memory bounded by n whatever the box: at most
+ * gw_grid_budget(n) columns (coarser ones in a huge sparse box) and gw_grid_budget(4 n)
+ * cells in all; spheres above the top layer are filed in it.  A box whose dense grid fits
+ * gets exactly the cells gw_cells_alloc gives. */
+gw_cells *gw_cells_alloc_n(const gw_box *box, double h, size_t n);
+
+/* ---- grids bounded by the work (the cell lists of core and sim) */
+
+#define GW_GRID_MIN_CELLS 16384 /* cells a grid may always have (128 x 128 columns) */
+
+/* Most cells a grid over n spheres should have: GW_GRID_MIN_CELLS + 8 n, saturating at
+ * 2^30 (so a cell index fits an int).  Dense grids of normal boxes stay below it. */
+size_t gw_grid_budget(size_t n);
+
+/* Columns of side >= h over an lx x ly box: floor(l / h) per axis (at least 1, at most
+ * cap), and if these are more than budget together, fewer and wider ones (the thinner axis
+ * first keeps its share).  In doubles: no box overflows an int. */
+void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
+                     int *my);
 
 /* Free a cell list. NULL is allowed. */
 void gw_cells_free(gw_cells *c);

@@ -85,7 +85,8 @@ gw_status gw_sim_deposit(const gw_sim_params *p, gw_sim_state **out)
     coop.recomp = GW_RECOMP_COOPERATIVE;
     /* the gas is tall: allow enough rounds for its top to land */
     double h = (double)p->n * (GW_PI / 6) / (p->gas_phi * p->box.lx * p->box.ly);
-    long need = (long)(4 * (h + 2) / p->delta);
+    double rounds = 4 * (h + 2) / p->delta;
+    long need = rounds < 1e15 ? (long)rounds : (long)1e15; /* no (long) of a huge double */
     coop.max_rounds = need > p->max_rounds ? need : p->max_rounds;
     rc = gas(p, s);
     if (rc == GW_OK) {

@@ -11,7 +11,8 @@
  *  - a STABLE sphere, fixed while the bed falls onto it: here, the sleepers wait in
  *    columns of side >= reach, lowest first, and a column's lowest sleepers are woken when
  *    they come within reach (+ delta) of the highest STABLE centre in the 3 x 3 columns
- *    around (the base counts as a STABLE layer at 0.5).
+ *    around (the base counts as a STABLE layer at 0.5).  In a box too wide for
+ *    gw_grid_budget(n) columns they are wider: a wider column only wakes earlier.
  * Either way the woken sphere is visited and tests its neighbours again, so sleeping only
  * skips advances whose outcome is known; the trajectory is the same bit for bit.
  */
@@ -33,7 +34,7 @@ typedef struct dcol {
 } dcol;
 
 struct gw_sim_dgrid {
-  int mx, my;        /* columns along x and y */
+  int mx, my;        /* columns along x and y: side >= reach, at most gw_grid_budget(n) */
   double hx, hy;     /* their sides */
   double reach;      /* how far an advance looks */
   double delta;      /* the fall of one round */
@@ -48,7 +49,7 @@ struct gw_sim_dgrid {
 void gw_sim_dorm_free(struct gw_sim_dgrid *g)
 {
   if (g) {
-    for (size_t c = 0; c < g->ncol; c++) {
+    for (size_t c = 0; g->col && c < g->ncol; c++) {
       free(g->col[c].a);
     }
     free(g->col);
@@ -60,12 +61,16 @@ void gw_sim_dorm_free(struct gw_sim_dgrid *g)
   }
 }
 
+/* the column along one axis, clamped in doubles (no int overflow whatever the box) */
+static int axis_column(double x, double h, int m)
+{
+  double k = x / h;
+  return !(k >= 0) ? 0 : (k >= m ? m - 1 : (int)k);
+}
+
 static int column_of(const struct gw_sim_dgrid *g, const double *x)
 {
-  int cx = (int)(x[0] / g->hx), cy = (int)(x[1] / g->hy);
-  cx = cx < 0 ? 0 : (cx >= g->mx ? g->mx - 1 : cx);
-  cy = cy < 0 ? 0 : (cy >= g->my ? g->my - 1 : cy);
-  return cy * g->mx + cx;
+  return axis_column(x[1], g->hy, g->my) * g->mx + axis_column(x[0], g->hx, g->mx);
 }
 
 /* top = highest hs over the 3 x 3 columns around each column (periodic); afterwards
@@ -87,34 +92,49 @@ static void refresh_top(struct gw_sim_dgrid *g)
   }
 }
 
+/* The columns for n spheres: side >= reach; in a box too wide for the budget, wider ones
+ * (a wider column's top is higher, so spheres only sleep less: the bytes do not change). */
+static gw_status dgrid_alloc(struct gw_sim_dgrid **out, const gw_box *box, double reach,
+                             size_t n)
+{
+  int mx, my;
+  gw_grid_columns(box->lx, box->ly, reach * (1 + 1e-9), 1e9, gw_grid_budget(n), &mx, &my);
+  struct gw_sim_dgrid *g = *out;
+  if (g && g->mx == mx && g->my == my && g->n == n) {
+    return GW_OK;
+  }
+  gw_sim_dorm_free(g);
+  *out = g = calloc(1, sizeof *g);
+  size_t nc = (size_t)mx * (size_t)my, m = n ? n : 1;
+  if (g) {
+    g->mx = mx;
+    g->my = my;
+    g->n = n;
+    g->col = calloc(nc, sizeof *g->col);
+    g->ncol = g->col ? nc : 0; /* the free walks only columns that exist */
+    g->hs = malloc(nc * sizeof *g->hs);
+    g->top = malloc(nc * sizeof *g->top);
+    g->gen = calloc(m, sizeof *g->gen);
+    g->nosleep = malloc(m * sizeof *g->nosleep);
+  }
+  if (!g || !g->col || !g->hs || !g->top || !g->gen || !g->nosleep) {
+    gw_sim_dorm_free(g);
+    *out = NULL;
+    return gw_error(GW_ERR_NOMEM, "out of memory for the sleepers of %zu spheres (%zu columns)", n,
+                    nc);
+  }
+  return GW_OK;
+}
+
 gw_status gw_sim_dorm_start(gw_sim_state *s, double reach, double delta)
 {
-  struct gw_sim_dgrid *g = s->dgrid;
-  double side = reach * (1 + 1e-9);
-  int mx = (int)(s->box.lx / side), my = (int)(s->box.ly / side);
-  mx = mx < 1 ? 1 : mx;
-  my = my < 1 ? 1 : my;
-  if (!g || g->mx != mx || g->my != my || g->n != s->n) {
-    gw_sim_dorm_free(g);
-    s->dgrid = g = calloc(1, sizeof *g);
-    size_t nc = (size_t)mx * (size_t)my, m = s->n ? s->n : 1;
-    if (g) {
-      g->ncol = nc;
-      g->n = s->n;
-      g->col = calloc(nc, sizeof *g->col);
-      g->hs = malloc(nc * sizeof *g->hs);
-      g->top = malloc(nc * sizeof *g->top);
-      g->gen = calloc(m, sizeof *g->gen);
-      g->nosleep = malloc(m * sizeof *g->nosleep);
-    }
-    if (!g || !g->col || !g->hs || !g->top || !g->gen || !g->nosleep) {
-      return gw_error(GW_ERR_NOMEM, "out of memory for the sleepers of %zu spheres", s->n);
-    }
+  gw_status st = dgrid_alloc(&s->dgrid, &s->box, reach, s->n);
+  if (st != GW_OK) {
+    return st;
   }
-  g->mx = mx;
-  g->my = my;
-  g->hx = s->box.lx / mx;
-  g->hy = s->box.ly / my;
+  struct gw_sim_dgrid *g = s->dgrid;
+  g->hx = s->box.lx / g->mx;
+  g->hy = s->box.ly / g->my;
   g->reach = reach;
   g->delta = delta;
   for (size_t c = 0; c < g->ncol; c++) {

@@ -233,7 +233,16 @@ void gw_sim_params_default(gw_sim_params *p);
 /* Check parameters for sense (box sides >= 2.5, delta in (0, 0.2], tolerances, ...). */
 gw_status gw_sim_params_check(const gw_sim_params *p);
 
-/* Allocate a state of n spheres (positions zero) with its generator seeded from p->seed. */
+/* Bytes a state of n spheres is estimated to take (about 1 KB a sphere; every grid of the
+ * simulator is bounded by the spheres, not the box). */
+double gw_sim_memory_estimate(size_t n);
+
+/* GW_ERR_NOMEM, with the estimate in the message, if copies states of n spheres at once
+ * need more memory than the machine has (sysconf _SC_PHYS_PAGES x _SC_PAGE_SIZE). */
+gw_status gw_sim_memory_check(size_t n, long long copies);
+
+/* Allocate a state of n spheres (positions zero) with its generator seeded from p->seed;
+ * refused up front (gw_sim_memory_check) if the machine cannot hold it. */
 gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **out);
 
 /* Free a state. NULL is allowed. */

@@ -111,7 +111,7 @@ gw_status gw_sim_recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
   gw_sim_zkey *keys = malloc(n * sizeof *keys);
   double *cpos = malloc(3 * n * sizeof *cpos);
   int *cmap = malloc(n * sizeof *cmap);
-  gw_cells *cc = gw_cells_alloc(&s->box, s->cell_h);
+  gw_cells *cc = gw_cells_alloc_n(&s->box, s->cell_h, s->n); /* as s->cells: the same order */
   gw_status rc = keys && cpos && cmap && cc ? GW_OK
                                            : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
   for (size_t i = 0; i < s->n && rc == GW_OK; i++) {

@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "internal.h"
 
@@ -68,9 +69,36 @@ gw_status gw_sim_params_check(const gw_sim_params *p)
   return GW_OK;
 }
 
+double gw_sim_memory_estimate(size_t n)
+{
+  /* measured: 540-553 B a sphere at 10^5 (bench/RESULTS.md); frames in and out, the
+   * recompression's scratch and the sleepers' heaps on top make it about 1 KB.  The grids
+   * are bounded by gw_grid_budget: what their empty cells may take besides. */
+  return 1024.0 * (double)n + 128.0 * GW_GRID_MIN_CELLS + 8e6;
+}
+
+gw_status gw_sim_memory_check(size_t n, long long copies)
+{
+  double need = gw_sim_memory_estimate(n) * (double)(copies > 1 ? copies : 1);
+  long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  double have = pages > 0 && size > 0 ? (double)pages * (double)size : INFINITY;
+  if (need > have) {
+    return gw_error(GW_ERR_NOMEM,
+                    "%zu spheres%s need an estimated %.3g GB of memory, more than the %.3g GB "
+                    "this machine has (about 1 KB a sphere)",
+                    n, copies > 1 ? " in each of the realizations run at once" : "", need / 1e9,
+                    have / 1e9);
+  }
+  return GW_OK;
+}
+
 gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **out)
 {
   *out = NULL;
+  gw_status mem = gw_sim_memory_check(n, 1);
+  if (mem != GW_OK) {
+    return mem;
+  }
   gw_sim_state *s = calloc(1, sizeof *s);
   if (!s) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a simulation state");
@@ -100,7 +128,7 @@ gw_status gw_sim_state_alloc(const gw_sim_params *p, size_t n, gw_sim_state **ou
   s->qbuf = malloc(3 * s->qcap * sizeof *s->qbuf);
   s->qidx = malloc(s->qcap * sizeof *s->qidx);
   s->cell_h = 1 + p->delta + 1e-5; /* the reach of one round's neighbour search */
-  s->cells = gw_cells_alloc(&p->box, s->cell_h);
+  s->cells = gw_cells_alloc_n(&p->box, s->cell_h, n);
   gw_status st = GW_OK;
   if (!s->pos || !s->id || !s->sup || !s->mobile || !s->in_s || !s->order || !s->ncont ||
       !s->cont || !s->stamp || !s->vl || !s->nvl || !s->rigid || !s->cand || !s->fell ||

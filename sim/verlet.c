@@ -28,7 +28,9 @@
 
 #include "internal.h"
 
-/* Cells of side >= r over the bed, refilled by a counting sort at every build. */
+/* Cells of side >= r over the bed, refilled by a counting sort at every build; at most
+ * gw_grid_budget(n) of them (wider or taller ones where the box or the bed's height would
+ * need more), so memory follows the spheres, not the box. */
 struct gw_sim_vgrid {
   int mx, my, mz;      /* cells along x, y (periodic) and z */
   double hx, hy, z0, hz;
@@ -113,6 +115,27 @@ static double cell_side(double r)
   return r * (1 + 1e-9);
 }
 
+/* Columns of the sweep's cells: side >= r, and in a box too wide for the spheres' budget
+ * wider ones (any cells of side >= r give the same lists). */
+static void vgrid_columns(const gw_sim_state *s, double r, int *mx, int *my)
+{
+  gw_grid_columns(s->box.lx, s->box.ly, cell_side(r), 1e9, gw_grid_budget(s->n), mx, my);
+}
+
+/* Layers of side >= r over heights zlo .. zhi: as many as fit, or as many as the budget
+ * leaves over per columns, taller then (everything above lands in the top one). */
+static int vgrid_layers(double zlo, double zhi, double side, size_t per, size_t budget, double *hz)
+{
+  double dz = zhi - zlo, mz = dz >= 0 ? floor(dz / side) + 1 : 1;
+  double most = fmax(1.0, floor((double)budget / (double)per));
+  *hz = side;
+  if (!(mz <= most)) {
+    mz = most;
+    *hz = fmax(side, dz / mz);
+  }
+  return (int)mz;
+}
+
 /* File every sphere into cells of side >= r by a counting sort. */
 static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, double r)
 {
@@ -123,16 +146,14 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, doubl
     zhi = z > zhi ? z : zhi;
   }
   double side = cell_side(r);
-  g->mx = (int)(s->box.lx / side);
-  g->my = (int)(s->box.ly / side);
+  vgrid_columns(s, r, &g->mx, &g->my);
   g->hx = s->box.lx / g->mx;
   g->hy = s->box.ly / g->my;
   g->z0 = zlo;
-  g->hz = side;
+  g->mz = vgrid_layers(zlo, zhi, side, (size_t)g->mx * (size_t)g->my, gw_grid_budget(s->n), &g->hz);
   g->ix = 1 / g->hx;
   g->iy = 1 / g->hy;
   g->iz = 1 / g->hz;
-  g->mz = (int)((zhi - zlo) / side) + 1;
   g->r = r;
   g->ncell = (size_t)g->mx * (size_t)g->my * (size_t)g->mz;
   gw_status st = vgrid_reserve(g, s->n, g->ncell);
@@ -364,7 +385,9 @@ static void finish_list(gw_sim_state *s, size_t i)
 gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nawake, int keep)
 {
   /* at least 3 cells per axis, or the stencil would visit a neighbour cell twice */
-  int sweepable = (int)(s->box.lx / cell_side(r)) >= 3 && (int)(s->box.ly / cell_side(r)) >= 3;
+  int mx, my;
+  vgrid_columns(s, r, &mx, &my);
+  int sweepable = mx >= 3 && my >= 3;
   int swept = sweepable && 4 * nawake >= s->n;
   if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
     return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells");
