@@ -209,7 +209,10 @@ static const gw_cmd_info deposit_cmd = {
     "falls and rolls to rest before the next (the control, phi near 0.58).",
     "The central-zone packing fraction reached (between 0.2Z and 1.8Z) is reported on\n"
     "stderr.  Realizations are frames of one file, in order, each with realization= and\n"
-    "seed= in its header."};
+    "seed= in its header.\n\n"
+    "Limits: N <= 10^8, box sides >= 2.5 (no upper bound).  Memory is about 1 KB a sphere\n"
+    "whatever the box (every grid is bounded by N); a deposit whose estimated memory, times\n"
+    "the realizations run at once, exceeds the machine's is refused up front (exit 2)."};
 
 /* Write the bed of one deposit as a frame with its metadata. */
 static gw_status write_bed(const gw_sim_state *s, long long r, unsigned long long seed,
@@ -294,6 +297,9 @@ static int cmd_deposit(int argc, char **argv)
     return rc;
   }
   c.p.n = (size_t)n;
+  if (gw_sim_memory_check(c.p.n, c.count < c.threads ? c.count : c.threads) != GW_OK) {
+    return gw_cli_fail(c.cmd, GW_ERR_ARG); /* one line with the estimate, exit 2 */
+  }
   c.out = gw_cli_str(opts, "out");
   if (!c.out) {
     return gw_cli_usage_error(c.cmd, "missing -o OUT");

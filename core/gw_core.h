@@ -307,8 +307,9 @@ gw_cells *gw_cells_alloc_n(const gw_box *box, double h, size_t n);
 size_t gw_grid_budget(size_t n);
 
 /* Columns of side >= h over an lx x ly box: floor(l / h) per axis (at least 1, at most
- * cap), and if these are more than budget together, fewer and wider ones (the thinner axis
- * first keeps its share).  In doubles: no box overflows an int. */
+ * cap), and if these are more than budget together, fewer and wider ones: both axes shrink
+ * alike (the thinner to 1 column at least) and the wider takes what the budget leaves.
+ * In doubles: no box overflows an int. */
 void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
                      int *my);
 
