@@ -142,7 +142,7 @@ gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instanc
   }
   double range = fmin(p->ao_range, 0.5 * fmin(box->lx, box->ly));
   double *pos = malloc(3 * n * sizeof *pos);
-  gw_cells *cells = pos ? gw_cells_alloc(box, range) : NULL;
+  gw_cells *cells = pos ? gw_cells_alloc_n(box, range, n) : NULL;
   gw_status st = pos ? (cells ? GW_OK : GW_ERR_NOMEM) : gw_error(GW_ERR_NOMEM, "out of memory for AO");
   for (size_t i = 0; st == GW_OK && i < n; i++) {
     for (int j = 0; j < 3; j++) {

@@ -139,6 +139,37 @@ static void test_huge_boxes_never_crash(void **st)
   }
 }
 
+/* In a normal box the bounded list is the dense one: same neighbours in the same order
+ * (the sequential recompression reads them in that order). */
+static void test_bounded_cells_equal_dense_ones_in_a_normal_box(void **st)
+{
+  (void)st;
+  gw_box box = {10, 10, 40, {1, 1, 0}};
+  enum { N = 1300 };
+  static double pos[3 * N];
+  uint64_t h = 88172645463325252ULL;
+  for (int i = 0; i < 3 * N; i++) {
+    h ^= h << 13, h ^= h >> 7, h ^= h << 17; /* xorshift64 */
+    pos[i] = (double)(h >> 11) / 9007199254740992.0 * (i % 3 == 2 ? 60.0 : 10.0);
+  }
+  gw_cells *a = gw_cells_alloc(&box, 1.02001), *b = gw_cells_alloc_n(&box, 1.02001, N);
+  assert_int_equal(gw_cells_build(a, N, pos), GW_OK);
+  assert_int_equal(gw_cells_build(b, N, pos), GW_OK);
+  gw_nblist la = {0}, lb = {0};
+  for (size_t i = 0; i < N; i++) {
+    assert_int_equal(gw_cells_query(a, pos + 3 * i, 1.6, i, &la), GW_OK);
+    assert_int_equal(gw_cells_query(b, pos + 3 * i, 1.6, i, &lb), GW_OK);
+    assert_int_equal(la.n, lb.n);
+    for (size_t k = 0; k < la.n; k++) {
+      assert_int_equal(la.idx[k], lb.idx[k]);
+    }
+  }
+  gw_nblist_free(&la);
+  gw_nblist_free(&lb);
+  gw_cells_free(a);
+  gw_cells_free(b);
+}
+
 /* gw_grid_columns: the dense grid when it fits, otherwise at most the budget, every cell
  * at least h wide. */
 static void test_grid_columns(void **st)
@@ -188,6 +219,7 @@ int main(void)
       cmocka_unit_test(test_cells_far_above_the_top_layer),
       cmocka_unit_test(test_deposit_and_shake_in_a_huge_box),
       cmocka_unit_test(test_huge_boxes_never_crash),
+      cmocka_unit_test(test_bounded_cells_equal_dense_ones_in_a_normal_box),
       cmocka_unit_test(test_grid_columns),
       cmocka_unit_test(test_refused_with_an_estimate),
   };
