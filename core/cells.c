@@ -106,8 +106,8 @@ static gw_cells *cells_alloc(const gw_box *box, double h, size_t budget, size_t 
   c->box = *box;
   gw_grid_columns(box->lx, box->ly, h, 1024.0, budget, &c->mx, &c->my);
   size_t per = (size_t)c->mx * (size_t)c->my, layers = cells / per;
-  /* as many layers as the budget leaves, at least 64; a layer index stays below 1e8 + 1 */
-  c->nzmax = layers > 100000001 ? 100000001 : (layers < 64 ? 64 : (int)layers);
+  /* as many layers as the budget leaves, at least 16; a layer index stays below 1e8 + 1 */
+  c->nzmax = layers > 100000001 ? 100000001 : (layers < 16 ? 16 : (int)layers);
   c->hx = box->lx / c->mx;
   c->hy = box->ly / c->my;
   c->hz = h;
@@ -442,7 +442,7 @@ static int records_build(gw_cells *c)
   }
   c->slot = sl;
   c->snz = 0;
-  int ok = records_reserve(c, (int)top + 3);
+  int ok = records_reserve(c, (int)top + 3 > c->nzmax ? c->nzmax : (int)top + 3);
   for (size_t i = 0; ok && i < c->n; i++) {
     double o[3];
     cell_corner(c, c->cell[i], o);
@@ -461,7 +461,8 @@ static gw_status slots_update(gw_cells *c, size_t i, long old, int iz)
   long k = c->cell[i], inlayer = k - (long)iz * c->my * c->mx;
   int iy = (int)(inlayer / c->mx), ix = (int)(inlayer - (long)iy * c->mx);
   const double o[3] = {ix * c->hx, iy * c->hy, iz * c->hz}; /* as cell_corner has it */
-  if (iz >= c->snz && !records_reserve(c, iz + 1 > 2 * c->snz ? iz + 1 : 2 * c->snz)) {
+  int want = iz + 1 > 2 * c->snz ? iz + 1 : 2 * c->snz;
+  if (iz >= c->snz && !records_reserve(c, want > c->nzmax ? c->nzmax : want)) {
     c->slots_ok = 0;
     return GW_OK;
   }
