@@ -2,11 +2,12 @@
  * nearest reference in (q4, q6, w4, w6), class fractions per layer and the crystalline
  * front.
  *
- * The references are the ideal shells of reference/analysis.md §4.2 for the neighbour set
- * in use: 12 nearest for fcc, hcp and the icosahedron; bcc with its 14 neighbours (8 + 6),
- * since 12 nearest are not a standard bcc shell; the Minkowski row for area weights.  The
- * distance is Euclidean in the four numbers, which are all of order 0.1-0.6.  Solid bond
- * parameters differ between sources (analysis.md §4.3), so both are parameters.
+ * The references are the ideal shells (docs/ORDER.md, 'Reference shells') for the neighbour
+ * set in use: 12 nearest for fcc, hcp and the icosahedron; bcc with its 14 neighbours
+ * (8 + 6), since 12 nearest are not a standard bcc shell; the Minkowski row for area
+ * weights.  The distance is Euclidean in the four numbers, which are all of order 0.1-0.6.
+ * Solid bond parameters differ between sources (docs/ORDER.md, 'Solid bonds'), so both are
+ * parameters.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -45,7 +46,7 @@ const char *gw_class_name(gw_class c)
 
 void gw_class_reference(gw_class c, gw_nbmode mode, double ref[4])
 {
-  // (q4, q6, w4, w6) of analysis.md §4.2; ico's w4 is undefined (q4 = 0) and unused
+  // (q4, q6, w4, w6) of docs/ORDER.md, 'Reference shells'; ico's w4 is undefined, unused
   static const double table[GW_NCLASS][4] = {
       {0, 0, 0, 0},
       {0.19094, 0.57452, -0.15932, -0.01316},

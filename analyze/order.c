@@ -1,15 +1,16 @@
 /* analyze/order.c -- Steinhardt q_lm from bonds, q_l, normalised w_l, the Lechner-Dellago
  * average, the normalised bond product and frame-global Q_l.
  *
- * GSL pitfalls (reference/analysis.md §6): the Legendre array is asked for with the
- * Condon-Shortley phase (csphase = -1), which q_l ignores but w_l does not (freud #369);
- * its buffer is gsl_sf_legendre_array_n(lmax) long, not nlm; cos(theta) is clamped to
- * [-1, 1] because a bond along z can round to 1 + 1e-16, which GSL treats as a domain
- * error; the 3j arguments are twice the angular momenta.  One Legendre call per bond
- * serves every l requested, and e^{i m phi} comes from powers of e^{i phi}, not from
- * atan2 and 2l trigonometric calls.  A bond paired with its exact opposite (gw_bonds.rev)
- * shares that call: Y_lm(-r) = (-1)^l Y_lm(r), with the same bits (checked on 10^6
- * arguments of GSL 2.7), so only the order of each row's sum changes (by rounding).
+ * GSL pitfalls (docs/ORDER.md, 'How the spherical harmonics are computed'): the Legendre
+ * array is asked for with the Condon-Shortley phase (csphase = -1), which q_l ignores but
+ * w_l does not (freud #369); its buffer is gsl_sf_legendre_array_n(lmax) long, not nlm;
+ * cos(theta) is clamped to [-1, 1] because a bond along z can round to 1 + 1e-16, which
+ * GSL treats as a domain error; the 3j arguments are twice the angular momenta.  One
+ * Legendre call per bond serves every l requested, and e^{i m phi} comes from powers of
+ * e^{i phi}, not from atan2 and 2l trigonometric calls.  A bond paired with its exact
+ * opposite (gw_bonds.rev) shares that call: Y_lm(-r) = (-1)^l Y_lm(r), with the same bits
+ * (checked on 10^6 arguments of GSL 2.7), so only the order of each row's sum changes (by
+ * rounding).
  */
 #include <math.h>
 #include <stdlib.h>

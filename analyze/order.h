@@ -4,7 +4,7 @@
  * icosahedral classes by nearest reference, per-layer class fractions and the crystalline
  * front; layer-resolved order (areal density, in-plane psi_4 / psi_6, slabs or layers cut
  * at the minima of the centre profile, the ordered front; docs/ORDER.md).  Definitions
- * and reference values: reference/analysis.md §4.
+ * and reference values: docs/ORDER.md, 'Bond-orientational order'.
  *
  * Units as in gw_core.h.  Every function that can fail returns a gw_status and leaves a
  * message in gw_error_message(); none calls exit().
@@ -134,7 +134,7 @@ gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_
 /* Name of a class ("disordered", "fcc", "hcp", "bcc", "ico"). */
 const char *gw_class_name(gw_class c);
 
-/* Reference (q4, q6, w4, w6) of class c for a neighbour mode (analysis.md §4.2). */
+/* Reference (q4, q6, w4, w6) of class c for a neighbour mode (docs/ORDER.md, 'Classes'). */
 void gw_class_reference(gw_class c, gw_nbmode mode, double ref[4]);
 
 /* Class of a solid-like sphere: the nearest reference in (q4, q6, w4, w6) (w4 is not

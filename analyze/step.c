@@ -1,12 +1,12 @@
 /* analyze/step.c -- smooth-step fits y = lo + (hi - lo) S((x - h) / w), used for the
  * consolidation front here and for the crystalline front of Analysis II.
  *
- * The fit follows reference/analysis.md §6.3: starting values from the data (plateaus from
- * the outer quarters, height from the model-free midpoint, a width well above the point
- * spacing because Levenberg-Marquardt stalls on a too-sharp tanh), parameters of order one
- * in natural units, covariance scaled by chi2/dof.  A negative width is the same step with
- * the plateaus swapped and is folded back; a step whose height leaves the data range or
- * whose width exceeds it is a failure, not a number.
+ * The fit (docs/ORDER.md, 'Fitting a front: the smooth step'): starting values from the
+ * data (plateaus from the outer quarters, height from the model-free midpoint, a width
+ * well above the point spacing because Levenberg-Marquardt stalls on a too-sharp tanh),
+ * parameters of order one in natural units, covariance scaled by chi2/dof.  A negative
+ * width is the same step with the plateaus swapped and is folded back; a step whose height
+ * leaves the data range or whose width exceeds it is a failure, not a number.
  */
 #include <math.h>
 #include <stdlib.h>

@@ -1,7 +1,7 @@
 /* analyze/voronoi_cgal.cpp -- Voronoi cells of an x-y periodic bed with a base and a cut
  * top, as the dual of CGAL's Delaunay_triangulation_3.  The only C++ file of granwave.
  *
- * Geometry (reference/analysis.md §5).  CGAL has no x-y-only periodic triangulation, so the
+ * Geometry (docs/VORONOI.md).  CGAL has no x-y-only periodic triangulation, so the
  * real centres are triangulated together with image points that carry their original ids:
  * x-y periodic images, mirror images across the base z = 0 and across the top plane
  * z = ztop.  The bisector of a centre and its own mirror is exactly the plane, so the base

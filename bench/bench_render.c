@@ -4,9 +4,10 @@
  * (--quick stops at 10^5 spheres; --keep leaves the scene files and images in /tmp)
  *
  * 1. time per 800 x 1600 panel against N, for random spheres at the density of
- *    rendering.md §3.2/§5 (1300 in 13 x 13 x 30) and for packed beds (jittered fcc
- *    with vacancies), at plain settings (aa 1, no AO, no outlines) and at the
- *    default quality (aa 2, AO, outlines), with culling on and off;
+ *    docs/RENDERING.md, 'Benchmark scenes' (1300 in 13 x 13 x 30) and for packed
+ *    beds (jittered fcc with vacancies), at plain settings (aa 1, no AO, no
+ *    outlines) and at the default quality (aa 2, AO, outlines), with culling on
+ *    and off;
  * 2. time against visible spheres: one bed of 10^5 spheres seen through slabs of
  *    growing depth, so N stays fixed while the visible count changes;
  * 3. Debian's povray and tachyon on the same frames, sizes and view: the bench

@@ -54,7 +54,7 @@ static void *egl_getproc(const char *name)
 
 static gw_status open_osmesa(gw_renderer *r)
 {
-  /* no forward-compatible flag: OSMesa refuses it (rendering.md §1.3) */
+  /* no forward-compatible flag: OSMesa has none (docs/RENDERING.md, 'The GL context') */
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};

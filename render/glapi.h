@@ -3,9 +3,9 @@
  * Why a table: the two backends hand out GL through different libraries
  * (libOSMesa exports its own gl* symbols; EGL goes through libglvnd).  Linking
  * both and calling gl* directly binds every call to whichever library comes
- * first, and a glGetString then returns NULL (rendering.md §2.4).  So nothing
- * links libGL/libOpenGL and every call goes through pointers fetched with the
- * backend's own GetProcAddress.  Internal to render/.
+ * first, and a glGetString then returns NULL (docs/RENDERING.md, 'The GL
+ * context').  So nothing links libGL/libOpenGL and every call goes through
+ * pointers fetched with the backend's own GetProcAddress.  Internal to render/.
  */
 #ifndef GW_RENDER_GLAPI_H
 #define GW_RENDER_GLAPI_H

@@ -2,7 +2,7 @@
  * supersampled framebuffer object, then one pass that draws depth-jump
  * outlines and box-filters the samples down to the output size.
  *
- * Impostors (rendering.md §3): each sphere is one instanced 4-vertex quad; its
+ * Impostors (docs/RENDERING.md): each sphere is one instanced 4-vertex quad; its
  * fragment shader intersects the pixel's ray with the sphere, discards misses
  * and writes the hit's exact depth, so spheres cut each other correctly.
  * Antialiasing is supersampling (aa x aa samples per pixel) because MSAA does

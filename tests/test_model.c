@@ -1,6 +1,6 @@
 /* tests/test_model.c -- the consolidation-wave model: its limits, the continuity of eq. 4
  * at the zone edges, eq. 8 with its first term squared, the phimax -> phi0 limit, and the
- * product's dip and overshoot tabulated in reference/algorithm.md §5.1, and the front
+ * product's dip and overshoot of docs/MODEL.md ('The dip and the overshoot'), and the front
  * speed fitted back from noisy phi(t). */
 #include <math.h>
 
@@ -128,7 +128,7 @@ static void test_equal_densities(void **state)
   assert_true(fabs(a.product - b.product) < 1e-5);
 }
 
-/* the dip and the overshoot of the normalised product (reference/algorithm.md §5.1) */
+/* the dip and the overshoot of the normalised product (docs/MODEL.md, same title) */
 static void test_product_table(void **state)
 {
   (void)state;

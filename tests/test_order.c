@@ -1,5 +1,5 @@
 /* tests/test_order.c -- bond-orientational order (analyze/order.h): the reference table of
- * analysis.md §4.2 on ideal shells, rotation invariance, the cubic-symmetry magnitudes of
+ * docs/ORDER.md ('Reference shells'), rotation invariance, the cubic-symmetry magnitudes of
  * w4 and w6, whole lattices through every neighbour mode, the Minkowski q'6 under noise,
  * Lechner-Dellago averages, solid bonds, classes, layers and the crystalline front. */
 #include "gw_test.h"
@@ -49,7 +49,7 @@ static void shell_order(const gw_bonds *b, double q[GW_LMAX + 1], double w[GW_LM
   }
 }
 
-/* the ideal shells of analysis.md §4.2 */
+/* the ideal shells of docs/ORDER.md, 'Reference shells' */
 static size_t fcc_shell(double (*d)[3])
 {
   size_t m = 0;
@@ -133,7 +133,7 @@ static void check_row(const char *name, size_t m, const double (*d)[3], const do
   gw_bonds_free(b);
 }
 
-/* The table of analysis.md §4.2 (q4, q6, q8, q10, q12, w4, w6), to five digits. */
+/* docs/ORDER.md, 'Reference shells' (q4, q6, q8, q10, q12, w4, w6), to five digits. */
 static void test_reference_table(void **state)
 {
   (void)state;
@@ -351,7 +351,7 @@ static void test_bcc_minkowski(void **state)
 }
 
 /* fcc with 1e-6 noise: sliver faces pull the unweighted Voronoi q6 down when no face is
- * dropped (voro++'s behaviour, analysis.md §4.6), the area-weighted q'6 stays at 0.5745;
+ * dropped (voro++'s behaviour; docs/ORDER.md, 'Voronoi-weighted order'), q'6 stays 0.5745;
  * the default relative threshold (1e-8) removes the slivers from unweighted use too. */
 static void test_noisy_fcc(void **state)
 {
