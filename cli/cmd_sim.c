@@ -459,6 +459,9 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   if (st == GW_OK) {
     st = check_beds(c);
   }
+  for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
+    st = gw_sim_memory_check(c->beds[k]->n, c->count < c->threads ? c->count : c->threads);
+  }
   if (st == GW_OK) {
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
