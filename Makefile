@@ -4,7 +4,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test test-sanitize demo bench clean
+.PHONY: all deps configure build test test-sanitize demo bench golden mutate clean
 
 all: build
 
@@ -26,6 +26,15 @@ test-sanitize: deps
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	@cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# rewrite the renderer's golden image from this build (look at it before committing)
+golden: build
+	@sh tests/update_golden.sh $(BUILD)
+
+# one-line mutations of tests/mutate/mutations.txt on a scratch copy; the suite must catch
+# every one (docs/MUTATION.md; the figure test is left out unless MUTATE_EXCLUDE='^$$')
+mutate: deps
+	@sh tests/mutate/mutate.sh build-mutate
+
 demo: build
 	@sh scripts/demo.sh $(BUILD)
 
@@ -33,4 +42,4 @@ bench: build
 	@sh bench/run.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) build-mutate out

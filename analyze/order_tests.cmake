@@ -3,10 +3,13 @@ gw_add_test(test_voronoi LIBS gw_order)
 gw_add_test(test_order LIBS gw_order)
 gw_add_test(test_layers LIBS gw_order)
 
-# the independent cross-check: voro++'s library (Debian voro++-dev) on the same packing
+# the independent cross-check: voro++'s library (Debian voro++-dev) on the same packing.
+# Without it test_voronoi is still built, and its voro++ comparison fails (never skips).
 find_path(GW_VORO_INCLUDE voro++/voro++.hh)
 find_library(GW_VORO_LIB voro++)
-if(GW_VORO_INCLUDE AND GW_VORO_LIB)
+if(NOT GW_VORO_INCLUDE OR NOT GW_VORO_LIB)
+  message(WARNING "voro++ (Debian voro++-dev) not found: test_voronoi will fail; run make deps")
+else()
   target_sources(test_voronoi PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../tests/voro_ref.cpp)
   target_include_directories(test_voronoi SYSTEM PRIVATE ${GW_VORO_INCLUDE}/voro++)
   target_link_libraries(test_voronoi PRIVATE ${GW_VORO_LIB})

@@ -15,12 +15,18 @@ gw_add_test(test_errors)
 gw_add_test(test_frame)
 gw_add_test(test_xyz)
 gw_add_test(test_afile)
-include(${CMAKE_CURRENT_SOURCE_DIR}/core_tests.cmake OPTIONAL)
+# every stage's tests are required: a missing file or stage is a configure error, never a
+# smaller suite that passes
+include(${CMAKE_CURRENT_SOURCE_DIR}/core_tests.cmake)
 foreach(stage sim analyze render)
-  if(TARGET gw_${stage})
-    include(${CMAKE_SOURCE_DIR}/${stage}/tests.cmake OPTIONAL)
+  if(NOT TARGET gw_${stage})
+    message(FATAL_ERROR "tests: the ${stage} stage (gw_${stage}) is not part of the build")
   endif()
+  include(${CMAKE_SOURCE_DIR}/${stage}/tests.cmake)
 endforeach()
+
+# across stages: the simulator's measurements against analyze's
+gw_add_test(test_sim_bulk LIBS gw_sim gw_analyze)
 
 # command-line behaviour: exit codes, messages, nothing written on failure
 add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:granwave>
@@ -32,4 +38,4 @@ find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME ase_reads_our_xyz
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_test.sh $<TARGET_FILE:granwave>
          ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_check.py ${GW_TEST_DATA})
-include(${CMAKE_CURRENT_SOURCE_DIR}/figure/tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/figure/tests.cmake)

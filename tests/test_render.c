@@ -4,7 +4,9 @@
  * which maps eye x in [x0, x1] onto pixel columns [0, W): a pixel's centre is
  * at x0 + (i + 0.5) (x1 - x0) / W.  Golden images are compared by the mean
  * absolute difference per channel (0..255 units), with tolerance GOLDEN_MAD.
- * Set GW_UPDATE_GOLDEN=1 to rewrite the golden files (look at them first).
+ * A backend that cannot open fails the golden tests (make deps installs Mesa's).  The
+ * golden image is rewritten by a separate command, tests/update_golden.sh (make golden),
+ * never by this test.
  */
 #include "gw_render.h"
 #include "gw_test.h"
@@ -324,7 +326,7 @@ static void golden_strip(gw_backend b, gw_image *out)
 {
   gw_renderer *r = open_backend(b);
   if (!r) {
-    skip();
+    fail_msg("no %s context: the golden tests need Mesa (make deps)", gw_backend_name(b));
   }
   gw_scene s;
   assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
@@ -332,10 +334,6 @@ static void golden_strip(gw_backend b, gw_image *out)
   gw_scene_free(&s);
   gw_renderer_free(r);
   const char *golden = gw_test_data("render/golden_strip.png");
-  const char *update = getenv("GW_UPDATE_GOLDEN");
-  if (update && *update == '1' && b == GW_BACKEND_OSMESA) {
-    assert_int_equal(gw_png_write(golden, out, NULL, 0), GW_OK);
-  }
   gw_image ref;
   assert_int_equal(gw_png_read(golden, &ref, 0, NULL, NULL), GW_OK);
   double mad = gw_image_mad(out, &ref);

@@ -1,5 +1,6 @@
 /* tests/test_sim_mc.c -- stage (b), the Monte Carlo rearrangement in a field: the
- * Metropolis drift of a free gas against its exact expectation, the free random walk's
+ * Metropolis drift of a free gas against its exact expectation, the barometric height
+ * distribution a dilute gas on the base relaxes to under either rule, the free random walk's
  * r.m.s. displacement, the reach rule's sweeps and acceptance, and the first wave's fixed
  * rule bit for bit. */
 #include <math.h>
@@ -17,9 +18,9 @@
 /* positions after the fixed-rule run below, from the simulator before the reach rule */
 #define GW_FIRST_WAVE_HASH 0x8d7b29b5686d5bd0ULL
 
-/* A gas of non-interacting spheres: a side x side grid of spacing 3, high above the base,
- * so no trial move meets a neighbour or the base. */
-static gw_sim_state *free_gas(const gw_sim_params *p0, int side, gw_sim_params *p)
+/* A gas of non-interacting spheres: a side x side grid of spacing 3 at height z0 (high
+ * above the base: no trial move meets a neighbour or the base). */
+static gw_sim_state *gas_at(const gw_sim_params *p0, int side, double z0, gw_sim_params *p)
 {
   *p = *p0;
   p->box.lx = p->box.ly = 3.0 * side;
@@ -30,7 +31,7 @@ static gw_sim_state *free_gas(const gw_sim_params *p0, int side, gw_sim_params *
   for (int k = 0; k < side * side; k++) {
     f->pos[3 * k] = 3.0 * (k % side) + 1.5;
     f->pos[3 * k + 1] = 3.0 * (k / side) + 1.5;
-    f->pos[3 * k + 2] = 100;
+    f->pos[3 * k + 2] = z0;
     f->id[k] = k;
   }
   gw_sim_state *s = NULL;
@@ -38,6 +39,11 @@ static gw_sim_state *free_gas(const gw_sim_params *p0, int side, gw_sim_params *
   assert_int_equal(gw_sim_rebuild_cells(s), GW_OK);
   gw_frame_free(f);
   return s;
+}
+
+static gw_sim_state *free_gas(const gw_sim_params *p0, int side, gw_sim_params *p)
+{
+  return gas_at(p0, side, 100, p);
 }
 
 /* Default parameters for a bed of n spheres in an l x l box. */
@@ -92,6 +98,83 @@ static void test_field_drift_is_metropolis(void **st)
   assert_true(fabs(s->mc.rms_xy - sqrt(xy2)) < 1e-12);
   assert_true(s->mc.rms_z > 0);
   gw_sim_state_free(s);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Kolmogorov's limiting P(sqrt(n) D > t), the KS false-alarm rate of threshold t. */
+static double kolmogorov_tail(double t)
+{
+  double q = 0;
+  for (int k = 1; k <= 100; k++) {
+    q += 2 * ((k % 2) ? 1 : -1) * exp(-2.0 * k * k * t * t);
+  }
+  return q;
+}
+
+/* Heights of a dilute gas released on the base: stage (b) alone, called `calls` times
+ * with amplitude A.  Metropolis with symmetric moves, rises kept with exp(-g dz / A) and
+ * the base refusing z < 1/2, has the barometric law as its stationary distribution:
+ * z - 1/2 exponential of scale A / g, the same for every sphere (they never meet, 3 apart
+ * with moves of at most A).  Returns the KS distance of the n heights from that law and
+ * their mean height above the base in units of A / g. */
+static double barometric_ks(gw_sim_params *p0, double A, int calls, double *mean)
+{
+  gw_sim_params p;
+  const int side = 50;
+  gw_sim_state *s = gas_at(p0, side, 0.5, &p);
+  for (int c = 0; c < calls; c++) {
+    assert_int_equal(gw_sim_mc(&p, s, A), GW_OK);
+  }
+  size_t n = s->n;
+  double *u = malloc(n * sizeof *u), lambda = A / p.g_mc, d = 0;
+  *mean = 0;
+  for (size_t i = 0; i < n; i++) {
+    u[i] = (s->pos[3 * i + 2] - 0.5) / lambda;
+    assert_true(u[i] >= 0);
+    *mean += u[i] / (double)n;
+  }
+  qsort(u, n, sizeof *u, cmp_double);
+  for (size_t i = 0; i < n; i++) {
+    double F = 1 - exp(-u[i]);
+    d = fmax(d, fmax(F - (double)i / (double)n, (double)(i + 1) / (double)n - F));
+  }
+  free(u);
+  gw_sim_state_free(s);
+  return d;
+}
+
+/* The field of stage (b) is the barometric law of scale A/g, under both rules: n = 2500
+ * heights, KS at a false-alarm rate of 1.25e-4 (sqrt(n) D < 2.2) and the mean at 4 sigma
+ * (the exponential's sigma is its mean: 1 / sqrt(n) = 2 %).  The burn-in (60 calls) is
+ * many relaxation times: a call moves a sphere by ~0.15 vertically, the scale is 0.1.
+ * exp(+g dz/A) or a field on falls lets the gas rise without bound (D ~ 1), and
+ * exp(-g dz A) makes the scale 1/A^2 = 11 times too long. */
+static void test_field_is_barometric(void **st)
+{
+  (void)st;
+  const double tcrit = 2.2; /* kolmogorov_tail(2.2) = 1.25e-4 */
+  assert_true(kolmogorov_tail(tcrit) < 1.3e-4 && kolmogorov_tail(tcrit) > 1.2e-4);
+  for (int rule = 0; rule < 2; rule++) {
+    gw_sim_params p0;
+    gw_sim_params_default(&p0);
+    p0.g_mc = 3;
+    p0.seed = 11;
+    if (rule == 0) {
+      p0.mc_rule = GW_MC_FIXED;
+      p0.n_sweeps = 20;
+    }
+    double mean = 0, d = barometric_ks(&p0, 0.3, 60, &mean);
+    double t = d * sqrt(50.0 * 50.0);
+    fprintf(stderr, "%s rule: KS sqrt(n) D = %.3f (false alarm at %.2f), mean / (A/g) = %.4f\n",
+            rule ? "reach" : "fixed", t, tcrit, mean);
+    assert_true(t < tcrit);
+    assert_true(fabs(mean - 1) < 4 / 50.0);
+  }
 }
 
 static void test_reach_rule_in_free_space(void **st)
@@ -177,6 +260,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_field_drift_is_metropolis),
+      cmocka_unit_test(test_field_is_barometric),
       cmocka_unit_test(test_reach_rule_in_free_space),
       cmocka_unit_test(test_reach_rule_in_a_bed),
       cmocka_unit_test(test_fixed_rule_is_the_first_wave),

@@ -440,7 +440,8 @@ static void test_against_voro(void **state)
   gw_frame_free(f);
   gsl_rng_free(rng);
 #else
-  skip();
+  fail_msg("voro++ (Debian voro++-dev) was not found when this build was configured: the "
+           "independent reference is required (make deps), so this comparison fails");
 #endif
 }
 
