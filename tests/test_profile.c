@@ -137,7 +137,24 @@ static void test_fcc_stack(void **state)
   assert_true(fabs(b.Z - 5.40) < 0.005);
   assert_true(fabs(b.top - 0.5 - (0.5 + 12 * GW_FCC_SPACING)) < 1e-12);
   assert_true(fabs(b.phiZ - b.phi * b.Z) < 1e-15);
-  assert_true(b.phi > 0.70 && b.phi < 0.78);
+  // the zone edges are 0.2Z and 1.8Z exactly
+  assert_true(b.h0 == 0.2 * b.Z && b.h1 == 1.8 * b.Z);
+  // phi of the zone exactly: 1.6 Z = 10.58 layer spacings, not a whole number, so the zone
+  // holds 0.74589, not pi / (3 sqrt 2) = 0.74048.  Summed here layer by layer, 100 spheres
+  // each, from the cap formula pi h^2 (3r - h) / 3 (another form than gw_slab_volume's)
+  double want = 0.0;
+  for (int k = 0; k < 13; k++) {
+    double z = 0.5 + k * GW_FCC_SPACING, lo = b.h0 - (z - 0.5), hi = z + 0.5 - b.h1;
+    double cut = 0.0;
+    for (int e = 0; e < 2; e++) {
+      double h = fmin(e ? hi : lo, 1.0);
+      cut += h > 0.0 ? PI * h * h * (1.5 - h) / 3.0 : 0.0;
+    }
+    want += 100.0 * (PI / 6.0 - cut);
+  }
+  want /= b.area * (b.h1 - b.h0);
+  assert_near(want, 0.7458878817559034, 1e-13);
+  assert_near(b.phi, want, 1e-13);
   gw_profile_free(pr);
   gw_frame_free(f);
 }

@@ -54,6 +54,41 @@ for k in vol:
     assert abs(vol[k] - 1300 * math.pi / 6) < 1e-8, (k, vol[k])
     assert cnt[k] == 1300
 PY
+# profile: the planted densities 0.62 below the front and 0.45 above it come back, to 4
+# standard errors of the per-frame means (false alarm 6e-5 a side; the errors are ~0.001)
+"$PY" - <<'PY' && ok "profile recovers the planted densities" || bad "profile recovers the planted densities"
+import csv, math, collections
+# the planted densities, as make_front_traj.py builds each frame: nd centres uniform on
+# [0.5, h], the other N - nd on [h, top]; a layer whose spheres can only come from one of
+# the two ranges (centres within 0.5 of it lie inside) has that range's mean density exactly
+lx, ly, n, v = 10.0, 8.660254, 1300, math.pi / 6
+def planted(t):
+    h = 2.0 + 0.02 * t
+    nd = min(n, int(round(0.62 * lx * ly * (h - 0.5) / v)))
+    top = h + (n - nd) * v / (0.45 * lx * ly)
+    return h, top, nd * v / (lx * ly * (h - 0.5)), (n - nd) * v / (lx * ly * (top - h))
+acc = {0: collections.defaultdict(list), 1: collections.defaultdict(list)}
+for r in csv.DictReader(open("profile.csv")):
+    h, top, pd, pl = planted(int(r["shake"]))
+    lo, hi = float(r["z_lo"]), float(r["z_hi"])
+    key = (r["frame"], pd, pl)
+    if lo >= 1.0 and hi <= h - 0.5:
+        acc[0][key].append(float(r["phi"]))
+    elif lo >= h + 0.5 and hi <= top - 0.5:
+        acc[1][key].append(float(r["phi"]))
+for side, name in ((0, "dense"), (1, "loose")):
+    # one value per frame (frames are independent): the deviation from the planted density
+    dev = [sum(x) / len(x) - (k[1] if side == 0 else k[2]) for k, x in acc[side].items()]
+    m = sum(dev) / len(dev)
+    se = math.sqrt(sum((d - m) ** 2 for d in dev) / (len(dev) - 1) / len(dev))
+    want = 0.62 if side == 0 else 0.45
+    planted_mean = sum((k[1] if side == 0 else k[2]) for k in acc[side]) / len(dev)
+    print("%s: %d frames, planted %.4f (nominal %.2f), profile - planted %.5f +- %.5f"
+          % (name, len(dev), planted_mean, want, m, se))
+    assert len(dev) >= 100 and se < 0.003, (len(dev), se)
+    assert abs(m) < 4 * se, (m, se)            # 4 sigma: false alarm 6e-5
+    assert abs(planted_mean - want) < 0.01      # the rounding of nd moves it by < 0.01
+PY
 
 # bulk with an ensemble table
 expect 0 "bulk --ensemble" "$G" analyze bulk run.xyz -o bulk.csv --ensemble ens.csv --json bulk.json -q

@@ -69,6 +69,19 @@ cmp -s "$T/a.xyz" "$T/c.xyz" && bad "different seeds gave the same trajectory"
 [ "$(grep -c Lattice "$T/a.xyz")" = 4 ] || bad "--every 2 over 6 shakes should give 4 frames"
 [ "$(wc -l <"$T/a.csv")" = 8 ] || bad "the log should have a header and rows for shakes 0..6"
 
+# physics: the log's central phi and Z are analyze bulk's on the frames written (the log
+# prints 10 decimals: agreement to 1e-9), h0 and h1 are 0.2Z and 1.8Z, and the bed is a
+# random packing (0.50 < phi < 0.64, well away from a gas or a crystal)
+expect 0 "$G" analyze bulk --in "$T/a.xyz" -o "$T/a_bulk.csv" -q
+awk -F, 'NR == FNR { if (FNR > 1) { phi[$2] = $6; Z[$2] = $7 }; next }
+         FNR > 1 { n++; d = $12 - phi[$2]; e = $8 - Z[$2];
+                   if (!($2 in phi) || d > 1e-9 || d < -1e-9 || e > 1e-9 || e < -1e-9) bad++;
+                   if ($10 != 0.2 * $8 && ($10 - 0.2 * $8) ^ 2 > 1e-24) bad++;
+                   if ($11 != 1.8 * $8 && ($11 - 1.8 * $8) ^ 2 > 1e-24) bad++;
+                   if (!($12 > 0.50 && $12 < 0.64)) bad++ }
+         END { exit !(n == 4 && bad == 0) }' "$T/a.csv" "$T/a_bulk.csv" ||
+  bad "the log's central phi / Z differ from analyze bulk's, or the zone is not 0.2Z-1.8Z"
+
 # ensembles: realizations alone, concatenated, equal the threaded ensemble
 expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.3 --shakes 3 --realizations 3 --threads 2 -o "$T/ens.xyz" --log none
 for r in 0 1 2; do
@@ -87,10 +100,21 @@ interrupted() {
   part=$1; shift
   "$@" 2>"$T/err.txt" &
   pid=$!
-  for i in $(seq 1 100); do [ -f "$part" ] && break; sleep 0.05; done
+  for i in $(seq 1 200); do [ -f "$part" ] && break; sleep 0.05; done
   sleep 0.2
   kill -INT $pid 2>/dev/null
   wait $pid
+}
+
+# mid_run TOTAL CHECKPOINT...: the interrupt landed mid-run: some checkpoint stopped at a shake
+# strictly between 0 and TOTAL (a run that had ended would have left none)
+mid_run() {
+  total=$1; shift
+  for ck in "$@"; do
+    k=$(sed -n 's/^shake \([0-9]*\)$/\1/p' "$ck" 2>/dev/null | head -n 1)
+    [ -n "$k" ] && [ "$k" -gt 0 ] && [ "$k" -lt "$total" ] && return 0
+  done
+  return 1
 }
 
 # logs compared without the seconds column (wall time)
@@ -101,13 +125,15 @@ ARGS="--in $T/bed.xyz --amplitude 0.4 --shakes 400 --every 5 --seed 9"
 expect 0 "$G" sim shake $ARGS -o "$T/full.xyz" -q
 if ! interrupted "$T/part.xyz.part" "$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" -q; then
   [ -f "$T/ck" ] || bad "interrupted run left no checkpoint"
+  grep -Eq 'interrupted at shake [1-9][0-9]*;' "$T/err.txt" || bad "interrupted run does not say where"
+  mid_run 400 "$T/ck" || bad "the checkpoint is not of a shake strictly inside the run"
   [ -f "$T/part.xyz" ] && bad "interrupted run left its final output"
   # a checkpoint from another run is refused, nothing written
   expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.5 --shakes 400 --every 5 --seed 9 -o "$T/other.xyz" --resume "$T/ck"
   [ -f "$T/other.xyz" ] && bad "mismatched resume wrote output"
   expect 0 "$G" sim shake $ARGS -o "$T/part.xyz" --checkpoint "$T/ck" --resume "$T/ck" -q
 else
-  say "note: the run finished before the interrupt; resume identity checked trivially"
+  bad "the run finished before the interrupt landed: resume was not tested (make the run longer)"
 fi
 cmp -s "$T/full.xyz" "$T/part.xyz" || bad "resumed trajectory differs from the uninterrupted one"
 same_log "$T/full.csv" "$T/part.csv" || bad "resumed log differs"
@@ -129,12 +155,13 @@ if ! interrupted "$T/eint.xyz.r0.part" "$G" sim shake $EARGS -o "$T/eint.xyz" --
   grep -q "interrupted" "$T/err.txt" || bad "interrupted ensemble does not say so"
   [ -f "$T/eint.xyz" ] && bad "interrupted ensemble left its final output"
   [ -f "$T/eint.r0" ] || bad "interrupted ensemble left no checkpoint of realization 0"
+  mid_run 300 "$T"/eint.r? || bad "no realization's checkpoint is of a shake inside the run"
   expect 2 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.5 --shakes 300 --every 5 --seed 9 \
     --realizations 3 -o "$T/eint.xyz" --resume "$T/eint"
   [ -f "$T/eint.xyz" ] && bad "mismatched ensemble resume wrote output"
   expect 0 "$G" sim shake $EARGS -o "$T/eint.xyz" --resume "$T/eint" -q
 else
-  say "note: the ensemble finished before the interrupt; resume identity checked trivially"
+  bad "the ensemble finished before the interrupt landed: resume was not tested"
 fi
 cmp -s "$T/efull.xyz" "$T/eint.xyz" || bad "resumed ensemble differs from the uninterrupted one"
 same_log "$T/efull.csv" "$T/eint.csv" || bad "resumed ensemble's log differs"
