@@ -1,6 +1,6 @@
 /* tests/test_model.c -- the consolidation-wave model: its limits, the continuity of eq. 4
  * at the zone edges, eq. 8 with its first term squared, the phimax -> phi0 limit, and the
- * product's dip and overshoot tabulated in reference/algorithm.md §5.1, and the front
+ * product's dip and overshoot against an independent evaluation of eqs. 1-5, and the front
  * speed fitted back from noisy phi(t). */
 #include <math.h>
 
@@ -128,7 +128,14 @@ static void test_equal_densities(void **state)
   assert_true(fabs(a.product - b.product) < 1e-5);
 }
 
-/* the dip and the overshoot of the normalised product (reference/algorithm.md §5.1) */
+/* The dip and the overshoot of the normalised product, phi0 = 0.54, z00 = 1.  The table is
+ * an independent evaluation of the equations in analyze/model.c's header, in plain Python
+ * on the same 20001 front heights 0..zf (ov(a,b,c,d) = max(0, min(b,d) - max(a,c))):
+ *   z0 = z00 - (pm - p0) zm / p0;  Z = ((pm - p0) zm^2 + p0 z0^2) / (2 p0 z00)
+ *   phi = (pm ov(0.2Z, 1.8Z, 0, zm) + p0 ov(0.2Z, 1.8Z, zm, z0)) / (1.6 Z)
+ *   product = phi Z / (p0 z00 / 2)
+ * which gives 0.99515 / 1.00018, 0.99045 / 1.00037, 0.98143 / 1.00073, 0.97289 / 1.00109,
+ * 0.96477 / 1.00144 (rounded below to four decimals, hence the 5e-5 tolerance). */
 static void test_product_table(void **state)
 {
   (void)state;

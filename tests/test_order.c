@@ -133,7 +133,10 @@ static void check_row(const char *name, size_t m, const double (*d)[3], const do
   gw_bonds_free(b);
 }
 
-/* The table of analysis.md §4.2 (q4, q6, q8, q10, q12, w4, w6), to five digits. */
+/* The reference table (q4, q6, q8, q10, q12, w4, w6), to five digits: q4, q6, w4 and w6 of
+ * fcc, hcp and 14-neighbour bcc are Table I of Steinhardt, Nelson and Ronchetti, Phys. Rev.
+ * B 28, 784 (1983); the other entries come from the seed's analysis notes (analysis.md
+ * §4.2, not in this repository). */
 static void test_reference_table(void **state)
 {
   (void)state;
@@ -481,6 +484,47 @@ static void test_crystal_front(void **state)
   gsl_rng_free(rng);
 }
 
+/* The library defaults themselves, not what the CLI parses: 12 nearest neighbours (the
+ * literature's q6 of fcc needs exactly the first shell), cutoff 1.4, and on a perfect fcc
+ * stack every sphere gets 12 bonds of length 1 and the table's q4, q6. */
+static void test_bond_defaults(void **state)
+{
+  (void)state;
+  gw_bond_params bp = gw_bond_params_default();
+  char buf[64];
+  assert_int_equal(bp.mode, GW_NB_NEAREST);
+  assert_int_equal(bp.nnn, 12);
+  assert_near(bp.cutoff, 1.4, 0.0);
+  assert_string_equal(gw_bond_mode_name(&bp, buf, sizeof buf), "12nn");
+  gw_solid_params sp = gw_solid_params_default();
+  assert_near(sp.d_c, 0.7, 0.0);
+  assert_int_equal(sp.xi_c, 7);
+  gw_frame *f = gw_lat_stack("ABC", 6, 10, 10, 0.0, 0.0);
+  gw_bonds *b = NULL;
+  assert_int_equal(gw_bonds_build(&bp, f, NULL, &b), GW_OK);
+  for (size_t i = 200; i < 300; i++) { // layer 2, inside the stack
+    assert_int_equal(b->start[i + 1] - b->start[i], 12);
+    for (size_t k = b->start[i]; k < b->start[i + 1]; k++) {
+      const double *p = f->pos + 3 * i, *r = f->pos + 3 * (size_t)b->nb[k];
+      double d[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+      d[0] -= f->box.lx * round(d[0] / f->box.lx);
+      d[1] -= f->box.ly * round(d[1] / f->box.ly);
+      assert_near(sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), 1.0, 1e-12);
+    }
+  }
+  gw_qlm *q[2];
+  int l[2] = {4, 6};
+  assert_int_equal(gw_qlm_compute(b, 2, l, q), GW_OK);
+  for (size_t i = 200; i < 300; i++) {
+    assert_near(gw_qlm_ql(q[0], i), 0.19094, 6e-6);
+    assert_near(gw_qlm_ql(q[1], i), 0.57452, 6e-6);
+  }
+  gw_qlm_free(q[0]);
+  gw_qlm_free(q[1]);
+  gw_bonds_free(b);
+  gw_frame_free(f);
+}
+
 /* Frame-global Q6 of perfect fcc equals the local value; modes parse; bad input fails. */
 static void test_global_and_errors(void **state)
 {
@@ -781,7 +825,7 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_reference_table),   cmocka_unit_test(test_rotation_invariance),
       cmocka_unit_test(test_cubic_magnitudes),  cmocka_unit_test(test_lattices_all_modes),
-      cmocka_unit_test(test_bcc_minkowski),     cmocka_unit_test(test_noisy_fcc),
+      cmocka_unit_test(test_bcc_minkowski),     cmocka_unit_test(test_bond_defaults),     cmocka_unit_test(test_noisy_fcc),
       cmocka_unit_test(test_solid_and_classes), cmocka_unit_test(test_crystal_front),
       cmocka_unit_test(test_global_and_errors), cmocka_unit_test(test_fast_paths_brute),
   };

@@ -129,7 +129,7 @@ static void test_fcc_stack(void **state)
     assert_int_equal(gw_phi_between(f, 0.5, a, a + GW_FCC_SPACING, &phi), GW_OK);
     assert_true(fabs(phi - FCC_PHI) < 1e-12);
   }
-  // the fully crystallised bed of reference/algorithm.md T10
+  // the fully crystallised bed: 13 layers, Z = 0.5 + 6 layer spacings
   gw_bulk b;
   gw_bulk_params bp = gw_bulk_params_default();
   assert_int_equal(gw_bulk_compute(&bp, f, &b), GW_OK);

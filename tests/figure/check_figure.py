@@ -204,11 +204,7 @@ def check_fig13(out, tol):
           % (res[lo_a]["Z"][0], res[hi_a]["Z"][0], dz, sz, dz / sz),
           ">= %s sigma" % tol["z_order_sigma"])
     for a in amps:
-        ens = res[a]["ens"]
-        tail = [num(r, "product_norm") for r in ens[-max(3, len(ens) // 5):]]
-        check(abs(sum(tail) / len(tail) - 1) < float(tol["product_late_tol"]),
-              "A = %s: normalised product tends to 1" % a, "%.4f" % (sum(tail) / len(tail)),
-              "within %s" % tol["product_late_tol"])
+        check_product_settles(a, res[a]["ens"], int(tol["late_shakes_" + a]), tol)
         early = [r for r in ens if int(r["shake"]) <= int(tol["early_shakes_" + a])]
         dev = max(early, key=lambda r: abs(num(r, "product_norm") - 1))
         res[a]["early"] = (int(dev["shake"]), num(dev, "product_norm"), num(dev, "product_norm_stderr"))
@@ -227,6 +223,34 @@ def check_fig13(out, tol):
                 r["early"][1], r["early"][2], r["early"][0]))
     for a in amps:
         report_product_uniform(a, res[a]["ens"])
+
+
+def check_product_settles(a, ens, late, tol):
+    """The normalised product is phiZ over its own late mean, so its late rows average 1 by
+    construction.  Checked instead: (1) the normalisation, product_norm = phiZ_mean / (mean
+    of phiZ_mean over the rows of the last `late` shakes), to round-off; (2) the claim itself,
+    that the product has settled: over the window of `late` shakes just before the late one
+    it is 1 within product_late_tol, and within product_settle_sigma standard errors
+    (the mean row error over the square root of its 10-row blocks, as branch_mean)."""
+    tmax = max(int(r["shake"]) for r in ens)
+    last = [r for r in ens if int(r["shake"]) > tmax - late]
+    norm = sum(num(r, "phiZ_mean") for r in last) / len(last)
+    worst = max(abs(num(r, "product_norm") - num(r, "phiZ_mean") / norm) for r in ens)
+    check(worst < 1e-9, "A = %s: product_norm is phiZ over its mean over the last %d shakes"
+          % (a, late), "largest difference %.2g" % worst, "< 1e-9")
+    pre = [r for r in ens if tmax - 2 * late < int(r["shake"]) <= tmax - late]
+    if len(pre) < 3:
+        check(False, "A = %s: the product has settled before the late window" % a,
+              "%d rows in shakes %d..%d" % (len(pre), tmax - 2 * late + 1, tmax - late), ">= 3 rows")
+        return
+    m = sum(num(r, "product_norm") for r in pre) / len(pre)
+    e = sum(num(r, "product_norm_stderr") for r in pre) / len(pre) / math.sqrt(max(1, len(pre) // 10))
+    nsig = float(tol["product_settle_sigma"])
+    check(abs(m - 1) < float(tol["product_late_tol"]) and abs(m - 1) < nsig * e,
+          "A = %s: the product has settled before the late window" % a,
+          "%.4f +- %.4f over shakes %d..%d (%.1f sigma from 1)"
+          % (m, e, tmax - 2 * late + 1, tmax - late, abs(m - 1) / e),
+          "within %s and %s sigma of 1" % (tol["product_late_tol"], tol["product_settle_sigma"]))
 
 
 def fit_required(tol):

@@ -53,8 +53,16 @@ trap 'restore' EXIT
 trap 'restore; echo "mutate: interrupted" >&2; exit 130' INT TERM
 
 build() { cmake --build "$BLD" -j "$JOBS" >"$WORK/build.log" 2>&1; }
-suite() { # suite SECONDS: ctest, stopping at the first failing test
-  (cd "$BLD" && timeout "$1" ctest -j "$JOBS" --stop-on-failure -E "$EXCLUDE" >"$WORK/ctest.log" 2>&1)
+# ctest SECONDS LOG ARGS...: the suite (less EXCLUDE), stopping at the first failing test
+run_ctest() {
+  t=$1 log=$2; shift 2
+  (cd "$BLD" && timeout "$t" ctest -j "$JOBS" --stop-on-failure -E "$EXCLUDE" "$@" >"$log" 2>&1)
+}
+# suite SECONDS: a mutant's suite in two passes, the tests that took under 5 s unmutated
+# first (most mutants die there), then the rest; each pass under its own timeout
+suite() {
+  run_ctest "$1" "$WORK/ctest.log" -R "$FAST" || return 1
+  run_ctest "$1" "$WORK/ctest.log" -R "$SLOW"
 }
 
 if [ ! -f "$BLD/CMakeCache.txt" ]; then
@@ -64,8 +72,13 @@ fi
 build || { echo "mutate: the unmutated tree does not build, see $WORK/build.log" >&2; exit 2; }
 rm -f "$WORK/dirty"
 t0=$(date +%s)
-suite 3600 || { echo "mutate: the unmutated suite fails, see $WORK/ctest.log" >&2; exit 2; }
+run_ctest 3600 "$WORK/ctest-base.log" ||
+  { echo "mutate: the unmutated suite fails, see $WORK/ctest-base.log" >&2; exit 2; }
 base=$(($(date +%s) - t0))
+# the two passes, from the unmutated times ("Test #3: name ....   Passed   0.07 sec")
+split() { sed -n 's/.*Test *#[0-9]*: \([^ ]*\) .*Passed *\([0-9.]*\) sec.*/\1 \2/p' "$WORK/ctest-base.log"; }
+FAST="^($(split | awk '$2 < 5 { print $1 }' | paste -sd'|' -))\$"
+SLOW="^($(split | awk '$2 >= 5 { print $1 }' | paste -sd'|' -))\$"
 TIMEOUT=${MUTATE_TIMEOUT:-$((4 * base > 120 ? 4 * base : 120))}
 say "mutate: unmutated suite passes in ${base} s (ctest -E '$EXCLUDE'); mutant timeout ${TIMEOUT} s"
 
