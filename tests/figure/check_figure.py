@@ -97,14 +97,23 @@ def num(row, key):
     return float(v) if v not in ("", None) else float("nan")
 
 
-def per_realization_late(rows, key, late_shakes):
-    """Per realization: the mean of key over its frames in the last late_shakes shakes."""
+def late_by_realization(rows, key, late_shakes):
+    """{realization: the mean of key over its frames in the last late_shakes shakes}."""
     tmax = max(int(r["shake"]) for r in rows)
     by = {}
     for r in rows:
         if int(r["shake"]) > tmax - late_shakes:
             by.setdefault(r["realization"], []).append(num(r, key))
-    return [sum(v) / len(v) for v in by.values()]
+    return {k: sum(v) / len(v) for k, v in by.items()}
+
+
+def paired(lo, hi):
+    """Mean and standard error of lo[r] - hi[r] over the realizations r of both: the two
+    amplitudes shake the same beds, so the bed-to-bed spread cancels in the difference."""
+    keys = sorted(set(lo) & set(hi))
+    if len(keys) < 2 or len(keys) != len(lo) or len(keys) != len(hi):
+        return float("nan"), float("nan")
+    return mean_se([lo[k] - hi[k] for k in keys])
 
 
 def first_crossing(ens, frac):
@@ -139,12 +148,14 @@ def check_fig13(out, tol):
         check(counts == {tol["realizations"]}, "A = %s: every row averages all realizations" % a,
               ",".join(sorted(counts)))
         late = int(tol["late_shakes_" + a])
-        phis = per_realization_late(frames, "phi", late)
-        zs = per_realization_late(frames, "Z", late)
+        phi_by = late_by_realization(frames, "phi", late)
+        z_by = late_by_realization(frames, "Z", late)
+        phis, zs = list(phi_by.values()), list(z_by.values())
         phi0 = [num(r, "phi") for r in frames if r["shake"] == "0"]
         check_fit_json(fit, a, tol)
         kww = [f for f in fit.get("fits", []) if f["law"] == "kww" and f["converged"]]
         res[a] = dict(phi0=mean_se(phi0), phi=mean_se(phis), Z=mean_se(zs), Z0=num(ens[0], "Z_mean"),
+                      phi_by=phi_by, Z_by=z_by,
                       tau=(kww[0]["parameters"]["tau"]["value"], kww[0]["parameters"]["tau"]["error"])
                       if kww else (float("nan"),) * 2,
                       t50=first_crossing(ens, 0.5), t90=first_crossing(ens, 0.9),
@@ -191,16 +202,16 @@ def check_fig13(out, tol):
         check(res[hi_a]["t50"] < res[lo_a]["t50"], "faster relaxation at larger A (half rise)", t50)
         check(res[hi_a]["t90"] < res[lo_a]["t90"], "faster relaxation at larger A (90 % of the rise)",
               "t90 %s vs %s shakes" % (res[lo_a]["t90"], res[hi_a]["t90"]))
-    dphi = res[lo_a]["phi"][0] - res[hi_a]["phi"][0]
-    sphi = math.hypot(res[lo_a]["phi"][1], res[hi_a]["phi"][1])
-    check(dphi / sphi >= float(tol["phi_order_sigma"]), "more compaction at small A",
-          "phi_late %.4f vs %.4f, diff %.4f +- %.4f (%.1f sigma)"
+    # the ordering claims: paired differences over the realizations (the same beds at both
+    # amplitudes), at phi_order_sigma / z_order_sigma standard errors
+    dphi, sphi = paired(res[lo_a]["phi_by"], res[hi_a]["phi_by"])
+    check(sphi > 0 and dphi / sphi >= float(tol["phi_order_sigma"]), "more compaction at small A",
+          "phi_late %.4f vs %.4f, paired diff %.4f +- %.4f (%.1f sigma)"
           % (res[lo_a]["phi"][0], res[hi_a]["phi"][0], dphi, sphi, dphi / sphi),
           ">= %s sigma" % tol["phi_order_sigma"])
-    dz = res[hi_a]["Z"][0] - res[lo_a]["Z"][0]
-    sz = math.hypot(res[lo_a]["Z"][1], res[hi_a]["Z"][1])
-    check(dz / sz >= float(tol["z_order_sigma"]), "lower final Z at small A",
-          "Z_late %.3f vs %.3f, diff %.3f +- %.3f (%.1f sigma)"
+    dz, sz = paired(res[hi_a]["Z_by"], res[lo_a]["Z_by"])
+    check(sz > 0 and dz / sz >= float(tol["z_order_sigma"]), "lower final Z at small A",
+          "Z_late %.3f vs %.3f, paired diff %.3f +- %.3f (%.1f sigma)"
           % (res[lo_a]["Z"][0], res[hi_a]["Z"][0], dz, sz, dz / sz),
           ">= %s sigma" % tol["z_order_sigma"])
     for a in amps:
@@ -486,13 +497,24 @@ def check_front(out, tol):
             rows = read_csv(os.path.join(d, "model-%s-A%s.csv" % (kind, a)),
                             ("shake", "z_max", "phi", "product", "phi_sim", "product_sim"))
             rms = jnum(m, "rms_phi")
-            lim = tol["model_%s_rms_phi_max" % kind]
+            lim = tol.get("model_%s_rms_phi_max" % kind, "inf")
             what = "A = %s: model (%s) phi within tolerance" % (a, kind)
             if kind == "front" and "front" in m and m["front"] is None:
                 front_missing(a, m.get("why", "no reason given"), what, tol)
                 note("front A=%s front" % a, "no measured front: %s" % m.get("why", "no reason given"))
                 continue
-            check(rms < float(lim), what, "rms %.4f" % rms, "< %s" % lim)
+            # the yardsticks: the rms of two models with no front at all, phi = phi0 (no
+            # compaction) and phi = phimax (compacted at once), over the same rows
+            null0, nullm = null_rms(rows, jnum(m, "phi0")), null_rms(rows, jnum(m, "phimax"))
+            frac = float(tol["model_%s_rms_vs_null" % kind])
+            if kind == "front":
+                limit = frac * null0
+                how = "%s x the rms of phi = phi0, %.4f" % (frac, null0)
+            else:
+                limit = min(float(lim), frac * min(null0, nullm))
+                how = "the smaller of %s and %s x the rms of phi = phi0 / phimax, %.4f / %.4f" % (
+                    lim, frac, null0, nullm)
+            check(rms < limit, what, "rms %.4f" % rms, "< %.4f: %s" % (limit, how))
             if kind == "fit":
                 check(m.get("speed", 0) > 0, "A = %s: fitted front speed positive" % a,
                       "%.4g +- %.2g" % (m.get("speed", float("nan")), m.get("speed_fit", {}).get("error", float("nan"))))
@@ -521,6 +543,12 @@ def check_front(out, tol):
                                                    for w in ("phi", "product")]:
         check_png(os.path.join(d, png))
     check_layer_order(out)
+
+
+def null_rms(rows, phi):
+    """rms of phi_sim - phi over the rows where the model has a phi (NaN without rows)."""
+    d = [num(r, "phi_sim") - phi for r in rows if r.get("phi", "") != ""]
+    return math.sqrt(sum(x * x for x in d) / len(d)) if d else float("nan")
 
 
 def jnum(obj, key):
