@@ -215,7 +215,8 @@ def check_fig13(out, tol):
           % (res[lo_a]["Z"][0], res[hi_a]["Z"][0], dz, sz, dz / sz),
           ">= %s sigma" % tol["z_order_sigma"])
     for a in amps:
-        check_product_settles(a, res[a]["ens"], int(tol["late_shakes_" + a]), tol)
+        ens = res[a]["ens"]
+        check_product_settles(a, ens, int(tol["late_shakes_" + a]), tol)
         early = [r for r in ens if int(r["shake"]) <= int(tol["early_shakes_" + a])]
         dev = max(early, key=lambda r: abs(num(r, "product_norm") - 1))
         res[a]["early"] = (int(dev["shake"]), num(dev, "product_norm"), num(dev, "product_norm_stderr"))
@@ -260,7 +261,7 @@ def check_product_settles(a, ens, late, tol):
     check(abs(m - 1) < float(tol["product_late_tol"]) and abs(m - 1) < nsig * e,
           "A = %s: the product has settled before the late window" % a,
           "%.4f +- %.4f over shakes %d..%d (%.1f sigma from 1)"
-          % (m, e, tmax - 2 * late + 1, tmax - late, abs(m - 1) / e),
+          % (m, e, tmax - 2 * late + 1, tmax - late, abs(m - 1) / e if e > 0 else float("inf")),
           "within %s and %s sigma of 1" % (tol["product_late_tol"], tol["product_settle_sigma"]))
 
 
