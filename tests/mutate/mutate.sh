@@ -76,9 +76,9 @@ run_ctest 3600 "$WORK/ctest-base.log" ||
   { echo "mutate: the unmutated suite fails, see $WORK/ctest-base.log" >&2; exit 2; }
 base=$(($(date +%s) - t0))
 # the two passes, from the unmutated times ("Test #3: name ....   Passed   0.07 sec")
-split() { sed -n 's/.*Test *#[0-9]*: \([^ ]*\) .*Passed *\([0-9.]*\) sec.*/\1 \2/p' "$WORK/ctest-base.log"; }
-FAST="^($(split | awk '$2 < 5 { print $1 }' | paste -sd'|' -))\$"
-SLOW="^($(split | awk '$2 >= 5 { print $1 }' | paste -sd'|' -))\$"
+base_times() { sed -n 's/.*Test *#[0-9]*: \([^ ]*\) .*Passed *\([0-9.]*\) sec.*/\1 \2/p' "$WORK/ctest-base.log"; }
+FAST="^($(base_times | awk '$2 < 5 { print $1 }' | paste -sd'|' -))\$"
+SLOW="^($(base_times | awk '$2 >= 5 { print $1 }' | paste -sd'|' -))\$"
 TIMEOUT=${MUTATE_TIMEOUT:-$((4 * base > 120 ? 4 * base : 120))}
 say "mutate: unmutated suite passes in ${base} s (ctest -E '$EXCLUDE'); mutant timeout ${TIMEOUT} s"
 
