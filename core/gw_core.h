@@ -41,6 +41,14 @@ gw_status gw_error(gw_status status, const char *fmt, ...)
 gw_status gw_error_at(gw_status status, const char *file, long line, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 
+/* Re-issue this thread's current message located at file:line ("file:line: message"). */
+gw_status gw_error_prefix(gw_status status, const char *file, long line);
+
+/* Copy src into dst (size bytes) with control bytes, C1 controls and invalid UTF-8 shown
+ * as \r, \x1b, ... (every message goes through this: messages quote input, which must not
+ * drive a terminal).  Returns the length written. */
+size_t gw_error_escape(char *dst, size_t size, const char *src);
+
 /* The message of this thread's most recent error ("" if none). */
 const char *gw_error_message(void);
 

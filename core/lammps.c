@@ -5,6 +5,7 @@
  * box corner is the origin (zlo becomes the base) and scaled to units of the sphere
  * diameter, taken from an option, a radius or diameter column, or 1.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -113,6 +114,15 @@ static gw_status assign_columns(gw_lines *l, char **name, int nc, dump_header *h
 {
   int have[4] = {0, 0, 0, 0};
   for (int c = 0; c < nc; c++) {
+    for (int e = 0; e < c; e++) {
+      if (!strcmp(name[c], name[e])) {
+        return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
+                           "ITEM: ATOMS names column %.63s twice (columns %d and %d)", name[c],
+                           e + 1, c + 1);
+      }
+    }
+  }
+  for (int c = 0; c < nc; c++) {
     int axis, s = coord_style(name[c], &axis);
     if (s >= 0) {
       have[s] |= 1 << axis;
@@ -147,7 +157,7 @@ static gw_status assign_columns(gw_lines *l, char **name, int nc, dump_header *h
                     !strcmp(clean, "iy") || !strcmp(clean, "iz");
       int k = gw_frame_add_column(f, clean, integer ? GW_COL_INT : GW_COL_REAL, 1);
       if (k < 0) {
-        return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "%s", gw_error_message());
+        return gw_error_prefix(GW_ERR_FORMAT, l->path, l->lineno);
       }
       h->role[c] = k;
     }
@@ -220,33 +230,60 @@ static gw_status read_items(gw_lines *l, dump_header *h, gw_frame *f, int *at_en
   }
 }
 
+/* the next token as an integer (ids, types, image flags): no fraction, no overflow */
+static int next_ll(char **s, long long *out)
+{
+  char *end;
+  errno = 0;
+  long long k = strtoll(*s, &end, 10);
+  if (end == *s || (*end != '\0' && *end != ' ' && *end != '\t') || errno == ERANGE) {
+    return 0;
+  }
+  *out = k;
+  *s = end;
+  return 1;
+}
+
+static int integer_role(const dump_header *h, const gw_frame *f, int c)
+{
+  return h->role[c] == C_ID || (h->role[c] >= 0 && f->col[h->role[c]].type == GW_COL_INT);
+}
+
 static gw_status parse_atom(gw_lines *l, char *line, const dump_header *h, gw_frame *f,
                             size_t i, double *size)
 {
   char *s = line;
   for (int c = 0; c < h->ncols; c++) {
     double x;
-    char *t = s;
+    long long k;
+    int r = h->role[c];
+    if (integer_role(h, f, c)) {
+      char *t = s + strspn(s, " \t");
+      if (!next_ll(&s, &k)) {
+        t[strcspn(t, " \t")] = '\0';
+        return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
+                           "atom column %d (%s) needs an integer in range, got \"%.40s\"", c + 1,
+                           r == C_ID ? "id" : f->col[r].name, t);
+      }
+      if (r == C_ID) {
+        f->id[i] = k;
+      } else {
+        f->col[r].integer[i] = k;
+      }
+      continue;
+    }
     if (!gw_next_double(&s, &x)) {
       return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "bad or missing value in atom column %d", c + 1);
     }
     if (!isfinite(x)) {
       return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "non-finite value in atom column %d", c + 1);
     }
-    int r = h->role[c];
     if (r == C_X) {
       f->pos[3 * i + (size_t)h->axis[c]] = x;
-    } else if (r == C_ID) {
-      f->id[i] = strtoll(t, NULL, 10);
     } else if (r == C_RADIUS || r == C_DIAMETER) {
       *size = r == C_RADIUS ? 2 * x : x;
     } else if (r >= 0) {
-      gw_column *col = &f->col[r];
-      if (col->type == GW_COL_INT) {
-        col->integer[i] = (long long)x;
-      } else {
-        col->real[i] = x;
-      }
+      f->col[r].real[i] = x;
     }
   }
   while (*s == ' ' || *s == '\t') {

@@ -5,6 +5,7 @@
  * columns follow Properties.  Positions are written with 17 significant digits so a
  * write-read-write round trip is bitwise exact.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,7 +27,7 @@ typedef struct prop {
 typedef struct xyz_header {
   int nprop;
   prop props[MAX_PROPS];
-  int has_lattice, has_props;
+  int has_lattice, has_props, has_pbc;
 } xyz_header;
 
 /* ------------------------------------------------------------ header parsing */
@@ -157,6 +158,11 @@ static gw_status add_prop(gw_lines *l, xyz_header *h, gw_frame *f, const char *n
     return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
                        "bad Properties entry %s:%c:%ld", name, type, width);
   }
+  for (int k = 0; k < h->nprop; k++) {
+    if (!strcmp(h->props[k].name, name)) {
+      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "Properties names %.63s twice", name);
+    }
+  }
   prop *p = &h->props[h->nprop];
   snprintf(p->name, sizeof p->name, "%s", name);
   p->type = (gw_coltype)type;
@@ -172,7 +178,7 @@ static gw_status add_prop(gw_lines *l, xyz_header *h, gw_frame *f, const char *n
     p->kind = P_COL;
     p->col = gw_frame_add_column(f, name, (gw_coltype)type, (int)width);
     if (p->col < 0) {
-      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "%s", gw_error_message());
+      return gw_error_prefix(GW_ERR_FORMAT, l->path, l->lineno);
     }
   }
   h->nprop++;
@@ -212,8 +218,9 @@ static gw_status parse_properties(gw_lines *l, const char *v, xyz_header *h, gw_
 /* typed metadata; returns 1 if key was one of them */
 static int parse_typed(gw_meta *m, const char *key, const char *v, int *bad)
 {
-  double x;
-  long long k;
+  double x = 0.0;
+  long long k = 0;
+  unsigned before = m->set;
   *bad = 0;
   if (!strcmp(key, "shake")) {
     *bad = gw_parse_ll(v, &k) != GW_OK;
@@ -229,8 +236,9 @@ static int parse_typed(gw_meta *m, const char *key, const char *v, int *bad)
     m->set |= GW_META_REALIZATION;
   } else if (!strcmp(key, "seed")) {
     char *end;
+    errno = 0;
     m->seed = strtoull(v, &end, 10);
-    *bad = end == v || *end || v[0] == '-';
+    *bad = end == v || *end || v[0] == '-' || errno == ERANGE;
     m->set |= GW_META_SEED;
   } else if (!strcmp(key, "branch") || !strcmp(key, "ramp")) {
     int is_branch = key[0] == 'b';
@@ -240,7 +248,15 @@ static int parse_typed(gw_meta *m, const char *key, const char *v, int *bad)
   } else {
     return 0;
   }
+  if (m->set == before) {
+    *bad = 2; /* the key was given twice */
+  }
   return 1;
+}
+
+static gw_status twice(gw_lines *l, const char *key)
+{
+  return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "header key %.63s given twice", key);
 }
 
 static gw_status parse_header(gw_lines *l, char *line, xyz_header *h, gw_frame *f)
@@ -250,19 +266,30 @@ static gw_status parse_header(gw_lines *l, char *line, xyz_header *h, gw_frame *
   while ((r = next_pair(&line, &key, &value)) > 0) {
     gw_status st = GW_OK;
     int bad;
-    if (!strcasecmp(key, "Lattice")) {
+    int *seen = !strcasecmp(key, "Lattice")      ? &h->has_lattice
+                : !strcasecmp(key, "Properties") ? &h->has_props
+                : !strcasecmp(key, "pbc")        ? &h->has_pbc
+                                                 : NULL;
+    if (seen && *seen) {
+      st = twice(l, key);
+    } else if (!strcasecmp(key, "Lattice")) {
       st = parse_lattice(l, value, &f->box);
       h->has_lattice = 1;
     } else if (!strcasecmp(key, "Properties")) {
       st = parse_properties(l, value, h, f);
     } else if (!strcasecmp(key, "pbc")) {
       st = parse_pbc(l, value, &f->box);
+      h->has_pbc = 1;
     } else if (parse_typed(&f->meta, key, value, &bad)) {
-      if (bad) {
-        st = gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "bad value %s=%s", key, value);
+      if (bad == 2) {
+        st = twice(l, key);
+      } else if (bad) {
+        st = gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "bad value %.63s=%.200s", key, value);
       }
     } else if (strlen(key) >= GW_KEY_MAX) {
       st = gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "header key too long");
+    } else if (gw_meta_get(&f->meta, key)) {
+      st = twice(l, key);
     } else {
       st = gw_meta_set(&f->meta, key, value);
     }
@@ -317,8 +344,9 @@ static int parse_value(char **s, const prop *p, gw_frame *f, size_t i, int c, in
       f->col[p->col].real[i * (size_t)p->width + (size_t)c] = x;
     }
   } else if (p->type == GW_COL_INT) {
+    errno = 0;
     long long k = strtoll(t, &end, 10);
-    if (end == t || !token_end(*end)) {
+    if (end == t || !token_end(*end) || errno == ERANGE) {
       return 0;
     }
     if (p->kind == P_ID) {
