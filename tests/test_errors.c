@@ -60,6 +60,39 @@ static void test_messages_are_per_thread(void **state)
   assert_string_equal(gw_error_message(), "main thread");
 }
 
+static void test_reissued_message_is_kept(void **state)
+{
+  (void)state;
+  /* a message re-issued with a location: the buffer read is the one written */
+  gw_error(GW_ERR_ARG, "column 'q' appears twice");
+  gw_error_at(GW_ERR_FORMAT, "d.dump", 2, "%s", gw_error_message());
+  assert_string_equal(gw_error_message(), "d.dump:2: column 'q' appears twice");
+  gw_error(GW_ERR_ARG, "inner %d", 1);
+  assert_int_equal(gw_error_prefix(GW_ERR_FORMAT, "f.xyz", 0), GW_ERR_FORMAT);
+  assert_string_equal(gw_error_message(), "f.xyz: inner 1");
+  gw_error(GW_ERR_ARG, "%s and %s", gw_error_message(), gw_error_message());
+  assert_string_equal(gw_error_message(), "f.xyz: inner 1 and f.xyz: inner 1");
+}
+
+static void test_control_bytes_are_escaped(void **state)
+{
+  (void)state;
+  gw_error_at(GW_ERR_FORMAT, "f", 3, "got \"%s\"", "a\x1b[2Jb\rc\fd\te\x7f\x01");
+  assert_string_equal(gw_error_message(), "f:3: got \"a\\x1b[2Jb\\rc\\fd\\te\\x7f\\x01\"");
+  /* UTF-8 text stays; C1 controls (U+009B is CSI), stray and overlong bytes do not */
+  gw_error(GW_ERR_FORMAT, "%s", "caf\xc3\xa9 \xe2\x86\x92 \xc2\x9b \xff \xc0\xaf \xe2\x86");
+  assert_string_equal(gw_error_message(),
+                      "caf\xc3\xa9 \xe2\x86\x92 \\xc2\\x9b \\xff \\xc0\\xaf \\xe2\\x86");
+  /* a long message is cut between escapes, never inside one */
+  char big[2000], out[16];
+  memset(big, '\x1b', sizeof big - 1);
+  big[sizeof big - 1] = '\0';
+  gw_error(GW_ERR_FORMAT, "%s", big);
+  assert_int_equal(strlen(gw_error_message()) % 4, 0);
+  assert_int_equal(gw_error_escape(out, sizeof out, "\x1b\x1b\x1b\x1b"), 12);
+  assert_string_equal(out, "\\x1b\\x1b\\x1b");
+}
+
 static void test_status_names(void **state)
 {
   (void)state;
@@ -115,6 +148,8 @@ int main(void)
       cmocka_unit_test(test_message_names_file_and_line),
       cmocka_unit_test(test_handler_is_replaceable),
       cmocka_unit_test(test_messages_are_per_thread),
+      cmocka_unit_test(test_reissued_message_is_kept),
+      cmocka_unit_test(test_control_bytes_are_escaped),
       cmocka_unit_test(test_status_names),
       cmocka_unit_test(test_parse_double_is_strict),
       cmocka_unit_test(test_format_double_is_shortest_and_exact),

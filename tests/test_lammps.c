@@ -459,6 +459,73 @@ static void test_bad_atoms_before_count(void **state)
   expect_format_error("bad_atoms_before_count.dump", 0, 7, "NUMBER OF ATOMS");
 }
 
+static void test_bad_type_overflow(void **state)
+{
+  (void)state;
+  /* was undefined behaviour: 1e30 converted to a long long */
+  expect_format_error("bad_type_huge.dump", 0, 11, "integer in range, got \"1e30\"");
+}
+
+static void test_bad_type_fraction(void **state)
+{
+  (void)state;
+  /* was read as type 1 */
+  expect_format_error("bad_type_fraction.dump", 0, 10, "column 2 (type) needs an integer");
+}
+
+static void test_bad_id_overflow(void **state)
+{
+  (void)state;
+  /* was clamped to 2^63 - 1 */
+  expect_format_error("bad_id_overflow.dump", 0, 10, "column 1 (id) needs an integer");
+}
+
+static void test_bad_duplicate_columns(void **state)
+{
+  (void)state;
+  /* "q q" gave the message "file:9: file:9: " and nothing else; "x ... x" was accepted */
+  expect_format_error("bad_duplicate_column.dump", 0, 9, "names column q twice (columns 5 and 6)");
+  expect_format_error("bad_duplicate_coord.dump", 0, 9, "names column x twice");
+}
+
+static void test_bad_long_column_names(void **state)
+{
+  (void)state;
+  /* names cut to 63 characters that then collide: gw_frame_add_column's message, located once */
+  char text[512], name[80];
+  memset(name, 'c', 70);
+  name[70] = '\0';
+  int len = snprintf(text, sizeof text,
+                     "ITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp fm\n0 4\n0 4\n0 9\n"
+                     "ITEM: ATOMS x y z %s1 %s2\n1 1 1 1 1\n", name, name);
+  const char *dir = getenv("TMPDIR");
+  char path[4200];
+  snprintf(path, sizeof path, "%s/gw_test_longname.dump", dir && *dir ? dir : "/tmp");
+  gw_test_write(path, text, (size_t)len);
+  gw_reader *r = NULL;
+  gw_frame *f = gw_frame_alloc();
+  assert_int_equal(gw_reader_open(path, NULL, &r), GW_OK);
+  assert_int_equal(gw_reader_next(r, f), GW_ERR_FORMAT);
+  char want[4300];
+  snprintf(want, sizeof want, "%s:7: column '%.63s' appears twice", path, name);
+  assert_string_equal(gw_error_message(), want);
+  gw_reader_close(r);
+  gw_frame_free(f);
+  remove(path);
+}
+
+static void test_bad_control_bytes_escaped(void **state)
+{
+  (void)state;
+  /* an ESC, BEL, CR or form feed of the file reaches the terminal only escaped */
+  expect_format_error("bad_control_bytes.dump", 0, 9,
+                      "unknown dump section \"ITEM: \\x1b[2J\\x1b]0;pwned\\a\\r\\fx\"");
+  const char *msg = gw_error_message();
+  for (const char *p = msg; *p; p++) {
+    assert_true((unsigned char)*p >= 0x20 && *p != 0x7f);
+  }
+}
+
 static void test_missing_file(void **state)
 {
   (void)state;
@@ -515,6 +582,12 @@ int main(void)
       cmocka_unit_test(test_bad_nan),
       cmocka_unit_test(test_bad_inf),
       cmocka_unit_test(test_bad_atoms_before_count),
+      cmocka_unit_test(test_bad_type_overflow),
+      cmocka_unit_test(test_bad_type_fraction),
+      cmocka_unit_test(test_bad_id_overflow),
+      cmocka_unit_test(test_bad_duplicate_columns),
+      cmocka_unit_test(test_bad_long_column_names),
+      cmocka_unit_test(test_bad_control_bytes_escaped),
       cmocka_unit_test(test_missing_file),
       cmocka_unit_test(test_wrap_edge_after_scaling),
   };

@@ -289,6 +289,46 @@ static void test_bad_input_fails_cleanly(void **state)
   assert_non_null(strstr(gw_error_message(), "missing.xyz: cannot open"));
 }
 
+#define LAT "Lattice=\"10 0 0 0 10 0 0 0 10\" "
+
+static void test_bad_values_and_repeats(void **state)
+{
+  (void)state;
+  /* a column name of 64 characters: was "file:2: file:2: " and nothing else */
+  BAD("longname.xyz", "1\n" LAT "Properties=pos:R:3:"
+      "cccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccc:R:1\n1 1 1 1\n",
+      GW_ERR_FORMAT, 2, "bad column 'cccc");
+  /* integers out of range were clamped to 2^63 - 1 */
+  BAD("bigid.xyz", "1\n" LAT "Properties=pos:R:3:id:I:1\n1 1 1 99999999999999999999\n",
+      GW_ERR_FORMAT, 3, "bad or missing id value");
+  BAD("bigint.xyz", "1\n" LAT "Properties=pos:R:3:n:I:1\n1 1 1 -99999999999999999999\n",
+      GW_ERR_FORMAT, 3, "bad or missing n value");
+  BAD("bigseed.xyz", "1\n" LAT "Properties=pos:R:3 seed=99999999999999999999\n1 1 1\n",
+      GW_ERR_FORMAT, 2, "bad value seed=");
+  /* repeated Properties entries and header keys were accepted, the last one winning */
+  BAD("twopos.xyz", "1\n" LAT "Properties=pos:R:3:pos:R:3\n1 1 1 1 1 1\n", GW_ERR_FORMAT, 2,
+      "Properties names pos twice");
+  BAD("twoid.xyz", "1\n" LAT "Properties=pos:R:3:id:I:1:id:I:1\n1 1 1 1 1\n", GW_ERR_FORMAT, 2,
+      "Properties names id twice");
+  BAD("twoq.xyz", "1\n" LAT "Properties=pos:R:3:q:R:1:q:R:1\n1 1 1 1 1\n", GW_ERR_FORMAT, 2,
+      "Properties names q twice");
+  BAD("twolat.xyz", "1\n" LAT "Properties=pos:R:3 lattice=\"9 0 0 0 9 0 0 0 9\"\n1 1 1\n",
+      GW_ERR_FORMAT, 2, "header key lattice given twice");
+  BAD("twoprops.xyz", "1\n" LAT "Properties=pos:R:3 Properties=pos:R:3\n1 1 1\n", GW_ERR_FORMAT,
+      2, "header key Properties given twice");
+  BAD("twopbc.xyz", "1\n" LAT "Properties=pos:R:3 pbc=\"T T F\" pbc=\"T T T\"\n1 1 1\n",
+      GW_ERR_FORMAT, 2, "header key pbc given twice");
+  BAD("twoA.xyz", "1\n" LAT "Properties=pos:R:3 A=0.1 A=0.2\n1 1 1\n", GW_ERR_FORMAT, 2,
+      "header key A given twice");
+  BAD("twoextra.xyz", "1\n" LAT "Properties=pos:R:3 note=a note=b\n1 1 1\n", GW_ERR_FORMAT, 2,
+      "header key note given twice");
+  /* control bytes of a quoted line are escaped, never printed raw */
+  BAD("esc.xyz", "\x1b[2J\x1b]0;x\x07\r\f\n", GW_ERR_FORMAT, 1,
+      "got \"\\x1b[2J\\x1b]0;x\\a\\r\\f\"");
+  BAD("c1.xyz", "\xc2\x9b" "31m\xff\xc3\xa9\n", GW_ERR_FORMAT, 1,
+      "got \"\\xc2\\x9b31m\\xff\xc3\xa9\"");
+}
+
 static void test_binary_without_newlines_is_bounded(void **state)
 {
   (void)state;
@@ -308,6 +348,7 @@ int main(void)
       cmocka_unit_test(test_skip_reads_header_only),
       cmocka_unit_test(test_foreign_files_parse),
       cmocka_unit_test(test_bad_input_fails_cleanly),
+      cmocka_unit_test(test_bad_values_and_repeats),
       cmocka_unit_test(test_binary_without_newlines_is_bounded),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
