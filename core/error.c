@@ -68,6 +68,7 @@ size_t gw_error_escape(char *dst, size_t size, const char *src)
   return k;
 }
 
+__attribute__((format(printf, 3, 0)))
 static gw_status record(gw_status status, const char *prefix, const char *fmt, va_list ap)
 {
   /* format aside first: an argument may be last_msg itself (re-issuing a message) */

@@ -311,11 +311,16 @@ static gw_status check_size(gw_lines *l, double d, double *first)
 }
 
 /* translate to the box corner, unscale, wrap periodic axes, scale to diameters */
-static void normalise(gw_frame *f, const dump_header *h, double d)
+static gw_status normalise(gw_lines *lines, gw_frame *f, const dump_header *h, double d)
 {
   double len[3];
   for (int k = 0; k < 3; k++) {
     len[k] = h->hi[k] - h->lo[k];
+    /* finite bounds may still span more than a double, or the diameter not fit the box */
+    if (!(isfinite(len[k] / d) && len[k] / d > 0)) {
+      return gw_error_at(GW_ERR_FORMAT, lines->path, lines->lineno,
+                         "a box %g long is not a finite number of sphere diameters (%g)", len[k], d);
+    }
   }
   for (size_t i = 0; i < f->n; i++) {
     double *p = f->pos + 3 * i;
@@ -326,6 +331,10 @@ static void normalise(gw_frame *f, const dump_header *h, double d)
         x -= l * floor(x / l);
         x = x >= l ? 0.0 : x;
       }
+      if (!isfinite(x)) {
+        return gw_error_at(GW_ERR_FORMAT, lines->path, lines->lineno,
+                           "atom %zu: coordinate %d is not finite in sphere diameters", i + 1, k + 1);
+      }
       p[k] = x;
     }
   }
@@ -335,6 +344,7 @@ static void normalise(gw_frame *f, const dump_header *h, double d)
   for (int k = 0; k < 3; k++) {
     f->box.pbc[k] = h->pbc[k];
   }
+  return GW_OK;
 }
 
 static gw_status record_meta(gw_frame *f, const dump_header *h, double d)
@@ -397,6 +407,6 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
   }
   double d = diameter > 0 ? diameter : (first > 0 ? first : 1.0);
   f->n = full ? (size_t)h.n : 0;
-  normalise(f, &h, d);
-  return record_meta(f, &h, d);
+  st = normalise(l, f, &h, d);
+  return st == GW_OK ? record_meta(f, &h, d) : st;
 }

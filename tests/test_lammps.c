@@ -526,6 +526,14 @@ static void test_bad_control_bytes_escaped(void **state)
   }
 }
 
+static void test_bad_box_in_diameters(void **state)
+{
+  (void)state;
+  /* were read as a box of inf diameters with NaN positions */
+  expect_format_error("bad_box_overflow.dump", 0, 10, "not a finite number of sphere diameters");
+  expect_format_error("bad_tiny_diameter.dump", 0, 10, "not a finite number of sphere diameters");
+}
+
 static void test_missing_file(void **state)
 {
   (void)state;
@@ -588,6 +596,7 @@ int main(void)
       cmocka_unit_test(test_bad_duplicate_columns),
       cmocka_unit_test(test_bad_long_column_names),
       cmocka_unit_test(test_bad_control_bytes_escaped),
+      cmocka_unit_test(test_bad_box_in_diameters),
       cmocka_unit_test(test_missing_file),
       cmocka_unit_test(test_wrap_edge_after_scaling),
   };

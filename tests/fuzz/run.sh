@@ -14,6 +14,10 @@ targets=${*:-"xyz lammps scene checkpoint select numbers"}
 opts="-timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# the targets write each input to a scratch file: keep that in memory where there is a tmpfs
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then
+  export TMPDIR=/dev/shm
+fi
 status=0
 for t in $targets; do
   exe=$build/tests/fuzz/fuzz_$t
