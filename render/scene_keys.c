@@ -237,8 +237,13 @@ static gw_status apply_camera(const char *path, const gw_scene_section *sc, gw_r
   if (st == GW_OK) st = get_numbers(path, find(sc, "zmax"), &p->zmax, 1, 0, 1e9, "a height >= 0");
   if (st == GW_OK && find(sc, "replicas")) {
     st = get_numbers(path, find(sc, "replicas"), d, 2, 1, 16, "two counts 1..16 (x y)");
-    p->replicas[0] = (int)d[0];
-    p->replicas[1] = (int)d[1];
+    if (st == GW_OK && (d[0] != floor(d[0]) || d[1] != floor(d[1]))) {
+      st = bad(path, find(sc, "replicas"), "two counts 1..16 (x y)");
+    }
+    if (st == GW_OK) { /* d is not set on a bad value: found by tests/fuzz/fuzz_scene */
+      p->replicas[0] = (int)d[0];
+      p->replicas[1] = (int)d[1];
+    }
   }
   if (st == GW_OK && find(sc, "slab")) {
     st = get_numbers(path, find(sc, "slab"), d, 2, -1e9, 1e9, "y range LO HI");

@@ -241,6 +241,10 @@ static void test_bad_scenes(void **state)
   bad_scene(r, dir, text, 3, "exactly one of frame, shake or amplitude");
   snprintf(text, sizeof text, "[scene]\ninput = %s\naa = 9\n%s", xyz, panel);
   bad_scene(r, dir, text, 3, "aa = \"9\"");
+  snprintf(text, sizeof text, "[scene]\ninput = %s\nreplicas = x\n%s", xyz, panel);
+  bad_scene(r, dir, text, 3, "replicas = \"x\": expected two counts");
+  snprintf(text, sizeof text, "[scene]\ninput = %s\nreplicas = 1.5 2\n%s", xyz, panel);
+  bad_scene(r, dir, text, 3, "replicas = \"1.5 2\": expected two counts");
   snprintf(text, sizeof text, "[scene]\ninput = %s\n[view]\nside = 1\n%s", xyz, panel);
   bad_scene(r, dir, text, 3, "unknown section [view]");
   remove(junk);

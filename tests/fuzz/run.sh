@@ -32,7 +32,9 @@ for t in $targets; do
       echo "fuzz $t: a past crash reproduces again:"; tail -30 "$log"; status=1; continue
     fi
   fi
-  if "$exe" $opts -max_total_time="$seconds" -artifact_prefix="$out/" "$work" "$here/corpus/$t" \
+  dict=""
+  [ -f "$here/dict/$t.dict" ] && dict="-dict=$here/dict/$t.dict"
+  if "$exe" $opts $dict -max_total_time="$seconds" -artifact_prefix="$out/" "$work" "$here/corpus/$t" \
       >"$log" 2>&1; then
     echo "fuzz $t: ${seconds}s clean: $(grep -E '^#[0-9]+' "$log" | tail -1)"
   else
