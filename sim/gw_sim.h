@@ -353,7 +353,8 @@ gw_status gw_sim_checkpoint_save(const char *path, const gw_sim_params *p, const
                                  const gw_run *r, long traj_bytes, long log_bytes);
 
 /* Restore a checkpoint into s (which must hold the same number of spheres); GW_ERR_ARG if it
- * belongs to a different run. */
+ * belongs to a different run, GW_ERR_FORMAT if it is cut short, edited (its checksum line) or
+ * not a checkpoint of this format. */
 gw_status gw_sim_checkpoint_load(const char *path, const gw_sim_params *p, gw_sim_state *s,
                                  const gw_run *r, long *traj_bytes, long *log_bytes);
 

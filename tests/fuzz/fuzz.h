@@ -14,12 +14,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 /* Write data to this process's scratch file and return its path (abort on failure: a
  * fuzz run must not mistake a full disk for a clean input). */
+static char gw_fuzz_path[4096];
+
+static inline void gw_fuzz_cleanup(void) { remove(gw_fuzz_path); }
+
 static inline const char *gw_fuzz_file(const uint8_t *data, size_t size, const char *suffix)
 {
-  static char path[4096];
+  char *path = gw_fuzz_path;
   if (!path[0]) {
     const char *t = getenv("TMPDIR");
-    snprintf(path, sizeof path, "%s/gw_fuzz_%ld%s", t && *t ? t : "/tmp", (long)getpid(), suffix);
+    snprintf(path, sizeof gw_fuzz_path, "%s/gw_fuzz_%ld%s", t && *t ? t : "/tmp", (long)getpid(),
+             suffix);
+    atexit(gw_fuzz_cleanup);
   }
   FILE *fp = fopen(path, "wb");
   if (!fp || fwrite(data, 1, size, fp) != size || fclose(fp) != 0) {
