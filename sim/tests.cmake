@@ -7,3 +7,4 @@ add_test(NAME sim_cli COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/sim_cli_test.sh $
 set_tests_properties(sim_cli PROPERTIES TIMEOUT 900)
 add_test(NAME sim_mem_cli COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/sim_mem_test.sh $<TARGET_FILE:granwave>)
 set_tests_properties(sim_mem_cli PROPERTIES TIMEOUT 120)
+gw_add_test(test_checkpoint LIBS gw_sim)
