@@ -398,8 +398,14 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
     f->n = i + 1;
     double size = 0.0;
     st = parse_atom(l, line, &h, f, i, &size);
-    if (st == GW_OK && h.size_col && diameter <= 0) {
+    if (st == GW_OK && h.size_col) {
       st = check_size(l, size, &first);
+    }
+    /* an asked diameter must agree with the file's own sizes, or spheres end below the base */
+    if (st == GW_OK && h.size_col && diameter > 0 && fabs(first - diameter) > 1e-6 * diameter) {
+      st = gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
+                       "--diameter %g contradicts the file's %s column (diameter %g)", diameter,
+                       h.size_col == C_RADIUS ? "radius" : "diameter", first);
     }
     if (st != GW_OK) {
       return st;

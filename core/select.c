@@ -84,11 +84,16 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
     return gw_error(GW_ERR_NOMEM, "out of memory");
   }
   int k = 0;
-  char *save = NULL;
-  for (char *t = strtok_r(copy, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+  /* every item counts: "1,,2" and a trailing comma are errors, not shorter lists */
+  for (char *t = copy, *comma = copy; comma; t = comma + 1) {
+    comma = strchr(t, ',');
+    if (comma) {
+      *comma = '\0';
+    }
     gw_status st = as_ll ? gw_parse_ll(t, (long long *)v + k) : gw_parse_double(t, (double *)v + k);
     if (st != GW_OK) {
-      st = gw_error(GW_ERR_ARG, "bad number \"%s\" in list \"%s\"", t, text);
+      st = *t ? gw_error(GW_ERR_ARG, "bad number \"%s\" in list \"%s\"", t, text)
+              : gw_error(GW_ERR_ARG, "empty item %d in list \"%s\"", k + 1, text);
       free(v);
       free(copy);
       return st;
@@ -96,10 +101,6 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
     k++;
   }
   free(copy);
-  if (k == 0) {
-    free(v);
-    return gw_error(GW_ERR_ARG, "empty list \"%s\"", text);
-  }
   *out = v;
   *n = k;
   return GW_OK;

@@ -179,30 +179,28 @@ static void test_wrapped_shuffled_radius(void **state)
   gw_reader_close(r);
 }
 
-/* the diameter option overrides the radius column (and skips its checks) */
-static void test_diameter_option_overrides_radius(void **state)
+/* the diameter option must agree with the radius column: the same diameter gives the same
+ * frame, another one is an error naming both (it would put spheres below the base) */
+static void test_diameter_option_against_radius(void **state)
 {
   (void)state;
-  gw_reader *r = open_dump("wrapped_xyz.dump", 4.0);
+  gw_reader *r = open_dump("wrapped_xyz.dump", 2.0);
   gw_frame *f = gw_frame_alloc();
   assert_int_equal(gw_reader_next(r, f), GW_OK);
-  check_wrapped_frame(f, W_F1, 5, 4.0);
-  check_pos(f, 1, 0.625, 0.375, 0.5); /* (0.5+2)/4, (2.5-1)/4, (2.5-0.5)/4 */
-  check_box(f, 2.5, 1.5, 5.0, 1, 1, 0);
-  assert_string_equal(gw_meta_get(&f->meta, "lammps_diameter"), "4");
-  assert_int_equal(gw_reader_next(r, f), GW_OK);
-  check_wrapped_frame(f, W_F2, 4, 4.0);
-  expect_end(r, f);
-  gw_frame_free(f);
+  check_wrapped_frame(f, W_F1, 5, 2.0);
+  assert_string_equal(gw_meta_get(&f->meta, "lammps_diameter"), "2");
   gw_reader_close(r);
 
-  /* the option also wins over an inconsistent (polydisperse) radius column */
+  r = open_dump("wrapped_xyz.dump", 4.0);
+  assert_int_equal(gw_reader_next(r, f), GW_ERR_FORMAT);
+  assert_non_null(strstr(gw_error_message(), "wrapped_xyz.dump:10: --diameter 4 contradicts the "
+                                             "file's radius column (diameter 2)"));
+  gw_reader_close(r);
+
+  /* nor does the option hide a polydisperse radius column */
   r = open_dump("bad_polydisperse.dump", 0.5);
-  f = gw_frame_alloc();
-  assert_int_equal(gw_reader_next(r, f), GW_OK);
-  assert_int_equal(f->n, 3);
-  check_pos(f, 2, 6.0, 6.0, 6.0);
-  check_box(f, 20.0, 20.0, 20.0, 1, 1, 0);
+  assert_int_equal(gw_reader_next(r, f), GW_ERR_FORMAT);
+  assert_non_null(strstr(gw_error_message(), "polydisperse"));
   gw_frame_free(f);
   gw_reader_close(r);
 }
@@ -576,7 +574,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wrapped_shuffled_radius),
-      cmocka_unit_test(test_diameter_option_overrides_radius),
+      cmocka_unit_test(test_diameter_option_against_radius),
       cmocka_unit_test(test_skip),
       cmocka_unit_test(test_scaled_diameter_column),
       cmocka_unit_test(test_unwrapped_outside_box),

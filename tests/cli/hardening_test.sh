@@ -108,6 +108,9 @@ expect 2 "$G" sim anneal --in bed.xyz -o o.xyz --step 1e-300 -q
 expect 2 "$G" sim anneal --in bed.xyz -o o.xyz --at 0.5,2 -q
 contains "$T/stderr" "outside the ramps"
 expect 2 "$G" sim shake --in bed.xyz -o o.xyz -A 0.3 -T 1000000000 -q
+expect 2 "$G" analyze bulk --in bed.xyz -o o.csv --shake 0,,2 -q
+contains "$T/stderr" "empty item 2"
+expect 2 "$G" analyze bulk --in bed.xyz -o o.csv --amplitude 0.3, -q
 only_files "bed.xyz bed.xyz.orig link.xyz "
 unchanged bed.xyz
 
