@@ -57,12 +57,13 @@ void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts)
 
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
 {
+  char raw[2048], shown[8192];
   va_list ap;
   va_start(ap, fmt);
-  fprintf(stderr, "granwave %s: ", cmd->name);
-  vfprintf(stderr, fmt, ap);
-  fprintf(stderr, " (see 'granwave %s --help')\n", cmd->name);
+  vsnprintf(raw, sizeof raw, fmt, ap);
   va_end(ap);
+  gw_error_escape(shown, sizeof shown, raw); /* it quotes the command line: no raw ESC */
+  fprintf(stderr, "granwave %s: %s (see 'granwave %s --help')\n", cmd->name, shown, cmd->name);
   return GW_EXIT_USAGE;
 }
 

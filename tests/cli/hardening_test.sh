@@ -86,6 +86,10 @@ contains "$T/stderr" "overlap.xyz: frame 0: .*overlap"
 one_line
 expect 2 "$G" sim shake --in bed.xyz -o o.xyz -A 0.3 -T 1 --bogus
 one_line
+# a control byte on the command line is shown escaped, not sent to the terminal
+expect 2 "$G" sim shake --in bed.xyz -o o.xyz -A "$(printf '0.3\033[2J')" -T 1
+contains "$T/stderr" '0.3\\x1b\[2J'
+one_line
 expect 1 "$G" render frame --in bed.xyz --color nosuch -o o.png -q
 contains "$T/stderr" "unknown colour field"
 rm -f overlap.xyz
