@@ -347,6 +347,13 @@ void gw_csv_header(FILE *fp, int ncol, const char *const *names);
  * unless first. */
 void gw_csv_num(FILE *fp, double x, int first);
 
+/* Significant digits that mean the shortest round-trip text of gw_csv_num. */
+#define GW_CSV_EXACT 17
+
+/* Write one number cell with digits significant digits ("%.*g", NaN as an empty cell);
+ * digits >= GW_CSV_EXACT (or <= 0) writes the shortest round-trip text of gw_csv_num. */
+void gw_csv_num_digits(FILE *fp, double x, int digits, int first);
+
 /* Write one integer cell. */
 void gw_csv_int(FILE *fp, long long x, int first);
 

@@ -214,6 +214,19 @@ void gw_csv_num(FILE *fp, double x, int first)
     fputs(gw_format_double(x, buf, sizeof buf), fp);
 }
 
+void gw_csv_num_digits(FILE *fp, double x, int digits, int first)
+{
+  /* one printf per number; the exact form costs up to three printf and strtod */
+  if (digits <= 0 || digits >= GW_CSV_EXACT) {
+    gw_csv_num(fp, x, first);
+    return;
+  }
+  if (!first)
+    fputc(',', fp);
+  if (isfinite(x))
+    fprintf(fp, "%.*g", digits, x);
+}
+
 void gw_csv_int(FILE *fp, long long x, int first)
 {
   if (!first)

@@ -20,13 +20,20 @@ static const gw_cmd_info voronoi_cmd = {
     "cells.csv, one row per (frame, sphere):\n"
     "  frame,shake,realization,index,id,x,y,z,volume,area,phi_local,faces,surface\n"
     "(faces counts neighbour faces at or above --face-threshold; x, y wrapped into the box).\n"
+    "Real columns have --digits significant digits (default 12: the cells come from inexact\n"
+    "constructions, relative error about 1e-13); --digits exact (= 17) writes the shortest\n"
+    "text that reads back to the same double.\n"
     "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
     "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
     "with the mean local packing fraction of the non-surface cells in the layer."};
 
+/* the cells' relative error is about 1e-13 (tests/test_voronoi.c): 12 digits are all signal */
+#define VORONOI_DIGITS "12"
+
 typedef struct voronoi_ctx {
   gw_voronoi_params par;
   double dz;
+  int digits; /* significant digits of real cells; GW_CSV_EXACT for round-trip text */
   FILE *cells, *layers;
   cJSON *frames; /* per-frame JSON summaries */
 } voronoi_ctx;
@@ -77,10 +84,10 @@ static gw_status voronoi_layers(const voronoi_ctx *c, const gw_frame *f, long in
   for (size_t k = 0; k < nl; k++) {
     gw_cli_frame_cells(c->layers, f, index);
     gw_csv_int(c->layers, (long long)k, 0);
-    gw_csv_num(c->layers, k * c->dz, 0);
-    gw_csv_num(c->layers, (k + 1) * c->dz, 0);
+    gw_csv_num_digits(c->layers, k * c->dz, c->digits, 0);
+    gw_csv_num_digits(c->layers, (k + 1) * c->dz, c->digits, 0);
     gw_csv_int(c->layers, cnt[k], 0);
-    gw_csv_num(c->layers, cnt[k] ? sum[k] / cnt[k] : NAN, 0);
+    gw_csv_num_digits(c->layers, cnt[k] ? sum[k] / cnt[k] : NAN, c->digits, 0);
     fputc('\n', c->layers);
   }
   free(sum);
@@ -100,10 +107,10 @@ static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
     gw_csv_int(c->cells, (long long)i, 0);
     gw_csv_int(c->cells, f->id[i], 0);
     for (int k = 0; k < 3; k++)
-      gw_csv_num(c->cells, v->pos[3 * i + k], 0);
-    gw_csv_num(c->cells, v->volume[i], 0);
-    gw_csv_num(c->cells, v->area[i], 0);
-    gw_csv_num(c->cells, v->phi[i], 0);
+      gw_csv_num_digits(c->cells, v->pos[3 * i + k], c->digits, 0);
+    gw_csv_num_digits(c->cells, v->volume[i], c->digits, 0);
+    gw_csv_num_digits(c->cells, v->area[i], c->digits, 0);
+    gw_csv_num_digits(c->cells, v->phi[i], c->digits, 0);
     gw_csv_int(c->cells, v->nface[i], 0);
     gw_csv_int(c->cells, v->surface[i], 0);
     fputc('\n', c->cells);
@@ -122,6 +129,8 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
                    {"layers", 0, "FILE", NULL, "per-layer mean local phi CSV", NULL},
                    {"dz", 0, "DZ", "0.5", "layer thickness for --layers", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   {"digits", 0, "N", VORONOI_DIGITS,
+                    "significant digits of the CSV reals, 1-17 or 'exact' (= 17)", NULL},
                    GW_CLI_VORONOI_OPTS,
                    GW_CLI_READ_OPTS,
                    GW_CLI_SELECT_OPTS,
@@ -131,13 +140,18 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   int npos, rc = gw_cli_parse(&voronoi_cmd, opts, argc, argv, &npos, pos);
   if (rc >= 0)
     return rc;
-  voronoi_ctx c = {.dz = 0.5};
+  voronoi_ctx c = {.dz = 0.5, .digits = GW_CSV_EXACT};
   const char *out = gw_cli_str(opts, "out"), *layers = gw_cli_str(opts, "layers");
   if (!out && !layers && !gw_cli_str(opts, "json"))
     return gw_cli_usage_error(&voronoi_cmd, "missing -o cells.csv (or --layers, --json)");
   if ((rc = gw_cli_voronoi_opts(&voronoi_cmd, opts, &c.par)) >= 0 ||
       gw_cli_double(&voronoi_cmd, opts, "dz", &c.dz) >= 0)
     return rc >= 0 ? rc : GW_EXIT_USAGE;
+  const char *dg = gw_cli_str(opts, "digits");
+  long long digits = GW_CSV_EXACT;
+  if (strcmp(dg, "exact") != 0 && gw_cli_long(&voronoi_cmd, opts, "digits", 1, 17, &digits) >= 0)
+    return GW_EXIT_USAGE;
+  c.digits = (int)digits;
   if (!(c.dz > 0.0))
     return gw_cli_usage_error(&voronoi_cmd, "--dz must be positive, got %g", c.dz);
   gw_cli_source src;
@@ -169,6 +183,7 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
   gw_cli_voronoi_json(sum, &c.par);
   gw_cli_json_num(sum, "dz", c.dz);
+  cJSON_AddNumberToObject(sum, "digits", c.digits);
   cJSON_AddItemToObject(sum, "per_frame", c.frames);
   if (st == GW_OK)
     st = gw_cli_summary_finish(opts, sum);
