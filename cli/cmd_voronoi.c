@@ -20,15 +20,16 @@ static const gw_cmd_info voronoi_cmd = {
     "cells.csv, one row per (frame, sphere):\n"
     "  frame,shake,realization,index,id,x,y,z,volume,area,phi_local,faces,surface\n"
     "(faces counts neighbour faces at or above --face-threshold; x, y wrapped into the box).\n"
-    "Real columns have --digits significant digits (default 12: the cells come from inexact\n"
-    "constructions, relative error about 1e-13); --digits exact (= 17) writes the shortest\n"
-    "text that reads back to the same double.\n"
+    "Real columns have --digits significant digits (default 14: the cells are inexact\n"
+    "constructions, a few 1e-15 relative); --digits exact (= 17) writes the shortest text\n"
+    "that reads back to the same double (slower: up to 3 printf and a strtod per number).\n"
     "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
     "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
     "with the mean local packing fraction of the non-surface cells in the layer."};
 
-/* the cells' relative error is about 1e-13 (tests/test_voronoi.c): 12 digits are all signal */
-#define VORONOI_DIGITS "12"
+/* the cells agree with exact lattice cells and voro++ to a few 1e-15 relative
+ * (tests/test_voronoi.c): 14 significant digits are signal, the 15th-17th are not */
+#define VORONOI_DIGITS "14"
 
 typedef struct voronoi_ctx {
   gw_voronoi_params par;

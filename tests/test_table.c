@@ -53,6 +53,27 @@ static void test_csv_round_trip(void **state)
   free(dir);
 }
 
+/* digits-limited cells: one "%.*g" text; GW_CSV_EXACT (or more, or <= 0) is the shortest
+ * round-trip text; NaN stays an empty cell */
+static void test_csv_digits(void **state)
+{
+  (void)state;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *fp = open_memstream(&buf, &len);
+  double r = sqrt(2.0) / 2.0;
+  gw_csv_num_digits(fp, r, 14, 1);
+  gw_csv_num_digits(fp, r, GW_CSV_EXACT, 0);
+  gw_csv_num_digits(fp, r, 0, 0);
+  gw_csv_num_digits(fp, 0.1, 14, 0);
+  gw_csv_num_digits(fp, NAN, 12, 0);
+  gw_csv_num_digits(fp, -2.5e-300, 3, 0);
+  gw_csv_num_digits(fp, 0.29, 17, 0);
+  fclose(fp);
+  assert_string_equal(buf, "0.70710678118655,0.7071067811865476,0.7071067811865476,0.1,,-2.5e-300,0.29");
+  free(buf);
+}
+
 /* a figure is a real PNG; nothing to draw is an error that leaves no file */
 static void test_plot_png(void **state)
 {
@@ -97,6 +118,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_csv_round_trip),
+      cmocka_unit_test(test_csv_digits),
       cmocka_unit_test(test_plot_png),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

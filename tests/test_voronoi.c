@@ -58,6 +58,7 @@ static void check_stack(const char *seq, long slab)
   gw_voronoi *v = cells_slabs(f, slab);
   assert_volume_conserved(v, 1e-9);
   size_t ninterior = 0;
+  double rel = 0.0; // largest relative error of an interior volume (14 digits of --digits are signal)
   for (size_t i = 0; i < f->n; i++) {
     int layer = (int)(i / 100);
     if (layer == nlayer - 1)
@@ -67,6 +68,7 @@ static void check_stack(const char *seq, long slab)
     ninterior++;
     assert_false(v->surface[i]);
     assert_near(v->volume[i], sqrt(2.0) / 2.0, 1e-9);
+    rel = fmax(rel, fabs(v->volume[i] / (sqrt(2.0) / 2.0) - 1.0));
     assert_near(v->phi[i], GW_PI_TEST / (3.0 * sqrt(2.0)), 1e-9);
     assert_int_equal(v->nface[i], 12);
     double fa = -1.0;
@@ -88,6 +90,8 @@ static void check_stack(const char *seq, long slab)
     assert_near(12.0 * fa, v->area[i], 1e-9);
   }
   assert_int_equal(ninterior, 700);
+  print_message("%s stack: largest relative error of an interior volume %.3g\n", seq, rel);
+  assert_true(rel < 1e-14);
   gw_voronoi_free(v);
   gw_frame_free(f);
 }
@@ -427,6 +431,12 @@ static void test_against_voro(void **state)
   for (size_t i = 0; i < n; i++)
     worst = fmax(worst, fabs(ref[i] - v->volume[i]));
   print_message("voro++ against CGAL cells: largest volume difference %.3g\n", worst);
+  // relative: below 1e-14, so the 14 digits of `analyze voronoi` are signal
+  double rel = 0.0;
+  for (size_t i = 0; i < n; i++)
+    rel = fmax(rel, fabs(ref[i] - v->volume[i]) / ref[i]);
+  print_message("voro++ against CGAL cells: largest relative volume difference %.3g\n", rel);
+  assert_true(rel < 1e-14);
   assert_true(worst < 1e-8);
   gw_voronoi *vs = cells_slabs(f, 50); // ten slabs
   worst = 0.0;

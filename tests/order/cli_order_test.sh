@@ -60,6 +60,18 @@ n=$(awk -F, 'NR > 1 && $5 >= 100 && $5 < 400 && ($9 - sqrt(2) / 2)^2 < 1e-18 && 
   "$T/out/cells.csv" | wc -l)
 if [ "$n" -eq 600 ]; then ok; else bad "$n interior cells of volume sqrt(2)/2 with 12 faces, wanted 600"; fi
 contains "$T/out/vl.csv" "^frame,shake,realization,layer,z_lo,z_hi,count,phi_local$"
+# --digits: 14 significant digits by default, exact = the shortest round-trip text
+contains "$T/out/cells.csv" ",0\.70710678118655,"
+expect 0 "$G" analyze voronoi --in "$T/fcc.xyz" -o "$T/out/exact.csv" --digits exact
+n=$(awk -F, 'NR > 1 && $5 >= 100 && $5 < 400 && length($9) >= 17' "$T/out/exact.csv" | wc -l)
+if [ "$n" -eq 600 ]; then ok; else bad "$n interior volumes with 16+ digits under --digits exact, wanted 600"; fi
+expect 0 "$G" analyze voronoi --in "$T/fcc.xyz" -o "$T/out/d3.csv" --digits 3
+contains "$T/out/d3.csv" ",0\.707,"
+rm -f "$T/out/exact.csv" "$T/out/d3.csv"
+for d in 0 18 abc; do
+  expect 2 "$G" analyze voronoi --in "$T/fcc.xyz" -o "$T/out/d.csv" --digits "$d"
+  absent "$T/out/d.csv"
+done
 
 # order: interior q6 and Minkowski q'6 of fcc, class fcc; the fields as XYZ columns
 expect 0 "$G" analyze order --in "$T/fcc.xyz" --fields q6,w6,q6bar,q6w,class -o "$T/out/o.csv" \
