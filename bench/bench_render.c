@@ -1,7 +1,8 @@
 /* bench/bench_render.c -- the renderer's speed and image error.
  *
- * usage: bench_render [--quick] [--no-peers] [--keep] [--granwave PATH]
- * (--quick stops at 10^5 spheres; --keep leaves the scene files and images in /tmp)
+ * usage: bench_render [--quick] [--no-peers] [--peers-only] [--keep] [--granwave PATH]
+ * (--quick stops at 10^5 spheres; --keep leaves the scene files and images in /tmp;
+ * --peers-only runs section 3 alone, for the warm column of bench/render_cold.sh)
  *
  * 1. time per 800 x 1600 panel against N, for random spheres at the density of
  *    docs/RENDERING.md, 'Benchmark scenes' (1300 in 13 x 13 x 30) and for packed
@@ -463,18 +464,21 @@ static void section_strip(const char *tmp, const char *granwave)
 int main(int argc, char **argv)
 {
   const char *granwave = NULL;
-  int peers = 1, keep = 0;
+  int peers = 1, keep = 0, only_peers = 0;
   for (int k = 1; k < argc; k++) {
     if (!strcmp(argv[k], "--quick")) {
       quick = 1;
     } else if (!strcmp(argv[k], "--no-peers")) {
       peers = 0;
+    } else if (!strcmp(argv[k], "--peers-only")) {
+      only_peers = 1;
     } else if (!strcmp(argv[k], "--keep")) {
       keep = 1;
     } else if (!strcmp(argv[k], "--granwave") && k + 1 < argc) {
       granwave = argv[++k];
     } else {
-      fprintf(stderr, "usage: bench_render [--quick] [--no-peers] [--keep] [--granwave PATH]\n");
+      fprintf(stderr, "usage: bench_render [--quick] [--no-peers] [--peers-only] [--keep] "
+                      "[--granwave PATH]\n");
       return 2;
     }
   }
@@ -491,14 +495,18 @@ int main(int argc, char **argv)
     return 1;
   }
   printf("renderer: %s\n", gw_renderer_describe(r));
-  section_n(r);
-  section_visible(r);
-  section_error(r);
+  if (!only_peers) {
+    section_n(r);
+    section_visible(r);
+    section_error(r);
+  }
   if (peers) {
     section_peers(r, tmp);
   }
   gw_renderer_free(r);
-  section_strip(tmp, granwave);
+  if (!only_peers) {
+    section_strip(tmp, granwave);
+  }
   if (keep) {
     printf("\nscene files and images kept in %s\n", tmp);
     return 0;

@@ -11,3 +11,11 @@ for b in "$B"/bench/bench_*; do
   echo "## $(basename "$b")"
   "$b"
 done
+# whole processes against the peers (issue 15): dense Voronoi beds, cold rendering
+D=$(dirname "$0")
+echo
+echo "## voronoi_dense.sh"
+sh "$D/voronoi_dense.sh" "$B"
+echo
+echo "## render_cold.sh"
+sh "$D/render_cold.sh" "$B"
