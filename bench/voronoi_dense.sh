@@ -4,7 +4,7 @@
 # command line, interleaved, median and range of RUNS runs.
 # usage: bench/voronoi_dense.sh BUILD_DIR [RUNS] [TILES...]
 #   TILES: lateral tilings of the 1300-sphere 10 x 10 beds (default 9: 9 x 9 = 105 300
-#   spheres; 28 gives 1 019 200).
+#   spheres; 28 gives 1 019 200).  BEDS="coop fcc" (environment) limits the beds.
 # Beds: granwave sim deposit (cooperative, sequential), the sequential bed shaken at
 # A = 0.05 for 300 shakes ("shaken"), each tiled laterally; and a jittered fcc stack.
 # Same output on both sides: granwave's per-sphere CSV (position, volume, area, phi,
@@ -16,6 +16,7 @@ B=${1:-build}
 RUNS=${2:-5}
 shift $(($# > 2 ? 2 : $#))
 TILES=${*:-9}
+BEDS=${BEDS:-coop seq shaken fcc}
 G=$(cd "$B" && pwd)/granwave
 W=$(mktemp -d "${TMPDIR:-/tmp}/voronoi_dense.XXXXXX")
 trap 'rm -rf "$W"' EXIT
@@ -72,13 +73,15 @@ stats() { sort -g | awk '{ v[NR] = $1 } END { m = NR % 2 ? v[(NR + 1) / 2] : (v[
 
 beds=""
 for k in $TILES; do
-  for b in coop seq shaken; do
-    tile "$W/${b}1.xyz" "$k" >"$W/$b-$k.xyz"
+  for b in $BEDS; do
+    if [ "$b" = fcc ]; then
+      m=$(awk -v k="$k" 'BEGIN { printf "%d", (k * k * 1300 / 10) ^ (1 / 3) + 0.5 }')
+      fcc "$((m))" "$((m * 5 / 2))" >"$W/fcc-$k.xyz"
+    else
+      tile "$W/${b}1.xyz" "$k" >"$W/$b-$k.xyz"
+    fi
     beds="$beds $b-$k"
   done
-  m=$(awk -v k="$k" 'BEGIN { printf "%d", (k * k * 1300 / 10) ^ (1 / 3) + 0.5 }')
-  fcc "$((m))" "$((m * 5 / 2))" >"$W/fcc-$k.xyz"
-  beds="$beds fcc-$k"
 done
 NC=$(nproc)
 echo "granwave $("$G" --version 2>&1 | head -1); $(voro++ -h 2>&1 | grep -m1 -i 'voro++' || echo voro++); $NC cores; $RUNS interleaved runs"
