@@ -8,7 +8,13 @@ function(gw_add_test name)
   add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.c)
   target_link_libraries(${name} PRIVATE ${T_LIBS} gw_core PkgConfig::CMOCKA Threads::Threads m)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "GW_TEST_DATA=${GW_TEST_DATA}" TIMEOUT 300)
+  # the sanitizers run the heavier tests (Voronoi, order) 5-10x slower, more on a busy machine
+  if(GW_SANITIZE)
+    set(timeout 1200)
+  else()
+    set(timeout 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "GW_TEST_DATA=${GW_TEST_DATA}" TIMEOUT ${timeout})
 endfunction()
 
 gw_add_test(test_errors)
@@ -34,7 +40,9 @@ add_test(NAME cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGE
 set_tests_properties(cli PROPERTIES TIMEOUT 300)
 add_test(NAME cli_hardening COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening_test.sh
          $<TARGET_FILE:granwave> ${GW_TEST_DATA})
-set_tests_properties(cli_hardening PROPERTIES TIMEOUT 300)
+# it renders: Mesa keeps some driver state for the life of the process
+set_tests_properties(cli_hardening PROPERTIES TIMEOUT 300
+                     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/render/lsan.supp:print_suppressions=0")
 
 # a real client reads what we write: Debian's python3-ase (the system interpreter)
 find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
