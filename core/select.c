@@ -85,8 +85,9 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
   }
   int k = 0;
   /* every item counts: "1,,2" and a trailing comma are errors, not shorter lists */
-  for (char *t = copy, *comma = copy; comma; t = comma + 1) {
-    comma = strchr(t, ',');
+  char *t = copy;
+  for (;;) {
+    char *comma = strchr(t, ',');
     if (comma) {
       *comma = '\0';
     }
@@ -99,6 +100,10 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
       return st;
     }
     k++;
+    if (!comma) {
+      break;
+    }
+    t = comma + 1;
   }
   free(copy);
   *out = v;
