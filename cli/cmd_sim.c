@@ -178,35 +178,21 @@ static int parse_box(const gw_cmd_info *cmd, const char *v, gw_box *box)
   return -1;
 }
 
-/* A comma list of doubles. */
+/* A comma list of at most max doubles into out. */
 static int parse_list(const gw_cmd_info *cmd, const char *name, const char *v, double *out, int max,
                       int *n)
 {
-  char buf[4096];
-  if (snprintf(buf, sizeof buf, "%s", v) >= (int)sizeof buf) {
-    return gw_cli_usage_error(cmd, "--%s: list too long", name);
+  double *x = NULL;
+  if (gw_parse_doubles(v, &x, n) != GW_OK) {
+    return gw_cli_usage_error(cmd, "--%s: %s", name, gw_error_message());
   }
-  *n = 0;
-  /* every item counts: "0.05,,1" and a trailing comma are errors, not shorter lists */
-  for (char *t = buf, *comma;; t = comma + 1) {
-    comma = strchr(t, ',');
-    if (comma) {
-      *comma = '\0';
-    }
-    if (*n >= max) {
-      return gw_cli_usage_error(cmd, "--%s: more than %d values", name, max);
-    }
-    if (!*t) {
-      return gw_cli_usage_error(cmd, "--%s: empty item %d in \"%s\"", name, *n + 1, v);
-    }
-    if (gw_parse_double(t, &out[*n]) != GW_OK) {
-      return gw_cli_usage_error(cmd, "--%s: '%s' is not a number", name, t);
-    }
-    (*n)++;
-    if (!comma) {
-      return -1;
-    }
+  if (*n > max) {
+    free(x);
+    return gw_cli_usage_error(cmd, "--%s: more than %d values", name, max);
   }
+  memcpy(out, x, (size_t)*n * sizeof *x);
+  free(x);
+  return -1;
 }
 
 /* --------------------------------------------------------------- deposit */

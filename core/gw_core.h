@@ -275,6 +275,10 @@ void gw_select_free(gw_select *s);
 /* Parse "START:STOP[:STEP]", "I" or "START:" into the index range. */
 gw_status gw_select_parse_range(gw_select *s, const char *text);
 
+/* A comma list of finite numbers into a new array *out (free it) of *n >= 1 entries; an
+ * empty item ("1,,2", a trailing comma) or a bad number is GW_ERR_ARG naming it. */
+gw_status gw_parse_doubles(const char *text, double **out, int *n);
+
 /* Parse a comma list of shakes. */
 gw_status gw_select_parse_shakes(gw_select *s, const char *text);
 

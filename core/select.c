@@ -70,7 +70,7 @@ gw_status gw_select_parse_range(gw_select *s, const char *text)
 }
 
 /* split a comma list into doubles; integers when as_ll */
-static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
+static gw_status split_list(const char *text, int as_ll, void **out, int *n)
 {
   int cap = 1;
   for (const char *p = text; *p; p++) {
@@ -111,12 +111,19 @@ static gw_status parse_list(const char *text, int as_ll, void **out, int *n)
   return GW_OK;
 }
 
+gw_status gw_parse_doubles(const char *text, double **out, int *n)
+{
+  *out = NULL;
+  *n = 0;
+  return split_list(text, 0, (void **)out, n);
+}
+
 gw_status gw_select_parse_shakes(gw_select *s, const char *text)
 {
   free(s->shakes);
   s->shakes = NULL;
   s->nshake = 0;
-  return parse_list(text, 1, (void **)&s->shakes, &s->nshake);
+  return split_list(text, 1, (void **)&s->shakes, &s->nshake);
 }
 
 gw_status gw_select_parse_amps(gw_select *s, const char *text)
@@ -124,7 +131,7 @@ gw_status gw_select_parse_amps(gw_select *s, const char *text)
   free(s->amps);
   s->amps = NULL;
   s->namp = 0;
-  return parse_list(text, 0, (void **)&s->amps, &s->namp);
+  return split_list(text, 0, (void **)&s->amps, &s->namp);
 }
 
 /* ----------------------------------------------------------------- resolve */
