@@ -45,11 +45,9 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 enable_testing()
 
-add_subdirectory(core)
-foreach(stage sim analyze render)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+# the libraries, each on the ones before it: core <- sim, analyze <- order <- render
+foreach(lib core sim analyze order render)
+  add_subdirectory(${lib})
 endforeach()
 add_subdirectory(cli)
 add_subdirectory(tests)

@@ -6,4 +6,3 @@ add_library(gw_analyze STATIC
 target_include_directories(gw_analyze PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gw_analyze PUBLIC gw_core PkgConfig::GSL PkgConfig::CJSON
                       PRIVATE PkgConfig::PLPLOT m)
-include(${CMAKE_CURRENT_SOURCE_DIR}/order.cmake)

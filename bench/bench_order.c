@@ -27,8 +27,7 @@
 #include <unistd.h>
 
 #include "gw_core.h"
-#include "order.h"
-#include "voronoi.h"
+#include "gw_order.h"
 
 /* random sequential addition of n spheres at packing fraction about phi */
 static gw_frame *make_packing(size_t n, double phi)

@@ -1,31 +1,13 @@
-add_executable(granwave main.c opts.c source.c cmd_info.c cmd_convert.c)
-target_link_libraries(granwave PRIVATE gw_core PkgConfig::CJSON)
-set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# granwave, the program: one subcommand per stage over the stage libraries.
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
-# later stages add their subcommands when their libraries are part of the build
-if(TARGET gw_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_sim.c)
-  target_sources(granwave PRIVATE cmd_sim.c sim_run.c)
-  target_compile_definitions(granwave PRIVATE GW_HAVE_SIM)
-  target_link_libraries(granwave PRIVATE gw_sim)
-endif()
-if(TARGET gw_analyze AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_analyze.c)
-  target_sources(granwave PRIVATE cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c)
-  target_compile_definitions(granwave PRIVATE GW_HAVE_ANALYZE)
-  target_link_libraries(granwave PRIVATE gw_analyze)
-endif()
-if(TARGET gw_order)
-  target_sources(granwave PRIVATE order_cli.c cmd_voronoi.c cmd_order.c)
-  target_compile_definitions(granwave PRIVATE GW_HAVE_ORDER)
-  target_link_libraries(granwave PRIVATE gw_order)
-endif()
-if(TARGET gw_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_render.c)
-  target_sources(granwave PRIVATE cmd_render.c)
-  target_compile_definitions(granwave PRIVATE GW_HAVE_RENDER)
-  target_link_libraries(granwave PRIVATE gw_render)
-endif()
-if(TARGET gw_sim AND TARGET gw_analyze AND TARGET gw_order)
-  pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
-  target_sources(granwave PRIVATE cmd_figure.c figure_run.c figure_params.c figure_scene.c)
-  target_compile_definitions(granwave PRIVATE GW_HAVE_FIGURE)
-  target_link_libraries(granwave PRIVATE PkgConfig::INIH)
-endif()
+add_executable(granwave
+  main.c opts.c source.c cmd_info.c cmd_convert.c
+  cmd_sim.c sim_run.c
+  cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c
+  order_cli.c cmd_voronoi.c cmd_order.c
+  cmd_render.c
+  cmd_figure.c figure_run.c figure_params.c figure_scene.c)
+target_link_libraries(granwave PRIVATE gw_sim gw_order gw_analyze gw_render gw_core
+                      PkgConfig::CJSON PkgConfig::INIH)
+set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -341,10 +341,8 @@ static const analyze_sub subs[] = {
     {"front", gw_cmd_analyze_front_main, "consolidation-front height, width, errors and speed"},
     {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits"},
     {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation"},
-#ifdef GW_HAVE_ORDER
     {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface"},
     {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts"},
-#endif
 };
 enum { NSUBS = sizeof subs / sizeof subs[0] };
 

@@ -20,9 +20,7 @@
 int gw_cmd_sim_main(int argc, char **argv);
 int gw_cmd_analyze_main(int argc, char **argv);
 int gw_cmd_plot_main(int argc, char **argv);
-#ifdef GW_HAVE_RENDER
 int gw_cmd_render_main(int argc, char **argv);
-#endif
 
 static const gw_cmd_info cmd = {
     "figure", "NAME [-o DIR] [--small] [--quiet]",
@@ -387,20 +385,11 @@ static int add_strip(fig_ctx *c, const char *scene_name, const char *traj)
                          "no scene file here (run from the repository root or give "
                          "--samples DIR)", "render") ? 0 : -1;
   }
-#ifdef GW_HAVE_RENDER
   fig_stage *s = stage(c, name, dir5, gw_cmd_render_main, "render");
-#else
-  fig_stage *s = fig_stage_new(&c->plan, name, dir5, NULL,
-                               "this granwave was built without the render command "
-                               "(render/ and cli/cmd_render.c not in the build); the frames "
-                               "are ready for it in the fig4 folder",
-                               "render");
-#endif
   if (!s) {
     return -1;
   }
   fig_arg(s, "strip");
-#ifdef GW_HAVE_RENDER
   if (fig_mkdirs(dir4) != 0) {
     return -1;
   }
@@ -416,7 +405,6 @@ static int add_strip(fig_ctx *c, const char *scene_name, const char *traj)
     }
     snprintf(scene, sizeof scene, "%s", copy);
   }
-#endif
   fig_arg(s, "--scene=%s", scene);
   fig_arg(s, "--out=%s/%s.png", dir5, scene_name);
   quiet_arg(c, s);

@@ -4,19 +4,11 @@
 
 #include "cli.h"
 
-#ifdef GW_HAVE_SIM
 int gw_cmd_sim_main(int argc, char **argv);
-#endif
-#ifdef GW_HAVE_RENDER
 int gw_cmd_render_main(int argc, char **argv);
-#endif
-#ifdef GW_HAVE_FIGURE
 int gw_cmd_figure_main(int argc, char **argv);
-#endif
-#ifdef GW_HAVE_ANALYZE
 int gw_cmd_analyze_main(int argc, char **argv);
 int gw_cmd_plot_main(int argc, char **argv);
-#endif
 
 typedef struct command {
   const char *name;
@@ -27,19 +19,11 @@ typedef struct command {
 static const command commands[] = {
     {"info", gw_cmd_info_main, "summarise a trajectory: format, frames, N, box, shake and A ranges"},
     {"convert", gw_cmd_convert_main, "convert LAMMPS dumps or extended XYZ to extended XYZ, selecting frames"},
-#ifdef GW_HAVE_SIM
     {"sim", gw_cmd_sim_main, "simulate: deposit a loose bed, shake it, anneal it"},
-#endif
-#ifdef GW_HAVE_ANALYZE
     {"analyze", gw_cmd_analyze_main, "measure: layer profiles, bulk density, fronts, fits, the wave model"},
     {"plot", gw_cmd_plot_main, "draw PNG figures of analysis tables"},
-#endif
-#ifdef GW_HAVE_FIGURE
     {"figure", gw_cmd_figure_main, "reproduce a figure of the paper end to end: sim, analyze, plot, render"},
-#endif
-#ifdef GW_HAVE_RENDER
     {"render", gw_cmd_render_main, "draw PNG snapshots and Fig. 5-style strips headless (OSMesa or EGL)"},
-#endif
 };
 
 static void usage(FILE *fp)

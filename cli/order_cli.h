@@ -8,7 +8,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
-#include "order.h"
+#include "gw_order.h"
 
 /* The Voronoi options of both commands. */
 #define GW_CLI_VORONOI_OPTS                                                                       \

@@ -18,8 +18,6 @@ target_link_libraries(gw_render
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::FREETYPE
           PkgConfig::FONTCONFIG PkgConfig::INIH Threads::Threads m)
 
-# colour fields such as q6 or class are computed on demand when the analysis is built
-if(TARGET gw_order)
-  target_link_libraries(gw_render PRIVATE gw_order)
-  target_compile_definitions(gw_render PRIVATE GW_RENDER_HAVE_ORDER)
-endif()
+# colour fields such as q6 or class are computed on demand
+target_link_libraries(gw_render PRIVATE gw_order)
+target_compile_definitions(gw_render PRIVATE GW_RENDER_HAVE_ORDER)

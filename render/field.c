@@ -5,7 +5,7 @@
 
 #include "gw_render.h"
 #ifdef GW_RENDER_HAVE_ORDER
-#include "order.h"
+#include "gw_order.h"
 #endif
 
 /* coordinate axis of a field name, or -1 */
@@ -143,7 +143,7 @@ gw_status gw_field_values(const gw_frame *f, const char *name, gw_categories *ca
   }
   gw_column *c = (gw_column *)&f->col[gw_frame_find_column(f, name)];
   /* integer categories are named, so a legend can list them: structure classes by the
-   * analysis' numbering (analyze/order.h: 0 disordered ... 4 ico), others by value */
+   * analysis' numbering (order/gw_order.h: 0 disordered ... 4 ico), others by value */
   int int_cats = cats && c->type != GW_COL_REAL && c->type != GW_COL_STR &&
                  gw_field_is_categorical(f, name);
   int classes = int_cats && (!strcmp(name, "class") || !strcmp(name, "structure"));

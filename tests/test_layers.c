@@ -1,4 +1,4 @@
-/* tests/test_layers.c -- layer-resolved order (analyze/order.h, gw_layer_order_compute):
+/* tests/test_layers.c -- layer-resolved order (order/gw_order.h, gw_layer_order_compute):
  * psi_6, psi_4 and areal density of perfect triangular and square layers, a random layer
  * against independent phases and a brute-force psi, the automatic layer cut of an fcc(111)
  * stack against the slabs that alias it, a planted crystal's ordered front, and bad
@@ -10,7 +10,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "gw_lattices.h"
-#include "order.h"
+#include "gw_order.h"
 
 #define CP_AREAL 1.1547005383792515 /* 2 / sqrt 3 */
 #define PI 3.14159265358979323846

@@ -1,4 +1,4 @@
-/* tests/test_order.c -- bond-orientational order (analyze/order.h): the reference table of
+/* tests/test_order.c -- bond-orientational order (order/gw_order.h): the reference table of
  * docs/ORDER.md ('Reference shells'), rotation invariance, the cubic-symmetry magnitudes of
  * w4 and w6, whole lattices through every neighbour mode, the Minkowski q'6 under noise,
  * Lechner-Dellago averages, solid bonds, classes, layers and the crystalline front. */
@@ -11,7 +11,7 @@
 #include <gsl/gsl_sf_legendre.h>
 
 #include "gw_lattices.h"
-#include "order.h"
+#include "gw_order.h"
 
 #define NL 11 /* l = 2..12 */
 

@@ -62,7 +62,7 @@ static void test_categories_are_stable_and_distinct(void **state)
   }
 }
 
-/* the analysis writes classes as integers 0..4 (analyze/order.h); they must get the same
+/* the analysis writes classes as integers 0..4 (order/gw_order.h); they must get the same
  * names and colours as the string classes */
 static void test_integer_classes_are_named(void **state)
 {

@@ -1,5 +1,5 @@
 /* tests/test_voronoi.c -- Voronoi cells of x-y periodic beds with a base and a cut top
- * (analyze/voronoi.h): exact lattice cells, volume conservation, periodic edges, small and
+ * (order/gw_order.h): exact lattice cells, volume conservation, periodic edges, small and
  * flat inputs, bad input, and an independent cross-check against voro++'s library. */
 #include "gw_test.h"
 
@@ -9,7 +9,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "gw_lattices.h"
-#include "voronoi.h"
+#include "gw_order.h"
 
 #define GW_PI_TEST 3.14159265358979323846
 

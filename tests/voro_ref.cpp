@@ -1,6 +1,6 @@
 /* tests/voro_ref.cpp -- reference cell volumes from voro++'s library (Debian voro++-dev), an
  * independent cell-by-cell plane-cutting implementation, for test_voronoi.  The container is
- * periodic in x and y and walled at z = 0 and z = ztop, the geometry of analyze/voronoi.h. */
+ * periodic in x and y and walled at z = 0 and z = ztop, the geometry of order/gw_order.h. */
 #include <cmath>
 #include <cstddef>
 

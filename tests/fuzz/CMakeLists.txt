@@ -6,13 +6,7 @@
 option(GW_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 set(here ${CMAKE_CURRENT_SOURCE_DIR})
-set(GW_FUZZ_TARGETS xyz lammps select numbers)
-if(TARGET gw_sim)
-  list(APPEND GW_FUZZ_TARGETS checkpoint)
-endif()
-if(TARGET gw_render)
-  list(APPEND GW_FUZZ_TARGETS scene)
-endif()
+set(GW_FUZZ_TARGETS xyz lammps select numbers checkpoint scene)
 
 function(gw_fuzz_libs exe t)
   target_include_directories(${exe} PRIVATE ${here})

@@ -1,4 +1,4 @@
-/* analyze/layer_order.c -- order layer by layer: areal density, the in-plane bond order
+/* order/layer_order.c -- order layer by layer: areal density, the in-plane bond order
  * psi_4 and psi_6, solid and class fractions, and the ordered front (the top of the run of
  * ordered layers from the base), with which the crystal-like order spreading up from the
  * hard base of a shaken bed is followed frame by frame. */
@@ -11,7 +11,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "nbgrid.h"
-#include "order.h"
+#include "gw_order.h"
 
 #define CLOSE_PACKED_AREAL 1.1547005383792515 /* 2 / sqrt 3: touching triangular layer */
 #define BOOT_DRAWS 200                        /* bootstrap draws of the front's error */

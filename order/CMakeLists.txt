@@ -1,21 +1,21 @@
-# gw_order: Voronoi cells through CGAL (the one C++ file, behind analyze/voronoi.h),
-# neighbour bonds, bond-orientational order, structure classes and the crystalline front.
-# Included from analyze/CMakeLists.txt after gw_analyze (whose smooth-step fit it reuses).
+# gw_order: Voronoi cells through CGAL (the one C++ file, behind gw_order.h), neighbour
+# bonds, bond-orientational order, structure classes and the crystalline front.  It builds
+# on gw_analyze (whose smooth-step fit the fronts reuse).
 # Debian: libcgal-dev libgmp-dev libmpfr-dev.
 # a sanitizer (Debug) build is a choice, not a mistake to warn about
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL QUIET)
 
 add_library(gw_order STATIC
-  ${CMAKE_CURRENT_LIST_DIR}/fields.c
-  ${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/bonds.c
-  ${CMAKE_CURRENT_LIST_DIR}/nbgrid.c
-  ${CMAKE_CURRENT_LIST_DIR}/order.c
-  ${CMAKE_CURRENT_LIST_DIR}/classes.c
-  ${CMAKE_CURRENT_LIST_DIR}/layers.c
-  ${CMAKE_CURRENT_LIST_DIR}/layer_order.c)
-target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_LIST_DIR})
+  fields.c
+  voronoi_cgal.cpp
+  bonds.c
+  nbgrid.c
+  order.c
+  classes.c
+  layers.c
+  layer_order.c)
+target_include_directories(gw_order PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(gw_order PUBLIC gw_analyze gw_core PkgConfig::GSL PRIVATE m Threads::Threads)
 if(TARGET CGAL::CGAL)
@@ -28,6 +28,6 @@ else()
   find_library(GW_MPFR_LIB mpfr REQUIRED)
   target_include_directories(gw_order SYSTEM PRIVATE ${GW_CGAL_INCLUDE})
   target_link_libraries(gw_order PRIVATE ${GW_MPFR_LIB} ${GW_GMP_LIB})
-  set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/voronoi_cgal.cpp
+  set_source_files_properties(voronoi_cgal.cpp
                               PROPERTIES COMPILE_OPTIONS -frounding-math)
 endif()

@@ -1,4 +1,4 @@
-/* analyze/bonds.c -- neighbour bonds for bond-orientational order: the k nearest, all within
+/* order/bonds.c -- neighbour bonds for bond-orientational order: the k nearest, all within
  * a cutoff (both by minimum image, through a cell grid sorted by cells), or the faces of the
  * Voronoi cells, unweighted above the relative face threshold or weighted by area (Mickel
  * et al.).
@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "nbgrid.h"
-#include "order.h"
+#include "gw_order.h"
 
 gw_bond_params gw_bond_params_default(void)
 {

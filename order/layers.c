@@ -1,4 +1,4 @@
-/* analyze/layers.c -- horizontal layers of a bed: fixed slabs from the base, or cuts at the
+/* order/layers.c -- horizontal layers of a bed: fixed slabs from the base, or cuts at the
  * minima of the centre-height profile.  Near a hard base the centres pile up in layers
  * 0.816 apart (close packing), which 1-diameter slabs alias: some slabs hold two physical
  * layers, others parts of one.  Cutting where the profile is emptiest keeps each physical
@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "order.h"
+#include "gw_order.h"
 
 gw_layer_params gw_layer_params_default(void)
 {

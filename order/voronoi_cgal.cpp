@@ -1,4 +1,4 @@
-/* analyze/voronoi_cgal.cpp -- Voronoi cells of an x-y periodic bed with a base and a cut
+/* order/voronoi_cgal.cpp -- Voronoi cells of an x-y periodic bed with a base and a cut
  * top, as the dual of CGAL's Delaunay_triangulation_3.  The only C++ file of granwave.
  *
  * Geometry (docs/VORONOI.md).  CGAL has no x-y-only periodic triangulation, so the
@@ -61,7 +61,7 @@
 #include <malloc.h>
 #endif
 
-#include "voronoi.h"
+#include "gw_order.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-/* analyze/classes.c -- ten Wolde solid bonds, fcc / hcp / bcc / icosahedral classes by the
+/* order/classes.c -- ten Wolde solid bonds, fcc / hcp / bcc / icosahedral classes by the
  * nearest reference in (q4, q6, w4, w6), class fractions per layer and the crystalline
  * front.
  *
@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "gw_analyze.h"
-#include "order.h"
+#include "gw_order.h"
 
 gw_solid_params gw_solid_params_default(void)
 {

@@ -1,4 +1,4 @@
-/* analyze/nbgrid.h -- the neighbour grid of the distance bonds (inside analyze/ only): the
+/* order/nbgrid.h -- the neighbour grid of the distance bonds (inside order/ only): the
  * spheres sorted cell by cell with their positions copied in that order, queried by runs
  * of contiguous memory; and large arrays in huge pages. */
 #ifndef GW_NBGRID_H

@@ -1,4 +1,4 @@
-/* analyze/fields.c -- per-sphere order fields by name (q6, q6bar, q6w, class, phi, psi6,
+/* order/fields.c -- per-sphere order fields by name (q6, q6bar, q6w, class, phi, psi6,
  * ...): a plan of what a list of fields needs (cells, bonds, q_lm, solid bonds, layers),
  * computed once per frame.  Used by `granwave analyze order` and by the renderer's colour fields. */
 #include <math.h>
@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "order.h"
+#include "gw_order.h"
 
 /* parse one field name into f */
 int gw_order_field_parse(const char *s, gw_order_field *f)

@@ -1,4 +1,4 @@
-/* analyze/order.c -- Steinhardt q_lm from bonds, q_l, normalised w_l, the Lechner-Dellago
+/* order/order.c -- Steinhardt q_lm from bonds, q_l, normalised w_l, the Lechner-Dellago
  * average, the normalised bond product and frame-global Q_l.
  *
  * GSL pitfalls (docs/ORDER.md, 'How the spherical harmonics are computed'): the Legendre
@@ -21,7 +21,7 @@
 #include <gsl/gsl_sf_legendre.h>
 
 #include "nbgrid.h"
-#include "order.h"
+#include "gw_order.h"
 
 #define ORDER_PI 3.14159265358979323846
 

@@ -1,4 +1,4 @@
-/* analyze/nbgrid.c -- the neighbour grid of the distance bonds: spheres sorted cell by cell
+/* order/nbgrid.c -- the neighbour grid of the distance bonds: spheres sorted cell by cell
  * (x fastest, then y, then z) with their positions copied in that order, so a query reads
  * a few contiguous runs of memory and consecutive queries in grid order stay in cache. */
 #if defined(__linux__) && !defined(_DEFAULT_SOURCE)
