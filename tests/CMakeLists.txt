@@ -133,3 +133,8 @@ foreach(stage analyze render)
   file(APPEND ${gw_figure_supp} "${gw_supp_text}")
 endforeach()
 set_property(TEST figure_e2e APPEND PROPERTY ENVIRONMENT "LSAN_OPTIONS=suppressions=${gw_figure_supp}")
+
+# every one-line mutation of `make mutate` still applies to the code as it is now
+add_test(NAME mutations_apply
+         COMMAND ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mutate/check.py ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/mutate/mutations.txt)
