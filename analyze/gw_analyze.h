@@ -1,5 +1,5 @@
-/* analyze/gw_analyze.h -- granwave analysis I: exact layer densities, bulk measures,
- * ensemble statistics, smooth-step fronts, compaction-law fits, the consolidation-wave
+/* analyze/gw_analyze.h -- the analysis library (gw_analyze): exact layer densities, bulk
+ * measures, ensemble statistics, smooth-step fronts, compaction-law fits, the consolidation-wave
  * model, small CSV tables and PLplot figures.
  *
  * Units as in gw_core.h: lengths in sphere diameters, heights of centres above the base,

@@ -1,5 +1,5 @@
 /* analyze/step.c -- smooth-step fits y = lo + (hi - lo) S((x - h) / w), used for the
- * consolidation front here and for the crystalline front of Analysis II.
+ * consolidation front here and for the crystalline front of order/ (gw_order.h).
  *
  * The fit (docs/ORDER.md, 'Fitting a front: the smooth step'): starting values from the
  * data (plateaus from the outer quarters, height from the model-free midpoint, a width

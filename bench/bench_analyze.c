@@ -1,5 +1,5 @@
-/* bench/bench_analyze.c -- Analysis I benchmarks: profile and bulk of a 10^6-sphere frame,
- * profile + bulk + front over a 1425-frame, 1300-sphere trajectory held in memory, and
+/* bench/bench_analyze.c -- benchmarks of gw_analyze: profile and bulk of a 10^6-sphere
+ * frame, profile + bulk + front over a 1425-frame, 1300-sphere trajectory held in memory, and
  * the front height's error against layer thickness, realizations and run time.
  *
  * usage: bench_analyze [--quick]
@@ -171,7 +171,7 @@ int main(int argc, char **argv)
   int quick = argc > 1 && !strcmp(argv[1], "--quick");
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   gsl_rng_set(rng, 2026);
-  printf("granwave %s: Analysis I benchmarks (one core)\n\n", gw_version());
+  printf("granwave %s: analysis benchmarks (one core)\n\n", gw_version());
   bench_big(rng, quick ? 1 : 5);
   bench_trajectory(rng);
   bench_error(rng, quick ? 20 : 100);

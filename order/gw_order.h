@@ -221,7 +221,7 @@ typedef struct gw_crystal_front {
   char why[160];   /* why the fit or the midpoint failed ("" when both worked) */
 } gw_crystal_front;
 
-/* Fit a smooth step (Analysis I's gw_front_find) to the crystalline (fcc + hcp + bcc)
+/* Fit a smooth step (analyze's gw_front_find) to the crystalline (fcc + hcp + bcc)
  * fraction of nlayer layers of thickness dz below the surface height. */
 gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
                                 const double *frac, double surface, gw_crystal_front *out);
