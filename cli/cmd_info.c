@@ -77,7 +77,9 @@ static void account(summary *s, const gw_frame *f)
 
 static void print_text(const summary *s, const char *path, gw_format fmt)
 {
-  printf("file:      %s\nformat:    %s\nframes:    %ld\n", path, gw_format_name(fmt), s->frames);
+  char shown[1024]; /* a name with control bytes must not drive the terminal */
+  gw_error_escape(shown, sizeof shown, path);
+  printf("file:      %s\nformat:    %s\nframes:    %ld\n", shown, gw_format_name(fmt), s->frames);
   if (s->nmin == s->nmax) {
     printf("spheres:   %zu\n", s->nmin);
   } else {

@@ -90,6 +90,13 @@ one_line
 expect 2 "$G" sim shake --in bed.xyz -o o.xyz -A "$(printf '0.3\033[2J')" -T 1
 contains "$T/stderr" '0.3\\x1b\[2J'
 one_line
+# granwave info shows a file name with a control byte escaped too
+esc=$(printf 'e\033[2J.xyz')
+cp bed.xyz "$esc"
+expect 0 "$G" info "$esc"
+contains "$T/stdout" 'e\\x1b\[2J.xyz'
+if grep -q "$(printf '\033')" "$T/stdout"; then bad "info sent an escape byte"; else ok; fi
+rm -f "$esc"
 expect 1 "$G" render frame --in bed.xyz --color nosuch -o o.png -q
 contains "$T/stderr" "unknown colour field"
 rm -f overlap.xyz
