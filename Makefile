@@ -6,7 +6,7 @@ FUZZ_SECONDS ?= 300
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test test-sanitize fuzz demo bench golden mutate clean
+.PHONY: all deps configure build test test-sanitize fuzz demo bench golden mutate format format-check clean
 
 all: build
 
@@ -44,6 +44,13 @@ fuzz: deps
 	  "-DCMAKE_CXX_FLAGS=-O1 -fsanitize=fuzzer-no-link" >/dev/null
 	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target gw_fuzz
 	@sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+# the C style of .clang-format: format rewrites the files, format-check only reports
+format:
+	@sh scripts/format.sh
+
+format-check:
+	@sh scripts/format.sh --check
 
 demo: build
 	@sh scripts/demo.sh $(BUILD)
