@@ -43,6 +43,15 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
+# the libraries go into the Python extension module too (python/), which needs them PIC;
+# without semantic interposition PIC code calls and inlines as freely as the executable's
+if(NOT DEFINED CMAKE_POSITION_INDEPENDENT_CODE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+add_compile_options(-fno-semantic-interposition)
+# the system interpreter (Debian's python3 with numpy, cffi, ASE), not one earlier on PATH
+find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
 enable_testing()
 
 # the libraries, each on the ones before it: core <- sim, analyze <- order <- render
@@ -50,6 +59,7 @@ foreach(lib core sim analyze order render)
   add_subdirectory(${lib})
 endforeach()
 add_subdirectory(cli)
+add_subdirectory(python)
 add_subdirectory(tests)
 add_subdirectory(tests/fuzz)
 add_subdirectory(bench)

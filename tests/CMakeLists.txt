@@ -2,8 +2,6 @@
 # tests, the ASE cross-check and the figures end to end (the fuzz replays: tests/fuzz/).
 find_package(Threads REQUIRED)
 set(GW_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
-# the scripted tests use the system interpreter: Debian's python3 with numpy and ASE
-find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
 # gw_add_test(name [LIBS lib...]): build tests/<name>.c and register it with ctest.
 function(gw_add_test name)
@@ -138,3 +136,16 @@ set_property(TEST figure_e2e APPEND PROPERTY ENVIRONMENT "LSAN_OPTIONS=suppressi
 add_test(NAME mutations_apply
          COMMAND ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mutate/check.py ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/mutate/mutations.txt)
+
+# the Python module (python/) against the command line, with Debian's pytest
+add_test(NAME python_module
+         COMMAND ${GW_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set(gw_py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "GRANWAVE=$<TARGET_FILE:granwave>")
+if(GW_SANITIZE)
+  # the interpreter is not built with the sanitizers: their runtime must be loaded first,
+  # and the interpreter's own allocations are not ours to report as leaks
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE gw_asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND gw_py_env "LD_PRELOAD=${gw_asan_rt}" "ASAN_OPTIONS=detect_leaks=0")
+endif()
+set_tests_properties(python_module PROPERTIES TIMEOUT 300 ENVIRONMENT "${gw_py_env}")

@@ -1,0 +1,123 @@
+"""Emit the C source of granwave's Python extension (granwave._gw) with cffi's API mode.
+
+CMake runs `python3 build_ffi.py OUT.c` and compiles OUT.c against the project's static
+libraries, so the extension calls the same C code as the command line.  The declarations
+below are the part of the public headers the module uses; '...' lets the C compiler fill in
+struct layouts, so they cannot drift from the headers."""
+import sys
+
+import cffi
+
+CDEF = r"""
+typedef enum gw_status { GW_OK = 0, GW_END = 1, GW_ERR_IO = -1, GW_ERR_FORMAT = -2,
+  GW_ERR_NOMEM = -3, GW_ERR_ARG = -4, GW_ERR_RANGE = -5, GW_ERR_NUMERIC = -6 } gw_status;
+const char *gw_error_message(void);
+void gw_error_clear(void);
+const char *gw_version(void);
+
+#define GW_KEY_MAX ...
+#define GW_STR_MAX ...
+enum { GW_META_SHAKE, GW_META_A, GW_META_BRANCH, GW_META_RAMP, GW_META_REALIZATION,
+       GW_META_SEED };
+typedef struct gw_box { double lx, ly, lz; int pbc[3]; } gw_box;
+typedef struct gw_kv { char key[]; char *value; ...; } gw_kv;
+typedef struct gw_meta {
+  unsigned set; long long shake; double amplitude; char branch[]; char ramp[];
+  long long realization; unsigned long long seed; int nextra; gw_kv *extra; ...;
+} gw_meta;
+typedef enum gw_coltype { GW_COL_REAL = 'R', GW_COL_INT = 'I', GW_COL_STR = 'S',
+                          GW_COL_BOOL = 'L' } gw_coltype;
+typedef struct gw_column {
+  char name[]; gw_coltype type; int width; double *real; long long *integer; char *str; ...;
+} gw_column;
+typedef struct gw_frame {
+  size_t n; gw_box box; double *pos; long long *id; gw_meta meta; int ncol;
+  gw_column col[]; ...;
+} gw_frame;
+gw_frame *gw_frame_alloc(void);
+void gw_frame_free(gw_frame *f);
+gw_status gw_frame_resize(gw_frame *f, size_t n);
+gw_status gw_frame_copy(gw_frame *dst, const gw_frame *src);
+int gw_frame_add_column(gw_frame *f, const char *name, gw_coltype type, int width);
+int gw_frame_find_column(const gw_frame *f, const char *name);
+gw_status gw_meta_set(gw_meta *m, const char *key, const char *value);
+
+typedef enum gw_format { GW_FORMAT_AUTO = 0, GW_FORMAT_XYZ, GW_FORMAT_LAMMPS } gw_format;
+typedef struct gw_read_opts { gw_format format; double diameter; ...; } gw_read_opts;
+typedef struct gw_reader gw_reader;
+gw_read_opts gw_read_opts_default(void);
+gw_status gw_reader_open(const char *path, const gw_read_opts *opts, gw_reader **out);
+gw_status gw_reader_next(gw_reader *r, gw_frame *f);
+gw_status gw_reader_skip(gw_reader *r, gw_frame *f);
+void gw_reader_close(gw_reader *r);
+gw_format gw_reader_format(const gw_reader *r);
+const char *gw_format_name(gw_format fmt);
+
+typedef struct gw_afile { FILE *fp; ...; } gw_afile;
+gw_status gw_afile_open(const char *path, gw_afile *af);
+gw_status gw_afile_finish(gw_afile *af, int ok);
+gw_status gw_xyz_write(FILE *fp, const gw_frame *f);
+
+/* analyze */
+typedef struct gw_profile_params { double dz, zbase, radius; size_t nfixed; ...; } gw_profile_params;
+typedef struct gw_profile { size_t nlayer; double area; double *phi; long *count; size_t lost; ...; } gw_profile;
+gw_profile_params gw_profile_params_default(void);
+gw_status gw_profile_alloc(const gw_profile_params *par, gw_profile **out);
+void gw_profile_free(gw_profile *pr);
+gw_status gw_profile_compute(gw_profile *pr, const gw_frame *f);
+double gw_profile_zlo(const gw_profile *pr, size_t k);
+typedef struct gw_bulk_params { double zone_lo, zone_hi, radius; ...; } gw_bulk_params;
+typedef struct gw_bulk { size_t n; double area, Z, top, h0, h1, phi, phiZ; ...; } gw_bulk;
+gw_bulk_params gw_bulk_params_default(void);
+gw_status gw_bulk_compute(const gw_bulk_params *par, const gw_frame *f, gw_bulk *out);
+double gw_slab_volume(double zc, double r, double a, double b);
+
+/* order */
+typedef struct gw_voronoi_params {
+  double halo, top_margin, face_threshold; int keep_faces; long slab_spheres; int threads; ...;
+} gw_voronoi_params;
+typedef struct gw_voronoi {
+  size_t n; double lx, ly, ztop; double *pos, *volume, *area, *phi; int *surface, *nface; ...;
+} gw_voronoi;
+gw_voronoi_params gw_voronoi_params_default(void);
+gw_status gw_voronoi_compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **out);
+void gw_voronoi_free(gw_voronoi *v);
+
+typedef struct gw_bond_params { ...; } gw_bond_params;
+typedef struct gw_solid_params { double d_c; int xi_c; ...; } gw_solid_params;
+typedef struct gw_layer_order_params { ...; } gw_layer_order_params;
+typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW,
+  GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF, GW_OF_PSI } gw_order_kind;
+typedef struct gw_order_field { gw_order_kind kind; int l; char name[]; ...; } gw_order_field;
+typedef struct gw_order_plan {
+  int nf; gw_order_field f[]; gw_bond_params bp; gw_voronoi_params vp; gw_solid_params sp;
+  gw_layer_order_params lop; ...;
+} gw_order_plan;
+typedef struct gw_order_frame { ...; } gw_order_frame;
+gw_bond_params gw_bond_params_default(void);
+gw_status gw_bond_mode_parse(const char *text, gw_bond_params *par);
+gw_solid_params gw_solid_params_default(void);
+gw_status gw_order_plan_add(gw_order_plan *p, const char *list);
+void gw_order_plan_finish(gw_order_plan *p, int classes);
+gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_order_frame *o);
+double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i);
+void gw_order_frame_release(gw_order_frame *o);
+const char *gw_class_name(int c);
+"""
+
+SOURCE = r"""
+#include "gw_core.h"
+#include "gw_analyze.h"
+#include "gw_order.h"
+"""
+
+
+def main(out):
+    ffi = cffi.FFI()
+    ffi.cdef(CDEF)
+    ffi.set_source("granwave._gw", SOURCE)
+    ffi.emit_c_code(out)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
