@@ -12,6 +12,6 @@ target_link_libraries(bench_mc PRIVATE gw_sim m)
 add_executable(bench_order bench_order.c)
 target_link_libraries(bench_order PRIVATE gw_order gw_core m)
 add_executable(bench_render bench_render.c)
-target_link_libraries(bench_render PRIVATE gw_render gw_core m)
+target_link_libraries(bench_render PRIVATE gw_scene gw_render gw_core m)
 set_target_properties(bench_analyze bench_sim bench_mc bench_order bench_render
                       PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

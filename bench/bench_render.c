@@ -28,6 +28,7 @@
 #include "gw_core.h"
 #include "gw_render.h"
 #include "bench_util.h"
+#include "scene.h"
 
 static int quick = 0;
 
@@ -436,7 +437,8 @@ static void section_strip(const char *tmp, const char *granwave)
   int ok = gw_renderer_alloc(GW_BACKEND_OSMESA, &r) == GW_OK;
   double t_ctx = gw_clock() - t0;
   ok = ok && gw_scene_load(scene, &s) == GW_OK;
-  ok = ok && gw_strip_render(r, &s, &img) == GW_OK;
+  ok = ok && gw_scene_read(&s) == GW_OK;
+  ok = ok && gw_scene_render(r, &s, &img) == GW_OK;
   double t_strip = gw_clock() - t0 - t_ctx;
   ok = ok && gw_png_write(png, &img, NULL, 0) == GW_OK;
   double t_all = gw_clock() - t0;

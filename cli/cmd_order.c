@@ -92,27 +92,10 @@ static void write_rows(const order_ctx *c, const gw_frame *f, long index, const 
 /* the frame with the fields as extra columns, as extended XYZ */
 static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const gw_order_frame *o)
 {
-  gw_frame *f = c->copy;
-  gw_status st = gw_frame_copy(f, src);
-  for (int k = 0; st == GW_OK && k < c->plan.nf; k++) {
-    const gw_order_field *fd = &c->plan.f[k];
-    int integer = fd->kind == GW_OF_CLASS || fd->kind == GW_OF_SOLID || fd->kind == GW_OF_BONDS ||
-                  fd->kind == GW_OF_SURF;
-    int old = gw_frame_find_column(f, fd->name);
-    if (old >= 0)
-      gw_frame_remove_column(f, old);
-    int col = gw_frame_add_column(f, fd->name, integer ? GW_COL_INT : GW_COL_REAL, 1);
-    if (col < 0)
-      return (gw_status)col;
-    for (size_t i = 0; i < f->n; i++) {
-      double x = gw_order_field_value(fd, o, i);
-      if (integer)
-        f->col[col].integer[i] = (long long)x;
-      else
-        f->col[col].real[i] = x;
-    }
-  }
-  return st == GW_OK ? gw_xyz_write(c->xyz, f) : st;
+  gw_status st = gw_frame_copy(c->copy, src);
+  if (st == GW_OK)
+    st = gw_cli_order_columns(&c->plan, o, c->copy);
+  return st == GW_OK ? gw_xyz_write(c->xyz, c->copy) : st;
 }
 
 /* spheres left out of layers and summaries: surface cells, when cells exist */
@@ -403,35 +386,11 @@ static void order_json(cJSON *o, const gw_order_plan *p, const char *fields)
   gw_cli_voronoi_json(o, &p->vp);
 }
 
-/* --layer-cut auto|D or --dz D (slabs of 1 when neither is given) into lp */
-static int layer_cut_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_params *lp)
+/* the ordered front's options (the layers and psi cutoff are gw_cli_order_opts') */
+static int front_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_order_params *lp)
 {
-  const char *cut = gw_cli_opt(opts, "layer-cut")->value, *dz = gw_cli_str(opts, "dz");
-  *lp = gw_layer_params_default();
-  lp->dz = 1.0;
-  if (cut && dz)
-    return gw_cli_usage_error(cmd, "--layer-cut and --dz both give the layers; use one");
-  if (cut && !strcmp(cut, "auto")) {
-    lp->dz = 0.0;
-    return -1;
-  }
-  if (cut && (gw_parse_double(cut, &lp->dz) != GW_OK || !(lp->dz > 0.0)))
-    return gw_cli_usage_error(cmd, "--layer-cut needs auto or a positive thickness, got \"%s\"",
-                              cut);
-  if (gw_cli_double(cmd, opts, "dz", &lp->dz) >= 0)
-    return GW_EXIT_USAGE;
-  if (!(lp->dz > 0.0))
-    return gw_cli_usage_error(cmd, "--dz must be positive, got %g", lp->dz);
-  return -1;
-}
-
-/* the layer-resolved order's options: layers, lateral cutoff, ordered front */
-static int layer_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_order_params *lp)
-{
-  *lp = gw_layer_order_params_default();
-  int rc = layer_cut_opts(cmd, opts, &lp->cut);
-  if (rc >= 0 || (rc = gw_cli_positive(cmd, opts, "psi-cutoff", &lp->cutoff)) >= 0 ||
-      (rc = gw_cli_double(cmd, opts, "front-level", &lp->level)) >= 0)
+  int rc = gw_cli_double(cmd, opts, "front-level", &lp->level);
+  if (rc >= 0)
     return rc;
   if (!(lp->level > 0.0 && lp->level < 1.0))
     return gw_cli_usage_error(cmd, "--front-level must be between 0 and 1, got %g", lp->level);
@@ -443,42 +402,20 @@ static int layer_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_order_param
   return -1;
 }
 
-/* neighbour mode, solid-bond and layer options into the plan */
-static int order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
-{
-  p->bp = gw_bond_params_default();
-  p->sp = gw_solid_params_default();
-  if (gw_bond_mode_parse(gw_cli_str(opts, "neighbors"), &p->bp) != GW_OK)
-    return gw_cli_usage_error(cmd, "%s", gw_error_message());
-  long long xi = p->sp.xi_c;
-  if (gw_cli_double(cmd, opts, "solid-threshold", &p->sp.d_c) >= 0 ||
-      gw_cli_long(cmd, opts, "solid-bonds", 0, 1000, &xi) >= 0)
-    return GW_EXIT_USAGE;
-  p->sp.xi_c = (int)xi;
-  int rc = layer_opts(cmd, opts, &p->lop);
-  return rc >= 0 ? rc : gw_cli_voronoi_opts(cmd, opts, &p->vp);
-}
-
 int gw_cmd_analyze_order_main(int argc, char **argv)
 {
   gw_opt opts[] = {
       {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
       {"out", 'o', "FILE", NULL, "per-sphere order CSV ('-' for stdout)", NULL},
       {"fields", 'f', "LIST", "q4,q6", "comma list of fields (see below)", NULL},
-      {"neighbors", 'n', "MODE", "12nn", "12nn, cutoff:R, voronoi, voronoi-weighted", NULL},
       {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},
       {"layers", 0, "FILE", NULL, "per-layer CSV: density, psi4/psi6, solid and class fractions", NULL},
       {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and fronts CSV", NULL},
       {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds", NULL},
-      {"layer-cut", 0, "auto|D", "1", "layers: slabs D thick, or cut at the profile's minima", NULL},
-      {"dz", 0, "D", NULL, "the same as --layer-cut D", NULL},
-      {"psi-cutoff", 0, "R", "1.4", "psi_n: same-layer neighbours within R laterally", NULL},
+      GW_CLI_ORDER_FIELD_OPTS,
       {"front-by", 0, "WHAT", "crystal", "ordered front: crystal (fcc+hcp) or solid fraction", NULL},
       {"front-level", 0, "F", "0.5", "ordered front: a layer is ordered above fraction F", NULL},
       {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
-      {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},
-      {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},
-      GW_CLI_VORONOI_OPTS,
       GW_CLI_READ_OPTS,
       GW_CLI_SELECT_OPTS,
       {"quiet", 'q', NULL, NULL, "no progress line", NULL},
@@ -501,7 +438,8 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
         return gw_cli_usage_error(&order_cmd, "two outputs share the name %s", paths[a]);
   double window = 0;
   if ((rc = gw_cli_positive(&order_cmd, opts, "speed-window", &window)) >= 0 ||
-      (rc = order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
+      (rc = gw_cli_order_opts(&order_cmd, opts, &c.plan)) >= 0 ||
+      (rc = front_opts(&order_cmd, opts, &c.plan.lop)) >= 0 ||
       (rc = plan_fields(&order_cmd, gw_cli_str(opts, "fields"), &c.plan)) >= 0)
     return rc;
   gw_order_plan_finish(&c.plan, paths[2] || paths[3] || json);

@@ -1,10 +1,16 @@
-/* cli/cmd_render.c -- granwave render frame|strip: headless PNG snapshots. */
+/* cli/cmd_render.c -- granwave render frame|strip: headless PNG snapshots.
+ *
+ * The renderer colours by what a frame carries.  A colour field that a frame lacks but
+ * the order analysis computes (q6, class, psi6, ...) is added here first, as a column,
+ * with the code and the options of analyze order --xyz-out (order_cli.c), so a bare
+ * trajectory renders as the same trajectory would after analyze order.
+ */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
-#include "gw_render.h"
+#include "order_cli.h"
+#include "scene.h"
 
 static const gw_cmd_info frame_cmd = {
     "render frame", "[options] --in FILE -o OUT.png",
@@ -12,7 +18,10 @@ static const gw_cmd_info frame_cmd = {
     "Spheres are ray-cast impostors with exact depth, Blinn-Phong light, per-sphere ambient\n"
     "occlusion from neighbour form factors and depth-jump outlines.  --color takes x, y, z\n"
     "(height), id or any per-sphere column of the file (q6, class, ...); string columns\n"
-    "are coloured with a colour-blind-safe categorical palette.  Pick the frame with\n"
+    "are coloured with a colour-blind-safe categorical palette.  An order field the file\n"
+    "lacks (q6, w6, q6bar, q6w, class, solid, bonds, phi, surface, psi6, psi4) is computed\n"
+    "first as analyze order --xyz-out would, with its options and defaults (--neighbors\n"
+    "12nn, --layer-cut 1, ...).  Pick the frame with\n"
     "--frames I, --shake S or --amplitude A (with --branch, --ramp, --tol); the default is\n"
     "frame 0.  The PNG carries tEXt chunks: version, input, frames, field, range."};
 
@@ -20,7 +29,8 @@ static const gw_cmd_info strip_cmd = {
     "render strip", "[options] --scene SCENE.ini -o STRIP.png",
     "Render the panels of an INI scene file side by side, with labels and a colour bar.",
     "See samples/fig5/README.md for the scene keys.  Errors in the scene name its file\n"
-    "and line; nothing is written unless the whole strip was drawn.  All panels together\n"
+    "and line; nothing is written unless the whole strip was drawn.  Order fields a\n"
+    "trajectory lacks are computed as in render frame, with the options below.  All panels together\n"
     "may hold at most 2^28 pixels (one 16384 x 16384 panel, or nine of 5461 x 5461)."};
 
 /* "A:B" or "A,B" as two numbers; 0 on success */
@@ -60,7 +70,8 @@ static int parse_rgb(const char *text, float rgb[3])
   {"no-outline", 0, NULL, NULL, "turn depth-jump outlines off", NULL},                           \
   {"no-cull", 0, NULL, NULL, "draw every sphere (for checking culling)", NULL},                  \
   {"stats", 0, NULL, NULL, "print spheres kept, in view, drawn and times per panel", NULL},     \
-  {"quiet", 'q', NULL, NULL, "no message on success", NULL}
+  {"quiet", 'q', NULL, NULL, "no message on success", NULL},                                   \
+  GW_CLI_ORDER_FIELD_OPTS
 
 /* apply RENDER_QUALITY_OPTS; -1 to go on, else an exit status */
 static int quality(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s)
@@ -69,38 +80,95 @@ static int quality(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s)
   if (gw_cli_opt(opts, "backend")->value && gw_backend_parse(v, &s->backend) != GW_OK) {
     return gw_cli_usage_error(cmd, "--backend must be osmesa or egl, got \"%s\"", v);
   }
-  long long aa = s->params.aa;
+  gw_render_params *p = &s->strip.params;
+  long long aa = p->aa;
   if (gw_cli_long(cmd, opts, "aa", 1, 4, &aa) >= 0) {
     return GW_EXIT_USAGE;
   }
-  s->params.aa = (int)aa;
-  s->params.ao = s->params.ao && !gw_cli_flag(opts, "no-ao");
-  s->params.outline = s->params.outline && !gw_cli_flag(opts, "no-outline");
-  s->params.cull = s->params.cull && !gw_cli_flag(opts, "no-cull");
+  p->aa = (int)aa;
+  p->ao = p->ao && !gw_cli_flag(opts, "no-ao");
+  p->outline = p->outline && !gw_cli_flag(opts, "no-outline");
+  p->cull = p->cull && !gw_cli_flag(opts, "no-cull");
   return -1;
 }
 
-/* render the scene and write the PNG; the exit status */
+/* order field name of frame f computed with the options of plan opts into a column */
+static gw_status add_order_field(const gw_order_plan *opts, const char *name, gw_frame *f)
+{
+  gw_order_plan plan = *opts;
+  gw_status st = gw_order_plan_add(&plan, name);
+  if (st != GW_OK) {
+    return st;
+  }
+  gw_order_plan_finish(&plan, 0);
+  gw_order_frame o;
+  st = gw_order_frame_compute(&plan, f, &o);
+  if (st == GW_OK) {
+    st = gw_cli_order_columns(&plan, &o, f);
+  }
+  gw_order_frame_release(&o);
+  return st;
+}
+
+/* the colour fields the frames lack but the order analysis computes, added as columns;
+ * any other missing field is left for the renderer to report */
+static gw_status add_order_fields(gw_scene *s, const gw_order_plan *opts)
+{
+  for (int k = 0; k < s->strip.npanel; k++) {
+    gw_frame *f = s->panel[k].frame;
+    const char *name = s->strip.panel[k].field;
+    gw_order_field fd;
+    if (gw_frame_find_column(f, name) >= 0 || !gw_order_field_parse(name, &fd)) {
+      continue;
+    }
+    gw_status st = add_order_field(opts, name, f);
+    if (st != GW_OK) { /* bad data for the analysis, not a bad command line */
+      char msg[1024];
+      snprintf(msg, sizeof msg, "%s", gw_error_message());
+      st = gw_error(st == GW_ERR_ARG ? GW_ERR_RANGE : st, "computing colour field \"%s\": %s",
+                    name, msg);
+      const gw_scene_panel *p = &s->panel[k];
+      return gw_scene_at(s, p->field_line ? p->field_line : p->sec_line, st);
+    }
+  }
+  return GW_OK;
+}
+
+/* read the scene's frames, add missing order fields, render the scene and write the PNG;
+ * the exit status */
 static int run(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s, const char *out)
 {
   gw_renderer *r = NULL;
   gw_image img = {0};
   double t0 = gw_clock();
-  gw_status st = gw_renderer_alloc(s->backend, &r);
+  gw_order_plan plan;
+  memset(&plan, 0, sizeof plan);
+  int rc = gw_cli_order_opts(cmd, opts, &plan);
+  if (rc >= 0) {
+    return rc;
+  }
+  gw_status st = gw_scene_read(s);
   if (st == GW_OK) {
-    st = gw_strip_render(r, s, &img);
+    st = add_order_fields(s, &plan);
+  }
+  if (st == GW_OK) {
+    st = gw_renderer_alloc(s->backend, &r);
+  }
+  if (st == GW_OK) {
+    st = gw_scene_render(r, s, &img);
   }
   if (st == GW_OK) {
     char buf[8192];
     gw_png_text text[8];
-    int n = gw_strip_describe(s, text, 8, buf, sizeof buf);
+    int n = gw_scene_describe(s, text, 8, buf, sizeof buf);
     st = gw_png_write(out, &img, text, n);
   }
-  int rc = st == GW_OK ? GW_EXIT_OK : gw_cli_fail(cmd, st);
+  rc = st == GW_OK ? GW_EXIT_OK : gw_cli_fail(cmd, st);
+  int npanel = s->strip.npanel;
   if (st == GW_OK && gw_cli_flag(opts, "stats")) {
     fprintf(stderr, "%s\n", gw_renderer_describe(r));
-    for (int k = 0; k < s->npanel; k++) {
-      const gw_render_stats *x = &s->panel[k].stats;
+    for (int k = 0; k < npanel; k++) {
+      const gw_render_stats *x = &s->strip.panel[k].stats;
       fprintf(stderr, "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
                       "cull %.4f s  ao %.4f s  gl %.4f s\n",
               s->panel[k].name, s->panel[k].frame_index, x->n_in, x->n_kept, x->n_in_view,
@@ -109,7 +177,7 @@ static int run(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s, const char *ou
   }
   if (st == GW_OK && !gw_cli_flag(opts, "quiet")) {
     fprintf(stderr, "granwave %s: wrote %d x %d %s (%d panel%s, %.2f s)\n", cmd->name, img.w,
-            img.h, out, s->npanel, s->npanel == 1 ? "" : "s", gw_clock() - t0);
+            img.h, out, npanel, npanel == 1 ? "" : "s", gw_clock() - t0);
   }
   gw_image_free(&img);
   gw_renderer_free(r);
@@ -203,21 +271,23 @@ static int view_opts(gw_opt *opts, gw_render_params *p)
 static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
 {
   const gw_cmd_info *c = &frame_cmd;
-  gw_panel *p = gw_scene_add_panel(s, "frame");
-  gw_select_free(&p->sel);
-  int rc = gw_cli_select(c, opts, &p->sel);
+  int k = gw_scene_add_panel(s, "frame");
+  gw_scene_panel *sp = &s->panel[k];
+  gw_panel *p = &s->strip.panel[k];
+  gw_select_free(&sp->sel);
+  int rc = gw_cli_select(c, opts, &sp->sel);
   if (rc >= 0) {
-    gw_select_init(&p->sel);
+    gw_select_init(&sp->sel);
     return rc;
   }
-  if (gw_select_is_all(&p->sel)) {
-    gw_select_parse_range(&p->sel, "0");
+  if (gw_select_is_all(&sp->sel)) {
+    gw_select_parse_range(&sp->sel, "0");
   }
-  p->input = strdup(in);
+  sp->input = strdup(in);
   const char *v = gw_cli_str(opts, "label");
   p->label = v ? strdup(v) : NULL;
   snprintf(p->field, sizeof p->field, "%s", gw_cli_str(opts, "color"));
-  p->view = s->params.view;
+  p->view = s->strip.params.view;
   if ((v = gw_cli_str(opts, "colormap"))) {
     if (gw_cmap_parse(v, &p->cmap) != GW_OK) {
       return gw_cli_usage_error(c, "--colormap must be viridis or categorical, got \"%s\"", v);
@@ -230,7 +300,7 @@ static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
     }
     p->range_set = 1;
   }
-  return p->input ? -1 : gw_cli_fail(c, gw_error(GW_ERR_NOMEM, "out of memory"));
+  return sp->input ? -1 : gw_cli_fail(c, gw_error(GW_ERR_NOMEM, "out of memory"));
 }
 
 static int frame_main(int argc, char **argv)
@@ -263,9 +333,9 @@ static int frame_main(int argc, char **argv)
   int npos, rc = gw_cli_parse(&frame_cmd, opts, argc, argv, &npos, pos);
   gw_scene s;
   gw_scene_init(&s);
-  s.params.width = 400;
-  s.params.height = 800;
-  s.colorbar = gw_cli_flag(opts, "colorbar");
+  s.strip.params.width = 400;
+  s.strip.params.height = 800;
+  s.strip.colorbar = gw_cli_flag(opts, "colorbar");
   if (rc < 0) {
     rc = gw_cli_read_opts(&frame_cmd, opts, &s.read);
   }
@@ -288,12 +358,12 @@ static int frame_main(int argc, char **argv)
                  gw_cli_long(&frame_cmd, opts, "height", 1, 16384, &h) >= 0)) {
     rc = GW_EXIT_USAGE;
   }
-  s.params.width = (int)w;
-  s.params.height = (int)h;
+  s.strip.params.width = (int)w;
+  s.strip.params.height = (int)h;
   const char *font = gw_cli_str(opts, "font");
-  s.font = font ? strdup(font) : NULL;
+  s.strip.font = font ? strdup(font) : NULL;
   if (rc < 0) {
-    rc = view_opts(opts, &s.params);
+    rc = view_opts(opts, &s.strip.params);
   }
   if (rc < 0) {
     rc = quality(&frame_cmd, opts, &s);

@@ -1,5 +1,6 @@
-/* cli/order_cli.c -- the pieces granwave analyze voronoi and analyze order share: row and
- * JSON frame keys, the Voronoi options, optional atomic outputs. */
+/* cli/order_cli.c -- the pieces granwave analyze voronoi, analyze order and render share:
+ * row and JSON frame keys, the Voronoi and order-field options, the fields as frame
+ * columns, optional atomic outputs. */
 #include <string.h>
 
 #include "gw_analyze.h"
@@ -52,6 +53,72 @@ int gw_cli_voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params 
   return -1;
 }
 
+
+/* --layer-cut auto|D or --dz D (slabs of 1 when neither is given) into lp */
+static int layer_cut_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_params *lp)
+{
+  const char *cut = gw_cli_opt(opts, "layer-cut")->value, *dz = gw_cli_str(opts, "dz");
+  *lp = gw_layer_params_default();
+  lp->dz = 1.0;
+  if (cut && dz)
+    return gw_cli_usage_error(cmd, "--layer-cut and --dz both give the layers; use one");
+  if (cut && !strcmp(cut, "auto")) {
+    lp->dz = 0.0;
+    return -1;
+  }
+  if (cut && (gw_parse_double(cut, &lp->dz) != GW_OK || !(lp->dz > 0.0)))
+    return gw_cli_usage_error(cmd, "--layer-cut needs auto or a positive thickness, got \"%s\"",
+                              cut);
+  if (gw_cli_double(cmd, opts, "dz", &lp->dz) >= 0)
+    return GW_EXIT_USAGE;
+  if (!(lp->dz > 0.0))
+    return gw_cli_usage_error(cmd, "--dz must be positive, got %g", lp->dz);
+  return -1;
+}
+
+/* neighbour mode, solid bonds, layers and psi cutoff, Voronoi options into the plan */
+int gw_cli_order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
+{
+  p->bp = gw_bond_params_default();
+  p->sp = gw_solid_params_default();
+  if (gw_bond_mode_parse(gw_cli_str(opts, "neighbors"), &p->bp) != GW_OK)
+    return gw_cli_usage_error(cmd, "%s", gw_error_message());
+  long long xi = p->sp.xi_c;
+  if (gw_cli_double(cmd, opts, "solid-threshold", &p->sp.d_c) >= 0 ||
+      gw_cli_long(cmd, opts, "solid-bonds", 0, 1000, &xi) >= 0)
+    return GW_EXIT_USAGE;
+  p->sp.xi_c = (int)xi;
+  p->lop = gw_layer_order_params_default();
+  int rc = layer_cut_opts(cmd, opts, &p->lop.cut);
+  if (rc >= 0 || (rc = gw_cli_positive(cmd, opts, "psi-cutoff", &p->lop.cutoff)) >= 0)
+    return rc;
+  return gw_cli_voronoi_opts(cmd, opts, &p->vp);
+}
+
+
+/* the plan's fields as columns of f, as --xyz-out writes them */
+gw_status gw_cli_order_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f)
+{
+  for (int k = 0; k < p->nf; k++) {
+    const gw_order_field *fd = &p->f[k];
+    int integer = fd->kind == GW_OF_CLASS || fd->kind == GW_OF_SOLID || fd->kind == GW_OF_BONDS ||
+                  fd->kind == GW_OF_SURF;
+    int old = gw_frame_find_column(f, fd->name);
+    if (old >= 0)
+      gw_frame_remove_column(f, old);
+    int col = gw_frame_add_column(f, fd->name, integer ? GW_COL_INT : GW_COL_REAL, 1);
+    if (col < 0)
+      return (gw_status)col;
+    for (size_t i = 0; i < f->n; i++) {
+      double x = gw_order_field_value(fd, o, i);
+      if (integer)
+        f->col[col].integer[i] = (long long)x;
+      else
+        f->col[col].real[i] = x;
+    }
+  }
+  return GW_OK;
+}
 
 /* open an optional output (path NULL: none) */
 gw_status gw_cli_open_opt(const char *path, gw_afile *af)

@@ -1,5 +1,6 @@
-/* cli/order_cli.h -- what granwave analyze voronoi (cmd_voronoi.c) and analyze order
- * (cmd_order.c) share; cli/order_cli.c. */
+/* cli/order_cli.h -- what granwave analyze voronoi (cmd_voronoi.c), analyze order
+ * (cmd_order.c) and render (cmd_render.c, for colour fields a frame lacks) share;
+ * cli/order_cli.c. */
 #ifndef GW_ORDER_CLI_H
 #define GW_ORDER_CLI_H
 
@@ -16,6 +17,24 @@
   {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
   {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
   {"threads", 0, "T", "1", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
+
+/* The options that shape the per-sphere order fields, with analyze order's defaults. */
+#define GW_CLI_ORDER_FIELD_OPTS                                                                    \
+  {"neighbors", 'n', "MODE", "12nn", "12nn, cutoff:R, voronoi, voronoi-weighted", NULL},           \
+  {"layer-cut", 0, "auto|D", "1", "layers: slabs D thick, or cut at the profile's minima", NULL},  \
+  {"dz", 0, "D", NULL, "the same as --layer-cut D", NULL},                                         \
+  {"psi-cutoff", 0, "R", "1.4", "psi_n: same-layer neighbours within R laterally", NULL},          \
+  {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},                   \
+  {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},              \
+  GW_CLI_VORONOI_OPTS
+
+/* The GW_CLI_ORDER_FIELD_OPTS into p (bonds, solid bonds, layers and psi cutoff, cells;
+ * fields are added after); -1 when they are good, else the exit status. */
+int gw_cli_order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p);
+
+/* Add p's fields to f as columns (integers for class, solid, bonds and surface), replacing
+ * columns of the same names: what analyze order --xyz-out writes. */
+gw_status gw_cli_order_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
 
 /* The three leading cells of every row: frame index, shake (or index), realization. */
 void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);

@@ -1,4 +1,6 @@
-# gw_render: headless sphere renderer (OSMesa or EGL surfaceless), colour maps, text, PNG, strips.
+# gw_render: headless sphere renderer (OSMesa or EGL surfaceless), colour fields and maps, text,
+# PNG, strips.  It draws frames it is given and colours them by what they carry: it reads no
+# scene or trajectory file and computes no analysis (cli/scene.h, cli/cmd_render.c do).
 # GL entry points are loaded at run time through the backend (glapi.h), so neither libGL
 # nor libOpenGL is linked: only libOSMesa and libEGL, which both hand them out.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
@@ -6,18 +8,13 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
-pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(Threads REQUIRED)
 
 add_library(gw_render STATIC
   context.c glload.c camera.c cull.c ao.c spheres.c render.c image.c
-  colormap.c field.c text.c png.c scene.c scene_keys.c strip.c layout.c parallel.c)
+  colormap.c field.c text.c png.c strip.c layout.c parallel.c)
 target_include_directories(gw_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gw_render
   PUBLIC gw_core
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::FREETYPE
-          PkgConfig::FONTCONFIG PkgConfig::INIH Threads::Threads m)
-
-# colour fields such as q6 or class are computed on demand
-target_link_libraries(gw_render PRIVATE gw_order)
-target_compile_definitions(gw_render PRIVATE GW_RENDER_HAVE_ORDER)
+          PkgConfig::FONTCONFIG Threads::Threads m)

@@ -1,11 +1,15 @@
 /* render/gw_render.h -- granwave renderer: headless GL context, ray-cast sphere
  * impostors, colour maps, text, panels, strips and PNG output.
  *
- * Pipeline of one panel: frame -> gw_field_values (per-sphere numbers) ->
- * gw_cmap_apply (per-sphere RGB) -> gw_render_spheres (culling, ambient
- * occlusion, GL drawing, outlines, supersampling) -> gw_image.  A strip is a
- * scene file (gw_scene_load) whose panels are rendered and laid out with
- * labels and a colour bar (gw_strip_render) and written by gw_png_write.
+ * Pipeline of one panel: frame -> gw_field_resolve, gw_field_values (the
+ * per-sphere numbers the frame carries) -> gw_cmap_apply (per-sphere RGB) ->
+ * gw_render_spheres (culling, ambient occlusion, GL drawing, outlines,
+ * supersampling) -> gw_image.  A strip is a list of frames in memory whose
+ * panels are rendered and laid out with labels and a colour bar
+ * (gw_strip_render) and written by gw_png_write.  The renderer reads no
+ * trajectory or scene file and computes no analysis: the caller does
+ * (granwave's cli/scene.h reads scene files and trajectories, and
+ * cli/cmd_render.c adds missing order fields with analyze order's code).
  *
  * Everything that can fail returns a gw_status with a message in
  * gw_error_message(); nothing here calls exit().  One renderer owns one GL
@@ -143,20 +147,34 @@ typedef struct gw_categories {
 
 /* Where a field's values come from. */
 typedef enum gw_field_kind {
-  GW_FIELD_COORD = 0,  /* x, y or z (height) */
+  GW_FIELD_COORD = 0,  /* x, y or z (height), from the positions */
   GW_FIELD_ID = 1,     /* sphere id */
-  GW_FIELD_COLUMN = 2  /* a per-sphere column of the frame */
+  GW_FIELD_COLUMN = 2  /* a per-sphere column of the frame (q6, class, psi6, ...) */
 } gw_field_kind;
 
-/* Check that frame f can be coloured by field name ("z", "height", "id", or a column). */
-gw_status gw_field_check(const gw_frame *f, const char *name);
+/* How a field's values are named when they are categories. */
+typedef enum gw_field_cats {
+  GW_CATS_NONE = 0,  /* continuous: coloured through a ramp */
+  GW_CATS_VALUE = 1, /* strings, bools, integer type/species: named by their value */
+  GW_CATS_CLASS = 2, /* integer class/structure 0..4: disordered, fcc, hcp, bcc, ico */
+  GW_CATS_YESNO = 3  /* integer solid/surface flags: no, yes */
+} gw_field_cats;
 
-/* True if the field is categorical (string or bool column, or an integer "class"/"type"). */
-int gw_field_is_categorical(const gw_frame *f, const char *name);
+/* A colour field resolved against a frame, once. */
+typedef struct gw_field {
+  gw_field_kind kind;
+  int index;          /* COORD: the axis 0..2; COLUMN: the column of the frame */
+  gw_field_cats cats;
+} gw_field;
 
-/* Values of a field, f->n of them into vals; categories (strings, and integers of a
- * categorical field when cats is given) are numbered through cats in order of appearance. */
-gw_status gw_field_values(const gw_frame *f, const char *name, gw_categories *cats, double *vals);
+/* Resolve name ("x", "y", "z" or "height", "id", or a per-sphere column) against f.  The
+ * renderer computes nothing: a field the frame lacks is an error naming it, the frame's
+ * fields and what adds order fields (granwave analyze order --xyz-out). */
+gw_status gw_field_resolve(const gw_frame *f, const char *name, gw_field *out);
+
+/* Values of fd, f->n of them into vals; categories are numbered through cats in order of
+ * appearance (structure classes all five, in their order), cats required when fd->cats. */
+gw_status gw_field_values(const gw_frame *f, const gw_field *fd, gw_categories *cats, double *vals);
 
 /* ------------------------------------------------------------- colour maps */
 
@@ -214,73 +232,65 @@ gw_status gw_png_write(const char *path, const gw_image *img, const gw_png_text 
 gw_status gw_png_read(const char *path, gw_image *img, int nkeys, const char *const *keys,
                       char **vals);
 
-/* ------------------------------------------------------------ scenes, strips */
+/* ------------------------------------------------------------------ strips */
 
-#define GW_SCENE_MAX_PANELS 64
+#define GW_STRIP_MAX_PANELS 64
 
-/* One panel: which frame, how to colour it, its label and view overrides. */
+/* One panel: the frame to draw, how to colour it, its label and view.  The strings and the
+ * frame belong to the caller. */
 typedef struct gw_panel {
-  char name[GW_KEY_MAX];     /* section name ("panel irr-0.3") */
-  long sec_line;             /* line of the section header */
-  char *input;               /* trajectory path (resolved against the scene's folder) */
-  long input_line;
-  gw_select sel;             /* exactly one frame: by index, shake or amplitude */
-  long sel_line;             /* line of the key that selects the frame */
-  char *label;               /* text under the panel ("" none) */
-  char field[GW_KEY_MAX];    /* colour field */
-  long field_line;
+  const gw_frame *frame;
+  char *label;               /* text under the panel (NULL or "" none) */
+  char field[GW_KEY_MAX];    /* colour field (gw_field_resolve) */
   gw_cmap cmap;
-  int cmap_set;              /* colormap given explicitly */
-  double range[2];           /* colour range; lo == hi means from the data */
+  int cmap_set;              /* colormap given; else categorical for category fields */
+  double range[2];           /* colour range, used when range_set */
   int range_set;
   gw_view_kind view;
-  long frame_index;          /* out: the frame the selection resolved to */
-  long long shake;           /* out: its shake (-1 if the frame has none) */
-  double amplitude;          /* out: its amplitude (NaN if none) */
   double used_range[2];      /* out: the colour range drawn */
   gw_render_stats stats;     /* out: culling counts and times of this panel */
 } gw_panel;
 
-/* A strip: shared settings and its panels, in file order. */
-typedef struct gw_scene {
-  char *path;                /* the scene file */
+/* What a failed strip failed at, so a caller can point at the setting behind it. */
+typedef enum gw_strip_part {
+  GW_STRIP_NOWHERE = 0, /* nothing a setting caused (out of memory, text) */
+  GW_STRIP_SIZE = 1,    /* the panel size */
+  GW_STRIP_FONT = 2,    /* the font */
+  GW_STRIP_FIELD = 3,   /* a panel's colour field */
+  GW_STRIP_DRAW = 4     /* drawing a panel */
+} gw_strip_part;
+
+/* A strip: shared settings and its panels, laid out in order. */
+typedef struct gw_strip {
   gw_render_params params;   /* panel size, quality, view, lights */
-  long size_line;            /* line of width/height (for a zero-sized image) */
-  gw_read_opts read;         /* how to read the trajectories */
   char *font;                /* font path (NULL = DejaVu Sans) */
-  long font_line;
   int font_px;               /* label size in pixels */
-  char *title;               /* title over the strip ("" none) */
+  char *title;               /* title over the strip (NULL or "" none) */
   int columns;               /* panels per row (0 = all in one row) */
   int colorbar;              /* draw a colour bar (or a category legend) */
-  char *colorbar_title;      /* its title ("" = the field name) */
-  gw_backend backend;
+  char *colorbar_title;      /* its title (NULL or "" = the field name) */
   int npanel;
-  gw_panel panel[GW_SCENE_MAX_PANELS];
-} gw_scene;
+  gw_panel panel[GW_STRIP_MAX_PANELS];
+  gw_strip_part fail_part;   /* out, on failure: what failed */
+  int fail_panel;            /* out, on failure: the panel at fault (-1: the strip) */
+} gw_strip;
 
-/* Parse an INI scene file; errors name file:line (unknown keys, bad values). */
-gw_status gw_scene_load(const char *path, gw_scene *s);
+/* Defaults: 300 x 600 panels, labels of 18 pixels, a colour bar, no panels. */
+void gw_strip_init(gw_strip *s);
 
-/* An empty scene with defaults (for building one in code). */
-void gw_scene_init(gw_scene *s);
-
-/* Add a panel with the scene's defaults and return it (NULL when full). */
-gw_panel *gw_scene_add_panel(gw_scene *s, const char *name);
-
-/* Free everything a scene owns. */
-void gw_scene_free(gw_scene *s);
+/* Add a panel coloured by height in the strip's view and return it (NULL when full). */
+gw_panel *gw_strip_add_panel(gw_strip *s);
 
 /* The most pixels the panels of one strip may hold together: 2^28, one 16384 x 16384 panel
  * (1 GiB as RGBA; every panel is kept until the page is laid out, and the page repeats them). */
 #define GW_STRIP_MAX_PIXELS (1LL << 28)
 
-/* Render every panel of s with r and lay them out into out (labels, title, colour bar).
- * A strip whose panels exceed GW_STRIP_MAX_PIXELS is refused before anything is read. */
-gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out);
+/* Check the panel size and the pixel limit (before any frame is read). */
+gw_status gw_strip_check(gw_strip *s);
 
-/* The tEXt chunks describing a rendered scene (into text, using buf of size len). */
-int gw_strip_describe(const gw_scene *s, gw_png_text *text, int max, char *buf, size_t len);
+/* Render every panel of s with r and lay them out into out (labels, title, colour bar).
+ * Panels colouring by the same field share one range, and all share one viewing height. */
+gw_status gw_strip_render(gw_renderer *r, gw_strip *s, gw_image *out);
 
 #ifdef __cplusplus
 }

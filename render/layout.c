@@ -1,7 +1,6 @@
 /* render/layout.c -- a strip's page: panels in a grid, a label under each, an
  * optional title, and a colour bar with ticks (or a legend of categories). */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -18,7 +17,7 @@ typedef struct page {
 } page;
 
 /* true if every panel colours by the same field with the same map and range */
-static int one_field(const gw_scene *s)
+static int one_field(const gw_strip *s)
 {
   for (int k = 1; k < s->npanel; k++) {
     const gw_panel *a = &s->panel[0], *b = &s->panel[k];
@@ -30,7 +29,7 @@ static int one_field(const gw_scene *s)
   return 1;
 }
 
-static const char *bar_title(const gw_scene *s)
+static const char *bar_title(const gw_strip *s)
 {
   if (s->colorbar_title && s->colorbar_title[0]) {
     return s->colorbar_title;
@@ -45,7 +44,7 @@ static void tick_text(double v, char *buf, size_t len)
 }
 
 /* width of the colour-bar column: bar, ticks, widest tick label or category name */
-static gw_status bar_width(const gw_scene *s, const gw_strip_data *d, page *pg)
+static gw_status bar_width(const gw_strip *s, const gw_strip_data *d, page *pg)
 {
   int w, a, de, widest = 0;
   gw_status st = gw_text_measure(d->font, pg->px, bar_title(s), &w, &a, &de);
@@ -70,7 +69,7 @@ static gw_status bar_width(const gw_scene *s, const gw_strip_data *d, page *pg)
   return st;
 }
 
-static gw_status plan(const gw_scene *s, const gw_strip_data *d, page *pg)
+static gw_status plan(const gw_strip *s, const gw_strip_data *d, page *pg)
 {
   memset(pg, 0, sizeof *pg);
   pg->px = s->font_px;
@@ -104,7 +103,7 @@ static gw_status centred(gw_image *img, const gw_strip_data *d, const page *pg, 
 }
 
 /* vertical colour bar from (x, y) of height h with ticks and labels on its right */
-static gw_status draw_bar(gw_image *img, const gw_scene *s, const gw_strip_data *d,
+static gw_status draw_bar(gw_image *img, const gw_strip *s, const gw_strip_data *d,
                           const page *pg, int x, int y, int h)
 {
   const gw_panel *p = &s->panel[0];
@@ -129,7 +128,7 @@ static gw_status draw_bar(gw_image *img, const gw_scene *s, const gw_strip_data 
 }
 
 /* one swatch and name per category, from (x, y) down */
-static gw_status draw_legend(gw_image *img, const gw_scene *s, const gw_strip_data *d,
+static gw_status draw_legend(gw_image *img, const gw_strip *s, const gw_strip_data *d,
                              const page *pg, int x, int y)
 {
   gw_status st = gw_text_draw(img, d->font, pg->px, x, y - pg->px / 2, bar_title(s), pg->ink);
@@ -145,7 +144,7 @@ static gw_status draw_legend(gw_image *img, const gw_scene *s, const gw_strip_da
   return st;
 }
 
-gw_status gw_strip_layout(const gw_scene *s, const gw_strip_data *d, gw_image *out)
+gw_status gw_strip_layout(const gw_strip *s, const gw_strip_data *d, gw_image *out)
 {
   page pg;
   gw_status st = plan(s, d, &pg);
@@ -177,69 +176,4 @@ gw_status gw_strip_layout(const gw_scene *s, const gw_strip_data *d, gw_image *o
     gw_image_free(out);
   }
   return st;
-}
-
-/* printf at buf + *at, never past len (the text is cut instead) */
-static void append(char *buf, size_t len, size_t *at, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-static void append(char *buf, size_t len, size_t *at, const char *fmt, ...)
-{
-  if (*at + 1 >= len) {
-    return;
-  }
-  va_list ap;
-  va_start(ap, fmt);
-  int n = vsnprintf(buf + *at, len - *at, fmt, ap);
-  va_end(ap);
-  *at = n < 0 ? *at : (*at + (size_t)n < len ? *at + (size_t)n : len - 1);
-}
-
-/* the list of panel inputs (k = 2), frames (3) or fields (4), each distinct once */
-static void panel_list(const gw_scene *s, int k, char *buf, size_t len, size_t *at)
-{
-  for (int j = 0; j < s->npanel; j++) {
-    const gw_panel *p = &s->panel[j];
-    int dup = 0;
-    for (int i = 0; i < j && k != 3; i++) {
-      dup |= k == 2 ? !strcmp(s->panel[i].input, p->input) : !strcmp(s->panel[i].field, p->field);
-    }
-    if (dup) {
-      continue;
-    }
-    if (k == 2) {
-      append(buf, len, at, "%s%s", j ? ";" : "", p->input);
-    } else if (k == 3) {
-      append(buf, len, at, "%s%ld", j ? "," : "", p->frame_index);
-    } else {
-      append(buf, len, at, "%s%s", j ? "," : "", p->field);
-    }
-  }
-}
-
-int gw_strip_describe(const gw_scene *s, gw_png_text *text, int max, char *buf, size_t len)
-{
-  static const char *const keys[] = {"Software", "version", "input", "frames", "field",
-                                     "range", "view", "scene"};
-  const gw_panel *p0 = &s->panel[0];
-  size_t at = 0;
-  int n = max < 8 ? max : 8;
-  for (int k = 0; k < n; k++) {
-    text[k].key = keys[k];
-    text[k].value = buf + at;
-    if (k == 0) {
-      append(buf, len, &at, "granwave %s", gw_version());
-    } else if (k == 1) {
-      append(buf, len, &at, "%s", gw_version());
-    } else if (k == 5) {
-      append(buf, len, &at, "%.17g %.17g", p0->used_range[0], p0->used_range[1]);
-    } else if (k == 6) {
-      append(buf, len, &at, "%s", gw_view_name(p0->view));
-    } else if (k == 7) {
-      append(buf, len, &at, "%s", s->path ? s->path : "(command line)");
-    } else {
-      panel_list(s, k, buf, len, &at);
-    }
-    at = at + 1 < len ? at + 1 : len - 1; /* step past this value's NUL */
-  }
-  return n;
 }

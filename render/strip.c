@@ -1,12 +1,10 @@
-/* render/strip.c -- a scene's panels from trajectory to pictures.
+/* render/strip.c -- a strip's panels from frames in memory to pictures.
  *
- * Only what the scene needs is read: each panel's selection is resolved on
- * frame headers alone (gw_select_resolve skips positions), then every input is
- * streamed once, parsing only the selected frames and skipping the rest.  The
- * colour field of a panel is taken from the frame (a coordinate, the id, or a
- * column the file carries); panels colouring by the same field share one
- * range, and all panels share one viewing height, so a strip reads as one
- * figure.  Errors name the scene file and the line of the offending key.
+ * Each panel's colour field is resolved once against its frame (a coordinate,
+ * the id, or a column the frame carries); panels colouring by the same field
+ * share one range, and all panels share one viewing height, so a strip reads
+ * as one figure.  A failure records which panel and which part failed
+ * (fail_panel, fail_part), so the caller can name the setting behind it.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,121 +13,84 @@
 
 #include "strip_internal.h"
 
-/* re-issue the current error located at the scene's line */
-static gw_status at_line(const gw_scene *s, long line, gw_status st)
+/* record where st came from and pass it on */
+static gw_status failed(gw_strip *s, gw_strip_part part, int panel, gw_status st)
 {
-  if (!s->path) { /* a scene built from command-line options: nothing to point at */
-    return st;
-  }
-  char msg[1024];
-  snprintf(msg, sizeof msg, "%s", gw_error_message());
-  /* a bad value in a scene file is bad input, not a bad command line */
-  return gw_error_at(st == GW_ERR_ARG ? GW_ERR_FORMAT : st, s->path, line, "%s", msg);
-}
-
-/* panel k's frame index from its selection */
-static gw_status resolve_panel(const gw_scene *s, gw_panel *p)
-{
-  FILE *fp = fopen(p->input, "r");
-  if (!fp) {
-    return gw_error_at(GW_ERR_IO, s->path, p->input_line, "cannot open trajectory %s", p->input);
-  }
-  fclose(fp);
-  long *idx = NULL, n = 0;
-  gw_status st = gw_select_resolve(&p->sel, p->input, &s->read, &idx, &n);
-  if (st == GW_OK && n != 1) {
-    st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", p->name, n, p->input);
-  }
-  if (st != GW_OK) {
-    free(idx);
-    return at_line(s, p->sel_line, st);
-  }
-  p->frame_index = idx[0];
-  free(idx);
-  return GW_OK;
-}
-
-/* stream one input, parsing the frames that panels with this input want */
-static gw_status read_input(const gw_scene *s, const char *input, gw_strip_data *d)
-{
-  gw_reader *r = NULL;
-  gw_status st = gw_reader_open(input, &s->read, &r);
-  long last = -1;
-  for (int k = 0; k < s->npanel; k++) {
-    if (!strcmp(s->panel[k].input, input)) {
-      last = s->panel[k].frame_index > last ? s->panel[k].frame_index : last;
-    }
-  }
-  gw_frame *f = gw_frame_alloc();
-  if (!f && st == GW_OK) {
-    st = gw_error(GW_ERR_NOMEM, "out of memory reading %s", input);
-  }
-  while (st == GW_OK && gw_reader_index(r) <= last) {
-    long at = gw_reader_index(r);
-    int want = 0;
-    for (int k = 0; k < s->npanel; k++) {
-      want |= !d->frame[k] && !strcmp(s->panel[k].input, input) && s->panel[k].frame_index == at;
-    }
-    st = want ? gw_reader_next(r, f) : gw_reader_skip(r, f);
-    for (int k = 0; st == GW_OK && want && k < s->npanel; k++) {
-      if (!d->frame[k] && !strcmp(s->panel[k].input, input) && s->panel[k].frame_index == at) {
-        d->frame[k] = gw_frame_alloc();
-        st = d->frame[k] ? gw_frame_copy(d->frame[k], f) : gw_error(GW_ERR_NOMEM, "out of memory");
-      }
-    }
-  }
-  gw_frame_free(f);
-  gw_reader_close(r);
-  return st == GW_END ? gw_error(GW_ERR_FORMAT, "%s ended before frame %ld", input, last) : st;
-}
-
-static gw_status read_frames(const gw_scene *s, gw_strip_data *d)
-{
-  gw_status st = GW_OK;
-  for (int k = 0; st == GW_OK && k < s->npanel; k++) {
-    int seen = 0;
-    for (int j = 0; j < k; j++) {
-      seen |= !strcmp(s->panel[j].input, s->panel[k].input);
-    }
-    if (!seen) {
-      st = read_input(s, s->panel[k].input, d);
-      if (st != GW_OK) {
-        st = at_line(s, s->panel[k].input_line, st);
-      }
-    }
-  }
+  s->fail_part = part;
+  s->fail_panel = panel;
   return st;
 }
 
+void gw_strip_init(gw_strip *s)
+{
+  memset(s, 0, sizeof *s);
+  gw_render_params_default(&s->params);
+  s->params.width = 300;
+  s->params.height = 600;
+  s->font_px = 18;
+  s->colorbar = 1;
+  s->fail_panel = -1;
+}
+
+gw_panel *gw_strip_add_panel(gw_strip *s)
+{
+  if (s->npanel >= GW_STRIP_MAX_PANELS) {
+    return NULL;
+  }
+  gw_panel *p = &s->panel[s->npanel++];
+  memset(p, 0, sizeof *p);
+  snprintf(p->field, sizeof p->field, "z");
+  p->view = s->params.view;
+  return p;
+}
+
+gw_status gw_strip_check(gw_strip *s)
+{
+  s->fail_part = GW_STRIP_NOWHERE;
+  s->fail_panel = -1;
+  if (s->params.width <= 0 || s->params.height <= 0) {
+    gw_status st = gw_error(GW_ERR_ARG, "panel size %d x %d is empty", s->params.width,
+                            s->params.height);
+    return failed(s, GW_STRIP_SIZE, -1, st);
+  }
+  long long px = (long long)s->npanel * s->params.width * s->params.height;
+  if (px > GW_STRIP_MAX_PIXELS) {
+    gw_status st = gw_error(GW_ERR_ARG, "%d panels of %d x %d pixels make %.0f M pixels, more "
+                            "than a strip's limit of %lld M (one 16384 x 16384 panel)",
+                            s->npanel, s->params.width, s->params.height, (double)px / 1048576.0,
+                            GW_STRIP_MAX_PIXELS >> 20);
+    return failed(s, GW_STRIP_SIZE, -1, st);
+  }
+  return GW_OK;
+}
+
 /* field values of every panel; categorical panels share one category table */
-static gw_status field_values(gw_scene *s, gw_strip_data *d)
+static gw_status field_values(gw_strip *s, gw_strip_data *d)
 {
   for (int k = 0; k < s->npanel; k++) {
     gw_panel *p = &s->panel[k];
-    const gw_frame *f = d->frame[k];
-    gw_status st = gw_field_check(f, p->field);
+    const gw_frame *f = p->frame;
+    gw_status st = gw_field_resolve(f, p->field, &d->field[k]);
     if (st != GW_OK) {
-      return at_line(s, p->field_line ? p->field_line : p->sec_line, st);
+      return failed(s, GW_STRIP_FIELD, k, st);
     }
     if (!p->cmap_set) {
-      p->cmap = gw_field_is_categorical(f, p->field) ? GW_CMAP_CATEGORICAL : GW_CMAP_VIRIDIS;
+      p->cmap = d->field[k].cats != GW_CATS_NONE ? GW_CMAP_CATEGORICAL : GW_CMAP_VIRIDIS;
     }
     d->vals[k] = malloc((f->n ? f->n : 1) * sizeof *d->vals[k]);
     if (!d->vals[k]) {
       return gw_error(GW_ERR_NOMEM, "out of memory for %zu values", f->n);
     }
-    st = gw_field_values(f, p->field, &d->cats, d->vals[k]);
+    st = gw_field_values(f, &d->field[k], &d->cats, d->vals[k]);
     if (st != GW_OK) {
-      return at_line(s, p->field_line ? p->field_line : p->sec_line, st);
+      return failed(s, GW_STRIP_FIELD, k, st);
     }
-    p->shake = f->meta.set & GW_META_SHAKE ? f->meta.shake : -1;
-    p->amplitude = f->meta.set & GW_META_A ? f->meta.amplitude : NAN;
   }
   return GW_OK;
 }
 
 /* ranges: given, or the min..max over all panels colouring by the same field */
-static void ranges(gw_scene *s, gw_strip_data *d)
+static void ranges(gw_strip *s, gw_strip_data *d)
 {
   for (int k = 0; k < s->npanel; k++) {
     gw_panel *p = &s->panel[k];
@@ -140,7 +101,7 @@ static void ranges(gw_scene *s, gw_strip_data *d)
     double lo = INFINITY, hi = -INFINITY;
     for (int j = 0; j < s->npanel; j++) {
       if (!strcmp(s->panel[j].field, p->field)) {
-        for (size_t i = 0; i < d->frame[j]->n; i++) {
+        for (size_t i = 0; i < s->panel[j].frame->n; i++) {
           lo = fmin(lo, d->vals[j][i]);
           hi = fmax(hi, d->vals[j][i]);
         }
@@ -151,26 +112,27 @@ static void ranges(gw_scene *s, gw_strip_data *d)
   }
 }
 
-/* one viewing height for every panel, unless the scene sets zmax */
-static double common_zmax(const gw_scene *s, const gw_strip_data *d)
+/* one viewing height for every panel, unless the strip sets zmax */
+static double common_zmax(const gw_strip *s)
 {
   if (s->params.zmax > 0) {
     return s->params.zmax;
   }
   double top = 0;
   for (int k = 0; k < s->npanel; k++) {
-    for (size_t i = 0; i < d->frame[k]->n; i++) {
-      top = fmax(top, d->frame[k]->pos[3 * i + 2] + s->params.radius);
+    const gw_frame *f = s->panel[k].frame;
+    for (size_t i = 0; i < f->n; i++) {
+      top = fmax(top, f->pos[3 * i + 2] + s->params.radius);
     }
   }
   return top > 0 ? top : 1;
 }
 
-static gw_status render_panel(gw_renderer *r, gw_scene *s, gw_strip_data *d, int k,
+static gw_status render_panel(gw_renderer *r, gw_strip *s, gw_strip_data *d, int k,
                               const gw_render_params *base)
 {
   gw_panel *p = &s->panel[k];
-  const gw_frame *f = d->frame[k];
+  const gw_frame *f = p->frame;
   gw_render_params prm = *base;
   prm.view = p->view;
   float *rgb = malloc((f->n ? f->n : 1) * 3 * sizeof *rgb);
@@ -181,13 +143,12 @@ static gw_status render_panel(gw_renderer *r, gw_scene *s, gw_strip_data *d, int
   gw_status st = gw_render_spheres(r, &prm, &f->box, f->n, f->pos, rgb, &d->img[k]);
   free(rgb);
   p->stats = *gw_renderer_stats(r);
-  return st == GW_OK ? GW_OK : at_line(s, p->sec_line, st);
+  return st == GW_OK ? GW_OK : failed(s, GW_STRIP_DRAW, k, st);
 }
 
 static void free_data(gw_strip_data *d, int n)
 {
   for (int k = 0; k < n; k++) {
-    gw_frame_free(d->frame[k]);
     free(d->vals[k]);
     gw_image_free(&d->img[k]);
   }
@@ -195,35 +156,25 @@ static void free_data(gw_strip_data *d, int n)
   free(d);
 }
 
-gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
+gw_status gw_strip_render(gw_renderer *r, gw_strip *s, gw_image *out)
 {
   memset(out, 0, sizeof *out);
-  if (s->params.width <= 0 || s->params.height <= 0) {
-    gw_status st = gw_error(GW_ERR_ARG, "panel size %d x %d is empty", s->params.width,
-                            s->params.height);
-    return at_line(s, s->size_line, st);
+  gw_status st = gw_strip_check(s);
+  for (int k = 0; st == GW_OK && k < s->npanel; k++) {
+    if (!s->panel[k].frame) {
+      st = failed(s, GW_STRIP_DRAW, k, gw_error(GW_ERR_ARG, "panel %d has no frame", k));
+    }
   }
-  long long px = (long long)s->npanel * s->params.width * s->params.height;
-  if (px > GW_STRIP_MAX_PIXELS) {
-    gw_status st = gw_error(GW_ERR_ARG, "%d panels of %d x %d pixels make %.0f M pixels, more "
-                            "than a strip's limit of %lld M (one 16384 x 16384 panel)",
-                            s->npanel, s->params.width, s->params.height, (double)px / 1048576.0,
-                            GW_STRIP_MAX_PIXELS >> 20);
-    return at_line(s, s->size_line, st);
+  if (st != GW_OK) {
+    return st;
   }
   gw_strip_data *d = calloc(1, sizeof *d);
   if (!d) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a strip");
   }
-  gw_status st = gw_font_open(s->font, &d->font);
+  st = gw_font_open(s->font, &d->font);
   if (st != GW_OK) {
-    st = at_line(s, s->font_line, st);
-  }
-  for (int k = 0; st == GW_OK && k < s->npanel; k++) {
-    st = resolve_panel(s, &s->panel[k]);
-  }
-  if (st == GW_OK) {
-    st = read_frames(s, d);
+    st = failed(s, GW_STRIP_FONT, -1, st);
   }
   if (st == GW_OK) {
     st = field_values(s, d);
@@ -231,7 +182,7 @@ gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
   if (st == GW_OK) {
     ranges(s, d);
     gw_render_params base = s->params;
-    base.zmax = common_zmax(s, d);
+    base.zmax = common_zmax(s);
     for (int k = 0; st == GW_OK && k < s->npanel; k++) {
       st = render_panel(r, s, d, k, &base);
     }

@@ -4,16 +4,16 @@
 
 #include "gw_render.h"
 
-/* The loaded frames, field values and pictures of a scene's panels. */
+/* The field values and pictures of a strip's panels. */
 typedef struct gw_strip_data {
-  gw_frame *frame[GW_SCENE_MAX_PANELS];  /* one per panel */
-  double *vals[GW_SCENE_MAX_PANELS];     /* frame[k]->n field values */
-  gw_image img[GW_SCENE_MAX_PANELS];     /* rendered panels */
-  gw_categories cats;                    /* names of string categories, all panels */
+  gw_field field[GW_STRIP_MAX_PANELS];   /* each panel's field, resolved once */
+  double *vals[GW_STRIP_MAX_PANELS];     /* panel k's frame->n field values */
+  gw_image img[GW_STRIP_MAX_PANELS];     /* rendered panels */
+  gw_categories cats;                    /* names of categories, all panels */
   gw_font *font;
 } gw_strip_data;
 
 /* Compose panels, labels, title and colour bar into out (layout.c). */
-gw_status gw_strip_layout(const gw_scene *s, const gw_strip_data *d, gw_image *out);
+gw_status gw_strip_layout(const gw_strip *s, const gw_strip_data *d, gw_image *out);
 
 #endif /* GW_RENDER_STRIP_INTERNAL_H */

@@ -87,8 +87,8 @@ add_test(NAME cli_layers
 set_tests_properties(cli_layers PROPERTIES TIMEOUT 300)
 
 # render
-gw_add_test(test_render LIBS gw_render)
-gw_add_test(test_render_io LIBS gw_render)
+gw_add_test(test_render LIBS gw_scene gw_render)
+gw_add_test(test_render_io LIBS gw_scene gw_render)
 
 # the CLI end to end
 add_test(NAME render_cli

@@ -10,6 +10,7 @@
  */
 #include "gw_render.h"
 #include "gw_test.h"
+#include "scene.h"
 
 /* largest mean absolute difference per channel accepted against a golden image.
  * llvmpipe is deterministic for one Mesa build (Debian 12 gives 0.000, OSMesa and EGL
@@ -206,7 +207,9 @@ static gw_frame *load(const char *rel, float **rgb)
   gw_reader_close(rd);
   *rgb = malloc(f->n * 3 * sizeof **rgb);
   double *v = malloc(f->n * sizeof *v);
-  assert_int_equal(gw_field_values(f, "z", NULL, v), GW_OK);
+  gw_field z;
+  assert_int_equal(gw_field_resolve(f, "z", &z), GW_OK);
+  assert_int_equal(gw_field_values(f, &z, NULL, v), GW_OK);
   gw_cmap_apply(GW_CMAP_VIRIDIS, NULL, 0.5, 5, f->n, v, *rgb);
   free(v);
   return f;
@@ -330,7 +333,8 @@ static void golden_strip(gw_backend b, gw_image *out)
   }
   gw_scene s;
   assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
-  assert_int_equal(gw_strip_render(r, &s, out), GW_OK);
+  assert_int_equal(gw_scene_read(&s), GW_OK);
+  assert_int_equal(gw_scene_render(r, &s, out), GW_OK);
   gw_scene_free(&s);
   gw_renderer_free(r);
   const char *golden = gw_test_data("render/golden_strip.png");

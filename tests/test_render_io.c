@@ -4,6 +4,7 @@
 
 #include "gw_render.h"
 #include "gw_test.h"
+#include "scene.h"
 
 static void test_viridis_end_points(void **state)
 {
@@ -73,10 +74,13 @@ static void test_integer_classes_are_named(void **state)
   assert_true(k >= 0);
   long long cls[4] = {2, 1, 0, 1};
   memcpy(f->col[k].integer, cls, sizeof cls);
-  assert_true(gw_field_is_categorical(f, "class"));
+  gw_field fd;
+  assert_int_equal(gw_field_resolve(f, "class", &fd), GW_OK);
+  assert_int_equal(fd.kind, GW_FIELD_COLUMN);
+  assert_int_equal(fd.cats, GW_CATS_CLASS);
   gw_categories cats = {0};
   double v[4];
-  assert_int_equal(gw_field_values(f, "class", &cats, v), GW_OK);
+  assert_int_equal(gw_field_values(f, &fd, &cats, v), GW_OK);
   assert_int_equal(cats.n, 5);
   assert_string_equal(cats.name[(int)v[0]], "hcp");
   assert_string_equal(cats.name[(int)v[1]], "fcc");
@@ -87,6 +91,94 @@ static void test_integer_classes_are_named(void **state)
   gw_cmap_category(&cats, (int)v[1], a);
   gw_cmap_category(&named, 0, b);
   assert_memory_equal(a, b, sizeof a);
+  gw_frame_free(f);
+}
+
+/* a name is resolved once into where its values come from; the renderer computes nothing,
+ * so an order field the frame lacks is an error naming it and what adds it */
+static void test_fields_resolve_once(void **state)
+{
+  (void)state;
+  gw_frame *f = gw_frame_alloc();
+  assert_int_equal(gw_frame_resize(f, 3), GW_OK);
+  for (size_t i = 0; i < 3; i++) {
+    f->pos[3 * i + 2] = 1.5 + (double)i;
+    f->id[i] = 10 + (long long)i;
+  }
+  int k = gw_frame_add_column(f, "solid", GW_COL_INT, 1);
+  int q = gw_frame_add_column(f, "q6", GW_COL_REAL, 1);
+  assert_true(k >= 0 && q >= 0);
+  long long flag[3] = {1, 0, 1};
+  memcpy(f->col[k].integer, flag, sizeof flag);
+  gw_field fd;
+  double v[3];
+  assert_int_equal(gw_field_resolve(f, "height", &fd), GW_OK);
+  assert_int_equal(fd.kind, GW_FIELD_COORD);
+  assert_int_equal(fd.index, 2);
+  assert_int_equal(gw_field_values(f, &fd, NULL, v), GW_OK);
+  assert_true(v[0] == 1.5 && v[2] == 3.5);
+  assert_int_equal(gw_field_resolve(f, "id", &fd), GW_OK);
+  assert_int_equal(gw_field_values(f, &fd, NULL, v), GW_OK);
+  assert_true(fd.kind == GW_FIELD_ID && v[1] == 11);
+  assert_int_equal(gw_field_resolve(f, "q6", &fd), GW_OK);
+  assert_true(fd.kind == GW_FIELD_COLUMN && fd.index == q && fd.cats == GW_CATS_NONE);
+  /* solid flags, as analyze order --xyz-out writes them, are named like categories */
+  gw_categories cats = {0};
+  assert_int_equal(gw_field_resolve(f, "solid", &fd), GW_OK);
+  assert_int_equal(fd.cats, GW_CATS_YESNO);
+  assert_int_equal(gw_field_values(f, &fd, &cats, v), GW_OK);
+  assert_int_equal(cats.n, 2);
+  assert_string_equal(cats.name[(int)v[0]], "yes");
+  assert_string_equal(cats.name[(int)v[1]], "no");
+  assert_int_equal(gw_field_values(f, &fd, NULL, v), GW_ERR_ARG); /* categories need a table */
+  /* a missing field: one line with its name, the frame's fields and what computes it */
+  assert_int_equal(gw_field_resolve(f, "q4", &fd), GW_ERR_RANGE);
+  const char *msg = gw_error_message();
+  assert_non_null(strstr(msg, "\"q4\""));
+  assert_non_null(strstr(msg, "solid, q6"));
+  assert_non_null(strstr(msg, "analyze order --xyz-out"));
+  assert_null(strchr(msg, '\n'));
+  gw_frame_free(f);
+}
+
+/* a strip drawn from frames in memory, no file behind it; a failure says which panel */
+static void test_strip_from_memory(void **state)
+{
+  (void)state;
+  gw_frame *f = gw_frame_alloc();
+  assert_int_equal(gw_frame_resize(f, 2), GW_OK);
+  f->box.lx = f->box.ly = 4;
+  f->pos[0] = f->pos[1] = 1;
+  f->pos[2] = 0.5;
+  f->pos[3] = f->pos[4] = 2;
+  f->pos[5] = 1.5;
+  gw_strip s;
+  gw_strip_init(&s);
+  s.params.width = 40;
+  s.params.height = 60;
+  s.colorbar = 0;
+  for (int k = 0; k < 2; k++) {
+    gw_panel *p = gw_strip_add_panel(&s);
+    p->frame = f;
+  }
+  snprintf(s.panel[1].field, sizeof s.panel[1].field, "x");
+  gw_renderer *r;
+  assert_int_equal(gw_renderer_alloc(GW_BACKEND_OSMESA, &r), GW_OK);
+  gw_image img;
+  assert_int_equal(gw_strip_render(r, &s, &img), GW_OK);
+  assert_true(img.w > 2 * 40 && img.h >= 60);
+  assert_true(s.panel[0].used_range[0] == 0.5 && s.panel[0].used_range[1] == 1.5);
+  assert_true(s.panel[1].used_range[0] == 1 && s.panel[1].used_range[1] == 2);
+  gw_image_free(&img);
+  snprintf(s.panel[1].field, sizeof s.panel[1].field, "q6");
+  assert_int_equal(gw_strip_render(r, &s, &img), GW_ERR_RANGE);
+  assert_null(img.px);
+  assert_int_equal(s.fail_part, GW_STRIP_FIELD);
+  assert_int_equal(s.fail_panel, 1);
+  s.params.width = 0;
+  assert_int_equal(gw_strip_check(&s), GW_ERR_ARG);
+  assert_int_equal(s.fail_part, GW_STRIP_SIZE);
+  gw_renderer_free(r);
   gw_frame_free(f);
 }
 
@@ -173,17 +265,17 @@ static void test_scene_values(void **state)
   (void)state;
   gw_scene s;
   assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
-  assert_int_equal(s.npanel, 3);
-  assert_int_equal(s.params.width, 120);
-  assert_int_equal(s.params.aa, 2);
-  assert_string_equal(s.panel[0].field, "class"); /* [scene] default reaches the panels */
+  assert_int_equal(s.strip.npanel, 3);
+  assert_int_equal(s.strip.params.width, 120);
+  assert_int_equal(s.strip.params.aa, 2);
+  assert_string_equal(s.strip.panel[0].field, "class"); /* [scene] default reaches the panels */
   assert_int_equal(s.panel[0].sel.namp, 1);
   assert_near(s.panel[0].sel.amps[0], 0.3, 0);
   assert_string_equal(s.panel[0].sel.branch, "irreversible");
   assert_int_equal(s.panel[1].sel.shakes[0], 10);
   assert_int_equal(s.panel[2].sel.start, 2);
   assert_string_equal(s.panel[2].name, "panel last");
-  assert_string_equal(s.panel[2].label, "frame 2");
+  assert_string_equal(s.strip.panel[2].label, "frame 2");
   assert_non_null(strstr(s.panel[0].input, "tests/data/render/classes.xyz")); /* beside the scene */
   gw_scene_free(&s);
 }
@@ -199,10 +291,10 @@ static void bad_scene(gw_renderer *r, const char *dir, const char *text, long li
   gw_scene s;
   gw_image img = {0};
   gw_status st = gw_scene_load(path, &s);
-  if (st == GW_OK) {
-    st = gw_strip_render(r, &s, &img);
-    gw_scene_free(&s);
+  if (st == GW_OK && (st = gw_scene_read(&s)) == GW_OK) {
+    st = gw_scene_render(r, &s, &img);
   }
+  gw_scene_free(&s); /* also after a failed load, which leaves it empty */
   assert_int_not_equal(st, GW_OK);
   assert_null(img.px); /* nothing drawn, so nothing to write */
   snprintf(want, sizeof want, "%s:%ld: ", path, line);
@@ -259,6 +351,8 @@ int main(void)
       cmocka_unit_test(test_viridis_end_points),
       cmocka_unit_test(test_categories_are_stable_and_distinct),
       cmocka_unit_test(test_integer_classes_are_named),
+      cmocka_unit_test(test_fields_resolve_once),
+      cmocka_unit_test(test_strip_from_memory),
       cmocka_unit_test(test_nice_ticks),
       cmocka_unit_test(test_label_box_is_not_blank),
       cmocka_unit_test(test_png_round_trip),

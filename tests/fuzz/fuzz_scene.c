@@ -1,7 +1,7 @@
-/* tests/fuzz/fuzz_scene.c -- the INI scene parser (render/scene.c, scene_keys.c): the file
+/* tests/fuzz/fuzz_scene.c -- the INI scene parser (cli/scene.c, scene_keys.c): the file
  * is read and applied; no trajectory is opened and nothing is rendered. */
 #include "fuzz.h"
-#include "gw_render.h"
+#include "scene.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -9,7 +9,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   gw_scene s;
   gw_status st = gw_scene_load(path, &s);
   if (st == GW_OK) {
-    if (s.npanel < 0 || s.npanel > GW_SCENE_MAX_PANELS) {
+    if (s.strip.npanel < 0 || s.strip.npanel > GW_STRIP_MAX_PANELS) {
       abort();
     }
     gw_scene_free(&s);

@@ -1,4 +1,4 @@
-/* render/scene_keys.c -- the keys of a scene file and what each one sets.
+/* cli/scene_keys.c -- the keys of a scene file and what each one sets.
  *
  * [scene] holds the settings shared by the strip; [panel] sections (any number,
  * named "panel" or "panel NAME") each pick one frame.  Keys marked "both" may
@@ -267,17 +267,17 @@ static gw_status apply_layout(const gw_scene_text *t, const gw_scene_section *sc
 {
   const char *path = t->path;
   const gw_scene_kv *kv;
-  gw_status st = get_int(path, find(sc, "width"), &s->params.width, 1, 16384, "pixels 1..16384");
-  if (st == GW_OK) st = get_int(path, find(sc, "height"), &s->params.height, 1, 16384, "pixels 1..16384");
+  gw_status st = get_int(path, find(sc, "width"), &s->strip.params.width, 1, 16384, "pixels 1..16384");
+  if (st == GW_OK) st = get_int(path, find(sc, "height"), &s->strip.params.height, 1, 16384, "pixels 1..16384");
   kv = find(sc, "width") ? find(sc, "width") : find(sc, "height");
   s->size_line = kv ? kv->line : 0;
-  if (st == GW_OK) st = get_bool(path, find(sc, "colorbar"), &s->colorbar);
-  if (st == GW_OK) st = get_str(find(sc, "colorbar_title"), &s->colorbar_title);
-  if (st == GW_OK) st = get_str(find(sc, "title"), &s->title);
-  if (st == GW_OK) st = get_int(path, find(sc, "columns"), &s->columns, 0, GW_SCENE_MAX_PANELS, "a count");
-  if (st == GW_OK) st = get_path(path, find(sc, "font"), &s->font);
+  if (st == GW_OK) st = get_bool(path, find(sc, "colorbar"), &s->strip.colorbar);
+  if (st == GW_OK) st = get_str(find(sc, "colorbar_title"), &s->strip.colorbar_title);
+  if (st == GW_OK) st = get_str(find(sc, "title"), &s->strip.title);
+  if (st == GW_OK) st = get_int(path, find(sc, "columns"), &s->strip.columns, 0, GW_STRIP_MAX_PANELS, "a count");
+  if (st == GW_OK) st = get_path(path, find(sc, "font"), &s->strip.font);
   s->font_line = find(sc, "font") ? find(sc, "font")->line : 0;
-  if (st == GW_OK) st = get_int(path, find(sc, "font_size"), &s->font_px, 4, 200, "pixels 4..200");
+  if (st == GW_OK) st = get_int(path, find(sc, "font_size"), &s->strip.font_px, 4, 200, "pixels 4..200");
   if (st == GW_OK && (kv = find(sc, "backend")) && gw_backend_parse(kv->value, &s->backend) != GW_OK) {
     st = bad(path, kv, "osmesa or egl");
   }
@@ -307,7 +307,7 @@ static const gw_scene_kv *pick(const gw_scene_section *ps, const gw_scene_sectio
 }
 
 static gw_status apply_select(const char *path, const gw_scene_section *ps,
-                              const gw_scene_section *sc, gw_panel *p)
+                              const gw_scene_section *sc, gw_scene_panel *p)
 {
   const gw_scene_kv *fr = find(ps, "frame"), *sh = find(ps, "shake"), *am = find(ps, "amplitude");
   const gw_scene_kv *kv = fr ? fr : sh ? sh : am;
@@ -341,10 +341,12 @@ static gw_status apply_panel(const gw_scene_text *t, const gw_scene_section *ps,
                              const gw_scene_section *sc, gw_scene *s)
 {
   const char *path = t->path;
-  gw_panel *p = gw_scene_add_panel(s, ps->name);
-  if (!p) {
-    return gw_error_at(GW_ERR_FORMAT, path, ps->line, "more than %d panels", GW_SCENE_MAX_PANELS);
+  int k = gw_scene_add_panel(s, ps->name);
+  if (k < 0) {
+    return gw_error_at(GW_ERR_FORMAT, path, ps->line, "more than %d panels", GW_STRIP_MAX_PANELS);
   }
+  gw_scene_panel *p = &s->panel[k];
+  gw_panel *dp = &s->strip.panel[k]; /* how it is drawn */
   p->sec_line = ps->line;
   const gw_scene_kv *kv = pick(ps, sc, "input");
   if (!kv) {
@@ -354,23 +356,23 @@ static gw_status apply_panel(const gw_scene_text *t, const gw_scene_section *ps,
   p->input_line = kv->line;
   gw_status st = get_path(path, kv, &p->input);
   if (st == GW_OK) st = apply_select(path, ps, sc, p);
-  if (st == GW_OK) st = get_str(find(ps, "label"), &p->label);
+  if (st == GW_OK) st = get_str(find(ps, "label"), &dp->label);
   if (st == GW_OK && (kv = pick(ps, sc, "color"))) {
-    snprintf(p->field, sizeof p->field, "%s", kv->value);
+    snprintf(dp->field, sizeof dp->field, "%s", kv->value);
     p->field_line = kv->line;
   }
   if (st == GW_OK && (kv = pick(ps, sc, "colormap"))) {
-    st = gw_cmap_parse(kv->value, &p->cmap) == GW_OK ? GW_OK : bad(path, kv, "viridis or categorical");
-    p->cmap_set = 1;
+    st = gw_cmap_parse(kv->value, &dp->cmap) == GW_OK ? GW_OK : bad(path, kv, "viridis or categorical");
+    dp->cmap_set = 1;
   }
   if (st == GW_OK && (kv = pick(ps, sc, "range")) && strcmp(kv->value, "auto") != 0) {
-    st = get_numbers(path, kv, p->range, 2, -1e300, 1e300, "LO HI or auto");
-    p->range_set = st == GW_OK && p->range[1] > p->range[0];
-    if (st == GW_OK && !p->range_set) {
+    st = get_numbers(path, kv, dp->range, 2, -1e300, 1e300, "LO HI or auto");
+    dp->range_set = st == GW_OK && dp->range[1] > dp->range[0];
+    if (st == GW_OK && !dp->range_set) {
       st = bad(path, kv, "LO < HI");
     }
   }
-  if (st == GW_OK && (kv = pick(ps, sc, "view")) && gw_view_parse(kv->value, &p->view) != GW_OK) {
+  if (st == GW_OK && (kv = pick(ps, sc, "view")) && gw_view_parse(kv->value, &dp->view) != GW_OK) {
     st = bad(path, kv, "side, top or perspective");
   }
   return st;
@@ -383,58 +385,15 @@ gw_status gw_scene_apply(const gw_scene_text *t, gw_scene *s)
     sc = t->sec[k].kind == 0 ? &t->sec[k] : sc;
   }
   gw_status st = apply_layout(t, sc, s);
-  if (st == GW_OK) st = apply_quality(t->path, sc, &s->params);
-  if (st == GW_OK) st = apply_camera(t->path, sc, &s->params);
+  if (st == GW_OK) st = apply_quality(t->path, sc, &s->strip.params);
+  if (st == GW_OK) st = apply_camera(t->path, sc, &s->strip.params);
   for (int k = 0; st == GW_OK && k < t->nsec; k++) {
     if (t->sec[k].kind == 1) {
       st = apply_panel(t, &t->sec[k], sc, s);
     }
   }
-  if (st == GW_OK && s->npanel == 0) {
+  if (st == GW_OK && s->strip.npanel == 0) {
     st = gw_error_at(GW_ERR_FORMAT, t->path, 0, "the scene has no [panel] section");
   }
   return st;
-}
-
-/* ------------------------------------------------------------ life cycle */
-
-void gw_scene_init(gw_scene *s)
-{
-  memset(s, 0, sizeof *s);
-  gw_render_params_default(&s->params);
-  s->params.width = 300;
-  s->params.height = 600;
-  s->read = gw_read_opts_default();
-  s->font_px = 18;
-  s->colorbar = 1;
-  s->backend = GW_BACKEND_OSMESA;
-}
-
-gw_panel *gw_scene_add_panel(gw_scene *s, const char *name)
-{
-  if (s->npanel >= GW_SCENE_MAX_PANELS) {
-    return NULL;
-  }
-  gw_panel *p = &s->panel[s->npanel++];
-  memset(p, 0, sizeof *p);
-  snprintf(p->name, sizeof p->name, "%s", name);
-  gw_select_init(&p->sel);
-  snprintf(p->field, sizeof p->field, "z");
-  p->view = s->params.view;
-  p->frame_index = -1;
-  return p;
-}
-
-void gw_scene_free(gw_scene *s)
-{
-  for (int k = 0; k < s->npanel; k++) {
-    free(s->panel[k].input);
-    free(s->panel[k].label);
-    gw_select_free(&s->panel[k].sel);
-  }
-  free(s->path);
-  free(s->font);
-  free(s->title);
-  free(s->colorbar_title);
-  memset(s, 0, sizeof *s);
 }

@@ -1,4 +1,4 @@
-/* render/scene.c -- reading an INI scene file with libinih, keeping the line
+/* cli/scene.c -- reading an INI scene file with libinih, keeping the line
  * of every key so later errors (a missing trajectory, no frame near an
  * amplitude, an unknown field) can still name file:line.
  *
@@ -11,6 +11,7 @@
  */
 #include <ctype.h>
 #include <ini.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,7 +32,7 @@ static char *reader(char *str, int num, void *stream)
     while (isspace((unsigned char)*p)) {
       p++;
     }
-    if (*p == '[' && t->nsec < GW_SCENE_MAX_PANELS + 1) {
+    if (*p == '[' && t->nsec < GW_STRIP_MAX_PANELS + 1) {
       gw_scene_section *s = &t->sec[t->nsec++];
       const char *end = strchr(p, ']');
       size_t len = end ? (size_t)(end - p - 1) : strlen(p + 1);
@@ -133,7 +134,7 @@ static gw_status check_sections(gw_scene_text *t)
   }
   if (t->overflow_line) {
     return gw_error_at(GW_ERR_FORMAT, t->path, t->overflow_line, "more than %d panels",
-                       GW_SCENE_MAX_PANELS);
+                       GW_STRIP_MAX_PANELS);
   }
   return GW_OK;
 }
@@ -194,4 +195,111 @@ gw_status gw_scene_load(const char *path, gw_scene *s)
     gw_scene_free(s);
   }
   return st;
+}
+
+/* ------------------------------------------------------------ life cycle */
+
+void gw_scene_init(gw_scene *s)
+{
+  memset(s, 0, sizeof *s);
+  gw_strip_init(&s->strip);
+  s->read = gw_read_opts_default();
+  s->backend = GW_BACKEND_OSMESA;
+}
+
+int gw_scene_add_panel(gw_scene *s, const char *name)
+{
+  if (!gw_strip_add_panel(&s->strip)) {
+    return -1;
+  }
+  int k = s->strip.npanel - 1;
+  gw_scene_panel *p = &s->panel[k];
+  memset(p, 0, sizeof *p);
+  snprintf(p->name, sizeof p->name, "%s", name);
+  gw_select_init(&p->sel);
+  p->frame_index = -1;
+  return k;
+}
+
+void gw_scene_free(gw_scene *s)
+{
+  for (int k = 0; k < s->strip.npanel; k++) {
+    free(s->panel[k].input);
+    gw_select_free(&s->panel[k].sel);
+    gw_frame_free(s->panel[k].frame);
+    free(s->strip.panel[k].label);
+  }
+  free(s->path);
+  free(s->strip.font);
+  free(s->strip.title);
+  free(s->strip.colorbar_title);
+  memset(s, 0, sizeof *s);
+}
+
+/* ------------------------------------------------------------ tEXt */
+
+/* printf at buf + *at, never past len (the text is cut instead) */
+static void append(char *buf, size_t len, size_t *at, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void append(char *buf, size_t len, size_t *at, const char *fmt, ...)
+{
+  if (*at + 1 >= len) {
+    return;
+  }
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(buf + *at, len - *at, fmt, ap);
+  va_end(ap);
+  *at = n < 0 ? *at : (*at + (size_t)n < len ? *at + (size_t)n : len - 1);
+}
+
+/* the list of panel inputs (k = 2), frames (3) or fields (4), each distinct once */
+static void panel_list(const gw_scene *s, int k, char *buf, size_t len, size_t *at)
+{
+  for (int j = 0; j < s->strip.npanel; j++) {
+    const gw_scene_panel *p = &s->panel[j];
+    const char *field = s->strip.panel[j].field;
+    int dup = 0;
+    for (int i = 0; i < j && k != 3; i++) {
+      dup |= k == 2 ? !strcmp(s->panel[i].input, p->input) : !strcmp(s->strip.panel[i].field, field);
+    }
+    if (dup) {
+      continue;
+    }
+    if (k == 2) {
+      append(buf, len, at, "%s%s", j ? ";" : "", p->input);
+    } else if (k == 3) {
+      append(buf, len, at, "%s%ld", j ? "," : "", p->frame_index);
+    } else {
+      append(buf, len, at, "%s%s", j ? "," : "", field);
+    }
+  }
+}
+
+int gw_scene_describe(const gw_scene *s, gw_png_text *text, int max, char *buf, size_t len)
+{
+  static const char *const keys[] = {"Software", "version", "input", "frames", "field",
+                                     "range", "view", "scene"};
+  const gw_panel *p0 = &s->strip.panel[0];
+  size_t at = 0;
+  int n = max < 8 ? max : 8;
+  for (int k = 0; k < n; k++) {
+    text[k].key = keys[k];
+    text[k].value = buf + at;
+    if (k == 0) {
+      append(buf, len, &at, "granwave %s", gw_version());
+    } else if (k == 1) {
+      append(buf, len, &at, "%s", gw_version());
+    } else if (k == 5) {
+      append(buf, len, &at, "%.17g %.17g", p0->used_range[0], p0->used_range[1]);
+    } else if (k == 6) {
+      append(buf, len, &at, "%s", gw_view_name(p0->view));
+    } else if (k == 7) {
+      append(buf, len, &at, "%s", s->path ? s->path : "(command line)");
+    } else {
+      panel_list(s, k, buf, len, &at);
+    }
+    at = at + 1 < len ? at + 1 : len - 1; /* step past this value's NUL */
+  }
+  return n;
 }

@@ -1,10 +1,11 @@
-/* render/scene_internal.h -- a scene file as text, between reading and applying. */
-#ifndef GW_RENDER_SCENE_INTERNAL_H
-#define GW_RENDER_SCENE_INTERNAL_H
+/* cli/scene_internal.h -- a scene file as text, between reading (scene.c) and applying
+ * (scene_keys.c). */
+#ifndef GW_CLI_SCENE_INTERNAL_H
+#define GW_CLI_SCENE_INTERNAL_H
 
 #include <stdio.h>
 
-#include "gw_render.h"
+#include "scene.h"
 
 /* one key = value with its line */
 typedef struct gw_scene_kv {
@@ -30,7 +31,7 @@ typedef struct gw_scene_text {
   int at_line_start;  /* the next fgets starts a new physical line */
   int current;        /* section of the line being parsed, -1 before any */
   int nsec;
-  gw_scene_section sec[GW_SCENE_MAX_PANELS + 1];
+  gw_scene_section sec[GW_STRIP_MAX_PANELS + 1];
   long overflow_line; /* a section header past the limit */
   gw_status st;       /* first error met by the handler */
 } gw_scene_text;
@@ -44,4 +45,4 @@ void gw_scene_key_list(const gw_scene_section *s, char *buf, size_t len);
 /* Turn the text into settings and panels, with file:line on every bad value. */
 gw_status gw_scene_apply(const gw_scene_text *t, gw_scene *s);
 
-#endif /* GW_RENDER_SCENE_INTERNAL_H */
+#endif /* GW_CLI_SCENE_INTERNAL_H */
