@@ -45,7 +45,7 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 enable_testing()
 
-# the libraries, each on the ones before it: core <- sim, analyze <- order <- render
+# the libraries, each on the ones before it: core <- sim, analyze <- order; core <- render
 foreach(lib core sim analyze order render)
   add_subdirectory(${lib})
 endforeach()

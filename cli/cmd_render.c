@@ -19,19 +19,20 @@ static const gw_cmd_info frame_cmd = {
     "occlusion from neighbour form factors and depth-jump outlines.  --color takes x, y, z\n"
     "(height), id or any per-sphere column of the file (q6, class, ...); string columns\n"
     "are coloured with a colour-blind-safe categorical palette.  An order field the file\n"
-    "lacks (q6, w6, q6bar, q6w, class, solid, bonds, phi, surface, psi6, psi4) is computed\n"
-    "first as analyze order --xyz-out would, with its options and defaults (--neighbors\n"
-    "12nn, --layer-cut 1, ...).  Pick the frame with\n"
-    "--frames I, --shake S or --amplitude A (with --branch, --ramp, --tol); the default is\n"
-    "frame 0.  The PNG carries tEXt chunks: version, input, frames, field, range."};
+    "lacks (q<l>, w<l>, q<l>bar, q<l>w, class, solid, bonds, phi, surface, psi6, psi4) is\n"
+    "computed first, as analyze order --xyz-out would with the same options and defaults\n"
+    "(--neighbors 12nn, --layer-cut 1, ...).  Pick the frame with --frames I, --shake S or\n"
+    "--amplitude A (with --branch, --ramp, --tol); the default is frame 0.  The PNG\n"
+    "carries tEXt chunks: version, input, frames, field, range."};
 
 static const gw_cmd_info strip_cmd = {
     "render strip", "[options] --scene SCENE.ini -o STRIP.png",
     "Render the panels of an INI scene file side by side, with labels and a colour bar.",
     "See samples/fig5/README.md for the scene keys.  Errors in the scene name its file\n"
     "and line; nothing is written unless the whole strip was drawn.  Order fields a\n"
-    "trajectory lacks are computed as in render frame, with the options below.  All panels together\n"
-    "may hold at most 2^28 pixels (one 16384 x 16384 panel, or nine of 5461 x 5461)."};
+    "trajectory lacks are computed as in render frame, with the options below.  All\n"
+    "panels together may hold at most 2^28 pixels (one 16384 x 16384 panel, or nine of\n"
+    "5461 x 5461)."};
 
 /* "A:B" or "A,B" as two numbers; 0 on success */
 static int two_numbers(const char *text, double *a, double *b)

@@ -1,6 +1,7 @@
 /* order/fields.c -- per-sphere order fields by name (q6, q6bar, q6w, class, phi, psi6,
  * ...): a plan of what a list of fields needs (cells, bonds, q_lm, solid bonds, layers),
- * computed once per frame.  Used by `granwave analyze order` and by the renderer's colour fields. */
+ * computed once per frame.  Used by `granwave analyze order` and, for colour fields a frame
+ * lacks, `granwave render` (cli/cmd_render.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -65,7 +65,8 @@ expect 1 "$G" render strip --scene "$T/bad.ini" -o "$T/out/x.png"
 contains "$T/stderr" "bad.ini:3: "
 only_files ""
 
-# analysis fields are computed on demand when a file lacks them (an fcc bed from LAMMPS)
+# order fields a file lacks are computed first, by the cli, as analyze order --xyz-out
+# would (an fcc bed from LAMMPS); the renderer itself only colours by columns
 ROOT=$(dirname "$0")/../..
 "$G" convert --in "$ROOT/samples/lammps/fcc-bed.dump" -o "$T/fcc.xyz" -q
 for field in class q6 q6w; do
@@ -73,5 +74,39 @@ for field in class q6 q6w; do
 done
 only_files "class.png q6.png q6w.png "
 rm -f "$T/out/"*
+
+# ... the same picture, byte for byte, as the bed after analyze order --xyz-out (with its
+# options: psi6 in layers cut at the profile's minima, and its default 1-diameter slabs);
+# both are rendered from a file of the same name, so the PNGs' tEXt chunks agree too
+mkdir "$T/bare" "$T/analysed"
+cp "$T/fcc.xyz" "$T/bare/bed.xyz"
+for cut in auto 1; do
+  expect 0 "$G" analyze order --in "$T/fcc.xyz" --fields psi6,class --layer-cut "$cut" \
+    --xyz-out "$T/analysed/bed.xyz" -q
+  for dir in bare analysed; do
+    for field in psi6 class; do
+      expect 0 env -C "$T/$dir" "$G" render frame bed.xyz --color "$field" --layer-cut "$cut" \
+        --colorbar -W 90 -H 120 -o "$field.png" -q
+    done
+  done
+  for field in psi6 class; do
+    if cmp -s "$T/bare/$field.png" "$T/analysed/$field.png"; then ok; else
+      bad "render --color $field --layer-cut $cut: a bare bed and its analyze order copy differ"
+    fi
+  done
+done
+if cmp -s "$T/bare/psi6.png" "$T/bare/class.png"; then bad "psi6 and class look the same"; else ok; fi
+# the order options are checked like analyze order's, before anything is read or drawn
+expect 2 "$G" render frame "$T/fcc.xyz" --color q6 --neighbors 12 -o "$T/out/x.png"
+contains "$T/stderr" "render frame: "
+expect 2 "$G" render strip --scene "$DATA/render/strip.ini" --layer-cut thin -o "$T/out/x.png"
+contains "$T/stderr" "--layer-cut needs auto or a positive thickness"
+# an analysis that cannot run on the data is bad data (exit 1), named by field and line
+printf '[scene]\ninput = %s\n[panel]\nframe = 0\ncolor = psi6\n' "$T/fcc.xyz" >"$T/psi.ini"
+expect 1 "$G" render strip --scene "$T/psi.ini" --psi-cutoff 99 -o "$T/out/x.png"
+contains "$T/stderr" "psi.ini:5: computing colour field \"psi6\": "
+expect 1 "$G" render frame "$T/fcc.xyz" --color psi6 --psi-cutoff 99 -o "$T/out/x.png"
+contains "$T/stderr" "computing colour field \"psi6\""
+only_files ""
 
 finish render_test
