@@ -63,7 +63,7 @@ static int parse_rgb(const char *text, float rgb[3])
   return -1;
 }
 
-/* the options that shape a panel, shared by both subcommands' option tables */
+/* the options that shape a panel and its order fields, shared by both subcommands' tables */
 #define RENDER_QUALITY_OPTS                                                                     \
   {"backend", 0, "NAME", "osmesa", "GL context: osmesa or egl (EGL surfaceless)", NULL},        \
   {"aa", 0, "N", NULL, "supersampling per axis, 1..4 [frame: 2; strip: from the scene]", NULL}, \
