@@ -54,7 +54,7 @@ find_program(GW_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
 enable_testing()
 
-# the libraries, each on the ones before it: core <- sim, analyze <- order <- render
+# the libraries, each on the ones before it: core <- sim, analyze <- order; core <- render
 foreach(lib core sim analyze order render)
   add_subdirectory(${lib})
 endforeach()
