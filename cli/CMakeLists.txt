@@ -7,7 +7,22 @@ add_executable(granwave
   cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c
   order_cli.c cmd_voronoi.c cmd_order.c
   cmd_render.c
-  cmd_figure.c figure_run.c figure_params.c figure_scene.c)
+  cmd_figure.c figure_run.c figure_params.c figure_scene.c
+  ${CMAKE_CURRENT_BINARY_DIR}/figure_builtin.c)
+target_include_directories(granwave PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granwave PRIVATE gw_sim gw_order gw_analyze gw_render gw_core
                       PkgConfig::CJSON PkgConfig::INIH)
 set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# the figures' stages.ini and params.ini, built in (figure_builtin.c): `granwave figure`
+# runs the same without samples/ at hand
+set(GW_SAMPLE_FILES fig1-3/params.ini fig1-3/stages.ini fig4/params.ini fig4/stages.ini
+    fig5/stages.ini front/params.ini front/stages.ini)
+list(TRANSFORM GW_SAMPLE_FILES PREPEND ${PROJECT_SOURCE_DIR}/samples/ OUTPUT_VARIABLE gw_sample_paths)
+string(REPLACE ";" "," gw_sample_list "${GW_SAMPLE_FILES}")
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/figure_builtin.c
+  COMMAND ${CMAKE_COMMAND} -DSAMPLES=${PROJECT_SOURCE_DIR}/samples -DFILES=${gw_sample_list}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/figure_builtin.c
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_samples.cmake
+  DEPENDS ${gw_sample_paths} ${CMAKE_CURRENT_SOURCE_DIR}/embed_samples.cmake
+  COMMENT "Building the samples' stages.ini and params.ini into granwave" VERBATIM)

@@ -1,14 +1,18 @@
 /* cli/cmd_figure.c -- granwave figure NAME: run a sample of samples/ end to end.
  *
- * Each figure is a pipeline of the existing subcommands, called in process with built
- * argv arrays: sim (deposit, shake, anneal) -> analyze (bulk, fit, front, model, order)
- * -> plot, and render for Fig. 5 when this granwave has the render command.  Outputs go
- * to OUT/<sample>/ (OUT defaults to out/); samples share stages through these folders
- * (the front sample reuses the fig1-3 ensembles and the fig4 anneal), and the runner in
- * figure_run.c skips every stage whose stamp shows the same command and unchanged inputs.
- * Parameters come from samples/<sample>/params.ini ([full], or [small] with --small) over
- * the built-in defaults of figure_params.c.
+ * A figure is the data in samples/NAME/stages.ini: one [section] per stage, a granwave
+ * command (sim, analyze, plot, render, ...) called in process, with ${param} substitutions
+ * from params.ini, the files it reads and the files it writes (the format is in
+ * samples/README.md).  This file turns those templates into stages in three passes:
+ * (0) note which parameters the stages use, so that params.ini can reject any other key;
+ * (1) make every stage of every sample, which checks every file:line at once; (2) pick
+ * the stages of figure NAME -- its own (or those naming it in figures =), and, before each
+ * one, the stages that write its inputs -- and make them again, now writing the scene
+ * copies they need.  Samples share stages through OUT/ (front reads the fig1-3 ensembles
+ * and the fig4 anneal); the runner in figure_run.c skips every stage whose stamp shows the
+ * same command and unchanged inputs.
  */
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,6 +42,9 @@ static const gw_cmd_info cmd = {
     "          front per frame in order-summary.csv and order.json, ordered-front.png),\n"
     "          and the consolidation-wave model against the simulation\n"
     "  all     every one of the above\n"
+    "or any other folder of SAMPLES with a stages.ini.  Each figure's stages are\n"
+    "SAMPLES/NAME/stages.ini (built into granwave when that file is absent; the format\n"
+    "is in samples/README.md); a figure also runs the stages that write its inputs.\n"
     "Outputs go to DIR/NAME/ (fig5 also uses DIR/fig4/ and DIR/front/).  A stage whose\n"
     "command and inputs (size and mtime) match its stamp in DIR/NAME/.stamps/ and whose\n"
     "outputs exist is reused.  Parameters: SAMPLES/NAME/params.ini, section [full] or\n"
@@ -46,609 +53,530 @@ static const gw_cmd_info cmd = {
     "and why, one warning line), not a failed stage; so is an amplitude whose beds show\n"
     "no resolvable consolidation front (front/model-front-A*.json with \"front\": null\n"
     "and why, the model columns empty, its curve \"(no data)\" in the model plots).\n"
-    "Exit status: 0 success, 1 runtime error (a stage failed), 2 usage error."};
+    "Exit status: 0 success, 1 runtime error (a stage failed, a bad stages.ini),\n"
+    "2 usage error (also a bad params.ini)."};
 
-/* what a pipeline builder needs */
+/* the commands a stage may call */
+static const struct {
+  const char *name;
+  int (*run)(int, char **);
+} commands[] = {{"sim", gw_cmd_sim_main},         {"analyze", gw_cmd_analyze_main},
+                {"plot", gw_cmd_plot_main},       {"render", gw_cmd_render_main},
+                {"info", gw_cmd_info_main},       {"convert", gw_cmd_convert_main}};
+
+enum { MAX_VARS = 8, MAX_WORDS = 32, WORD = 768 };
+
+/* where the templates are made into stages */
 typedef struct fig_ctx {
-  fig_plan plan;
-  const char *out;     /* output root */
-  const char *samples; /* samples folder */
-  int small, quiet;
-  fig_params p13, p4, pf;
+  fig_sample *all;
+  int nall;
+  const char *out, *samples;
+  int quiet;
+  int collect; /* pass 0: record the parameters used; unknown ones read as "1" */
+  int effects; /* pass 2: write the scene copies */
+  fig_sample *s;        /* the sample and line being made, for messages */
+  const fig_tmpl *t;
+  const fig_line *line;
+  int nvar, item;
+  char var[MAX_VARS][32], val[MAX_VARS][256];
+  char index[16], scene[800];
 } fig_ctx;
 
-#define D13 "%s/fig1-3"
-#define D4 "%s/fig4"
-
-/* a new stage or NULL (error printed by the caller through gw_error_message) */
-static fig_stage *stage(fig_ctx *c, const char *name, const char *dir,
-                        int (*run)(int, char **), const char *cmdname)
+/* set the error "FILE:LINE: message" for the current line (or stage header); -1 */
+static int bad(const fig_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static int bad(const fig_ctx *c, const char *fmt, ...)
 {
-  return fig_stage_new(&c->plan, name, dir, run, NULL, cmdname);
+  char msg[600];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  gw_error_at(GW_ERR_FORMAT, c->s->file, c->line ? c->line->line : c->t->line, "%s", msg);
+  return -1;
 }
 
-/* --quiet for the stages that take it */
-static void quiet_arg(const fig_ctx *c, fig_stage *s)
+static fig_sample *sample_named(const fig_ctx *c, const char *name, size_t len)
 {
-  if (c->quiet) {
-    fig_arg(s, "--quiet");
-  }
-}
-
-/* ------------------------------------------------------------------ fig1-3 */
-
-/* the deposit of a sample's beds: sim deposit into dir/bed.xyz */
-static int add_deposit(fig_ctx *c, const char *sample, const fig_params *p, const char *dir)
-{
-  char name[96];
-  snprintf(name, sizeof name, "%s: deposit", sample);
-  fig_stage *s = stage(c, name, dir, gw_cmd_sim_main, "sim");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "deposit");
-  fig_arg(s, "--n=%s", fig_param(p, "n"));
-  fig_arg(s, "--box=%s", fig_param(p, "box"));
-  fig_arg(s, "--realizations=%s", fig_param(p, "realizations"));
-  fig_arg(s, "--seed=%s", fig_param(p, "seed"));
-  fig_arg(s, "--out=%s/bed.xyz", dir);
-  quiet_arg(c, s);
-  fig_out(s, "%s/bed.xyz", dir);
-  return 0;
-}
-
-/* analyze bulk of dir/TRAJ.xyz into dir/TABLE.csv (and the ensemble table ENS.csv unless
- * NULL, normalised over the last late frames) */
-static int add_bulk(fig_ctx *c, const char *name, const char *dir, const char *traj,
-                    const char *table, const char *ens, const char *late)
-{
-  fig_stage *s = stage(c, name, dir, gw_cmd_analyze_main, "analyze");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "bulk");
-  fig_arg(s, "--in=%s/%s.xyz", dir, traj);
-  fig_arg(s, "--out=%s/%s.csv", dir, table);
-  if (ens) {
-    fig_arg(s, "--ensemble=%s/%s.csv", dir, ens);
-    fig_arg(s, "--late=%s", late);
-    fig_out(s, "%s/%s.csv", dir, ens);
-  }
-  fig_arg(s, "--json=%s/%s.json", dir, table);
-  quiet_arg(c, s);
-  fig_in(s, "%s/%s.xyz", dir, traj);
-  fig_out(s, "%s/%s.csv", dir, table);
-  fig_out(s, "%s/%s.json", dir, table);
-  return 0;
-}
-
-/* shake the fig1-3 beds at amplitude k of the list: dir/A<a>.xyz and its log */
-static int add_shake(fig_ctx *c, int k, const char *dir)
-{
-  const fig_params *p = &c->p13;
-  char a[64], t[64], e[64], name[96];
-  fig_list_item(fig_param(p, "amplitudes"), k, a, sizeof a);
-  fig_list_item(fig_param(p, "shakes"), k, t, sizeof t);
-  fig_list_item(fig_param(p, "every"), k, e, sizeof e);
-  snprintf(name, sizeof name, "fig1-3: shake A = %s", a);
-  fig_stage *s = stage(c, name, dir, gw_cmd_sim_main, "sim");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "shake");
-  fig_arg(s, "--in=%s/bed.xyz", dir);
-  fig_arg(s, "--amplitude=%s", a);
-  fig_arg(s, "--shakes=%s", t);
-  fig_arg(s, "--every=%s", e);
-  fig_arg(s, "--realizations=%s", fig_param(p, "realizations"));
-  fig_arg(s, "--seed=%lld", atoll(fig_param(p, "seed")) + 1 + k);
-  fig_arg(s, "--out=%s/A%s.xyz", dir, a);
-  fig_arg(s, "--log=%s/A%s-log.csv", dir, a);
-  quiet_arg(c, s);
-  fig_in(s, "%s/bed.xyz", dir);
-  fig_out(s, "%s/A%s.xyz", dir, a);
-  fig_out(s, "%s/A%s-log.csv", dir, a);
-  return 0;
-}
-
-/* deposit, one shake run per amplitude, bulk measures of each */
-static int add_fig13_sim(fig_ctx *c)
-{
-  const char *amps = fig_param(&c->p13, "amplitudes");
-  char dir[600], a[64], name[96], traj[80], table[80], ens[80];
-  snprintf(dir, sizeof dir, D13, c->out);
-  if (add_deposit(c, "fig1-3", &c->p13, dir) != 0) {
-    return -1;
-  }
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    fig_list_item(amps, k, a, sizeof a);
-    snprintf(name, sizeof name, "fig1-3: bulk A = %s", a);
-    snprintf(traj, sizeof traj, "A%s", a);
-    snprintf(table, sizeof table, "bulk-A%s", a);
-    snprintf(ens, sizeof ens, "ens-A%s", a);
-    if (add_shake(c, k, dir) != 0 ||
-        add_bulk(c, name, dir, traj, table, ens, fig_param(&c->p13, "late")) != 0) {
-      return -1;
+  for (int k = 0; k < c->nall; k++) {
+    if (strlen(c->all[k].name) == len && !strncmp(c->all[k].name, name, len)) {
+      return &c->all[k];
     }
   }
-  return 0;
+  return NULL;
 }
 
-/* one plot of every amplitude's ensemble table */
-static int add_fig13_plot(fig_ctx *c, const char *kind, const char *png, const char *legend)
+/* the value of a name: a foreach or for variable, a built-in, a parameter of this sample
+ * or (SAMPLE.KEY) of another; NULL with the error set */
+static const char *lookup(fig_ctx *c, const char *name)
 {
-  const char *amps = fig_param(&c->p13, "amplitudes");
-  char dir[600], a[64], name[96], labels[256] = "";
-  snprintf(dir, sizeof dir, D13, c->out);
-  snprintf(name, sizeof name, "fig1-3: plot %s", png);
-  fig_stage *s = stage(c, name, dir, gw_cmd_plot_main, "plot");
+  for (int k = c->nvar - 1; k >= 0; k--) {
+    if (!strcmp(c->var[k], name)) {
+      return c->val[k];
+    }
+  }
+  if (!strcmp(name, "out") || !strcmp(name, "samples")) {
+    return name[0] == 'o' ? c->out : c->samples;
+  }
+  if (!strcmp(name, "quiet")) {
+    return c->quiet ? "--quiet" : "";
+  }
+  if (!strcmp(name, "i")) {
+    snprintf(c->index, sizeof c->index, "%d", c->item);
+    return c->index;
+  }
+  if (!strcmp(name, "scene") && c->scene[0]) {
+    return c->scene;
+  }
+  const char *dot = strchr(name, '.'), *key = dot ? dot + 1 : name;
+  fig_sample *s = dot ? sample_named(c, name, (size_t)(dot - name)) : c->s;
   if (!s) {
+    return bad(c, "unknown sample \"%.*s\" in ${%s}", (int)(dot - name), name, name), NULL;
+  }
+  if (c->collect) {
+    return fig_param_use(s, key) ? (bad(c, "%s", gw_error_message()), NULL)
+                                 : fig_param(s, key) ? fig_param(s, key) : "1";
+  }
+  const char *v = fig_param(s, key);
+  return v ? v : (bad(c, "unknown parameter ${%s} (not in %s/%s/params.ini)", name, c->samples,
+                      s->name), NULL);
+}
+
+/* append n bytes of src to dst (size, m used); -1 when it does not fit */
+static int put(char *dst, size_t size, size_t *m, const char *src, size_t n)
+{
+  if (*m + n >= size) {
     return -1;
   }
-  fig_arg(s, "%s", kind);
-  fig_arg(s, "--out=%s/%s", dir, png);
-  fig_arg(s, "--legend=%s", legend);
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    size_t m = strlen(labels);
-    snprintf(labels + m, sizeof labels - m, "%sA = %s", k ? "," : "",
-             fig_list_item(amps, k, a, sizeof a));
-  }
-  fig_arg(s, "--labels=%s", labels);
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    fig_list_item(amps, k, a, sizeof a);
-    fig_arg(s, "%s/ens-A%s.csv", dir, a);
-    fig_in(s, "%s/ens-A%s.csv", dir, a);
-  }
-  fig_out(s, "%s/%s", dir, png);
+  memcpy(dst + *m, src, n);
+  *m += n;
+  dst[*m] = '\0';
   return 0;
 }
 
-/* compaction-law fits of every amplitude, and Figs. 1-3 */
-static int add_fig13_results(fig_ctx *c)
+/* ${LIST:TEXT}: TEXT for each item of LIST, '*' standing for the item, joined by commas */
+static int expand_map(fig_ctx *c, const char *expr, const char *colon, char *out, size_t size)
 {
-  const char *amps = fig_param(&c->p13, "amplitudes");
-  char dir[600], a[64], name[96];
-  snprintf(dir, sizeof dir, D13, c->out);
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    fig_list_item(amps, k, a, sizeof a);
-    snprintf(name, sizeof name, "fig1-3: fit A = %s", a);
-    fig_stage *s = stage(c, name, dir, gw_cmd_analyze_main, "analyze");
-    if (!s) {
+  char name[64], item[256];
+  snprintf(name, sizeof name, "%.*s", (int)(colon - expr), expr);
+  const char *list = lookup(c, name), *text = colon + 1;
+  size_t m = 0;
+  out[0] = '\0';
+  for (int k = 0; list && k < fig_list_count(list); k++) {
+    fig_list_item(list, k, item, sizeof item);
+    if ((k && put(out, size, &m, ",", 1)) != 0) {
+      return bad(c, "${%s} is too long", expr);
+    }
+    for (const char *p = text; *p; p++) {
+      if (*p == '*' ? put(out, size, &m, item, strlen(item)) : put(out, size, &m, p, 1)) {
+        return bad(c, "${%s} is too long", expr);
+      }
+    }
+  }
+  return list ? 0 : -1;
+}
+
+/* ${A+B+...}: the sum of integers and names of integers */
+static int expand_sum(fig_ctx *c, const char *expr, char *out, size_t size)
+{
+  long long sum = 0;
+  for (const char *p = expr; *p;) {
+    char term[64];
+    size_t n = strcspn(p, "+");
+    snprintf(term, sizeof term, "%.*s", (int)n, p);
+    long long v;
+    const char *text = gw_parse_ll(term, &v) == GW_OK ? term : lookup(c, term);
+    if (!text) {
       return -1;
     }
-    fig_arg(s, "fit");
-    fig_arg(s, "--in=%s/ens-A%s.csv", dir, a);
-    fig_arg(s, "--out=%s/fit-A%s.json", dir, a);
-    fig_arg(s, "--sigma=phi_stderr");
-    fig_arg(s, "--curve=%s/fit-A%s-curve.csv", dir, a);
-    // a law that does not converge on a small or short run is a result to record
-    // (converged=false and why, checked by check_figure.py), not a reason to stop
-    fig_arg(s, "--allow-no-fit");
-    fig_in(s, "%s/ens-A%s.csv", dir, a);
-    fig_out(s, "%s/fit-A%s.json", dir, a);
+    if (gw_parse_ll(text, &v) != GW_OK) {
+      return bad(c, "${%s}: %s = \"%s\" is not an integer", expr, term, text);
+    }
+    sum += v;
+    p += n + (p[n] == '+');
   }
-  return add_fig13_plot(c, "phi", "fig1.png", "br") || add_fig13_plot(c, "height", "fig2.png", "tr") ||
-         add_fig13_plot(c, "product", "fig3.png", "br");
-}
-
-/* -------------------------------------------------------------------- fig4 */
-
-/* sim anneal of the fig4 beds: realization 0 alone (with the Fig. 5 frames) or all */
-static int add_anneal(fig_ctx *c, const char *name, const char *dir, const char *traj, int one)
-{
-  const fig_params *p = &c->p4;
-  fig_stage *s = stage(c, name, dir, gw_cmd_sim_main, "sim");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "anneal");
-  fig_arg(s, "--in=%s/bed.xyz", dir);
-  fig_arg(s, "--ramp=%s", fig_param(p, "ramp"));
-  fig_arg(s, "--step=%s", fig_param(p, "step"));
-  fig_arg(s, "--every=%s", fig_param(p, "every"));
-  if (one) {
-    fig_arg(s, "--at=%s", fig_param(p, "at"));
-  }
-  fig_arg(s, "--realizations=%s", fig_param(p, "realizations"));
-  if (one) {
-    fig_arg(s, "--realization=0");
-  }
-  fig_arg(s, "--seed=%lld", atoll(fig_param(p, "seed")) + 1);
-  fig_arg(s, "--out=%s/%s.xyz", dir, traj);
-  fig_arg(s, "--log=%s/%s-log.csv", dir, traj);
-  quiet_arg(c, s);
-  fig_in(s, "%s/bed.xyz", dir);
-  fig_out(s, "%s/%s.xyz", dir, traj);
-  fig_out(s, "%s/%s-log.csv", dir, traj);
+  snprintf(out, size, "%lld", sum);
   return 0;
 }
 
-/* plot anneal of dir/TABLE.csv into dir/PNG */
-static int add_anneal_plot(fig_ctx *c, const char *dir, const char *table, const char *png,
-                           const char *title)
+/* the text of in with every ${...} replaced, into out */
+static int subst(fig_ctx *c, const char *in, char *out, size_t size)
 {
-  char name[96];
-  snprintf(name, sizeof name, "fig4: plot %s", png);
-  fig_stage *s = stage(c, name, dir, gw_cmd_plot_main, "plot");
-  if (!s) {
-    return -1;
+  size_t m = 0;
+  out[0] = '\0';
+  for (const char *p = in; *p;) {
+    const char *start = strstr(p, "${"), *end = start ? strchr(start, '}') : NULL;
+    size_t lit = start ? (size_t)(start - p) : strlen(p);
+    if (put(out, size, &m, p, lit) != 0) {
+      return bad(c, "\"%s\" is too long", in);
+    }
+    if (!start) {
+      break;
+    }
+    if (!end) {
+      return bad(c, "\"${\" without \"}\" in \"%s\"", in);
+    }
+    char expr[256], val[2048];
+    snprintf(expr, sizeof expr, "%.*s", (int)(end - start - 2), start + 2);
+    const char *colon = strchr(expr, ':'), *v = val;
+    int rc = colon ? expand_map(c, expr, colon, val, sizeof val)
+             : strchr(expr, '+') ? expand_sum(c, expr, val, sizeof val)
+                                 : ((v = lookup(c, expr)) ? 0 : -1);
+    if (rc != 0) {
+      return -1;
+    }
+    if (put(out, size, &m, v, strlen(v)) != 0) {
+      return bad(c, "\"%s\" is too long", in);
+    }
+    p = end + 1;
   }
-  fig_arg(s, "anneal");
-  fig_arg(s, "--out=%s/%s", dir, png);
-  fig_arg(s, "--legend=tr"); /* the branches meet low on the right, at high A */
-  fig_arg(s, "--title=%s", title);
-  fig_arg(s, "%s/%s.csv", dir, table);
-  fig_in(s, "%s/%s.csv", dir, table);
-  fig_out(s, "%s/%s", dir, png);
   return 0;
 }
 
-/* the deposit and the one annealed realization Fig. 5 shows, its bulk table and curve */
-static int add_fig4_single(fig_ctx *c)
+/* split text into words at blanks outside ${...} and "..." (the quotes are dropped) */
+static int split(const fig_ctx *c, const char *text, char (*w)[WORD])
 {
-  char dir[600], title[128];
-  snprintf(dir, sizeof dir, D4, c->out);
-  snprintf(title, sizeof title, "annealed shaking, one realization (N = %s)",
-           fig_param(&c->p4, "n"));
-  return add_deposit(c, "fig4", &c->p4, dir) ||
-         add_anneal(c, "fig4: anneal (realization 0, Fig. 5 frames)", dir, "anneal", 1) ||
-         add_bulk(c, "fig4: bulk (realization 0)", dir, "anneal", "bulk", NULL, NULL) ||
-         add_anneal_plot(c, dir, "bulk", "fig4-single.png", title);
+  int n = 0;
+  for (const char *p = text;;) {
+    p += strspn(p, " \t");
+    if (!*p) {
+      return n;
+    }
+    if (n == MAX_WORDS) {
+      return bad(c, "more than %d words on a line", MAX_WORDS);
+    }
+    size_t m = 0;
+    for (int quote = 0, brace = 0; *p && (quote || brace || !strchr(" \t", *p)); p++) {
+      quote ^= *p == '"' && !brace;
+      brace = (brace || (p[0] == '$' && p[1] == '{')) && *p != '}';
+      if ((*p != '"' || brace) && m + 1 < WORD) {
+        w[n][m++] = *p;
+      }
+    }
+    w[n++][m] = '\0';
+  }
 }
 
-/* the ensemble of annealed runs and its curve with error bars */
-static int add_fig4_ensemble(fig_ctx *c)
+/* the line of key in template t, or NULL */
+static const fig_line *find_line(const fig_sample *s, const fig_tmpl *t, const char *key)
 {
-  char dir[600], title[128];
-  snprintf(dir, sizeof dir, D4, c->out);
-  if (atoll(fig_param(&c->p4, "realizations")) < 2) {
+  for (int k = t->first; k < t->first + t->n; k++) {
+    if (!strcmp(s->line[k].key, key)) {
+      return &s->line[k];
+    }
+  }
+  return NULL;
+}
+
+/* bind a variable; -1 when there are too many */
+static int bind(fig_ctx *c, const char *var, const char *list, int k)
+{
+  if (c->nvar == MAX_VARS) {
+    return bad(c, "more than %d loop variables", MAX_VARS);
+  }
+  snprintf(c->var[c->nvar], sizeof c->var[0], "%s", var);
+  fig_list_item(list, k, c->val[c->nvar++], sizeof c->val[0]);
+  return 0;
+}
+
+/* foreach = X in LIST, Y in LIST2, ...: bind item k of each; returns the count of the
+ * first list (the stage's number of instances), -1 on error */
+static int bind_foreach(fig_ctx *c, const fig_line *l, int k)
+{
+  char w[MAX_WORDS][WORD];
+  int n = split(c, l->value, w), count = -1;
+  if (n > 0 && n % 3 != 0) {
+    return bad(c, "foreach: expected NAME in LIST, NAME in LIST ...");
+  }
+  for (int j = 0; j + 2 < n; j += 3) {
+    size_t len = strlen(w[j + 2]);
+    w[j + 2][len - (w[j + 2][len - 1] == ',')] = '\0';
+    if (strcmp(w[j + 1], "in")) {
+      return bad(c, "foreach: expected NAME in LIST, NAME in LIST ...");
+    }
+    const char *list = lookup(c, w[j + 2]);
+    if (!list || bind(c, w[j], list, k) != 0) {
+      return -1;
+    }
+    count = count < 0 ? fig_list_count(list) : count;
+  }
+  return n < 0 ? -1 : count < 0 ? bad(c, "foreach: expected NAME in LIST") : count;
+}
+
+/* when = X OP Y: 1 true, 0 false, -1 on error */
+static int when(fig_ctx *c, const fig_line *l)
+{
+  char text[512], op[3] = "";
+  double a, b;
+  int used = 0;
+  if (subst(c, l->value, text, sizeof text) != 0) {
+    return -1;
+  }
+  if (sscanf(text, "%lf %2[<>=!] %lf %n", &a, op, &b, &used) != 3 || text[used]) {
+    return bad(c, "when: expected NUMBER OP NUMBER (OP one of < <= > >= == !=), not \"%s\"",
+               text);
+  }
+  static const char *const ops[] = {"<", "<=", ">", ">=", "==", "!="};
+  int truth[] = {a < b, a <= b, a > b, a >= b, a == b, a != b};
+  for (int k = 0; k < 6; k++) {
+    if (!strcmp(op, ops[k])) {
+      return truth[k];
+    }
+  }
+  return bad(c, "when: unknown comparison \"%s\"", op);
+}
+
+/* scene = SCENE TRAJECTORY: ${scene} is the scene file to render it (figure_scene.c); a
+ * stage whose scene file is not here is skipped */
+static int scene(fig_ctx *c, fig_stage *st, char (*w)[WORD], int n)
+{
+  if (n != 2) {
+    return bad(c, "scene: expected SCENE-FILE TRAJECTORY");
+  }
+  struct stat sb;
+  if (snprintf(c->scene, sizeof c->scene, "%s", w[0]) >= (int)sizeof c->scene) {
+    return bad(c, "scene: too long a path");
+  }
+  if (stat(w[0], &sb) != 0) {
+    st->skip_reason = "no scene file here (run from the repository root or give --samples DIR)";
     return 0;
   }
-  snprintf(title, sizeof title, "annealed shaking, %s realizations (N = %s)",
-           fig_param(&c->p4, "realizations"), fig_param(&c->p4, "n"));
-  return add_anneal(c, "fig4: anneal ensemble", dir, "anneal-ens", 0) ||
-         add_bulk(c, "fig4: bulk ensemble", dir, "anneal-ens", "bulk-ens", "ens", "10") ||
-         add_anneal_plot(c, dir, "ens", "fig4.png", title);
-}
-
-/* structure of realization 0: per-sphere classes (for Fig. 5) and the crystalline front */
-static int add_fig4_order(fig_ctx *c)
-{
-  char dir[600];
-  snprintf(dir, sizeof dir, D4, c->out);
-  fig_stage *s = stage(c, "fig4: order and classes", dir, gw_cmd_analyze_main, "analyze");
-  if (!s) {
-    return -1;
+  char copies[800];
+  snprintf(copies, sizeof copies, "%s/%s/scenes", c->out, c->s->name);
+  if (c->effects && fig_scene_for(w[0], w[1], copies, c->scene, sizeof c->scene) != 0) {
+    return bad(c, "%s", gw_error_message());
   }
-  fig_arg(s, "order");
-  fig_arg(s, "--in=%s/anneal.xyz", dir);
-  fig_arg(s, "--fields=%s", fig_param(&c->pf, "order_fields"));
-  fig_arg(s, "--dz=%s", fig_param(&c->pf, "order_dz"));
-  fig_arg(s, "--out=%s/order.csv", dir);
-  fig_arg(s, "--xyz-out=%s/anneal-classes.xyz", dir);
-  fig_arg(s, "--layers=%s/order-layers.csv", dir);
-  fig_arg(s, "--summary=%s/order-summary.csv", dir);
-  quiet_arg(c, s);
-  fig_in(s, "%s/anneal.xyz", dir);
-  fig_out(s, "%s/anneal-classes.xyz", dir);
-  fig_out(s, "%s/order-layers.csv", dir);
-  fig_out(s, "%s/order-summary.csv", dir);
   return 0;
 }
 
-/* layer-resolved order of realization 0 on layers cut at the minima of the centre-height
- * profile: per-sphere psi6/psi4 (fig4/anneal-psi.xyz, the Fig. 5 psi6 strip), the per-layer
- * table and the ordered front per frame (front/order-*.csv, speeds in front/order.json).
- * A stage of its own because psi6 needs physical layers: in the 1-diameter slabs of the
- * class stage a slab can hold two close-packed layers and psi6 cancels (docs/ORDER.md). */
-static int add_layer_order(fig_ctx *c)
+/* the entry point of command name; NULL with the error set */
+static int (*command(fig_ctx *c, const char *name))(int, char **)
 {
-  char d4[600], df[600];
-  snprintf(d4, sizeof d4, D4, c->out);
-  snprintf(df, sizeof df, "%s/front", c->out);
-  fig_stage *s = stage(c, "front: layer-resolved order", df, gw_cmd_analyze_main, "analyze");
-  if (!s) {
-    return -1;
+  for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
+    if (!strcmp(commands[k].name, name)) {
+      return commands[k].run;
+    }
   }
-  fig_arg(s, "order");
-  fig_arg(s, "--in=%s/anneal.xyz", d4);
-  fig_arg(s, "--fields=%s", fig_param(&c->pf, "layer_fields"));
-  fig_arg(s, "--layer-cut=%s", fig_param(&c->pf, "layer_cut"));
-  fig_arg(s, "--speed-window=%s", fig_param(&c->pf, "speed_window"));
-  fig_arg(s, "--xyz-out=%s/anneal-psi.xyz", d4);
-  fig_arg(s, "--layers=%s/order-layers.csv", df);
-  fig_arg(s, "--summary=%s/order-summary.csv", df);
-  fig_arg(s, "--json=%s/order.json", df);
-  quiet_arg(c, s);
-  fig_in(s, "%s/anneal.xyz", d4);
-  fig_out(s, "%s/anneal-psi.xyz", d4);
-  fig_out(s, "%s/order-layers.csv", df);
-  fig_out(s, "%s/order-summary.csv", df);
-  fig_out(s, "%s/order.json", df);
-  return 0;
+  bad(c, "unknown command \"%s\" (valid: sim, analyze, plot, render, info, convert)", name);
+  return NULL;
 }
 
-/* -------------------------------------------------------------------- fig5 */
-
-/* one strip: the sample's scene when it points at our trajectory, else a rewritten copy */
-static int add_strip(fig_ctx *c, const char *scene_name, const char *traj)
+/* one line of command, arg+in, in, out, scene or figures; "... for X in LIST" at the end of
+ * an arg+in, in or out line repeats it for each item */
+static int add_line(fig_ctx *c, fig_stage *st, const fig_line *l)
 {
-  char dir4[600], dir5[600], scene[700], want[800], name[96];
-  snprintf(dir4, sizeof dir4, D4, c->out);
-  snprintf(dir5, sizeof dir5, "%s/fig5", c->out);
-  snprintf(scene, sizeof scene, "%s/fig5/%s.ini", c->samples, scene_name);
-  snprintf(want, sizeof want, "%s/%s", dir4, traj);
-  snprintf(name, sizeof name, "fig5: render %s strip", scene_name);
-  struct stat sb;
-  if (stat(scene, &sb) != 0) {
-    return fig_stage_new(&c->plan, name, dir5, NULL,
-                         "no scene file here (run from the repository root or give "
-                         "--samples DIR)", "render") ? 0 : -1;
-  }
-  fig_stage *s = stage(c, name, dir5, gw_cmd_render_main, "render");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "strip");
-  if (fig_mkdirs(dir4) != 0) {
-    return -1;
-  }
-  if (!fig_scene_points_at(scene, want)) {
-    char copy[700];
-    snprintf(copy, sizeof copy, "%s/scenes", dir5);
-    if (fig_mkdirs(copy) != 0) {
+  char w[MAX_WORDS][WORD], sub[MAX_WORDS][WORD];
+  int n = split(c, l->value, w), loop = 0, items = 1;
+  const char *list = NULL;
+  if (n >= 5 && strcmp(l->key, "command") && !strcmp(w[n - 4], "for") && !strcmp(w[n - 2], "in")) {
+    if (!(list = lookup(c, w[n - 1]))) {
       return -1;
     }
-    snprintf(copy, sizeof copy, "%s/scenes/%s.ini", dir5, scene_name);
-    if (fig_scene_rewrite(scene, copy, dir4) != 0) {
+    loop = 1, items = fig_list_count(list), n -= 4;
+  }
+  int is_arg = !strcmp(l->key, "command") || !strcmp(l->key, "arg+in");
+  if (n >= 0 && is_arg && strcmp(l->key, "command") && !st->argc) {
+    return bad(c, "arg+in before the command");
+  }
+  for (int k = 0; n >= 0 && k < items; k++) {
+    if (loop && bind(c, w[n + 1], list, k) != 0) {
       return -1;
     }
-    snprintf(scene, sizeof scene, "%s", copy);
-  }
-  fig_arg(s, "--scene=%s", scene);
-  fig_arg(s, "--out=%s/%s.png", dir5, scene_name);
-  quiet_arg(c, s);
-  fig_in(s, "%s", scene);
-  fig_in(s, "%s", want);
-  fig_out(s, "%s/%s.png", dir5, scene_name);
-  return 0;
-}
-
-/* ------------------------------------------------------------------- front */
-
-/* the consolidation front of one amplitude's ensemble and the wave model against it */
-static int add_front_amp(fig_ctx *c, const char *a)
-{
-  const fig_params *p = &c->pf;
-  char d13[600], df[600], name[96];
-  snprintf(d13, sizeof d13, D13, c->out);
-  snprintf(df, sizeof df, "%s/front", c->out);
-  snprintf(name, sizeof name, "front: consolidation front A = %s", a);
-  fig_stage *s = stage(c, name, df, gw_cmd_analyze_main, "analyze");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "front");
-  fig_arg(s, "--in=%s/A%s.xyz", d13, a);
-  fig_arg(s, "--ensemble");
-  fig_arg(s, "--dz=%s", fig_param(p, "dz"));
-  fig_arg(s, "--speed-window=%s", fig_param(p, "speed_window"));
-  fig_arg(s, "--min-signif=%s", fig_param(p, "min_signif"));
-  fig_arg(s, "--out=%s/front-A%s.csv", df, a);
-  fig_arg(s, "--json=%s/front-A%s.json", df, a);
-  quiet_arg(c, s);
-  fig_in(s, "%s/A%s.xyz", d13, a);
-  fig_out(s, "%s/front-A%s.csv", df, a);
-  const char *how[] = {"measured front", "fitted speed"};
-  for (int k = 0; k < 2; k++) {
-    snprintf(name, sizeof name, "front: model A = %s, %s", a, how[k]);
-    if (!(s = stage(c, name, df, gw_cmd_analyze_main, "analyze"))) {
-      return -1;
+    for (int j = 0; j < n; j++) {
+      if (subst(c, w[j], sub[j], WORD) != 0) {
+        return -1;
+      }
+      if (!strcmp(l->key, "figures") && !sample_named(c, sub[j], strlen(sub[j]))) {
+        return bad(c, "figures: no sample \"%s\"", sub[j]);
+      }
+      int in = !strcmp(l->key, "in") || !strcmp(l->key, "arg+in");
+      if (sub[j][0] && ((is_arg && fig_stage_add(st, FIG_ARG, sub[j])) ||
+                        (in && fig_stage_add(st, FIG_IN, sub[j])) ||
+                        (!strcmp(l->key, "out") && fig_stage_add(st, FIG_OUT, sub[j])))) {
+        return bad(c, "%s", gw_error_message());
+      }
     }
-    fig_arg(s, "model");
-    fig_arg(s, "--sim=%s/ens-A%s.csv", d13, a);
-    if (k == 0) {
-      fig_arg(s, "--front=%s/front-A%s.csv", df, a);
-      // a bed that compacts without a resolvable front is a result to record ("front":
-      // null and why, checked by check_figure.py), as a fit that does not converge is
-      fig_arg(s, "--allow-no-front");
-    } else {
-      fig_arg(s, "--fit-speed");
-    }
-    fig_arg(s, "--late=%s", fig_param(&c->p13, "late"));
-    fig_arg(s, "--out=%s/model-%s-A%s.csv", df, k ? "fit" : "front", a);
-    fig_arg(s, "--json=%s/model-%s-A%s.json", df, k ? "fit" : "front", a);
-    fig_in(s, "%s/ens-A%s.csv", d13, a);
-    if (k == 0) {
-      fig_in(s, "%s/front-A%s.csv", df, a);
-    }
-    fig_out(s, "%s/model-%s-A%s.csv", df, k ? "fit" : "front", a);
-    fig_out(s, "%s/model-%s-A%s.json", df, k ? "fit" : "front", a);
+    c->nvar -= loop;
   }
-  return 0;
+  return n < 0 ? -1 : !strcmp(l->key, "scene") ? scene(c, st, sub, n) : 0;
 }
 
-/* plot xy of the same-named tables: name, png, y list, err list, labels, tables */
-static fig_stage *xy_plot(fig_ctx *c, const char *dir, const char *png, const char *y,
-                          const char *err, const char *labels)
+/* make instance item of template ti of sample si into st: 1 made, 0 not (when = false),
+ * -1 on error (set) */
+static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
 {
-  char name[96];
-  snprintf(name, sizeof name, "%s: plot %s", strstr(dir, "front") ? "front" : "fig", png);
-  fig_stage *s = stage(c, name, dir, gw_cmd_plot_main, "plot");
-  if (s) {
-    fig_arg(s, "xy");
-    fig_arg(s, "--out=%s/%s", dir, png);
-    fig_arg(s, "--x=shake");
-    fig_arg(s, "--xlabel=t (shakes)");
-    fig_arg(s, "--y=%s", y);
-    if (err) {
-      fig_arg(s, "--err=%s", err);
-    }
-    fig_arg(s, "--labels=%s", labels);
-    fig_out(s, "%s/%s", dir, png);
-  }
-  return s;
-}
-
-/* table dir/prefix<a>.csv as an argument that is also an input */
-static void table(fig_stage *s, const char *dir, const char *prefix, const char *a)
-{
-  fig_arg(s, "%s/%s%s.csv", dir, prefix, a);
-  fig_in(s, "%s/%s%s.csv", dir, prefix, a);
-}
-
-/* the ordered front against A, one curve per branch and ramp (Fig. 5's measurement) */
-static int add_front_vs_A(fig_ctx *c, const char *df)
-{
-  fig_stage *s = stage(c, "front: plot ordered-front-A.png", df, gw_cmd_plot_main, "plot");
-  if (!s) {
+  fig_sample *s = &c->all[si];
+  const fig_tmpl *t = &s->tmpl[ti];
+  memset(st, 0, sizeof *st);
+  *c = (fig_ctx){.all = c->all, .nall = c->nall, .out = c->out, .samples = c->samples,
+                 .quiet = c->quiet, .collect = c->collect, .effects = c->effects, .s = s,
+                 .t = t, .item = item};
+  st->sample = si, st->tmpl = ti, st->item = item;
+  const fig_line *fe = find_line(s, t, "foreach"), *wh = find_line(s, t, "when");
+  if (fe && (c->line = fe, bind_foreach(c, fe, item)) < 0) {
     return -1;
   }
-  fig_arg(s, "anneal");
-  fig_arg(s, "--out=%s/ordered-front-A.png", df);
-  fig_arg(s, "--y=ordered_h");
-  fig_arg(s, "--err=ordered_h_err");
-  fig_arg(s, "--ylabel=ordered front height (diameters)");
-  fig_arg(s, "--title=annealed run, realization 0: the ordered front against A");
-  fig_arg(s, "%s/order-summary.csv", df);
-  fig_in(s, "%s/order-summary.csv", df);
-  fig_out(s, "%s/ordered-front-A.png", df);
-  return 0;
-}
-
-/* the consolidation fronts of every amplitude, and the class fractions of the anneal */
-static int add_front_curves(fig_ctx *c, const char *df)
-{
-  const char *amps = fig_param(&c->p13, "amplitudes");
-  char d4[600], a[64], labels[256] = "";
-  snprintf(d4, sizeof d4, D4, c->out);
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    size_t m = strlen(labels);
-    snprintf(labels + m, sizeof labels - m, "%sA = %s", k ? "," : "",
-             fig_list_item(amps, k, a, sizeof a));
+  int ok = wh ? (c->line = wh, when(c, wh)) : 1;
+  if (ok <= 0 && (ok < 0 || !c->collect)) { /* pass 0 reads a stage even when it is off */
+    return ok;
   }
-  fig_stage *s = xy_plot(c, df, "front.png", "h", "h_err", labels);
-  if (!s) {
+  char title[256], name[400], dir[700];
+  c->line = NULL;
+  if (subst(c, t->title, title, sizeof title) != 0) {
     return -1;
   }
-  fig_arg(s, "--ylabel=consolidation front height h (diameters)");
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    table(s, df, "front-A", fig_list_item(amps, k, a, sizeof a));
-  }
-  if (!(s = xy_plot(c, df, "crystalline.png", "fcc,hcp,bcc", NULL, "fcc,hcp,bcc"))) {
-    return -1;
-  }
-  fig_arg(s, "--ylabel=fraction of spheres");
-  fig_arg(s, "--title=annealed run, realization 0: crystalline classes");
-  for (int k = 0; k < 3; k++) {
-    table(s, d4, "order-summary", "");
-  }
-  // the ordered front and the count of ordered layers under it: the count is always
-  // finite, so the figure is drawn (a flat 0) even when no frame has a front
-  if (!(s = xy_plot(c, df, "ordered-front.png", "ordered_h,ordered_layers", "ordered_h_err,",
-                    "ordered front height,ordered layers from the base"))) {
-    return -1;
-  }
-  fig_arg(s, "--ylabel=height (diameters) / layers");
-  fig_arg(s, "--title=annealed run, realization 0: the ordered front");
-  fig_arg(s, "--legend=tl");
-  for (int k = 0; k < 2; k++) {
-    table(s, df, "order-summary", "");
-  }
-  return add_front_vs_A(c, df);
-}
-
-/* the model against the simulation at amplitude a: phi (w = 0) or the product (w = 1) */
-static int add_model_plot(fig_ctx *c, const char *df, const char *a, int w)
-{
-  const char *what = w ? "product" : "phi";
-  char png[160], y[64], e[64];
-  snprintf(png, sizeof png, "model-%s-A%s.png", what, a);
-  snprintf(y, sizeof y, "%s_sim,%s,%s", what, what, what);
-  snprintf(e, sizeof e, "%s_sim_err,,", what);
-  fig_stage *s = xy_plot(c, df, png, y, e, "simulation,model (measured front),model (fitted speed)");
-  if (!s) {
-    return -1;
-  }
-  fig_arg(s, "--ylabel=%s", w ? "normalised product φZ" : "<φ> in the central zone");
-  fig_arg(s, "--title=consolidation-wave model, A = %s", a);
-  fig_arg(s, "--legend=%s", w ? "tr" : "br");
-  table(s, df, "model-front-A", a);
-  table(s, df, "model-front-A", a);
-  table(s, df, "model-fit-A", a);
-  return 0;
-}
-
-/* the front plots: consolidation fronts, crystalline classes, model against sim */
-static int add_front_plots(fig_ctx *c)
-{
-  const char *amps = fig_param(&c->p13, "amplitudes");
-  char df[600], a[64];
-  snprintf(df, sizeof df, "%s/front", c->out);
-  if (add_front_curves(c, df) != 0) {
-    return -1;
-  }
-  for (int k = 0; k < fig_list_count(amps); k++) {
-    fig_list_item(amps, k, a, sizeof a);
-    if (add_model_plot(c, df, a, 0) != 0 || add_model_plot(c, df, a, 1) != 0) {
+  snprintf(name, sizeof name, "%s: %s", s->name, title);
+  snprintf(dir, sizeof dir, "%s/%s", c->out, s->name);
+  fig_stage_name(st, name, dir);
+  for (int k = t->first; k < t->first + t->n; k++) {
+    c->line = &s->line[k];
+    if (strcmp(c->line->key, "foreach") && strcmp(c->line->key, "when") &&
+        add_line(c, st, c->line) != 0) {
       return -1;
     }
   }
+  c->line = find_line(s, t, "command");
+  if (!c->line) {
+    return bad(c, "stage [%s] has no command", t->title);
+  }
+  if (!st->argc) {
+    return bad(c, "an empty command");
+  }
+  st->run = command(c, st->argv[0]);
+  if (st->run && st->skip_reason) {
+    st->run = NULL; /* its scene file is not here */
+    return 1;
+  }
+  return st->run ? 1 : -1;
+}
+
+/* the number of instances of template ti of sample si (its foreach count, or 1) */
+static int instances(fig_ctx *c, int si, int ti)
+{
+  fig_sample *s = &c->all[si];
+  const fig_line *fe = find_line(s, &s->tmpl[ti], "foreach");
+  c->s = s, c->t = &s->tmpl[ti], c->line = fe, c->nvar = 0;
+  return fe ? bind_foreach(c, fe, 0) : 1;
+}
+
+/* the stage of plan that writes path, or NULL */
+static fig_stage *producer(const fig_plan *all, const char *path)
+{
+  for (int k = 0; k < all->n; k++) {
+    for (int j = 0; j < all->st[k]->nout; j++) {
+      if (!strcmp(all->st[k]->out[j], path)) {
+        return all->st[k];
+      }
+    }
+  }
+  return NULL;
+}
+
+/* the error for stage st (at its header) */
+static int bad_stage(fig_ctx *c, const fig_stage *st, const char *what, const char *name)
+{
+  c->s = &c->all[st->sample], c->t = &c->s->tmpl[st->tmpl], c->line = NULL;
+  return bad(c, "stage \"%s\" %s \"%s\"", st->name, what, name);
+}
+
+/* every stage of every sample into all (pass 0 when c->collect, else pass 1) */
+static int make_all(fig_ctx *c, fig_plan *all)
+{
+  for (int si = 0; si < c->nall; si++) {
+    for (int ti = 0; ti < c->all[si].ntmpl; ti++) {
+      int n = instances(c, si, ti);
+      if (n < 0) {
+        return -1;
+      }
+      for (int item = 0; item < n && (item == 0 || !c->collect); item++) {
+        fig_stage *st = all->n < FIG_MAX_STAGES ? calloc(1, sizeof *st) : NULL;
+        int rc = st ? make_stage(c, si, ti, item, st) : (gw_error(GW_ERR_NOMEM, "too many "
+                                                           "stages (at most %d)", FIG_MAX_STAGES), -1);
+        for (int k = 0; rc > 0 && k < all->n; k++) {
+          if (!strcmp(all->st[k]->name, st->name)) {
+            rc = bad_stage(c, st, "has the name of an earlier stage:", st->name);
+          }
+        }
+        for (int j = 0; rc > 0 && j < st->nout; j++) {
+          rc = producer(all, st->out[j]) ? bad_stage(c, st, "writes a file an earlier stage "
+                                                            "writes:", st->out[j]) : 1;
+        }
+        if (rc <= 0 || c->collect) {
+          free(st);
+        } else {
+          all->st[all->n++] = st;
+        }
+        if (rc < 0) {
+          return -1;
+        }
+      }
+    }
+  }
   return 0;
 }
 
-/* ---------------------------------------------------------------- pipelines */
-
-/* the stages of figure name; -1 on an unknown name (usage) or a build error (runtime) */
-static int build(fig_ctx *c, const char *name)
+/* 1 when st belongs to figure name: it is its sample's, or it names it in figures = */
+static int member(fig_ctx *c, const fig_stage *st, const char *name)
 {
-  int all = !strcmp(name, "all");
-  int rc = 0;
-  if (all || !strcmp(name, "fig1-3")) {
-    rc = rc || add_fig13_sim(c) || add_fig13_results(c);
+  const fig_sample *s = &c->all[st->sample];
+  const fig_line *l = find_line(s, &s->tmpl[st->tmpl], "figures");
+  if (!l) {
+    return !strcmp(name, "all") || !strcmp(name, s->name);
   }
-  if (all || !strcmp(name, "fig4")) {
-    rc = rc || add_fig4_single(c) || add_fig4_ensemble(c);
-  }
-  if (all || !strcmp(name, "fig5")) {
-    if (!all) {
-      rc = rc || add_fig4_single(c);
-    }
-    rc = rc || add_fig4_order(c) || add_layer_order(c) || add_strip(c, "height", "anneal.xyz") ||
-         add_strip(c, "class", "anneal-classes.xyz") || add_strip(c, "psi6", "anneal-psi.xyz");
-  }
-  if (all || !strcmp(name, "front")) {
-    if (!all) {
-      rc = rc || add_fig13_sim(c) || add_fig4_single(c) || add_fig4_order(c) ||
-           add_layer_order(c);
-    }
-    const char *amps = fig_param(&c->p13, "amplitudes");
-    char a[64];
-    for (int k = 0; !rc && k < fig_list_count(amps); k++) {
-      rc = add_front_amp(c, fig_list_item(amps, k, a, sizeof a));
-    }
-    rc = rc || add_front_plots(c);
-  }
-  return rc;
-}
-
-static int known(const char *name)
-{
-  static const char *const names[] = {"fig1-3", "fig4", "fig5", "front", "all"};
-  for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
-    if (!strcmp(name, names[k])) {
+  char w[MAX_WORDS][WORD];
+  int n = split(c, l->value, w);
+  for (int k = 0; k < n; k++) {
+    if (!strcmp(w[k], name) || !strcmp(name, "all")) {
       return 1;
     }
   }
   return 0;
 }
 
+/* append st to plan after the stages that write its inputs */
+static int pick(fig_ctx *c, const fig_plan *all, fig_plan *plan, fig_stage *st)
+{
+  if (st->mark == 1) {
+    return bad_stage(c, st, "reads, through the stages before it, a file it writes:",
+                     st->out[0]);
+  }
+  if (st->mark == 0) {
+    st->mark = 1;
+    for (int k = 0; k < st->nin; k++) {
+      fig_stage *p = producer(all, st->in[k]);
+      if (p && pick(c, all, plan, p) != 0) {
+        return -1;
+      }
+    }
+    st->mark = 2;
+    plan->st[plan->n++] = st;
+  }
+  return 0;
+}
+
+/* the stages of figure name in order, made again with their side effects (pass 2) */
+static int pick_figure(fig_ctx *c, const fig_plan *all, fig_plan *plan, const char *name)
+{
+  for (int k = 0; k < all->n; k++) {
+    if (member(c, all->st[k], name) && pick(c, all, plan, all->st[k]) != 0) {
+      return -1;
+    }
+  }
+  c->effects = 1;
+  for (int k = 0; k < plan->n; k++) {
+    fig_stage *st = plan->st[k];
+    if (make_stage(c, st->sample, st->tmpl, st->item, st) < 0) {
+      return -1;
+    }
+  }
+  return 0;
+}
+
 /* print where the figures are */
-static void report(const fig_ctx *c)
+static void report(const fig_plan *plan)
 {
   fprintf(stderr, "granwave figure: outputs:\n");
-  for (int k = 0; k < c->plan.n; k++) {
-    const fig_stage *s = c->plan.st[k];
+  for (int k = 0; k < plan->n; k++) {
+    const fig_stage *s = plan->st[k];
     for (int j = 0; j < s->nout; j++) {
       const char *dot = strrchr(s->out[j], '.');
       if (dot && !strcmp(dot, ".png") && s->run) {
@@ -658,47 +586,97 @@ static void report(const fig_ctx *c)
   }
 }
 
+/* the figure names for messages: "fig1-3, fig4, ..., all" */
+static void names(const fig_ctx *c, char *buf, size_t size)
+{
+  size_t m = 0;
+  for (int k = 0; k < c->nall && m < size; k++) {
+    m += (size_t)snprintf(buf + m, size - m, "%s, ", c->all[k].name);
+  }
+  snprintf(buf + (m < size ? m : 0), size - (m < size ? m : 0), "all");
+}
+
+/* the header line: what runs, from which parameters, where */
+static void header(const fig_ctx *c, const char *name, int small)
+{
+  fprintf(stderr, "granwave figure: %s%s, parameters from", name, small ? " (small)" : "");
+  for (int k = 0, first = 1; k < c->nall; k++) {
+    if (c->all[k].params.n) {
+      fprintf(stderr, "%s %s", first ? "" : ",", c->all[k].params.source);
+      first = 0;
+    }
+  }
+  fprintf(stderr, "; outputs in %s/\n", c->out);
+}
+
+/* load, make and pick; returns an exit status (-1: go on and run plan) */
+static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, int small)
+{
+  char valid[400];
+  if ((c->nall = fig_samples_load(c->all, FIG_MAX_SAMPLES, c->samples)) < 0) {
+    return GW_EXIT_RUNTIME;
+  }
+  names(c, valid, sizeof valid);
+  if (strcmp(name, "all") && !sample_named(c, name, strlen(name))) {
+    return gw_cli_usage_error(&cmd, "unknown figure \"%s\" (valid: %s)", name, valid);
+  }
+  c->collect = 1;
+  if (make_all(c, all) != 0) {
+    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    return GW_EXIT_RUNTIME;
+  }
+  for (int k = 0; k < c->nall; k++) {
+    int rc = fig_params_load(&c->all[k], c->samples, small);
+    if (rc != 0) {
+      return rc;
+    }
+  }
+  c->collect = 0;
+  if (!c->quiet) {
+    header(c, name, small);
+  }
+  if (make_all(c, all) != 0 || pick_figure(c, all, plan, name) != 0) {
+    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    return GW_EXIT_RUNTIME;
+  }
+  return -1;
+}
+
 int gw_cmd_figure_main(int argc, char **argv)
 {
   gw_opt opts[] = {{"out", 'o', "DIR", "out", "output root: figures go to DIR/NAME/", NULL},
-                   {"samples", 0, "DIR", "samples", "folder of the samples' params.ini", NULL},
+                   {"samples", 0, "DIR", "samples", "folder of the samples' stages.ini and params.ini", NULL},
                    {"small", 0, NULL, NULL, "the CI sizes (N of a few hundred, fewer shakes)", NULL},
                    {"force", 0, NULL, NULL, "run every stage even when it is up to date", NULL},
-                   {"quiet", 'q', NULL, NULL, "no progress lines (stages run with --quiet)", NULL},
+                   {"quiet", 'q', NULL, NULL, "no progress lines (${quiet} is --quiet)", NULL},
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
   if (rc >= 0) {
     return rc;
   }
-  if (npos != 1 || !known(pos[0])) {
-    return gw_cli_usage_error(&cmd, npos == 1 ? "unknown figure \"%s\" (valid: fig1-3, fig4, "
-                                                "fig5, front, all)"
-                                              : "%sgive one figure NAME",
-                              npos == 1 ? pos[0] : "");
+  if (npos != 1) {
+    return gw_cli_usage_error(&cmd, "give one figure NAME");
   }
   fig_ctx c = {.out = gw_cli_str(opts, "out"), .samples = gw_cli_str(opts, "samples"),
-               .small = gw_cli_flag(opts, "small"), .quiet = gw_cli_flag(opts, "quiet")};
-  c.plan.quiet = c.quiet;
-  c.plan.force = gw_cli_flag(opts, "force");
-  if ((rc = fig_params_load(&c.p13, c.samples, "fig1-3", c.small)) ||
-      (rc = fig_params_load(&c.p4, c.samples, "fig4", c.small)) ||
-      (rc = fig_params_load(&c.pf, c.samples, "front", c.small))) {
-    return rc;
-  }
-  if (!c.quiet) {
-    fprintf(stderr, "granwave figure: %s%s, parameters from %s, %s, %s; outputs in %s/\n",
-            pos[0], c.small ? " (small)" : "", c.p13.source, c.p4.source, c.pf.source, c.out);
-  }
-  if (build(&c, pos[0]) != 0) {
-    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
-    fig_plan_free(&c.plan);
+               .quiet = gw_cli_flag(opts, "quiet"),
+               .all = calloc(FIG_MAX_SAMPLES, sizeof(fig_sample))};
+  fig_plan all = {0}, plan = {.quiet = c.quiet, .force = gw_cli_flag(opts, "force")};
+  if (!c.all) {
+    fprintf(stderr, "granwave figure: out of memory\n");
     return GW_EXIT_RUNTIME;
   }
-  rc = fig_plan_run(&c.plan);
-  if (rc == GW_EXIT_OK && !c.quiet) {
-    report(&c);
+  rc = prepare(&c, &all, &plan, pos[0], gw_cli_flag(opts, "small"));
+  if (rc < 0) {
+    rc = fig_plan_run(&plan);
+    if (rc == GW_EXIT_OK && !c.quiet) {
+      report(&plan);
+    }
   }
-  fig_plan_free(&c.plan);
+  for (int k = 0; k < all.n; k++) {
+    free(all.st[k]);
+  }
+  fig_samples_free(c.all, c.nall);
+  free(c.all);
   return rc;
 }

@@ -1,19 +1,24 @@
 /* cli/figure.h -- the pieces of `granwave figure` (not a public header).
  *
- * A figure is a list of stages.  Each stage is one existing subcommand called in process
- * with a built argv (sim, analyze, plot, render), together with the files it reads and the
- * files it writes.  The runner (figure_run.c) skips a stage whose stamp file records the
- * same argv and the same size and mtime of every input, and whose outputs all exist;
- * otherwise it deletes the stamp, runs the stage and writes a new stamp on success.
- * The samples and their parameters are in cmd_figure.c and figure_params.c, the Fig. 5
- * scene files in figure_scene.c.
+ * A figure is data: samples/NAME/stages.ini lists its stages, each one granwave command
+ * (sim, analyze, plot, render, ...) with ${param} substitutions from params.ini, the
+ * files it reads and the files it writes (format: samples/README.md).  figure_params.c
+ * reads both files (the copies built into granwave when samples/ is not at hand),
+ * cmd_figure.c turns the stage templates into stages and picks a figure's, and the one
+ * runner (figure_run.c) skips a stage whose stamp file records the same argv and the
+ * same size and mtime of every input, and whose outputs all exist; otherwise it deletes
+ * the stamp, runs the stage and writes a new stamp on success.  figure_scene.c points the
+ * Fig. 5 scene files at this run's trajectories.
  */
 #ifndef GW_FIGURE_H
 #define GW_FIGURE_H
 
 #include <stddef.h>
 
-enum { FIG_MAX_ARGS = 64, FIG_MAX_FILES = 8, FIG_MAX_STAGES = 48, FIG_TEXT = 8192 };
+enum { FIG_MAX_ARGS = 64, FIG_MAX_FILES = 16, FIG_MAX_STAGES = 160, FIG_TEXT = 8192 };
+
+/* What a string added to a stage is. */
+typedef enum fig_what { FIG_ARG, FIG_IN, FIG_OUT } fig_what;
 
 /* One stage: a subcommand call and the files it reads and writes. */
 typedef struct fig_stage {
@@ -28,64 +33,99 @@ typedef struct fig_stage {
   char *out[FIG_MAX_FILES];       /* files written (all must exist to skip) */
   char text[FIG_TEXT];            /* storage for the strings above */
   size_t used;
+  int sample, tmpl, item;         /* the template it was made from (cmd_figure.c) */
+  int mark;                       /* picking: 0 new, 1 visiting, 2 picked */
 } fig_stage;
 
 /* A pipeline: the stages in order and how to run them. */
 typedef struct fig_plan {
   int n;
   fig_stage *st[FIG_MAX_STAGES];
-  int quiet;  /* no progress lines of our own; --quiet passed to stages that take it */
+  int quiet;  /* no progress lines of our own */
   int force;  /* run every stage even when its stamp matches */
 } fig_plan;
 
-/* Start a stage in plan: name, the directory of its stamp, the entry point (NULL to skip
- * with reason) and argv[0].  Returns NULL (error set) when out of room. */
-fig_stage *fig_stage_new(fig_plan *plan, const char *name, const char *dir,
-                         int (*run)(int, char **), const char *reason, const char *cmd);
+/* Append s (copied) to the stage's arguments, inputs or outputs; -1 when full (error set). */
+int fig_stage_add(fig_stage *s, fig_what what, const char *str);
 
-/* Append one argument, printf style. */
-void fig_arg(fig_stage *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-
-/* Append an input / output file path, printf style (not an argument). */
-void fig_in(fig_stage *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-void fig_out(fig_stage *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Name the stage and put its stamp in dir/.stamps/. */
+void fig_stage_name(fig_stage *s, const char *name, const char *dir);
 
 /* Run the plan in order; prints progress.  Returns an exit status (0, 1 or 2). */
 int fig_plan_run(fig_plan *plan);
 
-/* Free the stages. */
-void fig_plan_free(fig_plan *plan);
-
 /* mkdir -p; 0 on success (error set otherwise). */
 int fig_mkdirs(const char *path);
 
-/* 1 when the scene's input = file (relative to the scene's folder) is the file want. */
-int fig_scene_points_at(const char *scene, const char *want);
+/* The scene file to render for trajectory traj: scene itself when its input = line points
+ * at traj, else a copy in copydir (written when its text changed) that does.  use gets
+ * the path; -1 on error (set). */
+int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use,
+                  size_t size);
 
-/* Write scene to copy with every input = line pointing at the same file name in dir,
- * unless copy already holds that text (so its mtime, and the render stamp, stay). */
-int fig_scene_rewrite(const char *scene, const char *copy, const char *dir);
+/* ------------------------------------------------------------------ samples */
 
-/* ------------------------------------------------------------------ parameters */
+/* The samples' files built into granwave (figure_builtin.c, made from samples/ by
+ * cli/embed_samples.cmake): "fig4/stages.ini" and its text; ends with {NULL, NULL}. */
+typedef struct fig_builtin {
+  const char *path, *text;
+} fig_builtin;
+extern const fig_builtin fig_builtins[];
 
-/* The parameters of one sample: key = value strings, embedded defaults overridden by
- * the sample's params.ini ([full] or [small] section). */
-enum { FIG_MAX_PARAMS = 24 };
+/* The parameters of one sample: the keys its stages use, with values from the built-in
+ * params.ini and then the sample's own ([full] or [small] section). */
+enum { FIG_MAX_PARAMS = 48 };
 typedef struct fig_params {
-  const char *sample;
   int n;
-  const char *key[FIG_MAX_PARAMS];
+  char key[FIG_MAX_PARAMS][48];
   char val[FIG_MAX_PARAMS][256];
-  char source[700]; /* the file read, or "built-in defaults (no FILE)" */
+  int set[FIG_MAX_PARAMS];
+  char source[1024]; /* the file read, or "built-in defaults (no FILE)" */
 } fig_params;
 
-/* Fill p with sample's defaults (small: the --small set), then read
- * SAMPLES/SAMPLE/params.ini if it exists.  Returns 0, or an exit status after an error
- * message naming file:line (unknown key or section, a line inih cannot parse). */
-int fig_params_load(fig_params *p, const char *samples, const char *sample, int small);
+/* One line of a stages file: key = value, where it was. */
+typedef struct fig_line {
+  int line;
+  char key[12];
+  char *value;
+} fig_line;
 
-/* The value of key (it must be one of the sample's keys). */
-const char *fig_param(const fig_params *p, const char *key);
+/* One [section] of a stages file: the template of one stage (or one per foreach item). */
+typedef struct fig_tmpl {
+  char title[96];
+  int line, first, n; /* header line; its lines are line[first .. first+n-1] */
+} fig_tmpl;
+
+enum { FIG_MAX_SAMPLES = 16, FIG_MAX_TMPL = 64, FIG_MAX_LINES = 512 };
+
+/* One sample: a folder of samples/ with a stages.ini. */
+typedef struct fig_sample {
+  char name[64];
+  char file[600]; /* the stages file, as named in messages */
+  int ntmpl, nline;
+  fig_tmpl tmpl[FIG_MAX_TMPL];
+  fig_line line[FIG_MAX_LINES];
+  fig_params params;
+} fig_sample;
+
+/* Every sample: the built-in ones (SAMPLES/NAME/stages.ini replacing the built-in copy
+ * when it exists) in their order, then any other SAMPLES/NAME/stages.ini by name.
+ * Returns the count, or -1 after an error message naming file:line. */
+int fig_samples_load(fig_sample *all, int max, const char *samples);
+
+/* Record that a stage uses parameter key of sample s (a key its params.ini may set). */
+int fig_param_use(fig_sample *s, const char *key);
+
+/* Read s's params (built-in copy, then SAMPLES/NAME/params.ini; [small] when small) into
+ * the keys recorded.  Returns 0, or an exit status after a message naming file:line
+ * (a key no stage uses, a section other than [full] and [small], a bad line). */
+int fig_params_load(fig_sample *s, const char *samples, int small);
+
+/* The value of key, or NULL when unset. */
+const char *fig_param(const fig_sample *s, const char *key);
+
+/* Free the values of the samples' lines. */
+void fig_samples_free(fig_sample *all, int n);
 
 /* Item k (0-based) of a comma list into buf; the last item repeats. */
 const char *fig_list_item(const char *list, int k, char *buf, size_t size);

@@ -1,13 +1,17 @@
-/* cli/figure_params.c -- the parameters of each sample: embedded defaults, and the
- * sample's params.ini (read with libinih) on top of them.
+/* cli/figure_params.c -- the samples' data files, read with libinih: stages.ini (the
+ * stage templates, kept as key = value lines with their line numbers) and params.ini.
  *
  * params.ini has two sections, [full] (the paper's sizes) and [small] (the CI sizes,
- * chosen by --small); only the chosen one is applied.  Every key must be one of the
- * sample's keys below; anything else is an error naming file and line.  The embedded
- * defaults are the same values as the committed params.ini files, so a figure runs the
- * same pipeline from anywhere, with or without samples/ at hand.
+ * chosen by --small); only the chosen one is applied.  Its keys are the parameters the
+ * stages use (any other key is an error naming file and line, so a typo never passes in
+ * silence).  Both files are built into granwave from samples/ (figure_builtin.c), so a
+ * figure runs the same pipeline from anywhere; a file under --samples DIR replaces the
+ * built-in stages.ini, and overrides the built-in params.ini key by key.
  */
+#define _DEFAULT_SOURCE /* scandir, alphasort */
+#include <dirent.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -16,130 +20,312 @@
 #include "cli.h"
 #include "figure.h"
 
-/* one key of a sample: full and small defaults */
-typedef struct fig_default {
-  const char *sample, *key, *full, *small;
-} fig_default;
+/* a line reader for inih over a file or a string that knows the line number */
+typedef struct reader {
+  FILE *fp;
+  const char *str;
+  int line, header, too_long, cont;
+} reader;
 
-#define FIG5_AT "0.3,0.6,0.9,0.8,0.5,0.2,0.15,0.45,0.75"
+static char *read_line(char *buf, int num, void *stream)
+{
+  reader *r = stream;
+  if (r->fp && !fgets(buf, num, r->fp)) {
+    return NULL;
+  }
+  if (!r->fp) {
+    if (!*r->str) {
+      return NULL;
+    }
+    size_t n = strcspn(r->str, "\n") + (r->str[strcspn(r->str, "\n")] == '\n');
+    n = n < (size_t)num - 1 ? n : (size_t)num - 1;
+    memcpy(buf, r->str, n);
+    buf[n] = '\0';
+    r->str += n;
+  }
+  r->line += !r->cont; /* a piece of an over-long line is not a new line */
+  size_t len = strlen(buf);
+  r->cont = len > 0 && buf[len - 1] != '\n' && len == (size_t)num - 1;
+  if (r->cont && !r->too_long) {
+    r->too_long = r->line;
+  }
+  if (buf[strspn(buf, " \t")] == '[') {
+    r->header = r->line;
+  }
+  return buf;
+}
 
-static const fig_default defaults[] = {
-    {"fig1-3", "n", "1300", "325"},
-    {"fig1-3", "box", "10x10", "5x5"},
-    {"fig1-3", "realizations", "8", "8"},
-    {"fig1-3", "seed", "13", "13"},
-    {"fig1-3", "amplitudes", "0.05,0.5", "0.05,0.5"},
-    {"fig1-3", "shakes", "1200,300", "400,120"},
-    {"fig1-3", "every", "4,1", "4,1"},
-    {"fig1-3", "late", "50", "25"},
-    {"fig4", "n", "1300", "325"},
-    {"fig4", "box", "10x10", "5x5"},
-    {"fig4", "seed", "4", "4"},
-    {"fig4", "ramp", "0.05,1.0,0.05,1.0", "0.05,1.0,0.05,1.0"},
-    {"fig4", "step", "0.002", "0.01"},
-    {"fig4", "every", "5", "1"},
-    {"fig4", "at", FIG5_AT, FIG5_AT},
-    {"fig4", "realizations", "8", "8"},
-    {"front", "dz", "0.5", "0.5"},
-    {"front", "speed_window", "50", "20"},
-    {"front", "min_signif", "5", "3"}, /* small beds and ensembles: weaker steps */
-    {"front", "order_fields", "q6,class", "q6,class"},
-    {"front", "order_dz", "1", "1"},
-    {"front", "layer_fields", "psi6,psi4", "psi6,psi4"},
-    {"front", "layer_cut", "auto", "auto"},
-};
+/* parse path (or text when not NULL) with handler; user's first member is the reader.
+ * Returns inih's result (0, a line number, -1 when the file cannot be opened). */
+static int parse(const char *path, const char *text, ini_handler handler, reader *r)
+{
+  r->str = text;
+  r->fp = text ? NULL : fopen(path, "r");
+  if (!text && !r->fp) {
+    return -1;
+  }
+  int rc = ini_parse_stream(read_line, r, handler, r);
+  if (r->fp) {
+    fclose(r->fp);
+  }
+  return r->too_long ? r->too_long : rc;
+}
 
-/* what the INI handler needs */
-typedef struct parse_ctx {
-  fig_params *p;
-  const char *want; /* "full" or "small" */
-  char err[256];
-} parse_ctx;
+/* the built-in copy of NAME/FILE, or NULL */
+static const char *builtin(const char *name, const char *file)
+{
+  char path[160];
+  snprintf(path, sizeof path, "%s/%s", name, file);
+  for (const fig_builtin *b = fig_builtins; b->path; b++) {
+    if (!strcmp(b->path, path)) {
+      return b->text;
+    }
+  }
+  return NULL;
+}
 
-/* set key of p; -1 when p has no such key */
-static int set_key(fig_params *p, const char *key, const char *value)
+static int exists(const char *path)
+{
+  struct stat sb;
+  return stat(path, &sb) == 0;
+}
+
+/* ------------------------------------------------------------------ stages.ini */
+
+/* what the stages handler needs (the reader first: the handler gets it as user) */
+typedef struct stage_ctx {
+  reader r;
+  fig_sample *s;
+  char err[300];
+} stage_ctx;
+
+static const char *const stage_keys[] = {"command", "arg+in", "in",     "out",
+                                         "foreach", "when",   "figures", "scene"};
+
+static int on_stage_key(void *user, const char *section, const char *name, const char *value)
+{
+  stage_ctx *c = user;
+  fig_sample *s = c->s;
+  size_t k = 0;
+  while (k < sizeof stage_keys / sizeof stage_keys[0] && strcmp(stage_keys[k], name)) {
+    k++;
+  }
+  if (!*section) {
+    snprintf(c->err, sizeof c->err, "\"%s\" outside a [stage] section", name);
+    return 0;
+  }
+  if (k == sizeof stage_keys / sizeof stage_keys[0]) {
+    snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid: command, arg+in, in, out, "
+             "foreach, when, figures, scene)", name);
+    return 0;
+  }
+  fig_tmpl *t = s->ntmpl ? &s->tmpl[s->ntmpl - 1] : NULL;
+  if (!t || t->line != c->r.header) { /* the first key of a new section */
+    if (s->ntmpl == FIG_MAX_TMPL) {
+      snprintf(c->err, sizeof c->err, "more than %d stages", FIG_MAX_TMPL);
+      return 0;
+    }
+    t = &s->tmpl[s->ntmpl++];
+    snprintf(t->title, sizeof t->title, "%s", section);
+    t->line = c->r.header;
+    t->first = s->nline;
+    t->n = 0;
+  }
+  for (int j = t->first; k >= 4 && k != 6 && j < s->nline; j++) {
+    if (!strcmp(s->line[j].key, name)) {
+      snprintf(c->err, sizeof c->err, "\"%s\" given twice in [%s]", name, section);
+      return 0;
+    }
+  }
+  fig_line *l = s->nline < FIG_MAX_LINES ? &s->line[s->nline] : NULL;
+  if (!l || !(l->value = strdup(value))) {
+    snprintf(c->err, sizeof c->err, "more than %d lines", FIG_MAX_LINES);
+    return 0;
+  }
+  l->line = c->r.line;
+  snprintf(l->key, sizeof l->key, "%s", name);
+  s->nline++;
+  t->n++;
+  return 1;
+}
+
+/* read sample name's stages from path (or the built-in text); -1 after a message */
+static int load_stages(fig_sample *s, const char *name, const char *path, const char *text)
+{
+  memset(s, 0, sizeof *s);
+  snprintf(s->name, sizeof s->name, "%s", name);
+  snprintf(s->file, sizeof s->file, "%s%s", text ? "built-in " : "", path);
+  stage_ctx c = {.s = s};
+  int line = parse(path, text, on_stage_key, &c.r);
+  if (line != 0) {
+    gw_error_at(GW_ERR_FORMAT, s->file, line < 0 ? 0 : line, "%s",
+                line < 0               ? "cannot open"
+                : line == c.r.too_long ? "line too long"
+                : c.err[0]             ? c.err
+                                       : "not an INI line (key = value or [stage])");
+    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    return -1;
+  }
+  return 0;
+}
+
+/* 1 when all[0..n-1] has a sample called name */
+static int have(const fig_sample *all, int n, const char *name)
+{
+  for (int k = 0; k < n; k++) {
+    if (!strcmp(all[k].name, name)) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* the folders of samples other than the built-in ones that hold a stages.ini, by name */
+static int load_others(fig_sample *all, int n, int max, const char *samples)
+{
+  struct dirent **list;
+  int m = scandir(samples, &list, NULL, alphasort);
+  for (int k = 0; k < m; k++) {
+    char path[700];
+    const char *name = list[k]->d_name;
+    snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
+    if (n >= 0 && name[0] != '.' && !have(all, n, name) && exists(path)) {
+      if (n == max || strlen(name) >= sizeof all[0].name) {
+        fprintf(stderr, "granwave figure: %s: too many samples or too long a name\n", path);
+        n = -1;
+      } else if (load_stages(&all[n], name, path, NULL) != 0) {
+        n = -1;
+      } else {
+        n++;
+      }
+    }
+    free(list[k]);
+  }
+  if (m >= 0) {
+    free(list);
+  }
+  return n;
+}
+
+int fig_samples_load(fig_sample *all, int max, const char *samples)
+{
+  int n = 0;
+  for (const fig_builtin *b = fig_builtins; b->path; b++) {
+    const char *slash = strchr(b->path, '/');
+    if (!strcmp(slash, "/stages.ini") && n < max) {
+      char name[64], path[700];
+      snprintf(name, sizeof name, "%.*s", (int)(slash - b->path), b->path);
+      snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
+      if (load_stages(&all[n++], name, path, exists(path) ? NULL : b->text) != 0) {
+        return -1;
+      }
+    }
+  }
+  return load_others(all, n, max, samples);
+}
+
+void fig_samples_free(fig_sample *all, int n)
+{
+  for (int k = 0; k < n; k++) {
+    for (int j = 0; j < all[k].nline; j++) {
+      free(all[k].line[j].value);
+    }
+  }
+}
+
+/* ------------------------------------------------------------------ params.ini */
+
+static int find_key(const fig_params *p, const char *key)
 {
   for (int k = 0; k < p->n; k++) {
     if (!strcmp(p->key[k], key)) {
-      snprintf(p->val[k], sizeof p->val[k], "%s", value);
-      return 0;
+      return k;
     }
   }
   return -1;
 }
 
-/* the keys of p as a comma list, for error messages */
-static void key_list(const fig_params *p, char *buf, size_t size)
+int fig_param_use(fig_sample *s, const char *key)
 {
-  size_t m = 0;
-  buf[0] = '\0';
-  for (int k = 0; k < p->n && m < size; k++) {
-    m += (size_t)snprintf(buf + m, size - m, "%s%s", k ? ", " : "", p->key[k]);
+  fig_params *p = &s->params;
+  if (find_key(p, key) >= 0) {
+    return 0;
   }
+  if (p->n == FIG_MAX_PARAMS || strlen(key) >= sizeof p->key[0]) {
+    gw_error(GW_ERR_ARG, "too many parameters or too long a name: \"%s\"", key);
+    return -1;
+  }
+  snprintf(p->key[p->n++], sizeof p->key[0], "%s", key);
+  return 0;
 }
 
-static int on_entry(void *user, const char *section, const char *name, const char *value)
+const char *fig_param(const fig_sample *s, const char *key)
 {
-  parse_ctx *c = user;
-  if (strcmp(section, "full") && strcmp(section, "small")) {
+  int k = find_key(&s->params, key);
+  return k >= 0 && s->params.set[k] ? s->params.val[k] : NULL;
+}
+
+/* what the params handler needs (the reader first) */
+typedef struct param_ctx {
+  reader r;
+  fig_params *p;
+  const char *want; /* "full" or "small" */
+  int check;        /* the sample's own file: every key must be one the stages use */
+  char err[300];
+} param_ctx;
+
+static int on_param(void *user, const char *section, const char *name, const char *value)
+{
+  param_ctx *c = user;
+  int k = find_key(c->p, name);
+  if (c->check && strcmp(section, "full") && strcmp(section, "small")) {
     snprintf(c->err, sizeof c->err, "unknown section [%s] (valid: [full], [small])", section);
     return 0;
   }
-  if (strcmp(section, c->want)) {
-    char keys[200];
-    fig_params probe = *c->p;
-    key_list(&probe, keys, sizeof keys);
-    if (set_key(&probe, name, value) != 0) {
-      snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid: %s)", name, keys);
-      return 0;
+  if (c->check && k < 0) {
+    size_t m = (size_t)snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid:", name);
+    for (int j = 0; j < c->p->n && m < sizeof c->err; j++) {
+      m += (size_t)snprintf(c->err + m, sizeof c->err - m, "%s %s", j ? "," : "", c->p->key[j]);
     }
-    return 1;
-  }
-  if (set_key(c->p, name, value) != 0) {
-    char keys[200];
-    key_list(c->p, keys, sizeof keys);
-    snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid: %s)", name, keys);
+    if (m < sizeof c->err) {
+      snprintf(c->err + m, sizeof c->err - m, ")");
+    }
     return 0;
+  }
+  if (k >= 0 && !strcmp(section, c->want)) {
+    snprintf(c->p->val[k], sizeof c->p->val[k], "%s", value);
+    c->p->set[k] = 1;
   }
   return 1;
 }
 
-int fig_params_load(fig_params *p, const char *samples, const char *sample, int small)
+int fig_params_load(fig_sample *s, const char *samples, int small)
 {
-  memset(p, 0, sizeof *p);
-  p->sample = sample;
-  for (size_t k = 0; k < sizeof defaults / sizeof defaults[0]; k++) {
-    if (!strcmp(defaults[k].sample, sample) && p->n < FIG_MAX_PARAMS) {
-      p->key[p->n] = defaults[k].key;
-      snprintf(p->val[p->n++], sizeof p->val[0], "%s", small ? defaults[k].small : defaults[k].full);
-    }
+  fig_params *p = &s->params;
+  param_ctx c = {.p = p, .want = small ? "small" : "full"};
+  const char *text = builtin(s->name, "params.ini");
+  if (text && parse(NULL, text, on_param, &c.r) != 0) {
+    fprintf(stderr, "granwave figure: built-in %s/params.ini: cannot parse\n", s->name);
+    return GW_EXIT_RUNTIME;
   }
-  char path[512];
-  snprintf(path, sizeof path, "%s/%s/params.ini", samples, sample);
-  struct stat sb;
-  if (stat(path, &sb) != 0) {
+  char path[700];
+  snprintf(path, sizeof path, "%s/%s/params.ini", samples, s->name);
+  if (!exists(path)) {
     snprintf(p->source, sizeof p->source, "built-in defaults (no %s)", path);
     return 0;
   }
-  parse_ctx c = {p, small ? "small" : "full", ""};
-  int line = ini_parse(path, on_entry, &c);
+  c = (param_ctx){.p = p, .want = c.want, .check = 1};
+  int line = parse(path, NULL, on_param, &c.r);
   if (line != 0) {
     fprintf(stderr, "granwave figure: %s:%d: %s\n", path, line < 0 ? 0 : line,
-            line < 0 ? "cannot open" : (c.err[0] ? c.err : "not an INI line (key = value)"));
+            line < 0               ? "cannot open"
+            : line == c.r.too_long ? "line too long"
+            : c.err[0]             ? c.err
+                                   : "not an INI line (key = value)");
     return GW_EXIT_USAGE;
   }
   snprintf(p->source, sizeof p->source, "%s [%s]", path, c.want);
   return 0;
-}
-
-const char *fig_param(const fig_params *p, const char *key)
-{
-  for (int k = 0; k < p->n; k++) {
-    if (!strcmp(p->key[k], key)) {
-      return p->val[k];
-    }
-  }
-  return "";
 }
 
 const char *fig_list_item(const char *list, int k, char *buf, size_t size)

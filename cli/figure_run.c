@@ -9,7 +9,6 @@
  * outputs of earlier stages, re-running one invalidates everything downstream by mtime.
  */
 #include <errno.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,31 +18,27 @@
 #include "cli.h"
 #include "figure.h"
 
-/* copy printf-style text into the stage's storage; NULL when it is full */
-static char *stage_vstr(fig_stage *s, const char *fmt, va_list ap)
+int fig_stage_add(fig_stage *s, fig_what what, const char *str)
 {
-  size_t room = sizeof s->text - s->used;
-  char *p = s->text + s->used;
-  int len = vsnprintf(p, room, fmt, ap);
-  if (len < 0 || (size_t)len >= room) {
-    return NULL;
+  char **list = what == FIG_ARG ? s->argv : what == FIG_IN ? s->in : s->out;
+  int *n = what == FIG_ARG ? &s->argc : what == FIG_IN ? &s->nin : &s->nout;
+  int max = what == FIG_ARG ? FIG_MAX_ARGS : FIG_MAX_FILES;
+  size_t len = strlen(str) + 1;
+  if (*n == max || len > sizeof s->text - s->used) {
+    gw_error(GW_ERR_ARG, "too many %s (at most %d) or too much text",
+             what == FIG_ARG ? "arguments" : "files", max);
+    return -1;
   }
-  s->used += (size_t)len + 1;
-  return p;
+  list[(*n)++] = memcpy(s->text + s->used, str, len);
+  if (what == FIG_ARG) {
+    s->argv[s->argc] = NULL;
+  }
+  s->used += len;
+  return 0;
 }
 
-fig_stage *fig_stage_new(fig_plan *plan, const char *name, const char *dir,
-                         int (*run)(int, char **), const char *reason, const char *cmd)
+void fig_stage_name(fig_stage *s, const char *name, const char *dir)
 {
-  if (plan->n == FIG_MAX_STAGES) {
-    gw_error(GW_ERR_ARG, "more than %d stages in one figure", FIG_MAX_STAGES);
-    return NULL;
-  }
-  fig_stage *s = calloc(1, sizeof *s);
-  if (!s) {
-    gw_error(GW_ERR_NOMEM, "out of memory for a stage");
-    return NULL;
-  }
   snprintf(s->name, sizeof s->name, "%s", name);
   char slug[96];
   size_t k = 0;
@@ -52,60 +47,6 @@ fig_stage *fig_stage_new(fig_plan *plan, const char *name, const char *dir,
   }
   slug[k] = '\0';
   snprintf(s->stamp, sizeof s->stamp, "%s/.stamps/%s.stamp", dir, slug);
-  s->run = run;
-  s->skip_reason = reason;
-  fig_arg(s, "%s", cmd);
-  plan->st[plan->n++] = s;
-  return s;
-}
-
-void fig_arg(fig_stage *s, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  char *p = s->argc < FIG_MAX_ARGS ? stage_vstr(s, fmt, ap) : NULL;
-  va_end(ap);
-  if (p) {
-    s->argv[s->argc++] = p;
-    s->argv[s->argc] = NULL;
-  } else {
-    s->argc = FIG_MAX_ARGS + 1; /* reported by fig_plan_run */
-  }
-}
-
-/* shared body of fig_in and fig_out */
-static void add_file(fig_stage *s, char **list, int *n, const char *fmt, va_list ap)
-{
-  char *p = *n < FIG_MAX_FILES ? stage_vstr(s, fmt, ap) : NULL;
-  if (p) {
-    list[(*n)++] = p;
-  } else {
-    s->argc = FIG_MAX_ARGS + 1;
-  }
-}
-
-void fig_in(fig_stage *s, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  add_file(s, s->in, &s->nin, fmt, ap);
-  va_end(ap);
-}
-
-void fig_out(fig_stage *s, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  add_file(s, s->out, &s->nout, fmt, ap);
-  va_end(ap);
-}
-
-void fig_plan_free(fig_plan *plan)
-{
-  for (int k = 0; k < plan->n; k++) {
-    free(plan->st[k]);
-  }
-  plan->n = 0;
 }
 
 int fig_mkdirs(const char *path)
@@ -243,10 +184,6 @@ static int make_out_dirs(const fig_stage *s)
 static int run_stage(const fig_plan *plan, fig_stage *s, int k)
 {
   char text[FIG_TEXT + 1024];
-  if (s->argc > FIG_MAX_ARGS) {
-    gw_error(GW_ERR_ARG, "stage \"%s\": too many arguments or files", s->name);
-    return fail();
-  }
   if (!s->run) {
     fprintf(stderr, "granwave figure: [%d/%d] %s: skipped: %s\n", k + 1, plan->n, s->name,
             s->skip_reason ? s->skip_reason : "not available");

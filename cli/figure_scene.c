@@ -1,6 +1,6 @@
-/* cli/figure_scene.c -- the Fig. 5 scene files of `granwave figure`: does a sample's scene
- * point at the trajectory this run makes, and if not, a copy of it that does (only its
- * input = lines differ). */
+/* cli/figure_scene.c -- the Fig. 5 scene files of `granwave figure` (a stage's scene =
+ * key): does a sample's scene point at the trajectory this run makes, and if not, a copy
+ * of it that does (only its input = lines differ). */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <limits.h>
 #include <stdio.h>
@@ -39,7 +39,7 @@ static int resolve(const char *path, char *out, size_t size)
 }
 
 /* 1 when the scene's input (relative to the scene's folder) is the file want */
-int fig_scene_points_at(const char *scene, const char *want)
+static int points_at(const char *scene, const char *want)
 {
   scene_input si = {""};
   if (ini_parse(scene, on_scene, &si) != 0 || !si.input[0]) {
@@ -89,7 +89,7 @@ static char *scene_text(const char *scene, const char *absdir)
 
 /* write the rewritten scene to copy unless it already holds that text (keeps its mtime,
  * so the render stage stays up to date) */
-int fig_scene_rewrite(const char *scene, const char *copy, const char *dir)
+static int rewrite(const char *scene, const char *copy, const char *dir)
 {
   char absdir[PATH_MAX];
   if (!realpath(dir, absdir)) {
@@ -116,4 +116,24 @@ int fig_scene_rewrite(const char *scene, const char *copy, const char *dir)
   }
   free(text);
   return rc;
+}
+
+int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use,
+                  size_t size)
+{
+  char dir[PATH_MAX];
+  const char *slash = strrchr(traj, '/');
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - traj) : 1, slash ? traj : ".");
+  if (fig_mkdirs(dir) != 0) { /* so that the trajectory's folder resolves */
+    return -1;
+  }
+  if (points_at(scene, traj)) {
+    snprintf(use, size, "%s", scene);
+    return 0;
+  }
+  const char *base = strrchr(scene, '/') ? strrchr(scene, '/') + 1 : scene;
+  if (fig_mkdirs(copydir) != 0 || snprintf(use, size, "%s/%s", copydir, base) >= (int)size) {
+    return -1;
+  }
+  return rewrite(scene, use, dir);
 }
