@@ -64,7 +64,7 @@ static const struct {
                 {"plot", gw_cmd_plot_main},       {"render", gw_cmd_render_main},
                 {"info", gw_cmd_info_main},       {"convert", gw_cmd_convert_main}};
 
-enum { MAX_VARS = 8, MAX_WORDS = 32, WORD = 768 };
+enum { MAX_VARS = 16, MAX_WORDS = 32, WORD = 768 };
 
 /* where the templates are made into stages */
 typedef struct fig_ctx {
@@ -77,9 +77,8 @@ typedef struct fig_ctx {
   fig_sample *s;        /* the sample and line being made, for messages */
   const fig_tmpl *t;
   const fig_line *line;
-  int nvar, item;
-  char var[MAX_VARS][32], val[MAX_VARS][256];
-  char index[16], scene[800];
+  int nvar; /* the variables: out, samples, quiet, i, foreach's and for's, scene */
+  char var[MAX_VARS][32], val[MAX_VARS][800];
 } fig_ctx;
 
 /* set the error "FILE:LINE: message" for the current line (or stage header); -1 */
@@ -105,27 +104,32 @@ static fig_sample *sample_named(const fig_ctx *c, const char *name, size_t len)
   return NULL;
 }
 
-/* the value of a name: a foreach or for variable, a built-in, a parameter of this sample
- * or (SAMPLE.KEY) of another; NULL with the error set */
+/* set variable var (the latest one of a name wins); -1 when there are too many */
+static int set_var(fig_ctx *c, const char *var, const char *val)
+{
+  if (c->nvar == MAX_VARS || strlen(val) >= sizeof c->val[0]) {
+    return bad(c, "more than %d variables, or too long a value for ${%s}", MAX_VARS, var);
+  }
+  snprintf(c->var[c->nvar], sizeof c->var[0], "%s", var);
+  snprintf(c->val[c->nvar++], sizeof c->val[0], "%s", val);
+  return 0;
+}
+
+/* bind var to item k of list */
+static int bind(fig_ctx *c, const char *var, const char *list, int k)
+{
+  char item[256];
+  return set_var(c, var, fig_list_item(list, k, item, sizeof item));
+}
+
+/* the value of a name: a variable, a parameter of this sample or (SAMPLE.KEY) of
+ * another; NULL with the error set */
 static const char *lookup(fig_ctx *c, const char *name)
 {
   for (int k = c->nvar - 1; k >= 0; k--) {
     if (!strcmp(c->var[k], name)) {
       return c->val[k];
     }
-  }
-  if (!strcmp(name, "out") || !strcmp(name, "samples")) {
-    return name[0] == 'o' ? c->out : c->samples;
-  }
-  if (!strcmp(name, "quiet")) {
-    return c->quiet ? "--quiet" : "";
-  }
-  if (!strcmp(name, "i")) {
-    snprintf(c->index, sizeof c->index, "%d", c->item);
-    return c->index;
-  }
-  if (!strcmp(name, "scene") && c->scene[0]) {
-    return c->scene;
   }
   const char *dot = strchr(name, '.'), *key = dot ? dot + 1 : name;
   fig_sample *s = dot ? sample_named(c, name, (size_t)(dot - name)) : c->s;
@@ -267,17 +271,6 @@ static const fig_line *find_line(const fig_sample *s, const fig_tmpl *t, const c
   return NULL;
 }
 
-/* bind a variable; -1 when there are too many */
-static int bind(fig_ctx *c, const char *var, const char *list, int k)
-{
-  if (c->nvar == MAX_VARS) {
-    return bad(c, "more than %d loop variables", MAX_VARS);
-  }
-  snprintf(c->var[c->nvar], sizeof c->var[0], "%s", var);
-  fig_list_item(list, k, c->val[c->nvar++], sizeof c->val[0]);
-  return 0;
-}
-
 /* foreach = X in LIST, Y in LIST2, ...: bind item k of each; returns the count of the
  * first list (the stage's number of instances), -1 on error */
 static int bind_foreach(fig_ctx *c, const fig_line *l, int k)
@@ -333,19 +326,16 @@ static int scene(fig_ctx *c, fig_stage *st, char (*w)[WORD], int n)
     return bad(c, "scene: expected SCENE-FILE TRAJECTORY");
   }
   struct stat sb;
-  if (snprintf(c->scene, sizeof c->scene, "%s", w[0]) >= (int)sizeof c->scene) {
-    return bad(c, "scene: too long a path");
-  }
+  char copies[800], use[WORD];
+  memcpy(use, w[0], WORD);
   if (stat(w[0], &sb) != 0) {
     st->skip_reason = "no scene file here (run from the repository root or give --samples DIR)";
-    return 0;
   }
-  char copies[800];
   snprintf(copies, sizeof copies, "%s/%s/scenes", c->out, c->s->name);
-  if (c->effects && fig_scene_for(w[0], w[1], copies, c->scene, sizeof c->scene) != 0) {
+  if (c->effects && !st->skip_reason && fig_scene_for(w[0], w[1], copies, use, sizeof use)) {
     return bad(c, "%s", gw_error_message());
   }
-  return 0;
+  return set_var(c, "scene", use);
 }
 
 /* the entry point of command name; NULL with the error set */
@@ -400,6 +390,16 @@ static int add_line(fig_ctx *c, fig_stage *st, const fig_line *l)
   return n < 0 ? -1 : !strcmp(l->key, "scene") ? scene(c, st, sub, n) : 0;
 }
 
+/* start making (an instance of) template t: the built-in variables, index item */
+static int start(fig_ctx *c, fig_sample *s, const fig_tmpl *t, int item)
+{
+  char i[16];
+  snprintf(i, sizeof i, "%d", item);
+  c->s = s, c->t = t, c->line = NULL, c->nvar = 0;
+  return set_var(c, "out", c->out) || set_var(c, "samples", c->samples) ||
+         set_var(c, "quiet", c->quiet ? "--quiet" : "") || set_var(c, "i", i);
+}
+
 /* make instance item of template ti of sample si into st: 1 made, 0 not (when = false),
  * -1 on error (set) */
 static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
@@ -407,12 +407,9 @@ static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
   fig_sample *s = &c->all[si];
   const fig_tmpl *t = &s->tmpl[ti];
   memset(st, 0, sizeof *st);
-  *c = (fig_ctx){.all = c->all, .nall = c->nall, .out = c->out, .samples = c->samples,
-                 .quiet = c->quiet, .collect = c->collect, .effects = c->effects, .s = s,
-                 .t = t, .item = item};
   st->sample = si, st->tmpl = ti, st->item = item;
   const fig_line *fe = find_line(s, t, "foreach"), *wh = find_line(s, t, "when");
-  if (fe && (c->line = fe, bind_foreach(c, fe, item)) < 0) {
+  if (start(c, s, t, item) != 0 || (fe && (c->line = fe, bind_foreach(c, fe, item)) < 0)) {
     return -1;
   }
   int ok = wh ? (c->line = wh, when(c, wh)) : 1;
@@ -454,7 +451,10 @@ static int instances(fig_ctx *c, int si, int ti)
 {
   fig_sample *s = &c->all[si];
   const fig_line *fe = find_line(s, &s->tmpl[ti], "foreach");
-  c->s = s, c->t = &s->tmpl[ti], c->line = fe, c->nvar = 0;
+  if (start(c, s, &s->tmpl[ti], 0) != 0) {
+    return -1;
+  }
+  c->line = fe;
   return fe ? bind_foreach(c, fe, 0) : 1;
 }
 
@@ -478,36 +478,44 @@ static int bad_stage(fig_ctx *c, const fig_stage *st, const char *what, const ch
   return bad(c, "stage \"%s\" %s \"%s\"", st->name, what, name);
 }
 
-/* every stage of every sample into all (pass 0 when c->collect, else pass 1) */
+/* make instance item of template ti of sample si and keep it in all; -1 on error */
+static int keep_stage(fig_ctx *c, fig_plan *all, int si, int ti, int item)
+{
+  fig_stage *st = all->n < FIG_MAX_STAGES ? calloc(1, sizeof *st) : NULL;
+  if (!st) {
+    gw_error(GW_ERR_NOMEM, "more than %d stages, or out of memory", FIG_MAX_STAGES);
+    return -1;
+  }
+  int rc = make_stage(c, si, ti, item, st);
+  for (int k = 0; rc > 0 && k < all->n; k++) { /* they would share a stamp */
+    rc = strcmp(all->st[k]->name, st->name) ? 1 : bad_stage(c, st, "has the name of", "an "
+                                                             "earlier stage");
+  }
+  for (int j = 0; rc > 0 && j < st->nout; j++) {
+    rc = !producer(all, st->out[j]) ? 1 : bad_stage(c, st, "writes a file an earlier stage "
+                                                           "writes:", st->out[j]);
+  }
+  if (rc > 0 && !c->collect) {
+    all->st[all->n++] = st;
+    return 0;
+  }
+  free(st);
+  return rc < 0 ? -1 : 0;
+}
+
+/* every stage of every sample into all (pass 1), or only read (pass 0, c->collect) */
 static int make_all(fig_ctx *c, fig_plan *all)
 {
   for (int si = 0; si < c->nall; si++) {
     for (int ti = 0; ti < c->all[si].ntmpl; ti++) {
       int n = instances(c, si, ti);
-      if (n < 0) {
-        return -1;
-      }
       for (int item = 0; item < n && (item == 0 || !c->collect); item++) {
-        fig_stage *st = all->n < FIG_MAX_STAGES ? calloc(1, sizeof *st) : NULL;
-        int rc = st ? make_stage(c, si, ti, item, st) : (gw_error(GW_ERR_NOMEM, "too many "
-                                                           "stages (at most %d)", FIG_MAX_STAGES), -1);
-        for (int k = 0; rc > 0 && k < all->n; k++) {
-          if (!strcmp(all->st[k]->name, st->name)) {
-            rc = bad_stage(c, st, "has the name of an earlier stage:", st->name);
-          }
-        }
-        for (int j = 0; rc > 0 && j < st->nout; j++) {
-          rc = producer(all, st->out[j]) ? bad_stage(c, st, "writes a file an earlier stage "
-                                                            "writes:", st->out[j]) : 1;
-        }
-        if (rc <= 0 || c->collect) {
-          free(st);
-        } else {
-          all->st[all->n++] = st;
-        }
-        if (rc < 0) {
+        if (keep_stage(c, all, si, ti, item) != 0) {
           return -1;
         }
+      }
+      if (n < 0) {
+        return -1;
       }
     }
   }
@@ -632,12 +640,12 @@ static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, 
     }
   }
   c->collect = 0;
-  if (!c->quiet) {
-    header(c, name, small);
-  }
   if (make_all(c, all) != 0 || pick_figure(c, all, plan, name) != 0) {
     fprintf(stderr, "granwave figure: %s\n", gw_error_message());
     return GW_EXIT_RUNTIME;
+  }
+  if (!c->quiet) {
+    header(c, name, small);
   }
   return -1;
 }

@@ -24,7 +24,7 @@
 typedef struct reader {
   FILE *fp;
   const char *str;
-  int line, header, too_long, cont;
+  int line, header, too_long, cont, max;
 } reader;
 
 static char *read_line(char *buf, int num, void *stream)
@@ -43,6 +43,7 @@ static char *read_line(char *buf, int num, void *stream)
     buf[n] = '\0';
     r->str += n;
   }
+  r->max = num - 2; /* and a newline */
   r->line += !r->cont; /* a piece of an over-long line is not a new line */
   size_t len = strlen(buf);
   r->cont = len > 0 && buf[len - 1] != '\n' && len == (size_t)num - 1;
@@ -157,12 +158,14 @@ static int load_stages(fig_sample *s, const char *name, const char *path, const 
   snprintf(s->file, sizeof s->file, "%s%s", text ? "built-in " : "", path);
   stage_ctx c = {.s = s};
   int line = parse(path, text, on_stage_key, &c.r);
+  if (c.r.too_long && line == c.r.too_long) {
+    snprintf(c.err, sizeof c.err, "line too long (at most %d characters)", c.r.max);
+  }
   if (line != 0) {
     gw_error_at(GW_ERR_FORMAT, s->file, line < 0 ? 0 : line, "%s",
-                line < 0               ? "cannot open"
-                : line == c.r.too_long ? "line too long"
-                : c.err[0]             ? c.err
-                                       : "not an INI line (key = value or [stage])");
+                line < 0   ? "cannot open"
+                : c.err[0] ? c.err
+                           : "not an INI line (key = value or [stage])");
     fprintf(stderr, "granwave figure: %s\n", gw_error_message());
     return -1;
   }
@@ -316,12 +319,14 @@ int fig_params_load(fig_sample *s, const char *samples, int small)
   }
   c = (param_ctx){.p = p, .want = c.want, .check = 1};
   int line = parse(path, NULL, on_param, &c.r);
+  if (c.r.too_long && line == c.r.too_long) {
+    snprintf(c.err, sizeof c.err, "line too long (at most %d characters)", c.r.max);
+  }
   if (line != 0) {
     fprintf(stderr, "granwave figure: %s:%d: %s\n", path, line < 0 ? 0 : line,
-            line < 0               ? "cannot open"
-            : line == c.r.too_long ? "line too long"
-            : c.err[0]             ? c.err
-                                   : "not an INI line (key = value)");
+            line < 0   ? "cannot open"
+            : c.err[0] ? c.err
+                       : "not an INI line (key = value)");
     return GW_EXIT_USAGE;
   }
   snprintf(p->source, sizeof p->source, "%s [%s]", path, c.want);

@@ -119,6 +119,10 @@ set_tests_properties(cli_hardening PROPERTIES TIMEOUT 300
 add_test(NAME ase_reads_our_xyz
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_test.sh $<TARGET_FILE:granwave>
          ${GW_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ase/ase_check.py ${GW_TEST_DATA})
+# the stages.ini format: malformed files, a synthetic sample end to end with its stamps
+add_test(NAME figure_stages
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/figure/stages_test.sh $<TARGET_FILE:granwave>
+                 ${CMAKE_SOURCE_DIR})
 # every sample end to end at the CI size (granwave figure all --small)
 add_test(NAME figure_e2e
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/figure/figure_test.sh $<TARGET_FILE:granwave>
