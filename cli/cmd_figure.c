@@ -3,14 +3,14 @@
  * A figure is the data in samples/NAME/stages.ini: one [section] per stage, a granwave
  * command (sim, analyze, plot, render, ...) called in process, with ${param} substitutions
  * from params.ini, the files it reads and the files it writes (the format is in
- * samples/README.md).  This file turns those templates into stages in three passes:
- * (0) note which parameters the stages use, so that params.ini can reject any other key;
- * (1) make every stage of every sample, which checks every file:line at once; (2) pick
- * the stages of figure NAME -- its own (or those naming it in figures =), and, before each
- * one, the stages that write its inputs -- and make them again, now writing the scene
- * copies they need.  Samples share stages through OUT/ (front reads the fig1-3 ensembles
- * and the fig4 anneal); the runner in figure_run.c skips every stage whose stamp shows the
- * same command and unchanged inputs.
+ * samples/README.md).  This file turns those templates into stages in two passes:
+ * (1) make every stage of every sample, which checks every file:line at once and marks
+ * the parameters used (a key of params.ini that no stage uses is an error, not a silent
+ * typo); (2) pick the stages of figure NAME -- its own (or those naming it in figures =)
+ * and, before each one, the stages that write its inputs -- and make them again, now
+ * writing the scene copies they need.  Samples share stages through OUT/ (front reads
+ * the fig1-3 ensembles and the fig4 anneal); the runner in figure_run.c skips every stage
+ * whose stamp shows the same command and unchanged inputs.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -42,7 +42,7 @@ static const gw_cmd_info cmd = {
     "          front per frame in order-summary.csv and order.json, ordered-front.png),\n"
     "          and the consolidation-wave model against the simulation\n"
     "  all     every one of the above\n"
-    "or any other folder of SAMPLES with a stages.ini.  Each figure's stages are\n"
+    "or another folder of SAMPLES with a stages.ini.  Each figure's stages are\n"
     "SAMPLES/NAME/stages.ini (built into granwave when that file is absent; the format\n"
     "is in samples/README.md); a figure also runs the stages that write its inputs.\n"
     "Outputs go to DIR/NAME/ (fig5 also uses DIR/fig4/ and DIR/front/).  A stage whose\n"
@@ -72,7 +72,6 @@ typedef struct fig_ctx {
   int nall;
   const char *out, *samples;
   int quiet;
-  int collect; /* pass 0: record the parameters used; unknown ones read as "1" */
   int effects; /* pass 2: write the scene copies */
   fig_sample *s;        /* the sample and line being made, for messages */
   const fig_tmpl *t;
@@ -135,10 +134,6 @@ static const char *lookup(fig_ctx *c, const char *name)
   fig_sample *s = dot ? sample_named(c, name, (size_t)(dot - name)) : c->s;
   if (!s) {
     return bad(c, "unknown sample \"%.*s\" in ${%s}", (int)(dot - name), name, name), NULL;
-  }
-  if (c->collect) {
-    return fig_param_use(s, key) ? (bad(c, "%s", gw_error_message()), NULL)
-                                 : fig_param(s, key) ? fig_param(s, key) : "1";
   }
   const char *v = fig_param(s, key);
   return v ? v : (bad(c, "unknown parameter ${%s} (not in %s/%s/params.ini)", name, c->samples,
@@ -400,8 +395,8 @@ static int start(fig_ctx *c, fig_sample *s, const fig_tmpl *t, int item)
          set_var(c, "quiet", c->quiet ? "--quiet" : "") || set_var(c, "i", i);
 }
 
-/* make instance item of template ti of sample si into st: 1 made, 0 not (when = false),
- * -1 on error (set) */
+/* make instance item of template ti of sample si into st: 1 made, 0 made but off
+ * (when = false), -1 on error (set) */
 static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
 {
   fig_sample *s = &c->all[si];
@@ -413,8 +408,8 @@ static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
     return -1;
   }
   int ok = wh ? (c->line = wh, when(c, wh)) : 1;
-  if (ok <= 0 && (ok < 0 || !c->collect)) { /* pass 0 reads a stage even when it is off */
-    return ok;
+  if (ok < 0) {
+    return -1;
   }
   char title[256], name[400], dir[700];
   c->line = NULL;
@@ -439,11 +434,11 @@ static int make_stage(fig_ctx *c, int si, int ti, int item, fig_stage *st)
     return bad(c, "an empty command");
   }
   st->run = command(c, st->argv[0]);
-  if (st->run && st->skip_reason) {
-    st->run = NULL; /* its scene file is not here */
-    return 1;
+  if (!st->run) {
+    return -1;
   }
-  return st->run ? 1 : -1;
+  st->run = st->skip_reason ? NULL : st->run; /* its scene file is not here */
+  return ok; /* a stage whose when = is false is made all the same: it uses parameters */
 }
 
 /* the number of instances of template ti of sample si (its foreach count, or 1) */
@@ -495,7 +490,7 @@ static int keep_stage(fig_ctx *c, fig_plan *all, int si, int ti, int item)
     rc = !producer(all, st->out[j]) ? 1 : bad_stage(c, st, "writes a file an earlier stage "
                                                            "writes:", st->out[j]);
   }
-  if (rc > 0 && !c->collect) {
+  if (rc > 0) {
     all->st[all->n++] = st;
     return 0;
   }
@@ -503,13 +498,13 @@ static int keep_stage(fig_ctx *c, fig_plan *all, int si, int ti, int item)
   return rc < 0 ? -1 : 0;
 }
 
-/* every stage of every sample into all (pass 1), or only read (pass 0, c->collect) */
+/* every stage of every sample into all */
 static int make_all(fig_ctx *c, fig_plan *all)
 {
   for (int si = 0; si < c->nall; si++) {
     for (int ti = 0; ti < c->all[si].ntmpl; ti++) {
       int n = instances(c, si, ti);
-      for (int item = 0; item < n && (item == 0 || !c->collect); item++) {
+      for (int item = 0; item < n; item++) {
         if (keep_stage(c, all, si, ti, item) != 0) {
           return -1;
         }
@@ -621,17 +616,12 @@ static void header(const fig_ctx *c, const char *name, int small)
 static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, int small)
 {
   char valid[400];
-  if ((c->nall = fig_samples_load(c->all, FIG_MAX_SAMPLES, c->samples)) < 0) {
+  if ((c->nall = fig_samples_load(c->all, FIG_MAX_SAMPLES, c->samples, name)) < 0) {
     return GW_EXIT_RUNTIME;
   }
   names(c, valid, sizeof valid);
   if (strcmp(name, "all") && !sample_named(c, name, strlen(name))) {
     return gw_cli_usage_error(&cmd, "unknown figure \"%s\" (valid: %s)", name, valid);
-  }
-  c->collect = 1;
-  if (make_all(c, all) != 0) {
-    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
-    return GW_EXIT_RUNTIME;
   }
   for (int k = 0; k < c->nall; k++) {
     int rc = fig_params_load(&c->all[k], c->samples, small);
@@ -639,8 +629,17 @@ static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, 
       return rc;
     }
   }
-  c->collect = 0;
-  if (make_all(c, all) != 0 || pick_figure(c, all, plan, name) != 0) {
+  if (make_all(c, all) != 0) {
+    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    return GW_EXIT_RUNTIME;
+  }
+  for (int k = 0; k < c->nall; k++) {
+    int rc = fig_params_unused(&c->all[k]);
+    if (rc != 0) {
+      return rc;
+    }
+  }
+  if (pick_figure(c, all, plan, name) != 0) {
     fprintf(stderr, "granwave figure: %s\n", gw_error_message());
     return GW_EXIT_RUNTIME;
   }

@@ -72,15 +72,18 @@ typedef struct fig_builtin {
 } fig_builtin;
 extern const fig_builtin fig_builtins[];
 
-/* The parameters of one sample: the keys its stages use, with values from the built-in
- * params.ini and then the sample's own ([full] or [small] section). */
+/* The parameters of one sample: the built-in params.ini, then the sample's own on top
+ * ([full] or [small] section). */
 enum { FIG_MAX_PARAMS = 48 };
 typedef struct fig_params {
   int n;
   char key[FIG_MAX_PARAMS][48];
   char val[FIG_MAX_PARAMS][256];
-  int set[FIG_MAX_PARAMS];
-  char source[1024]; /* the file read, or "built-in defaults (no FILE)" */
+  int set[FIG_MAX_PARAMS];  /* a value in the chosen section */
+  int line[FIG_MAX_PARAMS]; /* its line in the sample's own file (0: built in only) */
+  int used[FIG_MAX_PARAMS]; /* read by a stage */
+  char file[700];           /* SAMPLES/NAME/params.ini */
+  char source[1024];        /* the file read, or "built-in defaults (no FILE)" */
 } fig_params;
 
 /* One line of a stages file: key = value, where it was. */
@@ -108,21 +111,22 @@ typedef struct fig_sample {
   fig_params params;
 } fig_sample;
 
-/* Every sample: the built-in ones (SAMPLES/NAME/stages.ini replacing the built-in copy
- * when it exists) in their order, then any other SAMPLES/NAME/stages.ini by name.
+/* The samples: the built-in ones in their order (SAMPLES/NAME/stages.ini replacing the
+ * built-in copy when it exists), and SAMPLES/name/stages.ini when name is another.
  * Returns the count, or -1 after an error message naming file:line. */
-int fig_samples_load(fig_sample *all, int max, const char *samples);
+int fig_samples_load(fig_sample *all, int max, const char *samples, const char *name);
 
-/* Record that a stage uses parameter key of sample s (a key its params.ini may set). */
-int fig_param_use(fig_sample *s, const char *key);
-
-/* Read s's params (built-in copy, then SAMPLES/NAME/params.ini; [small] when small) into
- * the keys recorded.  Returns 0, or an exit status after a message naming file:line
- * (a key no stage uses, a section other than [full] and [small], a bad line). */
+/* Read s's params (built-in copy, then SAMPLES/NAME/params.ini; [small] when small).
+ * Returns 0, or an exit status after a message naming file:line (a section other than
+ * [full] and [small], a bad line). */
 int fig_params_load(fig_sample *s, const char *samples, int small);
 
-/* The value of key, or NULL when unset. */
-const char *fig_param(const fig_sample *s, const char *key);
+/* The value of key (now marked used), or NULL when it has none. */
+const char *fig_param(fig_sample *s, const char *key);
+
+/* 0, or an exit status after "FILE:LINE: unknown key" for a key of the sample's own
+ * params.ini that no stage used. */
+int fig_params_unused(const fig_sample *s);
 
 /* Free the values of the samples' lines. */
 void fig_samples_free(fig_sample *all, int n);

@@ -2,14 +2,12 @@
  * stage templates, kept as key = value lines with their line numbers) and params.ini.
  *
  * params.ini has two sections, [full] (the paper's sizes) and [small] (the CI sizes,
- * chosen by --small); only the chosen one is applied.  Its keys are the parameters the
- * stages use (any other key is an error naming file and line, so a typo never passes in
- * silence).  Both files are built into granwave from samples/ (figure_builtin.c), so a
+ * chosen by --small); only the chosen one is applied.  Every key of the sample's own file
+ * must be used by some stage (checked once every stage is made: an unused key is an error
+ * naming file and line, so a typo never passes in silence).  Both files are built into granwave from samples/ (figure_builtin.c), so a
  * figure runs the same pipeline from anywhere; a file under --samples DIR replaces the
  * built-in stages.ini, and overrides the built-in params.ini key by key.
  */
-#define _DEFAULT_SOURCE /* scandir, alphasort */
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -172,59 +170,27 @@ static int load_stages(fig_sample *s, const char *name, const char *path, const 
   return 0;
 }
 
-/* 1 when all[0..n-1] has a sample called name */
-static int have(const fig_sample *all, int n, const char *name)
+int fig_samples_load(fig_sample *all, int max, const char *samples, const char *name)
 {
-  for (int k = 0; k < n; k++) {
-    if (!strcmp(all[k].name, name)) {
-      return 1;
-    }
-  }
-  return 0;
-}
-
-/* the folders of samples other than the built-in ones that hold a stages.ini, by name */
-static int load_others(fig_sample *all, int n, int max, const char *samples)
-{
-  struct dirent **list;
-  int m = scandir(samples, &list, NULL, alphasort);
-  for (int k = 0; k < m; k++) {
-    char path[700];
-    const char *name = list[k]->d_name;
-    snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
-    if (n >= 0 && name[0] != '.' && !have(all, n, name) && exists(path)) {
-      if (n == max || strlen(name) >= sizeof all[0].name) {
-        fprintf(stderr, "granwave figure: %s: too many samples or too long a name\n", path);
-        n = -1;
-      } else if (load_stages(&all[n], name, path, NULL) != 0) {
-        n = -1;
-      } else {
-        n++;
-      }
-    }
-    free(list[k]);
-  }
-  if (m >= 0) {
-    free(list);
-  }
-  return n;
-}
-
-int fig_samples_load(fig_sample *all, int max, const char *samples)
-{
-  int n = 0;
+  int n = 0, builtin_name = 0;
+  char path[700], sample[64];
   for (const fig_builtin *b = fig_builtins; b->path; b++) {
     const char *slash = strchr(b->path, '/');
     if (!strcmp(slash, "/stages.ini") && n < max) {
-      char name[64], path[700];
-      snprintf(name, sizeof name, "%.*s", (int)(slash - b->path), b->path);
-      snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
-      if (load_stages(&all[n++], name, path, exists(path) ? NULL : b->text) != 0) {
+      snprintf(sample, sizeof sample, "%.*s", (int)(slash - b->path), b->path);
+      snprintf(path, sizeof path, "%s/%s/stages.ini", samples, sample);
+      builtin_name |= !strcmp(sample, name);
+      if (load_stages(&all[n++], sample, path, exists(path) ? NULL : b->text) != 0) {
         return -1;
       }
     }
   }
-  return load_others(all, n, max, samples);
+  snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
+  if (!builtin_name && strcmp(name, "all") && n < max && strlen(name) < sizeof sample &&
+      exists(path)) {
+    return load_stages(&all[n], name, path, NULL) ? -1 : n + 1;
+  }
+  return n;
 }
 
 void fig_samples_free(fig_sample *all, int n)
@@ -248,24 +214,14 @@ static int find_key(const fig_params *p, const char *key)
   return -1;
 }
 
-int fig_param_use(fig_sample *s, const char *key)
-{
-  fig_params *p = &s->params;
-  if (find_key(p, key) >= 0) {
-    return 0;
-  }
-  if (p->n == FIG_MAX_PARAMS || strlen(key) >= sizeof p->key[0]) {
-    gw_error(GW_ERR_ARG, "too many parameters or too long a name: \"%s\"", key);
-    return -1;
-  }
-  snprintf(p->key[p->n++], sizeof p->key[0], "%s", key);
-  return 0;
-}
-
-const char *fig_param(const fig_sample *s, const char *key)
+const char *fig_param(fig_sample *s, const char *key)
 {
   int k = find_key(&s->params, key);
-  return k >= 0 && s->params.set[k] ? s->params.val[k] : NULL;
+  if (k < 0 || !s->params.set[k]) {
+    return NULL;
+  }
+  s->params.used[k] = 1;
+  return s->params.val[k];
 }
 
 /* what the params handler needs (the reader first) */
@@ -273,31 +229,32 @@ typedef struct param_ctx {
   reader r;
   fig_params *p;
   const char *want; /* "full" or "small" */
-  int check;        /* the sample's own file: every key must be one the stages use */
+  int own;          /* the sample's own file, not the built-in copy */
   char err[300];
 } param_ctx;
 
 static int on_param(void *user, const char *section, const char *name, const char *value)
 {
   param_ctx *c = user;
-  int k = find_key(c->p, name);
-  if (c->check && strcmp(section, "full") && strcmp(section, "small")) {
+  fig_params *p = c->p;
+  int k = find_key(p, name);
+  if (strcmp(section, "full") && strcmp(section, "small")) {
     snprintf(c->err, sizeof c->err, "unknown section [%s] (valid: [full], [small])", section);
     return 0;
   }
-  if (c->check && k < 0) {
-    size_t m = (size_t)snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid:", name);
-    for (int j = 0; j < c->p->n && m < sizeof c->err; j++) {
-      m += (size_t)snprintf(c->err + m, sizeof c->err - m, "%s %s", j ? "," : "", c->p->key[j]);
-    }
-    if (m < sizeof c->err) {
-      snprintf(c->err + m, sizeof c->err - m, ")");
-    }
+  if (k < 0 && (p->n == FIG_MAX_PARAMS || strlen(name) >= sizeof p->key[0])) {
+    snprintf(c->err, sizeof c->err, "more than %d keys, or too long a name", FIG_MAX_PARAMS);
     return 0;
   }
-  if (k >= 0 && !strcmp(section, c->want)) {
-    snprintf(c->p->val[k], sizeof c->p->val[k], "%s", value);
-    c->p->set[k] = 1;
+  if (k < 0) {
+    snprintf(p->key[k = p->n++], sizeof p->key[0], "%s", name);
+  }
+  if (c->own && !p->line[k]) {
+    p->line[k] = c->r.line;
+  }
+  if (!strcmp(section, c->want)) {
+    snprintf(p->val[k], sizeof p->val[k], "%s", value);
+    p->set[k] = 1;
   }
   return 1;
 }
@@ -311,25 +268,44 @@ int fig_params_load(fig_sample *s, const char *samples, int small)
     fprintf(stderr, "granwave figure: built-in %s/params.ini: cannot parse\n", s->name);
     return GW_EXIT_RUNTIME;
   }
-  char path[700];
-  snprintf(path, sizeof path, "%s/%s/params.ini", samples, s->name);
-  if (!exists(path)) {
-    snprintf(p->source, sizeof p->source, "built-in defaults (no %s)", path);
+  snprintf(p->file, sizeof p->file, "%s/%s/params.ini", samples, s->name);
+  if (!exists(p->file)) {
+    snprintf(p->source, sizeof p->source, "built-in defaults (no %s)", p->file);
     return 0;
   }
-  c = (param_ctx){.p = p, .want = c.want, .check = 1};
-  int line = parse(path, NULL, on_param, &c.r);
+  c = (param_ctx){.p = p, .want = c.want, .own = 1};
+  int line = parse(p->file, NULL, on_param, &c.r);
   if (c.r.too_long && line == c.r.too_long) {
     snprintf(c.err, sizeof c.err, "line too long (at most %d characters)", c.r.max);
   }
   if (line != 0) {
-    fprintf(stderr, "granwave figure: %s:%d: %s\n", path, line < 0 ? 0 : line,
+    fprintf(stderr, "granwave figure: %s:%d: %s\n", p->file, line < 0 ? 0 : line,
             line < 0   ? "cannot open"
             : c.err[0] ? c.err
                        : "not an INI line (key = value)");
     return GW_EXIT_USAGE;
   }
-  snprintf(p->source, sizeof p->source, "%s [%s]", path, c.want);
+  snprintf(p->source, sizeof p->source, "%s [%s]", p->file, c.want);
+  return 0;
+}
+
+int fig_params_unused(const fig_sample *s)
+{
+  const fig_params *p = &s->params;
+  for (int k = 0; k < p->n; k++) {
+    if (p->line[k] && !p->used[k]) {
+      fprintf(stderr, "granwave figure: %s:%d: unknown key \"%s\" (valid:", p->file, p->line[k],
+              p->key[k]);
+      for (int j = 0, first = 1; j < p->n; j++) {
+        if (p->used[j]) {
+          fprintf(stderr, "%s %s", first ? "" : ",", p->key[j]);
+          first = 0;
+        }
+      }
+      fprintf(stderr, ")\n");
+      return GW_EXIT_USAGE;
+    }
+  }
   return 0;
 }
 

@@ -158,5 +158,13 @@ expect 0 "$G" figure demo --small --quiet --samples "$S" -o "$O"
 [ ! -s "$T/err.txt" ] || { bad "--quiet printed:"; cat "$T/err.txt"; }
 grep -q '^arg --quiet$' "$O/demo/.stamps/demo--bed.stamp" || bad "\${quiet} is not --quiet"
 
+# a key of params.ini that no stage uses is taken for a typo: exit 2, FILE:LINE, nothing run
+cp -r "$S" "$T/syn2"
+printf 'kk = 1\n' >>"$T/syn2/demo/params.ini"
+expect 2 "$G" figure demo --small --samples "$T/syn2" -o "$T/x"
+grep -q "^granwave figure: $T/syn2/demo/params.ini:9: unknown key \"kk\" (valid: dump, k, names)\$" \
+  "$T/err.txt" || { bad "no FILE:LINE for an unused key:"; cat "$T/err.txt"; }
+[ ! -e "$T/x" ] || bad "an unused key wrote $T/x"
+
 say "stages: $n_bad malformed files rejected, the synthetic sample ran"
 exit $fail
