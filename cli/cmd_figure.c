@@ -247,7 +247,10 @@ static int split(const fig_ctx *c, const char *text, char (*w)[WORD])
     for (int quote = 0, brace = 0; *p && (quote || brace || !strchr(" \t", *p)); p++) {
       quote ^= *p == '"' && !brace;
       brace = (brace || (p[0] == '$' && p[1] == '{')) && *p != '}';
-      if ((*p != '"' || brace) && m + 1 < WORD) {
+      if ((*p != '"' || brace) && m + 1 == WORD) {
+        return bad(c, "a word longer than %d characters", WORD - 1);
+      }
+      if (*p != '"' || brace) {
         w[n][m++] = *p;
       }
     }
