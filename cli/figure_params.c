@@ -181,14 +181,16 @@ int fig_samples_load(fig_sample *all, int max, const char *samples, const char *
       snprintf(path, sizeof path, "%s/%s/stages.ini", samples, sample);
       builtin_name |= !strcmp(sample, name);
       if (load_stages(&all[n++], sample, path, exists(path) ? NULL : b->text) != 0) {
+        fig_samples_free(all, n);
         return -1;
       }
     }
   }
   snprintf(path, sizeof path, "%s/%s/stages.ini", samples, name);
   if (!builtin_name && strcmp(name, "all") && n < max && strlen(name) < sizeof sample &&
-      exists(path)) {
-    return load_stages(&all[n], name, path, NULL) ? -1 : n + 1;
+      exists(path) && load_stages(&all[n++], name, path, NULL) != 0) {
+    fig_samples_free(all, n);
+    return -1;
   }
   return n;
 }
