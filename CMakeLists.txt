@@ -39,6 +39,8 @@ if(GW_SANITIZE)
 endif()
 
 find_package(PkgConfig REQUIRED)
+# a sanitizer (Debug) build is a choice, not a mistake for CGAL to warn about
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)

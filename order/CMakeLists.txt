@@ -2,8 +2,6 @@
 # bonds, bond-orientational order, structure classes and the crystalline front.  It builds
 # on gw_analyze (whose smooth-step fit the fronts reuse).
 # Debian: libcgal-dev libgmp-dev libmpfr-dev.
-# a sanitizer (Debug) build is a choice, not a mistake to warn about
-set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL QUIET)
 
 add_library(gw_order STATIC

@@ -146,10 +146,13 @@ add_test(NAME python_module
          COMMAND ${GW_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set(gw_py_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "GRANWAVE=$<TARGET_FILE:granwave>")
 if(GW_SANITIZE)
-  # the interpreter is not built with the sanitizers: their runtime must be loaded first,
-  # and the interpreter's own allocations are not ours to report as leaks
+  # the interpreter is not built with the sanitizers: their runtime must be loaded first
+  # (with libstdc++, or ASan cannot intercept the exceptions CGAL's filters throw), and the
+  # interpreter's own allocations are not ours to report as leaks
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE gw_asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
-  list(APPEND gw_py_env "LD_PRELOAD=${gw_asan_rt}" "ASAN_OPTIONS=detect_leaks=0")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE gw_cxx_rt OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND gw_py_env "LD_PRELOAD=${gw_asan_rt}:${gw_cxx_rt}" "ASAN_OPTIONS=detect_leaks=0")
 endif()
 set_tests_properties(python_module PROPERTIES TIMEOUT 300 ENVIRONMENT "${gw_py_env}")
