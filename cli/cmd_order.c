@@ -94,7 +94,7 @@ static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const gw_ord
 {
   gw_status st = gw_frame_copy(c->copy, src);
   if (st == GW_OK)
-    st = gw_cli_order_columns(&c->plan, o, c->copy);
+    st = gw_order_frame_columns(&c->plan, o, c->copy);
   return st == GW_OK ? gw_xyz_write(c->xyz, c->copy) : st;
 }
 

@@ -105,7 +105,7 @@ static gw_status add_order_field(const gw_order_plan *opts, const char *name, gw
   gw_order_frame o;
   st = gw_order_frame_compute(&plan, f, &o);
   if (st == GW_OK) {
-    st = gw_cli_order_columns(&plan, &o, f);
+    st = gw_order_frame_columns(&plan, &o, f);
   }
   gw_order_frame_release(&o);
   return st;

@@ -32,9 +32,6 @@
  * fields are added after); -1 when they are good, else the exit status. */
 int gw_cli_order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p);
 
-/* Add p's fields to f as columns (integers for class, solid, bonds and surface), replacing
- * columns of the same names: what analyze order --xyz-out writes. */
-gw_status gw_cli_order_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
 
 /* The three leading cells of every row: frame index, shake (or index), realization. */
 void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);

@@ -200,3 +200,27 @@ gw_status gw_order_plan_add(gw_order_plan *p, const char *list)
   }
   return p->nf == 0 ? gw_error(GW_ERR_ARG, "the field list is empty") : GW_OK;
 }
+
+/* the plan's fields as columns of f, as --xyz-out writes them */
+gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f)
+{
+  for (int k = 0; k < p->nf; k++) {
+    const gw_order_field *fd = &p->f[k];
+    int integer = fd->kind == GW_OF_CLASS || fd->kind == GW_OF_SOLID || fd->kind == GW_OF_BONDS ||
+                  fd->kind == GW_OF_SURF;
+    int old = gw_frame_find_column(f, fd->name);
+    if (old >= 0)
+      gw_frame_remove_column(f, old);
+    int col = gw_frame_add_column(f, fd->name, integer ? GW_COL_INT : GW_COL_REAL, 1);
+    if (col < 0)
+      return (gw_status)col;
+    for (size_t i = 0; i < f->n; i++) {
+      double x = gw_order_field_value(fd, o, i);
+      if (integer)
+        f->col[col].integer[i] = (long long)x;
+      else
+        f->col[col].real[i] = x;
+    }
+  }
+  return GW_OK;
+}

@@ -393,6 +393,10 @@ gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_o
 /* Value of field fd for sphere i (a class as its gw_class number). */
 double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i);
 
+/* Add p's fields to f as columns (integers for class, solid, bonds and surface), replacing
+ * columns of the same names: what analyze order --xyz-out writes. */
+gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
+
 /* Free what gw_order_frame_compute allocated. */
 void gw_order_frame_release(gw_order_frame *o);
 
