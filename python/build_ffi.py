@@ -102,13 +102,50 @@ void gw_order_plan_finish(gw_order_plan *p, int classes);
 gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_order_frame *o);
 double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i);
 void gw_order_frame_release(gw_order_frame *o);
+gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
+int gw_order_field_parse(const char *s, gw_order_field *f);
 const char *gw_class_name(int c);
+
+/* render */
+typedef struct gw_image { int w, h; uint8_t *px; ...; } gw_image;
+void gw_image_free(gw_image *img);
+typedef enum gw_backend { GW_BACKEND_OSMESA = 0, GW_BACKEND_EGL = 1 } gw_backend;
+gw_status gw_backend_parse(const char *name, gw_backend *out);
+typedef enum gw_view_kind { GW_VIEW_SIDE = 0, GW_VIEW_TOP = 1, GW_VIEW_PERSPECTIVE = 2 } gw_view_kind;
+gw_status gw_view_parse(const char *name, gw_view_kind *out);
+typedef enum gw_cmap { GW_CMAP_VIRIDIS = 0, GW_CMAP_CATEGORICAL = 1 } gw_cmap;
+gw_status gw_cmap_parse(const char *name, gw_cmap *out);
+typedef struct gw_render_params {
+  int width, height, aa; gw_view_kind view; double azimuth, elevation, distance, fov, zmax;
+  int ao; int outline; float background[3]; ...;
+} gw_render_params;
+typedef struct gw_renderer gw_renderer;
+gw_status gw_renderer_alloc(gw_backend b, gw_renderer **out);
+void gw_renderer_free(gw_renderer *r);
+const char *gw_renderer_describe(const gw_renderer *r);
+typedef struct gw_panel {
+  const gw_frame *frame; char *label; char field[]; gw_cmap cmap; int cmap_set;
+  double range[2]; int range_set; gw_view_kind view; double used_range[2]; ...;
+} gw_panel;
+typedef struct gw_strip {
+  gw_render_params params; char *title; int columns; int colorbar; int npanel; ...;
+} gw_strip;
+#define GW_STRIP_MAX_PANELS ...
+void gw_strip_init(gw_strip *s);
+gw_panel *gw_strip_add_panel(gw_strip *s);
+gw_status gw_strip_check(gw_strip *s);
+gw_status gw_strip_render(gw_renderer *r, gw_strip *s, gw_image *out);
+typedef struct gw_png_text { const char *key; const char *value; ...; } gw_png_text;
+gw_status gw_png_write(const char *path, const gw_image *img, const gw_png_text *text, int ntext);
+gw_status gw_png_read(const char *path, gw_image *img, int nkeys, const char *const *keys,
+                      char **vals);
 """
 
 SOURCE = r"""
 #include "gw_core.h"
 #include "gw_analyze.h"
 #include "gw_order.h"
+#include "gw_render.h"
 """
 
 

@@ -10,12 +10,15 @@ Frames hold their arrays in C memory; `Frame.positions` and the columns are nump
 it, valid while the frame lives.  Errors raise GranwaveError with the C library's message
 (file:line: what is wrong).  Long computations release the GIL.
 """
+import threading
+
 import numpy as np
 
 from ._gw import ffi, lib
 
 __all__ = ["GranwaveError", "Frame", "Trajectory", "open", "read", "write_xyz", "profile",
-           "bulk", "voronoi", "order", "class_names", "version"]
+           "bulk", "voronoi", "order", "add_order_fields", "class_names", "render", "write_png", "read_png",
+           "version"]
 
 
 class GranwaveError(Exception):
@@ -249,11 +252,9 @@ def voronoi(frame, halo=2.0, top_margin=0.5, face_threshold=1e-8, threads=1):
             "surface": _array(v.surface, np.intc, (n,)).astype(bool)}
 
 
-def order(frame, fields="q4,q6", neighbors="12nn", solid_threshold=0.7, solid_bonds=7,
-          halo=2.0, top_margin=0.5, face_threshold=1e-8, threads=1):
-    """Per-sphere order fields by name, as `granwave analyze order --fields` computes them:
-    q<l>, w<l>, q<l>bar, w<l>bar, q<l>w, w<l>w, solid, bonds, class (0 disordered, 1 fcc,
-    2 hcp, 3 bcc, 4 ico: class_names()), phi, surface, psi4, psi6.  Returns a dict of arrays."""
+def _order_plan(fields, neighbors="12nn", solid_threshold=0.7, solid_bonds=7, halo=2.0,
+                top_margin=0.5, face_threshold=1e-8, threads=1):
+    """The plan of `granwave analyze order --fields FIELDS` with these options."""
     plan = ffi.new("gw_order_plan *")
     plan.bp = lib.gw_bond_params_default()
     _check(lib.gw_bond_mode_parse(neighbors.encode(), ffi.addressof(plan, "bp")))
@@ -262,6 +263,29 @@ def order(frame, fields="q4,q6", neighbors="12nn", solid_threshold=0.7, solid_bo
     plan.vp = _voronoi_params(halo, top_margin, face_threshold, threads)
     _check(lib.gw_order_plan_add(plan, fields.encode()))
     lib.gw_order_plan_finish(plan, 0)
+    return plan
+
+
+def add_order_fields(frame, fields, **options):
+    """Add order fields to frame as columns, exactly as `analyze order --xyz-out` writes
+    them (class, solid, bonds and surface as integers); options as for order()."""
+    plan = _order_plan(fields, **options)
+    of = ffi.new("gw_order_frame *")
+    try:
+        _check(lib.gw_order_frame_compute(plan, frame._f, of))
+        _check(lib.gw_order_frame_columns(plan, of, frame._f))
+    finally:
+        lib.gw_order_frame_release(of)
+    return frame
+
+
+def order(frame, fields="q4,q6", **options):
+    """Per-sphere order fields by name, as `granwave analyze order --fields` computes them:
+    q<l>, w<l>, q<l>bar, w<l>bar, q<l>w, w<l>w, solid, bonds, class (0 disordered, 1 fcc,
+    2 hcp, 3 bcc, 4 ico: class_names()), phi, surface, psi4, psi6.  Options: neighbors
+    ("12nn", "cutoff:R", "voronoi", "voronoi-weighted"), solid_threshold, solid_bonds, and
+    the Voronoi halo, top_margin, face_threshold, threads.  Returns a dict of arrays."""
+    plan = _order_plan(fields, **options)
     of = ffi.new("gw_order_frame *")
     try:
         _check(lib.gw_order_frame_compute(plan, frame._f, of))
@@ -282,3 +306,102 @@ def order(frame, fields="q4,q6", neighbors="12nn", solid_threshold=0.7, solid_bo
 def class_names():
     """The structure classes of order(..., fields="class"), by their numbers."""
     return [ffi.string(lib.gw_class_name(c)).decode() for c in range(5)]
+
+
+_renderers = {}
+_render_lock = threading.Lock()  # one GL context per backend, used by one thread at a time
+
+
+def _renderer(backend):
+    if backend not in _renderers:
+        kind = ffi.new("gw_backend *")
+        _check(lib.gw_backend_parse(backend.encode(), kind))
+        rp = ffi.new("gw_renderer **")
+        _check(lib.gw_renderer_alloc(kind[0], rp))
+        _renderers[backend] = ffi.gc(rp[0], lib.gw_renderer_free)
+    return _renderers[backend]
+
+
+def render(frames, color="z", width=400, height=800, view="side", aa=2, ao=True, outline=True,
+           labels=None, title=None, colorbar=False, columns=0, colormap=None, range=None,
+           zmax=0.0, backend="osmesa", **order_options):
+    """Draw one frame, or a strip of several side by side, as `granwave render frame` /
+    `render strip` do; returns an h x w x 4 uint8 RGBA array (write_png saves it).  A colour
+    field the frames lack but the order analysis computes (q6, class, psi6, ...) is computed
+    first, with order_options as for order()."""
+    if isinstance(frames, Frame):
+        frames = [frames]
+    frames = list(frames)
+    strip = ffi.new("gw_strip *")
+    lib.gw_strip_init(strip)
+    p = strip.params
+    p.width, p.height, p.aa, p.ao, p.outline, p.zmax = width, height, aa, int(ao), int(outline), zmax
+    vk = ffi.new("gw_view_kind *")
+    _check(lib.gw_view_parse(view.encode(), vk))
+    p.view = vk[0]
+    strip.colorbar, strip.columns = int(colorbar), columns
+    keep = []  # C strings and frames the strip points at
+    if title:
+        keep.append(ffi.new("char[]", title.encode()))
+        strip.title = keep[-1]
+    field = ffi.new("gw_order_field *")
+    for k, fr in enumerate(frames):
+        if color not in fr.columns and lib.gw_order_field_parse(color.encode(), field):
+            fr = add_order_fields(fr.copy(), color, **order_options)
+        keep.append(fr)
+        panel = lib.gw_strip_add_panel(strip)
+        if panel == ffi.NULL:
+            raise GranwaveError("render: at most %d panels" % lib.GW_STRIP_MAX_PANELS)
+        panel.frame = fr._f
+        panel.view = vk[0]
+        panel.field = color.encode()
+        if labels is not None:
+            keep.append(ffi.new("char[]", str(labels[k]).encode()))
+            panel.label = keep[-1]
+        if colormap is not None:
+            cm = ffi.new("gw_cmap *")
+            _check(lib.gw_cmap_parse(colormap.encode(), cm))
+            panel.cmap, panel.cmap_set = cm[0], 1
+        if range is not None:
+            panel.range = [float(range[0]), float(range[1])]
+            panel.range_set = 1
+    _check(lib.gw_strip_check(strip))
+    img = ffi.new("gw_image *")
+    with _render_lock:
+        try:
+            _check(lib.gw_strip_render(_renderer(backend), strip, img))
+            out = _array(img.px, np.uint8, (img.h, img.w, 4)).copy()
+        finally:
+            lib.gw_image_free(img)
+    return out
+
+
+def write_png(path, image, text=None):
+    """Save an h x w x 3 or x 4 uint8 image as an 8-bit RGB PNG (atomically), with optional
+    text chunks {key: value}."""
+    a = np.asarray(image, dtype=np.uint8)
+    if a.ndim != 3 or a.shape[2] not in (3, 4):
+        raise GranwaveError("write_png: want an h x w x 3 or x 4 array, got shape %s" % (a.shape,))
+    if a.shape[2] == 3:
+        a = np.concatenate([a, np.full(a.shape[:2] + (1,), 255, np.uint8)], axis=2)
+    a = np.ascontiguousarray(a)
+    img = ffi.new("gw_image *")
+    img.w, img.h = a.shape[1], a.shape[0]
+    img.px = ffi.from_buffer("uint8_t[]", a)
+    items = list((text or {}).items())
+    chunks = ffi.new("gw_png_text[]", max(1, len(items)))
+    strings = []
+    for k, (key, value) in enumerate(items):
+        strings += [ffi.new("char[]", str(key).encode("latin-1")), ffi.new("char[]", str(value).encode())]
+        chunks[k].key, chunks[k].value = strings[-2], strings[-1]
+    _check(lib.gw_png_write(str(path).encode(), img, chunks, len(items)))
+
+
+def read_png(path):
+    """A PNG as an h x w x 4 uint8 RGBA array."""
+    img = ffi.new("gw_image *")
+    _check(lib.gw_png_read(str(path).encode(), img, 0, ffi.NULL, ffi.NULL))
+    try:
+        return _array(img.px, np.uint8, (img.h, img.w, 4)).copy()
+    finally:
+        lib.gw_image_free(img)

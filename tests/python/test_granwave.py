@@ -119,3 +119,24 @@ def test_errors_carry_the_c_message(tmp_path):
         granwave.order(granwave.Frame([[0.5, 0.5, 0.5]], box=(2, 2)), fields="nosuch")
     with pytest.raises(granwave.GranwaveError):
         list(granwave.open(tmp_path / "missing.xyz"))
+
+
+def test_render_matches_render_frame(bed, tmp_path):
+    run("render", "frame", "--in", str(bed / "run.xyz"), "--frames", "3", "--color", "q6",
+        "-W", "160", "-H", "320",
+        "-o", str(tmp_path / "cli.png"), "-q")
+    img = granwave.render(granwave.read(bed / "run.xyz"), color="q6", width=160, height=320)
+    assert img.shape == (320, 160, 4)
+    assert np.array_equal(img, granwave.read_png(tmp_path / "cli.png"))
+    granwave.write_png(tmp_path / "py.png", img, {"Software": "granwave"})
+    assert np.array_equal(granwave.read_png(tmp_path / "py.png"), img)
+
+
+def test_render_strip_and_bad_field(bed):
+    frames = list(granwave.open(bed / "run.xyz"))[:3]
+    img = granwave.render(frames, color="class", width=100, height=200, labels=["0", "1", "2"])
+    assert img.shape[1] >= 300 and img.shape[0] >= 200
+    # categories: more than one colour besides the white background
+    assert len(np.unique(img.reshape(-1, 4), axis=0)) > 3
+    with pytest.raises(granwave.GranwaveError, match="nosuch"):
+        granwave.render(frames[0], color="nosuch")
