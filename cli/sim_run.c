@@ -1,8 +1,9 @@
 /* cli/sim_run.c -- running granwave sim shake|anneal and writing what they make.
  *
  * Outputs are never left half-written under their final names.  A single realization
- * writes OUT.part (and LOG.part) and renames them at the end; they survive an interruption
- * only when a checkpoint was asked for, so --resume can continue them byte for byte.  An
+ * writes OUT.part (and LOG.part: gw_afile's part mode) and renames them at the end; they
+ * survive an interruption only when a checkpoint was asked for, so --resume can continue
+ * them byte for byte.  An
  * ensemble writes each realization to a temporary stream and the whole file through
  * gw_afile.  An ensemble with checkpoints writes each realization r to OUT.rR.part and
  * LOG.rR.part with its own checkpoint CKPT.rR (the last one written when it finishes), so
@@ -63,89 +64,37 @@ static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
-/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special or "-". */
-static char *part_name(const char *path)
-{
-  char *p = malloc(strlen(path) + 6);
-  if (p) {
-    sprintf(p, !strcmp(path, "-") || gw_path_is_special(path) ? "%s" : "%s.part", path);
-  }
-  return p;
-}
-
-/* Open OUT.part fresh, or at its checkpointed length when resuming. */
-static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
-{
-  if (!strcmp(path, "-")) { /* standard output: never resumed (refused with checkpoints) */
-    *fp = stdout;
-    return GW_OK;
-  }
-  if (resume_bytes < 0) {
-    *fp = fopen(path, "wb");
-  } else {
-    *fp = fopen(path, "r+b");
-    if (*fp && (ftruncate(fileno(*fp), resume_bytes) != 0 || fseek(*fp, 0, SEEK_END) != 0)) {
-      fclose(*fp);
-      *fp = NULL;
-    }
-  }
-  if (!*fp) {
-    return gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, path, 0, "cannot %s: %s",
-                       resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
-  }
-  return GW_OK;
-}
-
-/* Close part files: rename into place on success, else keep (checkpointed) or remove. */
-static gw_status close_part(FILE *fp, const char *part, const char *final, int ok, int keep)
-{
-  if (!fp) {
-    return GW_OK;
-  }
-  int bad = fp == stdout ? fflush(fp) != 0 || ferror(fp) : fclose(fp) != 0;
-  if (!strcmp(part, final)) {
-    return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
-  }
-  if (ok && !bad) {
-    if (rename(part, final) != 0) {
-      return gw_error_at(GW_ERR_IO, final, 0, "cannot rename into place: %s", strerror(errno));
-    }
-    return GW_OK;
-  }
-  if (!keep) {
-    remove(part);
-  }
-  return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
-}
-
 /* One realization running into part files. */
 typedef struct part_run {
   gw_sim_params p;
   gw_sim_state *s;
   gw_run run;
-  FILE *traj, *log; /* the open part files (log NULL: none) */
+  gw_afile traj, log; /* the part files (log.fp NULL: none) */
 } part_run;
 
-/* Set up realization r to write into the part files tpart and lpart (NULL: no log) and to
- * checkpoint to ckpt (NULL: never); with resume, from that checkpoint, the parts cut back
- * to the lengths it recorded.  The caller runs it, closes the parts and frees pr->s. */
-static gw_status part_run_open(const sim_cli *c, long long r, const char *tpart,
-                               const char *lpart, const char *resume, const char *ckpt,
+/* Set up realization r to write into the part files of tpath and lpath (NULL: no log) and
+ * to checkpoint to ckpt (NULL: never; else the parts are kept on failure); with resume, from
+ * that checkpoint, the parts cut back to the lengths it recorded.  The caller runs it,
+ * closes the parts and frees pr->s. */
+static gw_status part_run_open(const sim_cli *c, long long r, const char *tpath,
+                               const char *lpath, const char *resume, const char *ckpt,
                                part_run *pr)
 {
   long tb = -1, lb = -1;
+  int keep = ckpt != NULL;
   pr->s = NULL;
-  pr->traj = pr->log = NULL;
+  memset(&pr->traj, 0, sizeof pr->traj);
+  memset(&pr->log, 0, sizeof pr->log);
   gw_status st = start_state(c, r, &pr->p, &pr->s, &pr->run);
   if (st == GW_OK && resume) {
     st = gw_sim_checkpoint_load(resume, &pr->p, pr->s, &pr->run, &tb, &lb);
   }
-  st = st == GW_OK ? open_part(tpart, tb, &pr->traj) : st;
-  if (st == GW_OK && lpart) {
-    st = open_part(lpart, resume ? lb : -1, &pr->log);
+  st = st == GW_OK ? gw_afile_open_part(tpath, tb, keep, &pr->traj) : st;
+  if (st == GW_OK && lpath) {
+    st = gw_afile_open_part(lpath, resume ? lb : -1, keep, &pr->log);
   }
-  pr->run.traj = pr->traj;
-  pr->run.log = pr->log;
+  pr->run.traj = pr->traj.fp;
+  pr->run.log = pr->log.fp;
   pr->run.checkpoint = ckpt;
   pr->run.checkpoint_every = c->ckpt_every;
   pr->run.stop = &gw_sim_cli_stop;
@@ -155,9 +104,8 @@ static gw_status part_run_open(const sim_cli *c, long long r, const char *tpart,
 /* A single realization with part files, checkpoints and resume. */
 static gw_status run_single(sim_cli *c)
 {
-  char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
   part_run pr;
-  gw_status st = part_run_open(c, c->r0, tpart, lpart, c->resume, c->ckpt, &pr);
+  gw_status st = part_run_open(c, c->r0, c->out, c->log, c->resume, c->ckpt, &pr);
   if (st == GW_OK) {
     pr.run.log_header = 1;
     gw_progress prog;
@@ -166,9 +114,9 @@ static gw_status run_single(sim_cli *c)
     st = gw_sim_run(&pr.p, pr.s, &pr.run);
     gw_progress_end(&prog);
   }
-  int ok = st == GW_OK, keep = c->ckpt != NULL;
-  gw_status s1 = close_part(pr.traj, tpart, c->out, ok, keep);
-  gw_status s2 = close_part(pr.log, lpart, c->log, ok, keep);
+  int ok = st == GW_OK;
+  gw_status s1 = gw_afile_finish(&pr.traj, ok);
+  gw_status s2 = gw_afile_finish(&pr.log, ok && s1 == GW_OK);
   if (st == GW_END) {
     st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", pr.s->shake,
                   c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
@@ -176,8 +124,6 @@ static gw_status run_single(sim_cli *c)
   } else if (st == GW_OK) {
     st = s1 != GW_OK ? s1 : s2;
   }
-  free(tpart);
-  free(lpart);
   gw_sim_state_free(pr.s);
   return st;
 }
@@ -217,12 +163,6 @@ static char *realization_path(const char *path, long long r, const char *ext)
   return p;
 }
 
-/* Close a part file of one realization; a write error is reported, the file is kept. */
-static gw_status close_kept(FILE *fp, const char *path)
-{
-  return fp && fclose(fp) != 0 ? gw_error_at(GW_ERR_IO, path, 0, "error writing") : GW_OK;
-}
-
 /* Realization r of a checkpointed ensemble, into its own part files and checkpoint: from
  * that checkpoint when resuming and it exists, else from the start.  When the run is done
  * a last checkpoint says so, and a later resume leaves it as it is. */
@@ -234,32 +174,33 @@ static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unus
   if (gw_sim_cli_stop) {
     return GW_END; /* interrupted before it began: a resume starts it */
   }
-  char *tpart = realization_path(c->out, r, ".part");
-  char *lpart = c->log ? realization_path(c->log, r, ".part") : NULL;
+  char *tpath = realization_path(c->out, r, "");
+  char *lpath = c->log ? realization_path(c->log, r, "") : NULL;
   char *ck = realization_path(c->ckpt, r, "");
-  part_run pr = {.s = NULL};
+  part_run pr;
+  memset(&pr, 0, sizeof pr);
   gw_status st = GW_OK;
-  if (!tpart || !ck || (c->log && !lpart)) {
+  if (!tpath || !ck || (c->log && !lpath)) {
     st = gw_error(GW_ERR_NOMEM, "out of memory");
   } else {
     int resume = c->resume && access(ck, F_OK) == 0;
-    st = part_run_open(c, r, tpart, lpart, resume ? ck : NULL, ck, &pr);
+    st = part_run_open(c, r, tpath, lpath, resume ? ck : NULL, ck, &pr);
   }
   if (st == GW_OK) {
     pr.run.log_header = 0; /* the joined log gets the header once */
     st = gw_sim_run(&pr.p, pr.s, &pr.run);
   }
-  FILE *traj = pr.traj, *log = pr.log;
+  FILE *traj = pr.traj.fp, *log = pr.log.fp;
   if (st == GW_OK && (fflush(traj) != 0 || (log && fflush(log) != 0))) {
-    st = gw_error_at(GW_ERR_IO, tpart, 0, "error writing");
+    st = gw_error_at(GW_ERR_IO, pr.traj.tmp, 0, "error writing");
   }
   if (st == GW_OK) {
     st = gw_sim_checkpoint_save(ck, &pr.p, pr.s, &pr.run, ftell(traj), log ? ftell(log) : 0);
   }
-  gw_status s1 = close_kept(traj, tpart), s2 = close_kept(log, lpart);
+  gw_status s1 = gw_afile_keep(&pr.traj), s2 = gw_afile_keep(&pr.log);
   st = st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
-  free(tpart);
-  free(lpart);
+  free(tpath);
+  free(lpath);
   free(ck);
   gw_sim_state_free(pr.s);
   return st;

@@ -1,4 +1,8 @@
-/* core/afile.c -- atomic output: a temporary file beside the target, renamed on success. */
+/* core/afile.c -- atomic output: a temporary file beside the target, renamed on success.
+ *
+ * Two kinds of temporary: a unique one (mkstemp) for outputs written in one go, and a part
+ * file PATH.part with a fixed name for outputs a checkpoint can resume -- the checkpoint
+ * records its length, so a rerun finds it, cuts it back and goes on writing. */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -117,8 +121,71 @@ gw_status gw_afile_open(const char *path, gw_afile *af)
   return GW_OK;
 }
 
+/* Open name for writing: fresh when resume_bytes < 0, else at resume_bytes, cut back there. */
+static FILE *open_at(const char *name, long resume_bytes)
+{
+  if (resume_bytes < 0) {
+    return fopen(name, "wb");
+  }
+  FILE *fp = fopen(name, "r+b");
+  if (fp && (ftruncate(fileno(fp), resume_bytes) != 0 || fseek(fp, 0, SEEK_END) != 0)) {
+    fclose(fp);
+    fp = NULL;
+  }
+  return fp;
+}
+
+gw_status gw_afile_open_part(const char *path, long resume_bytes, int keep, gw_afile *af)
+{
+  memset(af, 0, sizeof *af);
+  if (!strcmp(path, "-")) { /* never resumed: checkpoints refuse standard output */
+    af->fp = stdout;
+    return GW_OK;
+  }
+  const char *name = path;
+  if (!gw_path_is_special(path)) {
+    size_t n = strlen(path) + 6;
+    af->path = strdup(path);
+    af->tmp = malloc(n);
+    if (!af->path || !af->tmp) {
+      gw_afile_abort(af);
+      return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
+    }
+    snprintf(af->tmp, n, "%s.part", path);
+    name = af->tmp;
+  }
+  af->keep = keep;
+  af->fp = open_at(name, resume_bytes);
+  if (!af->fp) {
+    gw_status st = gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, name, 0, "cannot %s: %s",
+                               resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
+    af->keep = 1; /* what could not be opened is not ours to remove */
+    gw_afile_abort(af);
+    return st;
+  }
+  return GW_OK;
+}
+
+gw_status gw_afile_keep(gw_afile *af)
+{
+  if (!af->fp) {
+    return GW_OK;
+  }
+  int bad = af->fp == stdout ? fflush(af->fp) != 0 : fclose(af->fp) != 0;
+  gw_status st = bad ? gw_error_at(GW_ERR_IO, af->tmp ? af->tmp : af->path ? af->path : "-", 0,
+                                   "error writing")
+                     : GW_OK;
+  free(af->tmp);
+  free(af->path);
+  memset(af, 0, sizeof *af);
+  return st;
+}
+
 gw_status gw_afile_commit(gw_afile *af)
 {
+  if (!af->fp && !af->tmp) { /* never opened, or already closed */
+    return GW_OK;
+  }
   if (!af->tmp) { /* standard output or a special file, written in place */
     int bad = fflush(af->fp) != 0 || ferror(af->fp);
     if (af->fp != stdout) {
@@ -146,7 +213,7 @@ void gw_afile_abort(gw_afile *af)
   if (af->fp && af->fp != stdout) {
     fclose(af->fp);
   }
-  if (af->tmp) {
+  if (af->tmp && !af->keep) {
     unlink(af->tmp);
   }
   free(af->tmp);

@@ -229,6 +229,7 @@ typedef struct gw_afile {
   FILE *fp;     /* write here */
   char *path;   /* final name */
   char *tmp;    /* temporary name, NULL for standard output */
+  int keep;     /* part mode: a failed or aborted file keeps its part (a checkpoint needs it) */
 } gw_afile;
 
 /* Open path for writing through a temporary file; "-" writes standard output, and an existing
@@ -250,6 +251,16 @@ int gw_path_same(const char *a, const char *b);
 
 /* Commit when ok, else abort (returning GW_OK): the one call at the end of a command. */
 gw_status gw_afile_finish(gw_afile *af, int ok);
+
+/* Part mode, for outputs a checkpoint can resume: write PATH.part, a fixed name beside PATH,
+ * fresh when resume_bytes < 0, else reopened and cut back to resume_bytes (its checkpointed
+ * length; a missing part is GW_ERR_ARG).  Commit renames it to PATH; with keep, abort and a
+ * failed commit leave the part for a resume.  "-" and special files are written in place. */
+gw_status gw_afile_open_part(const char *path, long resume_bytes, int keep, gw_afile *af);
+
+/* Flush and close a part, leaving it under its part name (to be joined or resumed); a write
+ * error is reported.  The part survives either way. */
+gw_status gw_afile_keep(gw_afile *af);
 
 /* -------------------------------------------------------- frame selection */
 
