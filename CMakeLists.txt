@@ -42,6 +42,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+# ensembles across processes and nodes (docs/MPI.md); also gives MPIEXEC_EXECUTABLE to the tests
+find_package(MPI REQUIRED COMPONENTS C)
 
 enable_testing()
 

@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "gw_sim.h"
+#include "ranks.h"
 #include "sim_run.h"
 
 static void on_signal(int sig)
@@ -146,7 +147,9 @@ static int parse_knobs(sim_cli *c, gw_opt *o)
   if (one >= 0 && gw_cli_opt(o, "realizations")->value && one >= count) {
     return gw_cli_usage_error(cmd, "--realization %lld is not below --realizations %lld", one, count);
   }
-  c->threads = threads > 0 ? (int)threads : gw_sim_default_threads();
+  /* the cores of a node are shared by the ranks on it */
+  int cores = gw_sim_default_threads() / gw_ranks_local_size();
+  c->threads = threads > 0 ? (int)threads : (cores > 1 ? cores : 1);
   c->quiet = gw_cli_flag(o, "quiet");
   gw_status st = gw_sim_params_check(&c->p);
   return st == GW_OK ? -1 : gw_cli_fail(cmd, st);
@@ -193,6 +196,42 @@ static int parse_list(const gw_cmd_info *cmd, const char *name, const char *v, d
   memcpy(out, x, (size_t)*n * sizeof *x);
   free(x);
   return -1;
+}
+
+/* -------------------------------------------------------------- across ranks */
+
+/* Realizations one process holds at once: its threads, or fewer if its share is smaller. */
+static long long held_at_once(const sim_cli *c)
+{
+  long long share = (c->count + gw_ranks_size() - 1) / gw_ranks_size();
+  return share < c->threads ? share : c->threads;
+}
+
+/* Collective: the checks before the run (st here) must pass on every rank, and the lowest
+ * rank that failed says why, once.  -1 to go on, else the exit code every rank returns. */
+static int agree_to_start(const sim_cli *c, gw_status st)
+{
+  int who, code = st == GW_OK ? 0 : st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
+  code = gw_ranks_agree(code, &who);
+  gw_ranks_speak();
+  if (!code) {
+    return -1;
+  }
+  if (who == gw_ranks_rank() && who > 0) {
+    fprintf(stderr, "granwave %s: rank %d: %s\n", c->cmd->name, who, gw_error_message());
+  } else if (who == gw_ranks_rank()) {
+    gw_cli_fail(c->cmd, st);
+  }
+  return code;
+}
+
+/* The exit status of a run: a failure on another rank was reported there. */
+static int run_status(const sim_cli *c, gw_status st)
+{
+  if (st == GW_OK) {
+    return GW_EXIT_OK;
+  }
+  return c->others_failed ? GW_EXIT_RUNTIME : gw_cli_fail(c->cmd, st);
 }
 
 /* --------------------------------------------------------------- deposit */
@@ -292,21 +331,15 @@ static int cmd_deposit(int argc, char **argv)
     return rc;
   }
   c.p.n = (size_t)n;
-  if (gw_sim_memory_check(c.p.n, c.count < c.threads ? c.count : c.threads) != GW_OK) {
+  if (gw_sim_memory_check(c.p.n, held_at_once(&c)) != GW_OK) {
     return gw_cli_fail(c.cmd, GW_ERR_ARG); /* one line with the estimate, exit 2 */
   }
   c.out = gw_cli_str(opts, "out");
   if (!c.out) {
     return gw_cli_usage_error(c.cmd, "missing -o OUT");
   }
-  gw_afile af;
-  gw_status st = gw_afile_open(c.out, &af);
-  if (st == GW_OK) {
-    st = gw_sim_ensemble(c.r0, c.count, c.threads, deposit_one, &c, af.fp, NULL);
-    gw_status sc = gw_afile_finish(&af, st == GW_OK);
-    st = st == GW_OK ? sc : st;
-  }
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c.cmd, st);
+  gw_ranks_speak();
+  return run_status(&c, gw_sim_cli_ensemble(&c, deposit_one));
 }
 
 /* ------------------------------------------------------------ shake, anneal */
@@ -446,16 +479,20 @@ static int run_protocol(sim_cli *c, gw_opt *o)
     st = check_beds(c);
   }
   for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
-    st = gw_sim_memory_check(c->beds[k]->n, c->count < c->threads ? c->count : c->threads);
+    st = gw_sim_memory_check(c->beds[k]->n, held_at_once(c));
   }
   if (st == GW_OK) {
+    st = gw_sim_cli_check(c);
+  }
+  int rc = agree_to_start(c, st);
+  if (rc < 0) {
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    st = gw_sim_cli_run(c);
+    rc = run_status(c, gw_sim_cli_run(c));
   }
   free_beds(c);
   free(dlog);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c->cmd, st);
+  return rc;
 }
 
 #define RUN_OPTS                                                                               \
@@ -585,14 +622,17 @@ int gw_cmd_sim_main(int argc, char **argv)
     fputs(usage, argc < 2 ? stderr : stdout);
     return argc < 2 ? GW_EXIT_USAGE : GW_EXIT_OK;
   }
-  if (!strcmp(argv[1], "deposit")) {
-    return cmd_deposit(argc - 1, argv + 1);
-  }
-  if (!strcmp(argv[1], "shake")) {
-    return cmd_shake(argc - 1, argv + 1);
-  }
-  if (!strcmp(argv[1], "anneal")) {
-    return cmd_anneal(argc - 1, argv + 1);
+  static const struct {
+    const char *name;
+    int (*fn)(int, char **);
+  } subs[] = {{"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal}};
+  for (size_t k = 0; k < sizeof subs / sizeof *subs; k++) {
+    if (!strcmp(argv[1], subs[k].name)) {
+      gw_ranks_init(NULL, NULL); /* under mpirun or srun: this process is one rank */
+      int rc = subs[k].fn(argc - 1, argv + 1);
+      gw_ranks_end();
+      return rc;
+    }
   }
   fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake or anneal)\n", argv[1]);
   return GW_EXIT_USAGE;

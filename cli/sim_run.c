@@ -12,11 +12,13 @@
  * and removed with the checkpoints.
  */
 #include <errno.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "ranks.h"
 #include "sim_run.h"
 
 volatile sig_atomic_t gw_sim_cli_stop = 0;
@@ -128,29 +130,147 @@ static gw_status run_single(sim_cli *c)
   return st;
 }
 
-/* An ensemble: temporary streams per realization, then one atomic file each. */
-static gw_status run_ensemble(sim_cli *c)
+/* ------------------------------------------------------------ across ranks */
+
+/* The realizations this rank runs: a contiguous block of r0 .. r0 + count - 1, so that the
+ * ranks' outputs in rank order are the realizations in order (block k of P holds
+ * count*k/P .. count*(k+1)/P - 1; a rank may hold none when count < P). */
+static void my_block(const sim_cli *c, long long *lo, long long *n)
 {
-  gw_afile af, lf;
-  memset(&lf, 0, sizeof lf);
-  gw_status st = gw_afile_open(c->out, &af);
-  if (st == GW_OK && c->log) {
-    st = gw_afile_open(c->log, &lf);
-    if (st != GW_OK) {
-      gw_afile_finish(&af, 0);
-      return st;
-    }
-    fputs(gw_sim_log_header(), lf.fp);
-  }
-  if (st != GW_OK) {
-    return st;
-  }
-  st = gw_sim_ensemble(c->r0, c->count, c->threads, shake_one, c, af.fp, c->log ? lf.fp : NULL);
-  gw_status s1 = gw_afile_finish(&af, st == GW_OK);
-  gw_status s2 = c->log ? gw_afile_finish(&lf, st == GW_OK) : GW_OK;
-  return st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
+  long long P = gw_ranks_size(), k = gw_ranks_rank();
+  long long a = c->count * k / P, b = c->count * (k + 1) / P;
+  *lo = c->r0 + a;
+  *n = b - a;
 }
 
+/* One rank's block under MPI: the first task that fails (not one stopped because of it)
+ * and why; it stops the other threads' tasks at their next shake, as a signal would. */
+typedef struct guard {
+  gw_realization_fn fn;
+  void *ctx;
+  pthread_mutex_t lock;
+  long long failed; /* -1: none */
+  gw_status st;
+  char why[1024];
+} guard;
+
+static gw_status guarded(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  guard *g = ctx;
+  gw_status st = g->fn(r, traj, log, g->ctx);
+  if (st != GW_OK) {
+    pthread_mutex_lock(&g->lock);
+    if (g->failed < 0 && !gw_sim_cli_stop) {
+      g->failed = r;
+      g->st = st;
+      snprintf(g->why, sizeof g->why, "%s", gw_error_message());
+      gw_sim_cli_stop = 1;
+    }
+    pthread_mutex_unlock(&g->lock);
+  }
+  return st;
+}
+
+/* Realizations lo .. lo + n - 1 of this rank on its threads, into traj and log (nullable).
+ * Under MPI a failed task ends the whole job: one line naming the rank and the task, then
+ * MPI_Abort (the other ranks' checkpoints stay for --resume). */
+static gw_status run_block(const sim_cli *c, gw_realization_fn fn, void *ctx, long long lo,
+                           long long n, FILE *traj, FILE *log)
+{
+  if (n <= 0) {
+    return GW_OK;
+  }
+  if (gw_ranks_size() == 1) {
+    return gw_sim_ensemble(lo, n, c->threads, fn, ctx, traj, log);
+  }
+  guard g = {.fn = fn, .ctx = ctx, .failed = -1};
+  pthread_mutex_init(&g.lock, NULL);
+  gw_status st = gw_sim_ensemble(lo, n, c->threads, guarded, &g, traj, log);
+  pthread_mutex_destroy(&g.lock);
+  if (g.failed >= 0) {
+    fprintf(stderr, "granwave %s: rank %d: realization %lld: %s\n", c->cmd->name,
+            gw_ranks_rank(), g.failed, g.why);
+    gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
+  }
+  return st;
+}
+
+/* Collective: did every rank get here without error?  A rank that failed reports first. */
+static gw_status all_ok(sim_cli *c, gw_status st)
+{
+  int who, code = gw_ranks_agree(st != GW_OK, &who);
+  if (code && st == GW_OK) {
+    c->others_failed = 1; /* that rank says why */
+    return gw_error(GW_ERR_IO, "rank %d failed", who);
+  }
+  return st;
+}
+
+/* Open the ensemble's outputs (rank 0: the files, through gw_afile; other ranks: temporary
+ * streams, gathered into the files at the end). */
+static gw_status open_outputs(const sim_cli *c, gw_afile *af, gw_afile *lf)
+{
+  memset(af, 0, sizeof *af);
+  memset(lf, 0, sizeof *lf);
+  if (gw_ranks_rank() > 0) {
+    af->fp = tmpfile();
+    lf->fp = c->log ? tmpfile() : NULL;
+    return af->fp && (lf->fp || !c->log)
+               ? GW_OK
+               : gw_error(GW_ERR_IO, "cannot create a temporary file: %s", strerror(errno));
+  }
+  gw_status st = gw_afile_open(c->out, af);
+  if (st == GW_OK && c->log) {
+    st = gw_afile_open(c->log, lf);
+    if (st != GW_OK) {
+      gw_afile_finish(af, 0);
+    } else {
+      fputs(gw_sim_log_header(), lf->fp);
+    }
+  }
+  return st;
+}
+
+/* Close what open_outputs opened: rank 0 commits when ok, the other ranks drop theirs. */
+static gw_status close_outputs(gw_afile *af, gw_afile *lf, int ok)
+{
+  if (gw_ranks_rank() > 0) {
+    if (af->fp) {
+      fclose(af->fp);
+    }
+    if (lf->fp) {
+      fclose(lf->fp);
+    }
+    return GW_OK;
+  }
+  gw_status s1 = gw_afile_finish(af, ok);
+  gw_status s2 = lf->fp ? gw_afile_finish(lf, ok && s1 == GW_OK) : GW_OK;
+  return s1 != GW_OK ? s1 : s2;
+}
+
+gw_status gw_sim_cli_ensemble(sim_cli *c, gw_realization_fn fn)
+{
+  gw_afile af, lf;
+  gw_status st = all_ok(c, open_outputs(c, &af, &lf));
+  if (st != GW_OK) {
+    close_outputs(&af, &lf, 0);
+    return st;
+  }
+  long long lo, n;
+  my_block(c, &lo, &n);
+  st = run_block(c, fn, c, lo, n, af.fp, lf.fp);
+  if (gw_ranks_size() > 1) {
+    st = all_ok(c, st); /* a rank interrupted by a signal: nobody gathers */
+    gw_status sg = st == GW_OK ? gw_ranks_gather(gw_ranks_rank() > 0 ? af.fp : NULL, af.fp) : GW_OK;
+    if (st == GW_OK && c->log) {
+      gw_status sl = gw_ranks_gather(gw_ranks_rank() > 0 ? lf.fp : NULL, lf.fp);
+      sg = sg != GW_OK ? sg : sl;
+    }
+    st = st != GW_OK ? st : sg;
+  }
+  gw_status sc = close_outputs(&af, &lf, st == GW_OK);
+  return st != GW_OK ? st : sc;
+}
 
 /* path with ".rR" and ext appended: the file of realization r in a checkpointed ensemble. */
 static char *realization_path(const char *path, long long r, const char *ext)
@@ -300,14 +420,16 @@ static gw_status check_checkpoints(const sim_cli *c)
 /* An ensemble with a checkpoint per realization. */
 static gw_status run_ensemble_checkpointed(sim_cli *c)
 {
-  gw_status st0 = c->resume ? check_checkpoints(c) : GW_OK;
-  if (st0 != GW_OK) {
-    return st0;
-  }
-  gw_status st = gw_sim_ensemble(c->r0, c->count, c->threads, run_checkpointed, c, NULL, NULL);
-  if (st != GW_OK && gw_sim_cli_stop) {
+  long long lo, n;
+  my_block(c, &lo, &n);
+  /* every rank's parts are complete before rank 0 joins them */
+  gw_status st = all_ok(c, run_block(c, run_checkpointed, c, lo, n, NULL, NULL));
+  if (st != GW_OK && gw_sim_cli_stop && !c->others_failed) {
     return gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s.rR (resume with --resume %s)",
                     c->ckpt, c->ckpt);
+  }
+  if (gw_ranks_rank() > 0) {
+    return st;
   }
   if (st == GW_OK) {
     st = join_parts(c, c->out, NULL);
@@ -321,10 +443,15 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
   return st;
 }
 
+gw_status gw_sim_cli_check(const sim_cli *c)
+{
+  return c->resume && c->count > 1 ? check_checkpoints(c) : GW_OK;
+}
+
 gw_status gw_sim_cli_run(sim_cli *c)
 {
-  if (c->count == 1) {
-    return run_single(c);
+  if (c->count == 1) { /* one task: rank 0 runs it */
+    return gw_ranks_rank() == 0 ? run_single(c) : GW_OK;
   }
-  return c->ckpt ? run_ensemble_checkpointed(c) : run_ensemble(c);
+  return c->ckpt ? run_ensemble_checkpointed(c) : gw_sim_cli_ensemble(c, shake_one);
 }

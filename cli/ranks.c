@@ -1,0 +1,196 @@
+/* cli/ranks.c -- the MPI calls granwave makes, and the only file that includes mpi.h.
+ *
+ * MPI is joined only when a launcher says so through its environment: MPI_Init on a
+ * singleton would start Open MPI's runtime for nothing (and fails in some containers), and
+ * a plain `granwave` must behave as it always has.  Gathering streams goes in chunks so a
+ * rank never holds more than one chunk of another's output in memory.
+ */
+#include <fcntl.h>
+#include <mpi.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "ranks.h"
+
+enum { TAG_DATA = 1, TAG_END = 2, TAG_FAILED = 3, CHUNK = 1 << 20 };
+
+static int joined, rank, size = 1, local_size = 1;
+static int saved_stderr = -1; /* ranks above 0: the real standard error while quiet */
+
+/* Did an MPI launcher start this process?  Open MPI, PMIx (srun --mpi=pmix), PMI-1/2
+ * (MPICH's hydra, srun --mpi=pmi2) and MVAPICH each leave a variable. */
+static int launched_by_mpi(void)
+{
+  const char *force = getenv("GW_MPI");
+  if (force && *force) {
+    return strcmp(force, "0") != 0;
+  }
+  static const char *vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE",
+                               "MV2_COMM_WORLD_SIZE"};
+  for (size_t k = 0; k < sizeof vars / sizeof *vars; k++) {
+    if (getenv(vars[k])) {
+      return 1;
+    }
+  }
+  return 0;
+}
+
+void gw_ranks_init(int *argc, char ***argv)
+{
+  if (joined || !launched_by_mpi()) {
+    return;
+  }
+  int provided;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  joined = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  MPI_Comm node;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+  MPI_Comm_size(node, &local_size);
+  MPI_Comm_free(&node);
+  if (rank > 0) {
+    int null = open("/dev/null", O_WRONLY);
+    saved_stderr = null >= 0 ? dup(STDERR_FILENO) : -1;
+    if (saved_stderr >= 0) {
+      fflush(stderr);
+      dup2(null, STDERR_FILENO);
+    }
+    if (null >= 0) {
+      close(null);
+    }
+  }
+}
+
+void gw_ranks_speak(void)
+{
+  if (saved_stderr >= 0) {
+    fflush(stderr);
+    dup2(saved_stderr, STDERR_FILENO);
+    close(saved_stderr);
+    saved_stderr = -1;
+  }
+}
+
+void gw_ranks_end(void)
+{
+  gw_ranks_speak();
+  if (joined) {
+    MPI_Finalize();
+    joined = 0;
+  }
+}
+
+int gw_ranks_rank(void)
+{
+  return rank;
+}
+
+int gw_ranks_size(void)
+{
+  return size;
+}
+
+int gw_ranks_local_size(void)
+{
+  return local_size;
+}
+
+int gw_ranks_agree(int code, int *who)
+{
+  if (!joined) {
+    *who = code ? 0 : -1;
+    return code;
+  }
+  int mine = code ? rank : size, first;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == size) {
+    *who = -1;
+    return 0;
+  }
+  MPI_Bcast(&code, 1, MPI_INT, first, MPI_COMM_WORLD);
+  *who = first;
+  return code;
+}
+
+void gw_ranks_barrier(void)
+{
+  if (joined) {
+    MPI_Barrier(MPI_COMM_WORLD);
+  }
+}
+
+void gw_ranks_abort(int code)
+{
+  fflush(NULL);
+  if (joined) {
+    MPI_Abort(MPI_COMM_WORLD, code ? code : 1);
+  }
+  exit(code ? code : 1);
+}
+
+/* Rank > 0: send mine to rank 0 in chunks, then an end mark (TAG_FAILED if reading failed). */
+static gw_status send_stream(FILE *mine, char *buf)
+{
+  int failed = 0;
+  if (mine) {
+    rewind(mine);
+    size_t got;
+    while ((got = fread(buf, 1, CHUNK, mine)) > 0) {
+      MPI_Send(buf, (int)got, MPI_BYTE, 0, TAG_DATA, MPI_COMM_WORLD);
+    }
+    failed = ferror(mine) != 0;
+  }
+  MPI_Send(buf, 0, MPI_BYTE, 0, failed ? TAG_FAILED : TAG_END, MPI_COMM_WORLD);
+  return failed ? gw_error(GW_ERR_IO, "rank %d: error reading its output", rank) : GW_OK;
+}
+
+/* Rank 0: append what rank k sends to dst; keeps receiving after a write error. */
+static gw_status receive_stream(int k, FILE *dst, char *buf)
+{
+  gw_status st = GW_OK;
+  for (;;) {
+    MPI_Status ms;
+    int n;
+    MPI_Probe(k, MPI_ANY_TAG, MPI_COMM_WORLD, &ms);
+    MPI_Get_count(&ms, MPI_BYTE, &n);
+    MPI_Recv(buf, n, MPI_BYTE, k, ms.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (ms.MPI_TAG == TAG_FAILED && st == GW_OK) {
+      st = gw_error(GW_ERR_IO, "rank %d could not read its output", k);
+    }
+    if (ms.MPI_TAG != TAG_DATA) {
+      return st;
+    }
+    if (st == GW_OK && fwrite(buf, 1, (size_t)n, dst) != (size_t)n) {
+      st = gw_error(GW_ERR_IO, "error writing the gathered output");
+    }
+  }
+}
+
+gw_status gw_ranks_gather(FILE *mine, FILE *dst)
+{
+  char *buf = malloc(CHUNK);
+  if (!buf) {
+    gw_ranks_abort(1); /* the others would wait for this rank for ever */
+  }
+  gw_status st = GW_OK;
+  if (rank > 0) {
+    st = send_stream(mine, buf);
+  } else {
+    if (mine) {
+      rewind(mine);
+      size_t got;
+      while (st == GW_OK && (got = fread(buf, 1, CHUNK, mine)) > 0) {
+        st = fwrite(buf, 1, got, dst) == got ? GW_OK
+                                              : gw_error(GW_ERR_IO, "error writing the gathered output");
+      }
+    }
+    for (int k = 1; k < size; k++) {
+      gw_status sk = receive_stream(k, dst, buf);
+      st = st == GW_OK ? sk : st;
+    }
+  }
+  free(buf);
+  return st;
+}

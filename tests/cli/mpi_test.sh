@@ -1,0 +1,122 @@
+#!/bin/sh
+# tests/cli/mpi_test.sh GRANWAVE MPIEXEC -- ensembles across MPI ranks (docs/MPI.md):
+# trajectories, logs and checkpoints byte-identical to one process for P = 1, 2, 3 ranks and
+# R = 5 realizations (not a multiple of P); a failed rank ends the job with one line naming
+# the rank and the realization, and --resume reruns only what did not finish, byte-identical;
+# bad input is reported once, before any rank starts, with nothing written.
+set -u
+G="$1"
+MPIRUN="$2"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+say() { printf '%s\n' "$*"; }
+bad() { say "FAIL: $*"; fail=1; }
+
+# Open MPI refuses root unless told twice; CI runs as root in a fresh container
+if [ "$(id -u)" = 0 ]; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+fi
+# more ranks than cores is fine here: the test is about bytes, not speed
+mpi() { p=$1; shift; "$MPIRUN" --oversubscribe -n "$p" "$@"; }
+
+# expect STATUS CMD...: run, compare the exit status
+expect() {
+  want=$1; shift
+  "$@" >"$T/out.txt" 2>"$T/err.txt"
+  got=$?
+  [ "$got" = "$want" ] || { bad "exit $got (want $want): $*"; cat "$T/err.txt"; }
+}
+
+# granwave's own lines on stderr (mpirun adds its banner after an MPI_Abort)
+own_lines() { grep -c '^granwave' "$T/err.txt"; }
+
+# logs compared without the wall-time columns (named *seconds)
+strip_times() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = $i !~ /seconds$/ }
+           { s = ""; for (i = 1; i <= NF; i++) if (keep[i]) s = s $i ","; print s }' "$1"
+}
+same_log() { strip_times "$1" >"$T/l1"; strip_times "$2" >"$T/l2"; cmp -s "$T/l1" "$T/l2"; }
+
+expect 0 "$G" sim deposit --n 120 --box 5x5 --seed 3 -o "$T/bed.xyz" -q
+
+# the reference: one process, no MPI in the environment
+S="--in $T/bed.xyz --amplitude 0.35 --shakes 24 --every 4 --seed 11 --realizations 5 -q"
+expect 0 "$G" sim shake $S --threads 2 -o "$T/ref.xyz"
+
+# 1. ensembles across ranks: the same bytes for P = 1, 2, 3 (R = 5)
+for P in 1 2 3; do
+  expect 0 mpi $P "$G" sim shake $S -o "$T/p$P.xyz"
+  cmp -s "$T/ref.xyz" "$T/p$P.xyz" || bad "P = $P: trajectory differs from one process"
+  same_log "$T/ref.csv" "$T/p$P.csv" || bad "P = $P: log differs from one process"
+done
+# more ranks than realizations: the idle rank takes part in the gather with nothing
+expect 0 mpi 3 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.35 --shakes 6 --seed 11 \
+  --realizations 2 -q -o "$T/two.xyz"
+expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude 0.35 --shakes 6 --seed 11 \
+  --realizations 2 -q -o "$T/two_ref.xyz"
+cmp -s "$T/two_ref.xyz" "$T/two.xyz" || bad "R < P: trajectory differs"
+
+# anneal, a checkpointed ensemble, deposit and one realization, each at one P
+N="--in $T/bed.xyz --ramp 0.1,0.5,0.1 --step 0.05 --every 2 --seed 5 --realizations 5 -q"
+expect 0 "$G" sim anneal $N -o "$T/aref.xyz"
+expect 0 mpi 2 "$G" sim anneal $N -o "$T/a2.xyz"
+cmp -s "$T/aref.xyz" "$T/a2.xyz" || bad "anneal, P = 2: trajectory differs"
+same_log "$T/aref.csv" "$T/a2.csv" || bad "anneal, P = 2: log differs"
+expect 0 mpi 3 "$G" sim shake $S -o "$T/ck3.xyz" --checkpoint "$T/ck3" --checkpoint-every 5
+cmp -s "$T/ref.xyz" "$T/ck3.xyz" || bad "checkpointed ensemble, P = 3: trajectory differs"
+same_log "$T/ref.csv" "$T/ck3.csv" || bad "checkpointed ensemble, P = 3: log differs"
+ls "$T" | grep -q -e '\.part$' -e '^ck3\.r' && bad "checkpointed ensemble left parts or checkpoints"
+D="--n 60 --box 4x4 --seed 2 --realizations 3 -q"
+expect 0 "$G" sim deposit $D -o "$T/dref.xyz"
+expect 0 mpi 2 "$G" sim deposit $D -o "$T/d2.xyz"
+cmp -s "$T/dref.xyz" "$T/d2.xyz" || bad "deposit, P = 2: beds differ"
+O="--in $T/bed.xyz --amplitude 0.35 --shakes 10 --seed 11 --realization 3 -q"
+expect 0 "$G" sim shake $O -o "$T/oref.xyz"
+expect 0 mpi 2 "$G" sim shake $O -o "$T/o2.xyz"
+cmp -s "$T/oref.xyz" "$T/o2.xyz" || bad "one realization, P = 2: trajectory differs"
+
+# 2. faults: realization 4 cannot write its part (a folder is in the way).  One process runs
+# the others to the end and fails; under MPI the rank holding realization 4 (the last, P - 1)
+# says so in one line and aborts the job.  After the cause is gone, --resume finishes the
+# job byte-identical, and realization 3 (done before the fault, on the failing rank) is not
+# rerun: its log rows keep their wall times.
+C="--checkpoint-every 4"
+for P in 1 2 3; do
+  d="$T/f$P"
+  mkdir -p "$d/f.xyz.r4.part"
+  if [ $P = 1 ]; then
+    expect 1 "$G" sim shake $S --threads 1 -o "$d/f.xyz" --checkpoint "$d/ck" $C
+    grep -q '^granwave sim shake: realization 4: ' "$T/err.txt" || bad "P = 1: no line naming realization 4"
+  else
+    expect 1 mpi $P "$G" sim shake $S --threads 1 -o "$d/f.xyz" --checkpoint "$d/ck" $C
+    grep -q "^granwave sim shake: rank $((P - 1)): realization 4: .*f.xyz.r4.part" "$T/err.txt" ||
+      { bad "P = $P: no line naming rank $((P - 1)) and realization 4"; cat "$T/err.txt"; }
+  fi
+  [ "$(own_lines)" = 1 ] || { bad "P = $P: the fault took $(own_lines) lines"; cat "$T/err.txt"; }
+  [ -f "$d/f.xyz" ] && bad "P = $P: a failed job wrote its output"
+  [ -f "$d/ck.r3" ] || bad "P = $P: realization 3 finished but left no checkpoint"
+  [ $P = 1 ] && cp "$d/ck.r3" "$T/ck.r3.ref" && cp "$d/f.xyz.r3.part" "$T/r3.part.ref"
+  cmp -s "$T/ck.r3.ref" "$d/ck.r3" || bad "P = $P: realization 3's checkpoint differs from one process"
+  cmp -s "$T/r3.part.ref" "$d/f.xyz.r3.part" || bad "P = $P: realization 3's part differs"
+  cp "$d/f.csv.r3.part" "$d/r3_before.csv"
+  rmdir "$d/f.xyz.r4.part"
+  expect 0 mpi $P "$G" sim shake $S --threads 1 -o "$d/f.xyz" --resume "$d/ck" $C
+  cmp -s "$T/ref.xyz" "$d/f.xyz" || bad "P = $P: resumed trajectory differs from one process"
+  same_log "$T/ref.csv" "$d/f.csv" || bad "P = $P: resumed log differs"
+  grep '^3,' "$d/f.csv" | cmp -s - "$d/r3_before.csv" || bad "P = $P: the resume reran realization 3"
+  ls "$d" | grep -q -e '\.part$' -e '^ck\.r' && bad "P = $P: the resume left parts or checkpoints"
+done
+
+# 3. bad input, found once before any rank starts: one line, the usual exit, nothing written
+expect 1 mpi 3 "$G" sim shake --in "$T/missing.xyz" --amplitude 0.3 --shakes 3 -o "$T/x.xyz"
+[ "$(own_lines)" = 1 ] || { bad "unreadable input: $(own_lines) lines"; cat "$T/err.txt"; }
+grep -q 'missing.xyz' "$T/err.txt" || bad "unreadable input: the line does not name the file"
+expect 2 mpi 3 "$G" sim shake --in "$T/bed.xyz" --amplitude abc --shakes 3 -o "$T/x.xyz"
+[ "$(own_lines)" = 1 ] || { bad "bad option: $(own_lines) lines"; cat "$T/err.txt"; }
+expect 2 mpi 2 "$G" sim shake $S -o "$T/x.xyz" --resume "$T/nothing"
+[ "$(own_lines)" = 1 ] || { bad "nothing to resume: $(own_lines) lines"; cat "$T/err.txt"; }
+[ -f "$T/x.xyz" ] && bad "bad input under MPI wrote output"
+
+[ $fail = 0 ] && say "mpi: all passed"
+exit $fail
