@@ -3,7 +3,7 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 add_executable(granwave
   main.c opts.c source.c cmd_info.c cmd_convert.c
-  cmd_sim.c sim_run.c ranks.c
+  cmd_sim.c sim_run.c sim_sweep.c ranks.c
   cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c
   order_cli.c cmd_voronoi.c cmd_order.c
   cmd_render.c

@@ -443,6 +443,10 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (!c->in || !c->out) {
     return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
   }
+  if (c->sweep && (c->ckpt || c->resume || !strcmp(c->out, "-"))) {
+    return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX and does not "
+                                      "checkpoint (rerun it, or run its points one by one)");
+  }
   if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
     return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");
   }
@@ -454,12 +458,54 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   return -1;
 }
 
+/* A sweep writes PREFIX_<point>.csv logs unless told not to. */
+static void sweep_logs(sim_cli *c, int on)
+{
+  ((sim_sweep *)c->sweep)->logs = on;
+  c->log = NULL;
+}
+
+/* sim sweep: the comma list of the swept option into sw (distinct values, each with a
+ * schedule the caller makes); -1 to go on, else the exit code. */
+static int parse_points(sim_cli *c, const char *name, const char *list, const char *axis,
+                        sim_sweep *sw)
+{
+  if (!list) {
+    return gw_cli_usage_error(c->cmd, "a sweep needs --%s LIST", name);
+  }
+  if (gw_parse_doubles(list, &sw->vals, &sw->nvals) != GW_OK) {
+    return gw_cli_usage_error(c->cmd, "--%s: %s", name, gw_error_message());
+  }
+  for (int a = 0; a < sw->nvals; a++) {
+    for (int b = 0; b < a; b++) {
+      if (sw->vals[a] == sw->vals[b]) {
+        return gw_cli_usage_error(c->cmd, "--%s lists %g twice", name, sw->vals[a]);
+      }
+    }
+  }
+  sw->axis = axis;
+  sw->scheds = calloc((size_t)sw->nvals, sizeof *sw->scheds);
+  c->sweep = sw;
+  return sw->scheds ? -1 : gw_cli_fail(c->cmd, gw_error(GW_ERR_NOMEM, "out of memory"));
+}
+
+static void free_sweep(sim_sweep *sw)
+{
+  free(sw->vals);
+  free(sw->scheds);
+}
+
 /* Read the bed, then run; returns the exit status. */
 static int run_protocol(sim_cli *c, gw_opt *o)
 {
   const char *log = gw_cli_str(o, "log");
   char *dlog = NULL;
-  if (log && !strcmp(log, "none")) {
+  if (c->sweep && log && strcmp(log, "none")) {
+    return gw_cli_usage_error(c->cmd, "a sweep's logs are PREFIX_<point>.csv ('--log none': none)");
+  }
+  if (c->sweep) {
+    sweep_logs(c, !log);
+  } else if (log && !strcmp(log, "none")) {
     c->log = NULL;
   } else {
     c->log = log ? log : (dlog = default_log(c->out));
@@ -512,36 +558,73 @@ static const gw_cmd_info shake_cmd = {
     "Z, accepted-move fraction, recompression rounds, spheres in arches, frozen spheres\n"
     "(expected 0), refused overlapping moves (expected 0), seconds."};
 
-static int cmd_shake(int argc, char **argv)
+static const gw_cmd_info sweep_shake_cmd = {
+    "sim sweep shake", "--in BED.xyz --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
+    "A grid of constant-amplitude runs: every amplitude times the realizations, each pair one\n"
+    "task over the threads (and, under mpirun or srun, the ranks), largest first.",
+    "Point A writes PREFIX_AA.xyz and PREFIX_AA.csv (PREFIX: -o without .xyz), the bytes\n"
+    "`granwave sim shake --amplitude A` writes with the same --seed; PREFIX.csv lists every\n"
+    "point, its seed and its files.  Under MPI the ranks must share the output folder."};
+
+/* sim shake, or with sweep (sim sweep shake) a list of amplitudes. */
+static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
 {
+  int sweep = cmd == &sweep_shake_cmd;
   gw_opt opts[] = {RUN_OPTS,
                    {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
                    {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
                    SIM_KNOB_OPTS,
+                   {"amplitudes", 0, "LIST", NULL, "the sweep's points: amplitudes (comma list)", NULL},
                    {0}};
+  if (!sweep) { /* the sweep's option ends the table of plain shake */
+    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+  }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
-  int npos, rc = sim_begin(&shake_cmd, opts, argc, argv, &npos, pos, &c);
+  sim_sweep sw = {0};
+  int npos, rc = sim_begin(cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
   double A = NAN;
   long long T = -1;
-  if (!gw_cli_opt(opts, "amplitude")->value || !gw_cli_opt(opts, "shakes")->value) {
-    return gw_cli_usage_error(c.cmd, "need --amplitude A and --shakes T");
+  if (sweep && gw_cli_opt(opts, "amplitude")->value) {
+    return gw_cli_usage_error(c.cmd, "a sweep takes --amplitudes LIST, not --amplitude");
   }
-  if ((rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0 ||
+  if (sweep && (rc = parse_points(&c, "amplitudes", gw_cli_str(opts, "amplitudes"), "A", &sw)) >= 0) {
+    free_sweep(&sw);
+    return rc;
+  }
+  if ((!sweep && !gw_cli_opt(opts, "amplitude")->value) || !gw_cli_opt(opts, "shakes")->value) {
+    free_sweep(&sw);
+    return gw_cli_usage_error(c.cmd, sweep ? "need --shakes T" : "need --amplitude A and --shakes T");
+  }
+  if ((!sweep && (rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0) ||
       (rc = gw_cli_long(c.cmd, opts, "shakes", 0, GW_MAX_SHAKES, &T)) >= 0) {
+    free_sweep(&sw);
     return rc;
   }
-  if (!(A >= 0)) {
-    return gw_cli_usage_error(c.cmd, "--amplitude %g must be >= 0", A);
+  for (int k = 0; k < (sweep ? sw.nvals : 1); k++) {
+    A = sweep ? sw.vals[k] : A;
+    if (!(A >= 0)) {
+      free_sweep(&sw);
+      return gw_cli_usage_error(c.cmd, "--amplitude %g must be >= 0", A);
+    }
+    gw_schedule_constant(sweep ? &sw.scheds[k] : &c.run.sched, A, T);
   }
-  gw_schedule_constant(&c.run.sched, A, T);
-  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
-    return rc;
+  if (sweep) {
+    c.run.sched = sw.scheds[0];
   }
-  return run_protocol(&c, opts);
+  if ((rc = finish_run_opts(&c, opts, npos, pos)) < 0) {
+    rc = run_protocol(&c, opts);
+  }
+  free_sweep(&sw);
+  return rc;
+}
+
+static int cmd_shake(int argc, char **argv)
+{
+  return shake_main(&shake_cmd, argc, argv);
 }
 
 static const gw_cmd_info anneal_cmd = {
@@ -570,41 +653,107 @@ static int check_at(const gw_cmd_info *cmd, const gw_run *run)
   return -1;
 }
 
-static int cmd_anneal(int argc, char **argv)
+static const gw_cmd_info sweep_anneal_cmd = {
+    "sim sweep anneal", "--in BED.xyz --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
+    "A grid of annealed runs: every ramp step times the realizations, each pair one task\n"
+    "over the threads (and, under mpirun or srun, the ranks), largest first.",
+    "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz), the\n"
+    "bytes `granwave sim anneal --step DA` writes with the same --seed; PREFIX.csv lists every\n"
+    "point, its seed and its files.  Under MPI the ranks must share the output folder."};
+
+/* The ramps with step into sched, and every --at on them; -1 to go on. */
+static int anneal_schedule(const sim_cli *c, const double *ends, int nends, double step,
+                           gw_schedule *sched)
 {
+  gw_status st = gw_schedule_ramps(sched, ends, nends, step);
+  if (st != GW_OK) {
+    return gw_cli_fail(c->cmd, st);
+  }
+  gw_run run = c->run;
+  run.sched = *sched;
+  return check_at(c->cmd, &run);
+}
+
+static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw);
+
+/* sim anneal, or with sweep (sim sweep anneal) a list of ramp steps. */
+static int anneal_main(const gw_cmd_info *cmd, int argc, char **argv)
+{
+  int sweep = cmd == &sweep_anneal_cmd;
   gw_opt opts[] = {RUN_OPTS,
                    {"ramp", 0, "LIST", "0.05,1.0,0.05,1.0", "ramp end points (comma list)", NULL},
                    {"step", 0, "DA", "0.002", "amplitude change per shake (the ramps may imply at most 10^8 shakes)", NULL},
                    {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
                    SIM_KNOB_OPTS,
+                   {"steps", 0, "LIST", NULL, "the sweep's points: ramp steps (comma list)", NULL},
                    {0}};
+  if (!sweep) {
+    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+  }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
-  int npos, rc = sim_begin(&anneal_cmd, opts, argc, argv, &npos, pos, &c);
+  sim_sweep sw = {0};
+  int npos, rc = sim_begin(cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
+  if (sweep && gw_cli_opt(opts, "step")->value) {
+    return gw_cli_usage_error(c.cmd, "a sweep takes --steps LIST, not --step");
+  }
+  if (sweep && (rc = parse_points(&c, "steps", gw_cli_str(opts, "steps"), "step", &sw)) >= 0) {
+    free_sweep(&sw);
+    return rc;
+  }
+  rc = anneal_points(&c, opts, sweep ? &sw : NULL);
+  if (rc < 0 && (rc = finish_run_opts(&c, opts, npos, pos)) < 0) {
+    rc = run_protocol(&c, opts);
+  }
+  free_sweep(&sw);
+  return rc;
+}
+
+/* The ramps and --at of anneal, with one step (sw NULL) or each of a sweep's; -1 to go on. */
+static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw)
+{
+  int rc;
   double ends[GW_MAX_RAMP_ENDS], step = 0;
   int nends = 0;
-  if ((rc = parse_list(c.cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
-      (rc = gw_cli_double(c.cmd, opts, "step", &step)) >= 0) {
+  if ((rc = parse_list(c->cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
+      (!sw && (rc = gw_cli_double(c->cmd, opts, "step", &step)) >= 0)) {
     return rc;
   }
   if (gw_cli_str(opts, "at") &&
-      (rc = parse_list(c.cmd, "at", gw_cli_str(opts, "at"), c.run.at, GW_MAX_AT, &c.run.nat)) >= 0) {
+      (rc = parse_list(c->cmd, "at", gw_cli_str(opts, "at"), c->run.at, GW_MAX_AT, &c->run.nat)) >= 0) {
     return rc;
   }
-  gw_status st = gw_schedule_ramps(&c.run.sched, ends, nends, step);
-  if (st != GW_OK) {
-    return gw_cli_fail(c.cmd, st);
+  for (int k = 0; sw && k < sw->nvals; k++) {
+    if ((rc = anneal_schedule(c, ends, nends, sw->vals[k], &sw->scheds[k])) >= 0) {
+      return rc;
+    }
   }
-  if ((rc = check_at(c.cmd, &c.run)) >= 0) {
-    return rc;
+  return anneal_schedule(c, ends, nends, sw ? sw->vals[0] : step, &c->run.sched);
+}
+
+static int cmd_anneal(int argc, char **argv)
+{
+  return anneal_main(&anneal_cmd, argc, argv);
+}
+
+/* sim sweep shake|anneal */
+static int cmd_sweep(int argc, char **argv)
+{
+  if (argc >= 2 && !strcmp(argv[1], "shake")) {
+    return shake_main(&sweep_shake_cmd, argc - 1, argv + 1);
   }
-  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
-    return rc;
+  if (argc >= 2 && !strcmp(argv[1], "anneal")) {
+    return anneal_main(&sweep_anneal_cmd, argc - 1, argv + 1);
   }
-  return run_protocol(&c, opts);
+  int help = argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"));
+  fputs("usage: granwave sim sweep shake|anneal [options]\n\n"
+        "  shake    a list of amplitudes (--amplitudes) times the realizations\n"
+        "  anneal   a list of ramp steps (--steps) times the realizations\n",
+        help ? stdout : stderr);
+  return help ? GW_EXIT_OK : GW_EXIT_USAGE;
 }
 
 /* ------------------------------------------------------------------ dispatch */
@@ -615,7 +764,8 @@ int gw_cmd_sim_main(int argc, char **argv)
       "usage: granwave sim deposit|shake|anneal [options]\n\n"
       "  deposit   build initial loose packings (cooperative or sequential)\n"
       "  shake     shake a bed at constant amplitude\n"
-      "  anneal    shake along amplitude ramps (irreversible and reversible branches)\n\n"
+      "  anneal    shake along amplitude ramps (irreversible and reversible branches)\n"
+      "  sweep     a grid of shake or anneal runs (amplitudes, ramp steps) x realizations\n\n"
       "Each subcommand takes --help.  The algorithm is a reconstruction of Barker & Mehta's\n"
       "(see sim/README.md); every choice the seed leaves open is an option.\n";
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
@@ -625,7 +775,8 @@ int gw_cmd_sim_main(int argc, char **argv)
   static const struct {
     const char *name;
     int (*fn)(int, char **);
-  } subs[] = {{"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal}};
+  } subs[] = {{"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal},
+               {"sweep", cmd_sweep}};
   for (size_t k = 0; k < sizeof subs / sizeof *subs; k++) {
     if (!strcmp(argv[1], subs[k].name)) {
       gw_ranks_init(NULL, NULL); /* under mpirun or srun: this process is one rank */
@@ -634,6 +785,6 @@ int gw_cmd_sim_main(int argc, char **argv)
       return rc;
     }
   }
-  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake or anneal)\n", argv[1]);
+  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake, anneal or sweep)\n", argv[1]);
   return GW_EXIT_USAGE;
 }

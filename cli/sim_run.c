@@ -148,6 +148,7 @@ static void my_block(const sim_cli *c, long long *lo, long long *n)
 typedef struct guard {
   gw_realization_fn fn;
   void *ctx;
+  gw_task_name_fn name;
   pthread_mutex_t lock;
   long long failed; /* -1: none */
   gw_status st;
@@ -171,11 +172,8 @@ static gw_status guarded(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
-/* Realizations lo .. lo + n - 1 of this rank on its threads, into traj and log (nullable).
- * Under MPI a failed task ends the whole job: one line naming the rank and the task, then
- * MPI_Abort (the other ranks' checkpoints stay for --resume). */
-static gw_status run_block(const sim_cli *c, gw_realization_fn fn, void *ctx, long long lo,
-                           long long n, FILE *traj, FILE *log)
+gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
+                          gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log)
 {
   if (n <= 0) {
     return GW_OK;
@@ -183,20 +181,25 @@ static gw_status run_block(const sim_cli *c, gw_realization_fn fn, void *ctx, lo
   if (gw_ranks_size() == 1) {
     return gw_sim_ensemble(lo, n, c->threads, fn, ctx, traj, log);
   }
-  guard g = {.fn = fn, .ctx = ctx, .failed = -1};
+  guard g = {.fn = fn, .ctx = ctx, .name = name, .failed = -1};
   pthread_mutex_init(&g.lock, NULL);
   gw_status st = gw_sim_ensemble(lo, n, c->threads, guarded, &g, traj, log);
   pthread_mutex_destroy(&g.lock);
   if (g.failed >= 0) {
-    fprintf(stderr, "granwave %s: rank %d: realization %lld: %s\n", c->cmd->name,
-            gw_ranks_rank(), g.failed, g.why);
+    char task[256];
+    if (name) {
+      name(ctx, g.failed, task, sizeof task);
+    } else {
+      snprintf(task, sizeof task, "realization %lld", g.failed);
+    }
+    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task,
+            g.why);
     gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
   }
   return st;
 }
 
-/* Collective: did every rank get here without error?  A rank that failed reports first. */
-static gw_status all_ok(sim_cli *c, gw_status st)
+gw_status gw_sim_cli_all_ok(sim_cli *c, gw_status st)
 {
   int who, code = gw_ranks_agree(st != GW_OK, &who);
   if (code && st == GW_OK) {
@@ -251,16 +254,16 @@ static gw_status close_outputs(gw_afile *af, gw_afile *lf, int ok)
 gw_status gw_sim_cli_ensemble(sim_cli *c, gw_realization_fn fn)
 {
   gw_afile af, lf;
-  gw_status st = all_ok(c, open_outputs(c, &af, &lf));
+  gw_status st = gw_sim_cli_all_ok(c, open_outputs(c, &af, &lf));
   if (st != GW_OK) {
     close_outputs(&af, &lf, 0);
     return st;
   }
   long long lo, n;
   my_block(c, &lo, &n);
-  st = run_block(c, fn, c, lo, n, af.fp, lf.fp);
+  st = gw_sim_cli_tasks(c, fn, c, NULL, lo, n, af.fp, lf.fp);
   if (gw_ranks_size() > 1) {
-    st = all_ok(c, st); /* a rank interrupted by a signal: nobody gathers */
+    st = gw_sim_cli_all_ok(c, st); /* a rank interrupted by a signal: nobody gathers */
     gw_status sg = st == GW_OK ? gw_ranks_gather(gw_ranks_rank() > 0 ? af.fp : NULL, af.fp) : GW_OK;
     if (st == GW_OK && c->log) {
       gw_status sl = gw_ranks_gather(gw_ranks_rank() > 0 ? lf.fp : NULL, lf.fp);
@@ -283,10 +286,7 @@ static char *realization_path(const char *path, long long r, const char *ext)
   return p;
 }
 
-/* Realization r of a checkpointed ensemble, into its own part files and checkpoint: from
- * that checkpoint when resuming and it exists, else from the start.  When the run is done
- * a last checkpoint says so, and a later resume leaves it as it is. */
-static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unused, void *ctx)
+gw_status gw_sim_cli_run_part(long long r, FILE *traj_unused, FILE *log_unused, void *ctx)
 {
   (void)traj_unused;
   (void)log_unused;
@@ -296,14 +296,14 @@ static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unus
   }
   char *tpath = realization_path(c->out, r, "");
   char *lpath = c->log ? realization_path(c->log, r, "") : NULL;
-  char *ck = realization_path(c->ckpt, r, "");
+  char *ck = c->ckpt ? realization_path(c->ckpt, r, "") : NULL;
   part_run pr;
   memset(&pr, 0, sizeof pr);
   gw_status st = GW_OK;
-  if (!tpath || !ck || (c->log && !lpath)) {
+  if (!tpath || (c->ckpt && !ck) || (c->log && !lpath)) {
     st = gw_error(GW_ERR_NOMEM, "out of memory");
   } else {
-    int resume = c->resume && access(ck, F_OK) == 0;
+    int resume = ck && c->resume && access(ck, F_OK) == 0;
     st = part_run_open(c, r, tpath, lpath, resume ? ck : NULL, ck, &pr);
   }
   if (st == GW_OK) {
@@ -314,16 +314,35 @@ static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unus
   if (st == GW_OK && (fflush(traj) != 0 || (log && fflush(log) != 0))) {
     st = gw_error_at(GW_ERR_IO, pr.traj.tmp, 0, "error writing");
   }
-  if (st == GW_OK) {
+  if (st == GW_OK && ck) {
     st = gw_sim_checkpoint_save(ck, &pr.p, pr.s, &pr.run, ftell(traj), log ? ftell(log) : 0);
   }
-  gw_status s1 = gw_afile_keep(&pr.traj), s2 = gw_afile_keep(&pr.log);
+  gw_status s1, s2;
+  if (st == GW_OK || ck) {
+    s1 = gw_afile_keep(&pr.traj);
+    s2 = gw_afile_keep(&pr.log);
+  } else { /* a failed part without a checkpoint is of no use */
+    s1 = gw_afile_finish(&pr.traj, 0);
+    s2 = gw_afile_finish(&pr.log, 0);
+  }
   st = st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
   free(tpath);
   free(lpath);
   free(ck);
   gw_sim_state_free(pr.s);
   return st;
+}
+
+/* Remove the part files of path's realizations. */
+static void remove_parts(const sim_cli *c, const char *path)
+{
+  for (long long r = c->r0; path && r < c->r0 + c->count; r++) {
+    char *part = realization_path(path, r, ".part");
+    if (part) {
+      remove(part);
+    }
+    free(part);
+  }
 }
 
 /* Append the file at path to dst. */
@@ -367,14 +386,25 @@ static gw_status join_parts(const sim_cli *c, const char *path, const char *head
   }
   gw_status sf = gw_afile_finish(&af, st == GW_OK);
   st = st != GW_OK ? st : sf;
-  for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
-    char *part = realization_path(path, r, ".part");
-    if (part) {
-      remove(part);
-    }
-    free(part);
+  if (st == GW_OK) {
+    remove_parts(c, path);
   }
   return st;
+}
+
+gw_status gw_sim_cli_join(const sim_cli *c)
+{
+  gw_status st = join_parts(c, c->out, NULL);
+  if (st == GW_OK && c->log) {
+    st = join_parts(c, c->log, gw_sim_log_header());
+  }
+  return st;
+}
+
+void gw_sim_cli_remove_parts(const sim_cli *c)
+{
+  remove_parts(c, c->out);
+  remove_parts(c, c->log);
 }
 
 /* Remove every realization's checkpoint after a complete run. */
@@ -423,7 +453,7 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
   long long lo, n;
   my_block(c, &lo, &n);
   /* every rank's parts are complete before rank 0 joins them */
-  gw_status st = all_ok(c, run_block(c, run_checkpointed, c, lo, n, NULL, NULL));
+  gw_status st = gw_sim_cli_all_ok(c, gw_sim_cli_tasks(c, gw_sim_cli_run_part, c, NULL, lo, n, NULL, NULL));
   if (st != GW_OK && gw_sim_cli_stop && !c->others_failed) {
     return gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s.rR (resume with --resume %s)",
                     c->ckpt, c->ckpt);
@@ -431,12 +461,7 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
   if (gw_ranks_rank() > 0) {
     return st;
   }
-  if (st == GW_OK) {
-    st = join_parts(c, c->out, NULL);
-  }
-  if (st == GW_OK && c->log) {
-    st = join_parts(c, c->log, gw_sim_log_header());
-  }
+  st = st == GW_OK ? gw_sim_cli_join(c) : st;
   if (st == GW_OK) {
     remove_checkpoints(c);
   }
@@ -450,6 +475,9 @@ gw_status gw_sim_cli_check(const sim_cli *c)
 
 gw_status gw_sim_cli_run(sim_cli *c)
 {
+  if (c->sweep) {
+    return gw_sim_cli_sweep(c);
+  }
   if (c->count == 1) { /* one task: rank 0 runs it */
     return gw_ranks_rank() == 0 ? run_single(c) : GW_OK;
   }

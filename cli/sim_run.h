@@ -8,6 +8,15 @@
 #include "cli.h"
 #include "gw_sim.h"
 
+/* A sweep's points: values of one parameter, each with its schedule (sim sweep). */
+typedef struct sim_sweep {
+  const char *axis;      /* label of the swept parameter: "A" (amplitude), "step" */
+  int nvals;
+  double *vals;          /* nvals values */
+  gw_schedule *scheds;   /* the schedule of each point */
+  int logs;              /* write PREFIX_<point>.csv logs */
+} sim_sweep;
+
 /* What a subcommand parsed. */
 typedef struct sim_cli {
   const gw_cmd_info *cmd;
@@ -21,6 +30,7 @@ typedef struct sim_cli {
   gw_frame **beds;       /* input frames (shake, anneal) */
   long nbeds;
   int others_failed;     /* under MPI: the run failed on another rank, which said why */
+  const sim_sweep *sweep;/* sim sweep: the points (NULL: one run) */
 } sim_cli;
 
 /* Set by SIGINT/SIGTERM: runs stop after the shake under way (and checkpoint if asked). */
@@ -40,5 +50,36 @@ gw_status gw_sim_cli_check(const sim_cli *c);
  * one atomic file each: on the threads of one process, or under MPI, a block of them on
  * each rank, gathered on rank 0 in realization order -- the same bytes. */
 gw_status gw_sim_cli_ensemble(sim_cli *c, gw_realization_fn fn);
+
+/* ------------------------------------------------- the pieces sweeps are built of */
+
+/* The name of task k of ctx for a message ("point A0.2, realization 3"). */
+typedef void (*gw_task_name_fn)(void *ctx, long long k, char *buf, size_t size);
+
+/* Tasks lo .. lo + n - 1 of fn (ctx) on this process's c->threads threads, outputs appended
+ * to traj and log (nullable) in task order.  Under MPI a failed task ends the whole job:
+ * one line naming the rank and the task (name NULL: "realization K"), then MPI_Abort. */
+gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
+                          gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log);
+
+/* Collective: st, or on a rank that did not fail itself while another did, an error with
+ * c->others_failed set (the failing rank reported it). */
+gw_status gw_sim_cli_all_ok(sim_cli *c, gw_status st);
+
+/* A gw_realization_fn (ctx: the sim_cli): realization r into OUT.rR.part and LOG.rR.part
+ * (kept for the join), with its own checkpoint CKPT.rR when c->ckpt is set (resumed from it
+ * with c->resume).  traj and log are unused. */
+gw_status gw_sim_cli_run_part(long long r, FILE *traj, FILE *log, void *ctx);
+
+/* Join the parts of realizations c->r0 .. into c->out and c->log (atomic; parts removed). */
+gw_status gw_sim_cli_join(const sim_cli *c);
+
+/* Remove the parts of realizations c->r0 .. (after a failure that leaves no checkpoint). */
+void gw_sim_cli_remove_parts(const sim_cli *c);
+
+/* sim sweep (sim_sweep.c): every (point, realization) of c->sweep a task over the ranks and
+ * threads, largest first; PREFIX_<point>.xyz and .csv per point (PREFIX: -o without .xyz),
+ * each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv. */
+gw_status gw_sim_cli_sweep(sim_cli *c);
 
 #endif

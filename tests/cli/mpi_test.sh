@@ -3,7 +3,8 @@
 # trajectories, logs and checkpoints byte-identical to one process for P = 1, 2, 3 ranks and
 # R = 5 realizations (not a multiple of P); a failed rank ends the job with one line naming
 # the rank and the realization, and --resume reruns only what did not finish, byte-identical;
-# bad input is reported once, before any rank starts, with nothing written.
+# bad input is reported once, before any rank starts, with nothing written; sweeps
+# (sim sweep) give every point the bytes of its plain run, on one process or across ranks.
 set -u
 G="$1"
 MPIRUN="$2"
@@ -117,6 +118,41 @@ expect 2 mpi 3 "$G" sim shake --in "$T/bed.xyz" --amplitude abc --shakes 3 -o "$
 expect 2 mpi 2 "$G" sim shake $S -o "$T/x.xyz" --resume "$T/nothing"
 [ "$(own_lines)" = 1 ] || { bad "nothing to resume: $(own_lines) lines"; cat "$T/err.txt"; }
 [ -f "$T/x.xyz" ] && bad "bad input under MPI wrote output"
+
+# 4. sweeps: every point the bytes of its own plain run; the same for one process and P = 3;
+# a table of every point, its seed and its files
+W="--in $T/bed.xyz --amplitudes 0.2,0.45 --shakes 12 --every 4 --seed 11 --realizations 3 -q"
+mkdir "$T/w1" "$T/w3"
+expect 0 "$G" sim sweep shake $W -o "$T/w1/sw.xyz"
+expect 0 mpi 3 "$G" sim sweep shake $W -o "$T/w3/sw.xyz"
+for A in 0.2 0.45; do
+  expect 0 "$G" sim shake --in "$T/bed.xyz" --amplitude $A --shakes 12 --every 4 --seed 11 \
+    --realizations 3 -q -o "$T/plain$A.xyz"
+  cmp -s "$T/plain$A.xyz" "$T/w1/sw_A$A.xyz" || bad "sweep point A = $A differs from its plain run"
+  same_log "$T/plain$A.csv" "$T/w1/sw_A$A.csv" || bad "sweep point A = $A: log differs"
+  cmp -s "$T/w1/sw_A$A.xyz" "$T/w3/sw_A$A.xyz" || bad "sweep point A = $A: P = 3 differs"
+  same_log "$T/w1/sw_A$A.csv" "$T/w3/sw_A$A.csv" || bad "sweep point A = $A: P = 3 log differs"
+done
+cmp -s "$T/w1/sw.csv" "$T/w3/sw.csv" || bad "sweep table differs between one process and P = 3"
+grep -q '^A0.45,shake,0.45,,12,120,5,5,0,3,11,sw_A0.45.xyz,sw_A0.45.csv$' "$T/w1/sw.csv" ||
+  { bad "sweep table lacks the row of A = 0.45"; cat "$T/w1/sw.csv"; }
+[ "$(wc -l <"$T/w1/sw.csv")" = 3 ] || bad "sweep table: not a header and two points"
+ls "$T/w3" | grep -q '\.part$' && bad "sweep left parts"
+# an annealing sweep over ramp steps, P = 2
+expect 0 mpi 2 "$G" sim sweep anneal --in "$T/bed.xyz" --ramp 0.1,0.5,0.1 --steps 0.1,0.05 \
+  --every 2 --seed 5 --realizations 5 -q -o "$T/w3/an"
+cmp -s "$T/aref.xyz" "$T/w3/an_step0.05.xyz" || bad "anneal sweep point 0.05 differs from its plain run"
+# a failed task names its rank and its point and realization, once; nothing joined
+mkdir "$T/w3/f_A0.45.xyz.r1.part"
+expect 1 mpi 2 "$G" sim sweep shake $W -o "$T/w3/f.xyz"
+grep -q '^granwave sim sweep shake: rank [01]: point A0.45, realization 1: ' "$T/err.txt" ||
+  { bad "sweep fault: no line naming the rank, the point and the realization"; cat "$T/err.txt"; }
+[ "$(own_lines)" = 1 ] || { bad "sweep fault: $(own_lines) lines"; cat "$T/err.txt"; }
+[ -f "$T/w3/f.csv" ] && bad "a failed sweep wrote its table"
+# a list that does not parse: found once, before any rank starts
+expect 2 mpi 2 "$G" sim sweep shake --in "$T/bed.xyz" --amplitudes 0.2,x --shakes 3 -o "$T/w3/bad"
+[ "$(own_lines)" = 1 ] || { bad "bad sweep list: $(own_lines) lines"; cat "$T/err.txt"; }
+ls "$T/w3" | grep -q '^bad' && bad "a bad sweep list wrote output"
 
 [ $fail = 0 ] && say "mpi: all passed"
 exit $fail

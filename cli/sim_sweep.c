@@ -1,0 +1,215 @@
+/* cli/sim_sweep.c -- granwave sim sweep shake|anneal: a grid of runs in one command.
+ *
+ * A sweep is a list of points (an amplitude of constant shaking, or a ramp step of
+ * annealing) times R realizations, on one input bed.  Each (point, realization) is one
+ * task.  The tasks are ordered largest first (spheres times shakes) and dealt to the ranks
+ * by the longest-processing-time rule, every rank computing the same deal, so no rank
+ * waits on another to learn its work; a rank runs its tasks on its threads in that order.
+ * Every task writes its own part files (OUT.rR.part, as a checkpointed ensemble does; the
+ * ranks must see one file system, as on a cluster), and when all are done rank 0 joins each
+ * point's parts into PREFIX_<point>.xyz and .csv -- the bytes `granwave sim shake|anneal`
+ * writes for that point with the same seed -- and lists the points in PREFIX.csv.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ranks.h"
+#include "sim_run.h"
+
+typedef struct point {
+  sim_cli c;       /* the run of this point: its schedule, outputs and log */
+  char label[64];  /* "A0.2", "step0.002" */
+  char *out, *log; /* owned */
+} point;
+
+typedef struct task {
+  int point;
+  long long r;
+  double cost; /* spheres times shakes: what a task takes, up to a constant */
+} task;
+
+typedef struct sweep_job {
+  point *pts;
+  task *mine; /* this rank's tasks, largest first */
+  long long nmine;
+} sweep_job;
+
+static gw_status sweep_task(long long k, FILE *traj, FILE *log, void *ctx)
+{
+  sweep_job *j = ctx;
+  const task *t = &j->mine[k];
+  return gw_sim_cli_run_part(t->r, traj, log, &j->pts[t->point].c);
+}
+
+static void sweep_name(void *ctx, long long k, char *buf, size_t size)
+{
+  const sweep_job *j = ctx;
+  const task *t = &j->mine[k];
+  snprintf(buf, size, "point %s, realization %lld", j->pts[t->point].label, t->r);
+}
+
+/* Largest first; ties in point, then realization order, so every rank sorts alike. */
+static int by_cost(const void *a, const void *b)
+{
+  const task *x = a, *y = b;
+  if (x->cost != y->cost) {
+    return x->cost > y->cost ? -1 : 1;
+  }
+  if (x->point != y->point) {
+    return x->point < y->point ? -1 : 1;
+  }
+  return x->r < y->r ? -1 : x->r > y->r;
+}
+
+/* path with ext appended: NULL (out of memory) is caught by the caller */
+static char *with_ext(const char *prefix, const char *label, const char *ext)
+{
+  size_t n = strlen(prefix) + strlen(label) + strlen(ext) + 2;
+  char *p = malloc(n);
+  if (p) {
+    snprintf(p, n, "%s%s%s%s", prefix, *label ? "_" : "", label, ext);
+  }
+  return p;
+}
+
+/* PREFIX: the output name without a trailing .xyz */
+static char *prefix_of(const char *out)
+{
+  char *p = strdup(out);
+  size_t n = p ? strlen(p) : 0;
+  if (n > 4 && !strcmp(p + n - 4, ".xyz")) {
+    p[n - 4] = 0;
+  }
+  return p;
+}
+
+/* The points of the sweep, each a copy of c with its schedule and file names. */
+static gw_status make_points(const sim_cli *c, const char *prefix, point *pts)
+{
+  const sim_sweep *sw = c->sweep;
+  for (int k = 0; k < sw->nvals; k++) {
+    point *pt = &pts[k];
+    pt->c = *c;
+    pt->c.sweep = NULL;
+    pt->c.run.sched = sw->scheds[k];
+    snprintf(pt->label, sizeof pt->label, "%s%.10g", sw->axis, sw->vals[k]);
+    pt->out = with_ext(prefix, pt->label, ".xyz");
+    pt->log = sw->logs ? with_ext(prefix, pt->label, ".csv") : NULL;
+    if (!pt->out || (sw->logs && !pt->log)) {
+      return gw_error(GW_ERR_NOMEM, "out of memory");
+    }
+    pt->c.out = pt->out;
+    pt->c.log = pt->log;
+  }
+  return GW_OK;
+}
+
+/* Every task, largest first, and this rank's share by the longest-processing-time rule. */
+static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
+{
+  int np = c->sweep->nvals, P = gw_ranks_size();
+  long long nt = (long long)np * c->count;
+  task *all = calloc((size_t)nt, sizeof *all);
+  double *load = calloc((size_t)P, sizeof *load);
+  j->mine = calloc((size_t)nt, sizeof *j->mine);
+  if (!all || !load || !j->mine) {
+    free(all);
+    free(load);
+    return gw_error(GW_ERR_NOMEM, "out of memory for %lld tasks", nt);
+  }
+  for (long long k = 0; k < nt; k++) {
+    task *t = &all[k];
+    t->point = (int)(k / c->count);
+    t->r = c->r0 + k % c->count;
+    const gw_frame *bed = c->nbeds > 1 ? c->beds[t->r] : c->beds[0];
+    t->cost = (double)bed->n * (double)(pts[t->point].c.run.sched.total + 1);
+  }
+  qsort(all, (size_t)nt, sizeof *all, by_cost);
+  for (long long k = 0; k < nt; k++) {
+    int best = 0;
+    for (int q = 1; q < P; q++) {
+      best = load[q] < load[best] ? q : best;
+    }
+    load[best] += all[k].cost;
+    if (best == gw_ranks_rank()) {
+      j->mine[j->nmine++] = all[k];
+    }
+  }
+  free(all);
+  free(load);
+  return GW_OK;
+}
+
+/* The table names files beside it: their names without the folder. */
+static const char *base_name(const char *path)
+{
+  const char *slash = strrchr(path, '/');
+  return slash ? slash + 1 : path;
+}
+
+/* PREFIX.csv: every point with its parameters, seed and files (beside it). */
+static gw_status write_table(const sim_cli *c, const char *path, const point *pts)
+{
+  gw_afile af;
+  gw_status st = gw_afile_open(path, &af);
+  if (st != GW_OK) {
+    return st;
+  }
+  const gw_frame *bed = c->beds[0];
+  fputs("point,protocol,amplitude,step,shakes,n,lx,ly,realization0,realizations,seed,"
+        "trajectory,log\n", af.fp);
+  for (int k = 0; k < c->sweep->nvals; k++) {
+    const gw_schedule *s = &pts[k].c.run.sched;
+    int constant = s->nends == 1;
+    fprintf(af.fp, "%s,%s,", pts[k].label, constant ? "shake" : "anneal");
+    fprintf(af.fp, constant ? "%.10g,," : ",%.10g,", constant ? s->ends[0] : s->step);
+    fprintf(af.fp, "%lld,%zu,%.10g,%.10g,%lld,%lld,%llu,%s,%s\n", s->total, bed->n, bed->box.lx,
+            bed->box.ly, c->r0, c->count, c->master, base_name(pts[k].out),
+            pts[k].log ? base_name(pts[k].log) : "");
+  }
+  return gw_afile_finish(&af, 1);
+}
+
+static void free_points(point *pts, int n)
+{
+  for (int k = 0; pts && k < n; k++) {
+    free(pts[k].out);
+    free(pts[k].log);
+  }
+  free(pts);
+}
+
+gw_status gw_sim_cli_sweep(sim_cli *c)
+{
+  int np = c->sweep->nvals;
+  char *prefix = prefix_of(c->out), *table = prefix ? with_ext(prefix, "", ".csv") : NULL;
+  point *pts = calloc((size_t)np, sizeof *pts);
+  sweep_job j = {.pts = pts};
+  gw_status st = prefix && table && pts ? make_points(c, prefix, pts)
+                                        : gw_error(GW_ERR_NOMEM, "out of memory");
+  st = st == GW_OK ? deal_tasks(c, pts, &j) : st;
+  st = gw_sim_cli_all_ok(c, st);
+  if (st == GW_OK) {
+    st = gw_sim_cli_tasks(c, sweep_task, &j, sweep_name, 0, j.nmine, NULL, NULL);
+    if (st != GW_OK && gw_sim_cli_stop) {
+      st = gw_error(GW_ERR_IO, "interrupted (a sweep does not checkpoint: rerun it)");
+    }
+    st = gw_sim_cli_all_ok(c, st); /* every part is written before rank 0 joins them */
+  }
+  for (int k = 0; st == GW_OK && gw_ranks_rank() == 0 && k < np; k++) {
+    st = gw_sim_cli_join(&pts[k].c);
+  }
+  for (int k = 0; st != GW_OK && pts && k < np; k++) { /* no checkpoints: parts are of no use */
+    if (pts[k].out) {
+      gw_sim_cli_remove_parts(&pts[k].c);
+    }
+  }
+  if (st == GW_OK && gw_ranks_rank() == 0) {
+    st = write_table(c, table, pts);
+  }
+  free(j.mine);
+  free_points(pts, np);
+  free(prefix);
+  free(table);
+  return st;
+}
