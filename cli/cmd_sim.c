@@ -443,9 +443,9 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (!c->in || !c->out) {
     return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
   }
-  if (c->sweep && (c->ckpt || c->resume || !strcmp(c->out, "-"))) {
-    return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX and does not "
-                                      "checkpoint (rerun it, or run its points one by one)");
+  if (c->sweep && (!strcmp(c->out, "-") || gw_path_is_special(c->out))) {
+    return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX, not to '%s'",
+                              c->out);
   }
   if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
     return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");

@@ -392,11 +392,16 @@ static gw_status join_parts(const sim_cli *c, const char *path, const char *head
   return st;
 }
 
+static void remove_checkpoints(const sim_cli *c);
+
 gw_status gw_sim_cli_join(const sim_cli *c)
 {
   gw_status st = join_parts(c, c->out, NULL);
   if (st == GW_OK && c->log) {
     st = join_parts(c, c->log, gw_sim_log_header());
+  }
+  if (st == GW_OK && c->ckpt) { /* the run is complete: nothing left to resume */
+    remove_checkpoints(c);
   }
   return st;
 }
@@ -421,9 +426,8 @@ static void remove_checkpoints(const sim_cli *c)
 
 /* Before resuming: every realization's checkpoint that exists must belong to this run (so
  * none starts before a mismatch is found), and at least one must exist. */
-static gw_status check_checkpoints(const sim_cli *c)
+gw_status gw_sim_cli_check_resume(const sim_cli *c, int *found)
 {
-  int found = 0;
   gw_status st = GW_OK;
   for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
     char *ck = realization_path(c->resume, r, "");
@@ -435,10 +439,17 @@ static gw_status check_checkpoints(const sim_cli *c)
       st = start_state(c, r, &p, &s, &run);
       st = st == GW_OK ? gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb) : st;
       gw_sim_state_free(s);
-      found = 1;
+      *found = 1;
     }
     free(ck);
   }
+  return st;
+}
+
+static gw_status check_checkpoints(const sim_cli *c)
+{
+  int found = 0;
+  gw_status st = gw_sim_cli_check_resume(c, &found);
   if (st == GW_OK && !found) {
     st = gw_error_at(GW_ERR_ARG, c->resume, 0,
                      "no checkpoint of any realization (%s.r%lld ... %s.r%lld) to resume",
@@ -461,15 +472,14 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
   if (gw_ranks_rank() > 0) {
     return st;
   }
-  st = st == GW_OK ? gw_sim_cli_join(c) : st;
-  if (st == GW_OK) {
-    remove_checkpoints(c);
-  }
-  return st;
+  return st == GW_OK ? gw_sim_cli_join(c) : st;
 }
 
 gw_status gw_sim_cli_check(const sim_cli *c)
 {
+  if (c->sweep) {
+    return c->resume ? gw_sim_cli_sweep_check(c) : GW_OK;
+  }
   return c->resume && c->count > 1 ? check_checkpoints(c) : GW_OK;
 }
 

@@ -71,7 +71,12 @@ gw_status gw_sim_cli_all_ok(sim_cli *c, gw_status st);
  * with c->resume).  traj and log are unused. */
 gw_status gw_sim_cli_run_part(long long r, FILE *traj, FILE *log, void *ctx);
 
-/* Join the parts of realizations c->r0 .. into c->out and c->log (atomic; parts removed). */
+/* Every checkpoint of c's realizations at c->resume that exists belongs to this run; *found
+ * is set if there is one. */
+gw_status gw_sim_cli_check_resume(const sim_cli *c, int *found);
+
+/* Join the parts of realizations c->r0 .. into c->out and c->log (atomic; parts removed,
+ * and the checkpoints CKPT.rR when c->ckpt is set). */
 gw_status gw_sim_cli_join(const sim_cli *c);
 
 /* Remove the parts of realizations c->r0 .. (after a failure that leaves no checkpoint). */
@@ -79,7 +84,12 @@ void gw_sim_cli_remove_parts(const sim_cli *c);
 
 /* sim sweep (sim_sweep.c): every (point, realization) of c->sweep a task over the ranks and
  * threads, largest first; PREFIX_<point>.xyz and .csv per point (PREFIX: -o without .xyz),
- * each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv. */
+ * each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv.  With
+ * c->ckpt, point P checkpoints to CKPT_P.rR, and c->resume reruns only what is unfinished. */
 gw_status gw_sim_cli_sweep(sim_cli *c);
+
+/* Before resuming a sweep: every point's checkpoints CKPT_<point>.rR belong to the run, and
+ * there is at least one. */
+gw_status gw_sim_cli_sweep_check(const sim_cli *c);
 
 #endif

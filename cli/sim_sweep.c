@@ -8,7 +8,9 @@
  * Every task writes its own part files (OUT.rR.part, as a checkpointed ensemble does; the
  * ranks must see one file system, as on a cluster), and when all are done rank 0 joins each
  * point's parts into PREFIX_<point>.xyz and .csv -- the bytes `granwave sim shake|anneal`
- * writes for that point with the same seed -- and lists the points in PREFIX.csv.
+ * writes for that point with the same seed -- and lists the points in PREFIX.csv.  With
+ * --checkpoint CK each task checkpoints to CK_<point>.rR, and --resume CK reruns only the
+ * tasks that did not finish.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -19,7 +21,7 @@
 typedef struct point {
   sim_cli c;       /* the run of this point: its schedule, outputs and log */
   char label[64];  /* "A0.2", "step0.002" */
-  char *out, *log; /* owned */
+  char *out, *log, *ckpt, *resume; /* owned */
 } point;
 
 typedef struct task {
@@ -95,11 +97,16 @@ static gw_status make_points(const sim_cli *c, const char *prefix, point *pts)
     snprintf(pt->label, sizeof pt->label, "%s%.10g", sw->axis, sw->vals[k]);
     pt->out = with_ext(prefix, pt->label, ".xyz");
     pt->log = sw->logs ? with_ext(prefix, pt->label, ".csv") : NULL;
-    if (!pt->out || (sw->logs && !pt->log)) {
+    pt->ckpt = c->ckpt ? with_ext(c->ckpt, pt->label, "") : NULL;
+    pt->resume = c->resume ? with_ext(c->resume, pt->label, "") : NULL;
+    if (!pt->out || (sw->logs && !pt->log) || (c->ckpt && !pt->ckpt) ||
+        (c->resume && !pt->resume)) {
       return gw_error(GW_ERR_NOMEM, "out of memory");
     }
     pt->c.out = pt->out;
     pt->c.log = pt->log;
+    pt->c.ckpt = pt->ckpt;
+    pt->c.resume = pt->resume;
   }
   return GW_OK;
 }
@@ -175,8 +182,28 @@ static void free_points(point *pts, int n)
   for (int k = 0; pts && k < n; k++) {
     free(pts[k].out);
     free(pts[k].log);
+    free(pts[k].ckpt);
+    free(pts[k].resume);
   }
   free(pts);
+}
+
+gw_status gw_sim_cli_sweep_check(const sim_cli *c)
+{
+  int np = c->sweep->nvals, found = 0;
+  char *prefix = prefix_of(c->out);
+  point *pts = calloc((size_t)np, sizeof *pts);
+  gw_status st = prefix && pts ? make_points(c, prefix, pts) : gw_error(GW_ERR_NOMEM, "out of memory");
+  for (int k = 0; st == GW_OK && k < np; k++) {
+    st = gw_sim_cli_check_resume(&pts[k].c, &found);
+  }
+  if (st == GW_OK && !found) {
+    st = gw_error_at(GW_ERR_ARG, c->resume, 0, "no checkpoint of any point (%s_<point>.rR) to resume",
+                     c->resume);
+  }
+  free_points(pts, np);
+  free(prefix);
+  return st;
 }
 
 gw_status gw_sim_cli_sweep(sim_cli *c)
@@ -192,14 +219,16 @@ gw_status gw_sim_cli_sweep(sim_cli *c)
   if (st == GW_OK) {
     st = gw_sim_cli_tasks(c, sweep_task, &j, sweep_name, 0, j.nmine, NULL, NULL);
     if (st != GW_OK && gw_sim_cli_stop) {
-      st = gw_error(GW_ERR_IO, "interrupted (a sweep does not checkpoint: rerun it)");
+      st = c->ckpt ? gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s_<point>.rR "
+                                         "(resume with --resume %s)", c->ckpt, c->ckpt)
+                   : gw_error(GW_ERR_IO, "interrupted (without --checkpoint: rerun the sweep)");
     }
     st = gw_sim_cli_all_ok(c, st); /* every part is written before rank 0 joins them */
   }
   for (int k = 0; st == GW_OK && gw_ranks_rank() == 0 && k < np; k++) {
     st = gw_sim_cli_join(&pts[k].c);
   }
-  for (int k = 0; st != GW_OK && pts && k < np; k++) { /* no checkpoints: parts are of no use */
+  for (int k = 0; st != GW_OK && !c->ckpt && pts && k < np; k++) { /* parts of no use */
     if (pts[k].out) {
       gw_sim_cli_remove_parts(&pts[k].c);
     }

@@ -142,13 +142,24 @@ ls "$T/w3" | grep -q '\.part$' && bad "sweep left parts"
 expect 0 mpi 2 "$G" sim sweep anneal --in "$T/bed.xyz" --ramp 0.1,0.5,0.1 --steps 0.1,0.05 \
   --every 2 --seed 5 --realizations 5 -q -o "$T/w3/an"
 cmp -s "$T/aref.xyz" "$T/w3/an_step0.05.xyz" || bad "anneal sweep point 0.05 differs from its plain run"
-# a failed task names its rank and its point and realization, once; nothing joined
+# a failed task names its rank and its point and realization, once; nothing joined; then
+# --resume reruns what did not finish, and every point is the bytes of the plain sweep
 mkdir "$T/w3/f_A0.45.xyz.r1.part"
-expect 1 mpi 2 "$G" sim sweep shake $W -o "$T/w3/f.xyz"
+expect 1 mpi 2 "$G" sim sweep shake $W -o "$T/w3/f.xyz" --checkpoint "$T/w3/fck" --checkpoint-every 3
 grep -q '^granwave sim sweep shake: rank [01]: point A0.45, realization 1: ' "$T/err.txt" ||
   { bad "sweep fault: no line naming the rank, the point and the realization"; cat "$T/err.txt"; }
 [ "$(own_lines)" = 1 ] || { bad "sweep fault: $(own_lines) lines"; cat "$T/err.txt"; }
 [ -f "$T/w3/f.csv" ] && bad "a failed sweep wrote its table"
+rmdir "$T/w3/f_A0.45.xyz.r1.part"
+expect 0 mpi 2 "$G" sim sweep shake $W -o "$T/w3/f.xyz" --resume "$T/w3/fck" --checkpoint-every 3
+for A in 0.2 0.45; do
+  cmp -s "$T/w1/sw_A$A.xyz" "$T/w3/f_A$A.xyz" || bad "resumed sweep point A = $A differs"
+  same_log "$T/w1/sw_A$A.csv" "$T/w3/f_A$A.csv" || bad "resumed sweep point A = $A: log differs"
+done
+[ "$(wc -l <"$T/w3/f.csv")" = 3 ] || bad "resumed sweep: no table of two points"
+ls "$T/w3" | grep -q -e '\.part$' -e '^fck' && bad "resumed sweep left parts or checkpoints"
+expect 2 mpi 2 "$G" sim sweep shake $W -o "$T/w3/g.xyz" --resume "$T/w3/nothing"
+[ "$(own_lines)" = 1 ] || { bad "sweep, nothing to resume: $(own_lines) lines"; cat "$T/err.txt"; }
 # a list that does not parse: found once, before any rank starts
 expect 2 mpi 2 "$G" sim sweep shake --in "$T/bed.xyz" --amplitudes 0.2,x --shakes 3 -o "$T/w3/bad"
 [ "$(own_lines)" = 1 ] || { bad "bad sweep list: $(own_lines) lines"; cat "$T/err.txt"; }
