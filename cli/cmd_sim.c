@@ -225,13 +225,15 @@ static int agree_to_start(const sim_cli *c, gw_status st)
   return code;
 }
 
-/* The exit status of a run: a failure on another rank was reported there. */
+/* The exit status of a run: a failure on another rank was reported there, and a signal
+ * that stopped every rank is reported by rank 0. */
 static int run_status(const sim_cli *c, gw_status st)
 {
   if (st == GW_OK) {
     return GW_EXIT_OK;
   }
-  return c->others_failed ? GW_EXIT_RUNTIME : gw_cli_fail(c->cmd, st);
+  int quiet = c->others_failed || (gw_sim_cli_stop && gw_ranks_rank() > 0);
+  return quiet ? GW_EXIT_RUNTIME : gw_cli_fail(c->cmd, st);
 }
 
 /* --------------------------------------------------------------- deposit */
@@ -418,6 +420,39 @@ static char *default_log(const char *out)
   return l;
 }
 
+/* A sweep's --in LIST: one bed file per item (its N and box), named for the points by the
+ * file's name without folder and .xyz, which must differ; -1 to go on. */
+static int parse_bed_list(sim_cli *c, sim_sweep *sw)
+{
+  for (const char *p = c->in;; p++) {
+    const char *end = strchr(p, ',');
+    size_t len = end ? (size_t)(end - p) : strlen(p);
+    sim_bedset *grown = realloc(sw->sets, (size_t)(sw->nsets + 1) * sizeof *grown);
+    if (!grown) {
+      return gw_cli_fail(c->cmd, gw_error(GW_ERR_NOMEM, "out of memory"));
+    }
+    sw->sets = grown;
+    sim_bedset *b = memset(&sw->sets[sw->nsets++], 0, sizeof *b);
+    if (len == 0 || !(b->path = strndup(p, len))) {
+      return gw_cli_usage_error(c->cmd, "--in: empty item %d in \"%s\"", sw->nsets, c->in);
+    }
+    const char *slash = strrchr(b->path, '/'), *base = slash ? slash + 1 : b->path;
+    size_t n = strlen(base);
+    n = n > 4 && !strcmp(base + n - 4, ".xyz") ? n - 4 : n;
+    snprintf(b->name, sizeof b->name, "%.*s", (int)n, base);
+    for (int k = 0; k + 1 < sw->nsets; k++) {
+      if (!strcmp(sw->sets[k].name, b->name)) {
+        return gw_cli_usage_error(c->cmd, "--in: two beds named %s (the points are named after "
+                                          "their beds)", b->name);
+      }
+    }
+    if (!end) {
+      return -1;
+    }
+    p = end;
+  }
+}
+
 /* Options shared by shake and anneal after their schedules are set. */
 static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
 {
@@ -446,6 +481,9 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (c->sweep && (!strcmp(c->out, "-") || gw_path_is_special(c->out))) {
     return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX, not to '%s'",
                               c->out);
+  }
+  if (c->sweep && (rc = parse_bed_list(c, (sim_sweep *)c->sweep)) >= 0) {
+    return rc;
   }
   if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
     return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");
@@ -491,8 +529,50 @@ static int parse_points(sim_cli *c, const char *name, const char *list, const ch
 
 static void free_sweep(sim_sweep *sw)
 {
+  for (int k = 0; k < sw->nsets; k++) {
+    sim_cli c = {.beds = sw->sets[k].beds, .nbeds = sw->sets[k].nbeds};
+    free_beds(&c);
+    free(sw->sets[k].path);
+  }
+  free(sw->sets);
   free(sw->vals);
   free(sw->scheds);
+}
+
+/* Read and check the input beds of c->in, before any run starts. */
+static gw_status load_beds(sim_cli *c)
+{
+  gw_status st = read_beds(c);
+  if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
+    st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
+                  c->nbeds, c->r0 + c->count - 1);
+  }
+  if (st == GW_OK) {
+    st = check_beds(c);
+  }
+  for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
+    st = gw_sim_memory_check(c->beds[k]->n, held_at_once(c));
+  }
+  return st;
+}
+
+/* A sweep's bed files, each loaded and checked; c->beds are the first one's. */
+static gw_status load_sweep_beds(sim_cli *c)
+{
+  sim_sweep *sw = (sim_sweep *)c->sweep;
+  gw_status st = GW_OK;
+  for (int k = 0; st == GW_OK && k < sw->nsets; k++) {
+    sim_cli one = *c;
+    one.in = sw->sets[k].path;
+    one.beds = NULL;
+    one.nbeds = 0;
+    st = load_beds(&one);
+    sw->sets[k].beds = one.beds;
+    sw->sets[k].nbeds = one.nbeds;
+  }
+  c->beds = sw->sets[0].beds;
+  c->nbeds = sw->sets[0].nbeds;
+  return st;
 }
 
 /* Read the bed, then run; returns the exit status. */
@@ -516,17 +596,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
     free(dlog);
     return GW_EXIT_USAGE;
   }
-  gw_status st = read_beds(c);
-  if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
-    st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
-                  c->nbeds, c->r0 + c->count - 1);
-  }
-  if (st == GW_OK) {
-    st = check_beds(c);
-  }
-  for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
-    st = gw_sim_memory_check(c->beds[k]->n, held_at_once(c));
-  }
+  gw_status st = c->sweep ? load_sweep_beds(c) : load_beds(c);
   if (st == GW_OK) {
     st = gw_sim_cli_check(c);
   }
@@ -536,7 +606,9 @@ static int run_protocol(sim_cli *c, gw_opt *o)
     signal(SIGTERM, on_signal);
     rc = run_status(c, gw_sim_cli_run(c));
   }
-  free_beds(c);
+  if (!c->sweep) {
+    free_beds(c);
+  }
   free(dlog);
   return rc;
 }
@@ -559,12 +631,14 @@ static const gw_cmd_info shake_cmd = {
     "(expected 0), refused overlapping moves (expected 0), seconds."};
 
 static const gw_cmd_info sweep_shake_cmd = {
-    "sim sweep shake", "--in BED.xyz --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
-    "A grid of constant-amplitude runs: every amplitude times the realizations, each pair one\n"
-    "task over the threads (and, under mpirun or srun, the ranks), largest first.",
-    "Point A writes PREFIX_AA.xyz and PREFIX_AA.csv (PREFIX: -o without .xyz), the bytes\n"
-    "`granwave sim shake --amplitude A` writes with the same --seed; PREFIX.csv lists every\n"
-    "point, its seed and its files.  Under MPI the ranks must share the output folder."};
+    "sim sweep shake", "--in BED.xyz[,BED2.xyz...] --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
+    "A grid of constant-amplitude runs: every bed (its N and box) and amplitude times the\n"
+    "realizations, each one task over the threads (and, under mpirun or srun, the ranks),\n"
+    "largest first.",
+    "Point A writes PREFIX_AA.xyz and PREFIX_AA.csv (PREFIX: -o without .xyz; with several\n"
+    "beds PREFIX_BED_AA.*, BED the bed's file name without .xyz), the bytes `granwave sim\n"
+    "shake --amplitude A` writes with the same --seed; PREFIX.csv lists every point, its\n"
+    "bed, seed and files.  Under MPI the ranks must share the output folder."};
 
 /* sim shake, or with sweep (sim sweep shake) a list of amplitudes. */
 static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
@@ -654,12 +728,13 @@ static int check_at(const gw_cmd_info *cmd, const gw_run *run)
 }
 
 static const gw_cmd_info sweep_anneal_cmd = {
-    "sim sweep anneal", "--in BED.xyz --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
-    "A grid of annealed runs: every ramp step times the realizations, each pair one task\n"
-    "over the threads (and, under mpirun or srun, the ranks), largest first.",
-    "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz), the\n"
-    "bytes `granwave sim anneal --step DA` writes with the same --seed; PREFIX.csv lists every\n"
-    "point, its seed and its files.  Under MPI the ranks must share the output folder."};
+    "sim sweep anneal", "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
+    "A grid of annealed runs: every bed (its N and box) and ramp step times the realizations,\n"
+    "each one task over the threads (and, under mpirun or srun, the ranks), largest first.",
+    "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz; with\n"
+    "several beds PREFIX_BED_stepDA.*), the bytes `granwave sim anneal --step DA` writes with\n"
+    "the same --seed; PREFIX.csv lists every point, its bed, seed and files.  Under MPI the\n"
+    "ranks must share the output folder."};
 
 /* The ramps with step into sched, and every --at on them; -1 to go on. */
 static int anneal_schedule(const sim_cli *c, const double *ends, int nends, double step,

@@ -8,12 +8,22 @@
 #include "cli.h"
 #include "gw_sim.h"
 
-/* A sweep's points: values of one parameter, each with its schedule (sim sweep). */
+/* An input bed file of a sweep and its frames (one, or one per realization). */
+typedef struct sim_bedset {
+  char *path;            /* owned */
+  char name[64];         /* the file's name without folder and .xyz: its points' label */
+  gw_frame **beds;
+  long nbeds;
+} sim_bedset;
+
+/* A sweep's points: every bed file times the values of one parameter (sim sweep). */
 typedef struct sim_sweep {
   const char *axis;      /* label of the swept parameter: "A" (amplitude), "step" */
   int nvals;
   double *vals;          /* nvals values */
-  gw_schedule *scheds;   /* the schedule of each point */
+  gw_schedule *scheds;   /* the schedule of each value */
+  int nsets;             /* bed files (--in LIST: N and the box) */
+  sim_bedset *sets;
   int logs;              /* write PREFIX_<point>.csv logs */
 } sim_sweep;
 

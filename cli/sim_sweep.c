@@ -1,8 +1,8 @@
 /* cli/sim_sweep.c -- granwave sim sweep shake|anneal: a grid of runs in one command.
  *
- * A sweep is a list of points (an amplitude of constant shaking, or a ramp step of
- * annealing) times R realizations, on one input bed.  Each (point, realization) is one
- * task.  The tasks are ordered largest first (spheres times shakes) and dealt to the ranks
+ * A sweep is a grid of points -- input beds (each its N and box) times the values of one
+ * parameter (an amplitude of constant shaking, or a ramp step of annealing) -- times R
+ * realizations.  Each (point, realization) is one task.  The tasks are ordered largest first (spheres times shakes) and dealt to the ranks
  * by the longest-processing-time rule, every rank computing the same deal, so no rank
  * waits on another to learn its work; a rank runs its tasks on its threads in that order.
  * Every task writes its own part files (OUT.rR.part, as a checkpointed ensemble does; the
@@ -19,8 +19,9 @@
 #include "sim_run.h"
 
 typedef struct point {
-  sim_cli c;       /* the run of this point: its schedule, outputs and log */
-  char label[64];  /* "A0.2", "step0.002" */
+  sim_cli c;       /* the run of this point: its beds, schedule, outputs and log */
+  const sim_bedset *set;
+  char label[160]; /* "A0.2", "step0.002"; with several beds "bed1300_A0.2" */
   char *out, *log, *ckpt, *resume; /* owned */
 } point;
 
@@ -85,16 +86,27 @@ static char *prefix_of(const char *out)
   return p;
 }
 
-/* The points of the sweep, each a copy of c with its schedule and file names. */
+static int npoints(const sim_sweep *sw)
+{
+  return sw->nsets * sw->nvals;
+}
+
+/* The points of the sweep, bed by bed, each a copy of c with its beds, schedule and files. */
 static gw_status make_points(const sim_cli *c, const char *prefix, point *pts)
 {
   const sim_sweep *sw = c->sweep;
-  for (int k = 0; k < sw->nvals; k++) {
+  for (int k = 0; k < npoints(sw); k++) {
     point *pt = &pts[k];
+    int v = k % sw->nvals;
+    pt->set = &sw->sets[k / sw->nvals];
     pt->c = *c;
     pt->c.sweep = NULL;
-    pt->c.run.sched = sw->scheds[k];
-    snprintf(pt->label, sizeof pt->label, "%s%.10g", sw->axis, sw->vals[k]);
+    pt->c.in = pt->set->path;
+    pt->c.beds = pt->set->beds;
+    pt->c.nbeds = pt->set->nbeds;
+    pt->c.run.sched = sw->scheds[v];
+    snprintf(pt->label, sizeof pt->label, "%s%s%s%.10g", sw->nsets > 1 ? pt->set->name : "",
+             sw->nsets > 1 ? "_" : "", sw->axis, sw->vals[v]);
     pt->out = with_ext(prefix, pt->label, ".xyz");
     pt->log = sw->logs ? with_ext(prefix, pt->label, ".csv") : NULL;
     pt->ckpt = c->ckpt ? with_ext(c->ckpt, pt->label, "") : NULL;
@@ -114,7 +126,7 @@ static gw_status make_points(const sim_cli *c, const char *prefix, point *pts)
 /* Every task, largest first, and this rank's share by the longest-processing-time rule. */
 static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
 {
-  int np = c->sweep->nvals, P = gw_ranks_size();
+  int np = npoints(c->sweep), P = gw_ranks_size();
   long long nt = (long long)np * c->count;
   task *all = calloc((size_t)nt, sizeof *all);
   double *load = calloc((size_t)P, sizeof *load);
@@ -128,8 +140,9 @@ static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
     task *t = &all[k];
     t->point = (int)(k / c->count);
     t->r = c->r0 + k % c->count;
-    const gw_frame *bed = c->nbeds > 1 ? c->beds[t->r] : c->beds[0];
-    t->cost = (double)bed->n * (double)(pts[t->point].c.run.sched.total + 1);
+    const sim_cli *pc = &pts[t->point].c;
+    const gw_frame *bed = pc->nbeds > 1 ? pc->beds[t->r] : pc->beds[0];
+    t->cost = (double)bed->n * (double)(pc->run.sched.total + 1);
   }
   qsort(all, (size_t)nt, sizeof *all, by_cost);
   for (long long k = 0; k < nt; k++) {
@@ -162,13 +175,13 @@ static gw_status write_table(const sim_cli *c, const char *path, const point *pt
   if (st != GW_OK) {
     return st;
   }
-  const gw_frame *bed = c->beds[0];
-  fputs("point,protocol,amplitude,step,shakes,n,lx,ly,realization0,realizations,seed,"
+  fputs("point,protocol,bed,amplitude,step,shakes,n,lx,ly,realization0,realizations,seed,"
         "trajectory,log\n", af.fp);
-  for (int k = 0; k < c->sweep->nvals; k++) {
+  for (int k = 0; k < npoints(c->sweep); k++) {
     const gw_schedule *s = &pts[k].c.run.sched;
+    const gw_frame *bed = pts[k].c.beds[0];
     int constant = s->nends == 1;
-    fprintf(af.fp, "%s,%s,", pts[k].label, constant ? "shake" : "anneal");
+    fprintf(af.fp, "%s,%s,%s,", pts[k].label, constant ? "shake" : "anneal", pts[k].set->path);
     fprintf(af.fp, constant ? "%.10g,," : ",%.10g,", constant ? s->ends[0] : s->step);
     fprintf(af.fp, "%lld,%zu,%.10g,%.10g,%lld,%lld,%llu,%s,%s\n", s->total, bed->n, bed->box.lx,
             bed->box.ly, c->r0, c->count, c->master, base_name(pts[k].out),
@@ -190,7 +203,7 @@ static void free_points(point *pts, int n)
 
 gw_status gw_sim_cli_sweep_check(const sim_cli *c)
 {
-  int np = c->sweep->nvals, found = 0;
+  int np = npoints(c->sweep), found = 0;
   char *prefix = prefix_of(c->out);
   point *pts = calloc((size_t)np, sizeof *pts);
   gw_status st = prefix && pts ? make_points(c, prefix, pts) : gw_error(GW_ERR_NOMEM, "out of memory");
@@ -208,7 +221,7 @@ gw_status gw_sim_cli_sweep_check(const sim_cli *c)
 
 gw_status gw_sim_cli_sweep(sim_cli *c)
 {
-  int np = c->sweep->nvals;
+  int np = npoints(c->sweep);
   char *prefix = prefix_of(c->out), *table = prefix ? with_ext(prefix, "", ".csv") : NULL;
   point *pts = calloc((size_t)np, sizeof *pts);
   sweep_job j = {.pts = pts};

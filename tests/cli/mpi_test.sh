@@ -81,7 +81,7 @@ cmp -s "$T/oref.xyz" "$T/o2.xyz" || bad "one realization, P = 2: trajectory diff
 # the others to the end and fails; under MPI the rank holding realization 4 (the last, P - 1)
 # says so in one line and aborts the job.  After the cause is gone, --resume finishes the
 # job byte-identical, and realization 3 (done before the fault, on the failing rank) is not
-# rerun: its log rows keep their wall times.
+# rerun: its log rows keep their wall times.  The P = 3 job is resumed on 2 ranks.
 C="--checkpoint-every 4"
 for P in 1 2 3; do
   d="$T/f$P"
@@ -102,7 +102,8 @@ for P in 1 2 3; do
   cmp -s "$T/r3.part.ref" "$d/f.xyz.r3.part" || bad "P = $P: realization 3's part differs"
   cp "$d/f.csv.r3.part" "$d/r3_before.csv"
   rmdir "$d/f.xyz.r4.part"
-  expect 0 mpi $P "$G" sim shake $S --threads 1 -o "$d/f.xyz" --resume "$d/ck" $C
+  RP=$P; [ $P = 3 ] && RP=2 # a resume may have other ranks than the run it continues
+  expect 0 mpi $RP "$G" sim shake $S --threads 1 -o "$d/f.xyz" --resume "$d/ck" $C
   cmp -s "$T/ref.xyz" "$d/f.xyz" || bad "P = $P: resumed trajectory differs from one process"
   same_log "$T/ref.csv" "$d/f.csv" || bad "P = $P: resumed log differs"
   grep '^3,' "$d/f.csv" | cmp -s - "$d/r3_before.csv" || bad "P = $P: the resume reran realization 3"
@@ -134,10 +135,22 @@ for A in 0.2 0.45; do
   same_log "$T/w1/sw_A$A.csv" "$T/w3/sw_A$A.csv" || bad "sweep point A = $A: P = 3 log differs"
 done
 cmp -s "$T/w1/sw.csv" "$T/w3/sw.csv" || bad "sweep table differs between one process and P = 3"
-grep -q '^A0.45,shake,0.45,,12,120,5,5,0,3,11,sw_A0.45.xyz,sw_A0.45.csv$' "$T/w1/sw.csv" ||
+grep -q "^A0.45,shake,$T/bed.xyz,0.45,,12,120,5,5,0,3,11,sw_A0.45.xyz,sw_A0.45.csv\$" "$T/w1/sw.csv" ||
   { bad "sweep table lacks the row of A = 0.45"; cat "$T/w1/sw.csv"; }
 [ "$(wc -l <"$T/w1/sw.csv")" = 3 ] || bad "sweep table: not a header and two points"
 ls "$T/w3" | grep -q '\.part$' && bad "sweep left parts"
+# N and the box: two beds times two amplitudes, points named after their beds
+expect 0 "$G" sim deposit --n 60 --box 4x4 --seed 2 -q -o "$T/small.xyz"
+expect 0 mpi 2 "$G" sim sweep shake --in "$T/bed.xyz,$T/small.xyz" --amplitudes 0.2,0.45 \
+  --shakes 6 --every 3 --seed 4 --realizations 2 -q -o "$T/w3/nb"
+expect 0 "$G" sim shake --in "$T/small.xyz" --amplitude 0.45 --shakes 6 --every 3 --seed 4 \
+  --realizations 2 -q -o "$T/small45.xyz"
+cmp -s "$T/small45.xyz" "$T/w3/nb_small_A0.45.xyz" || bad "two-bed sweep: point small_A0.45 differs"
+grep -q "^small_A0.2,shake,$T/small.xyz,0.2,,6,60,4,4,0,2,4,nb_small_A0.2.xyz," "$T/w3/nb.csv" ||
+  { bad "two-bed sweep: table lacks small_A0.2"; cat "$T/w3/nb.csv"; }
+[ "$(wc -l <"$T/w3/nb.csv")" = 5 ] || bad "two-bed sweep: not four points"
+expect 2 "$G" sim sweep shake --in "$T/small.xyz,$T/w3/small.xyz" --amplitudes 0.2 --shakes 3 \
+  -o "$T/w3/dup"
 # an annealing sweep over ramp steps, P = 2
 expect 0 mpi 2 "$G" sim sweep anneal --in "$T/bed.xyz" --ramp 0.1,0.5,0.1 --steps 0.1,0.05 \
   --every 2 --seed 5 --realizations 5 -q -o "$T/w3/an"
