@@ -110,6 +110,28 @@ for P in 1 2 3; do
   ls "$d" | grep -q -e '\.part$' -e '^ck\.r' && bad "P = $P: the resume left parts or checkpoints"
 done
 
+# a signal (SIGTERM to mpirun, which passes it to the ranks; a background job of a script
+# ignores SIGINT) checkpoints every rank's realizations, one line says so, and a resume on
+# other ranks is byte-identical
+I="--in $T/bed.xyz --amplitude 0.4 --shakes 300 --every 5 --seed 9 --realizations 3 -q"
+expect 0 "$G" sim shake $I -o "$T/iref.xyz"
+"$MPIRUN" --oversubscribe -n 2 "$G" sim shake $I -o "$T/int.xyz" --checkpoint "$T/ick" \
+  2>"$T/err.txt" &
+pid=$!
+for i in $(seq 1 200); do [ -f "$T/int.xyz.r0.part" ] && break; sleep 0.05; done
+sleep 0.5
+kill -TERM $pid 2>/dev/null
+if wait $pid; then
+  bad "the interrupted job finished first: resume after a signal not tested (make it longer)"
+else
+  [ "$(own_lines)" = 1 ] || { bad "interrupt: $(own_lines) lines"; cat "$T/err.txt"; }
+  grep -q 'interrupted; checkpoints written' "$T/err.txt" || bad "interrupt: no checkpoint line"
+  [ -f "$T/ick.r0" ] || bad "interrupt: no checkpoint of realization 0"
+  expect 0 mpi 3 "$G" sim shake $I -o "$T/int.xyz" --resume "$T/ick"
+  cmp -s "$T/iref.xyz" "$T/int.xyz" || bad "resumed after a signal: trajectory differs"
+  same_log "$T/iref.csv" "$T/int.csv" || bad "resumed after a signal: log differs"
+fi
+
 # 3. bad input, found once before any rank starts: one line, the usual exit, nothing written
 expect 1 mpi 3 "$G" sim shake --in "$T/missing.xyz" --amplitude 0.3 --shakes 3 -o "$T/x.xyz"
 [ "$(own_lines)" = 1 ] || { bad "unreadable input: $(own_lines) lines"; cat "$T/err.txt"; }
