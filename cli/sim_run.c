@@ -3,13 +3,18 @@
  * Outputs are never left half-written under their final names.  A single realization
  * writes OUT.part (and LOG.part: gw_afile's part mode) and renames them at the end; they
  * survive an interruption only when a checkpoint was asked for, so --resume can continue
- * them byte for byte.  An
- * ensemble writes each realization to a temporary stream and the whole file through
- * gw_afile.  An ensemble with checkpoints writes each realization r to OUT.rR.part and
- * LOG.rR.part with its own checkpoint CKPT.rR (the last one written when it finishes), so
- * an interrupted ensemble resumes realization by realization; when all are done the parts
- * are joined in realization order -- the bytes an ensemble without checkpoints writes --
- * and removed with the checkpoints.
+ * them byte for byte.  An ensemble writes each realization to a temporary stream and the
+ * whole file through gw_afile.  An ensemble with checkpoints writes each realization r to
+ * OUT.rR.part and LOG.rR.part with its own checkpoint CKPT.rR (the last one written when
+ * it finishes), so an interrupted ensemble resumes realization by realization; when all
+ * are done the parts are joined in realization order -- the bytes an ensemble without
+ * checkpoints writes -- and removed with the checkpoints.
+ *
+ * Under MPI (ranks.h, docs/MPI.md) each rank runs a contiguous block of the realizations
+ * on its threads: without checkpoints into temporary streams that rank 0 gathers in rank
+ * order, with checkpoints into the same part files (on a file system all ranks share),
+ * which rank 0 joins when every rank is done.  Either way the bytes are those of one
+ * process.  The sweeps of sim_sweep.c are built of the same pieces.
  */
 #include <errno.h>
 #include <pthread.h>
@@ -478,7 +483,7 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
 gw_status gw_sim_cli_check(const sim_cli *c)
 {
   if (c->sweep) {
-    return c->resume ? gw_sim_cli_sweep_check(c) : GW_OK;
+    return gw_sim_cli_sweep_check(c);
   }
   return c->resume && c->count > 1 ? check_checkpoints(c) : GW_OK;
 }

@@ -53,7 +53,8 @@ extern volatile sig_atomic_t gw_sim_cli_stop;
 gw_status gw_sim_cli_run(sim_cli *c);
 
 /* What must hold before any rank starts (so it is found once): when resuming an ensemble,
- * every checkpoint there is belongs to this run and there is at least one. */
+ * every checkpoint there is belongs to this run and there is at least one; a sweep's
+ * outputs are not its inputs. */
 gw_status gw_sim_cli_check(const sim_cli *c);
 
 /* Realizations c->r0 .. of fn (ctx c) into c->out and c->log (with the log's header), as
@@ -98,8 +99,8 @@ void gw_sim_cli_remove_parts(const sim_cli *c);
  * c->ckpt, point P checkpoints to CKPT_P.rR, and c->resume reruns only what is unfinished. */
 gw_status gw_sim_cli_sweep(sim_cli *c);
 
-/* Before resuming a sweep: every point's checkpoints CKPT_<point>.rR belong to the run, and
- * there is at least one. */
+/* Before a sweep starts: no output is an input bed; when resuming, every point's checkpoints
+ * CKPT_<point>.rR belong to the run, and there is at least one. */
 gw_status gw_sim_cli_sweep_check(const sim_cli *c);
 
 #endif

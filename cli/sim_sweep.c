@@ -201,21 +201,40 @@ static void free_points(point *pts, int n)
   free(pts);
 }
 
+/* An output of the sweep must not be one of its input beds (by device and inode). */
+static gw_status check_output(const sim_sweep *sw, const char *out)
+{
+  for (int k = 0; out && k < sw->nsets; k++) {
+    if (gw_path_same(out, sw->sets[k].path)) {
+      return gw_error(GW_ERR_ARG, "the sweep's output %s is its input bed %s", out,
+                      sw->sets[k].path);
+    }
+  }
+  return GW_OK;
+}
+
 gw_status gw_sim_cli_sweep_check(const sim_cli *c)
 {
   int np = npoints(c->sweep), found = 0;
-  char *prefix = prefix_of(c->out);
+  char *prefix = prefix_of(c->out), *table = prefix ? with_ext(prefix, "", ".csv") : NULL;
   point *pts = calloc((size_t)np, sizeof *pts);
-  gw_status st = prefix && pts ? make_points(c, prefix, pts) : gw_error(GW_ERR_NOMEM, "out of memory");
+  gw_status st = prefix && table && pts ? make_points(c, prefix, pts)
+                                        : gw_error(GW_ERR_NOMEM, "out of memory");
+  st = st == GW_OK ? check_output(c->sweep, table) : st;
   for (int k = 0; st == GW_OK && k < np; k++) {
+    st = check_output(c->sweep, pts[k].out);
+    st = st == GW_OK ? check_output(c->sweep, pts[k].log) : st;
+  }
+  for (int k = 0; st == GW_OK && c->resume && k < np; k++) {
     st = gw_sim_cli_check_resume(&pts[k].c, &found);
   }
-  if (st == GW_OK && !found) {
+  if (st == GW_OK && c->resume && !found) {
     st = gw_error_at(GW_ERR_ARG, c->resume, 0, "no checkpoint of any point (%s_<point>.rR) to resume",
                      c->resume);
   }
   free_points(pts, np);
   free(prefix);
+  free(table);
   return st;
 }
 

@@ -44,6 +44,9 @@ gw_add_test(test_checkpoint LIBS gw_sim)
 add_test(NAME sim_mpi COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/mpi_test.sh $<TARGET_FILE:granwave>
                               ${MPIEXEC_EXECUTABLE})
 set_tests_properties(sim_mpi PROPERTIES TIMEOUT 600)
+if(GW_SANITIZE) # Open MPI does not free what MPI_Init allocates; the one-process tests check ours
+  set_tests_properties(sim_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 1200)
+endif()
 
 # analyze
 gw_add_test(test_profile LIBS gw_analyze)

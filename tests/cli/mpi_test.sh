@@ -173,6 +173,9 @@ grep -q "^small_A0.2,shake,$T/small.xyz,0.2,,6,60,4,4,0,2,4,nb_small_A0.2.xyz," 
 [ "$(wc -l <"$T/w3/nb.csv")" = 5 ] || bad "two-bed sweep: not four points"
 expect 2 "$G" sim sweep shake --in "$T/small.xyz,$T/w3/small.xyz" --amplitudes 0.2 --shakes 3 \
   -o "$T/w3/dup"
+cp "$T/small.xyz" "$T/w3/in_A0.2.xyz"
+expect 2 "$G" sim sweep shake --in "$T/w3/in_A0.2.xyz" --amplitudes 0.2 --shakes 3 -o "$T/w3/in"
+cmp -s "$T/small.xyz" "$T/w3/in_A0.2.xyz" || bad "a sweep wrote over its input bed"
 # an annealing sweep over ramp steps, P = 2
 expect 0 mpi 2 "$G" sim sweep anneal --in "$T/bed.xyz" --ramp 0.1,0.5,0.1 --steps 0.1,0.05 \
   --every 2 --seed 5 --realizations 5 -q -o "$T/w3/an"
