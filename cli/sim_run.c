@@ -183,7 +183,7 @@ gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
   if (n <= 0) {
     return GW_OK;
   }
-  if (gw_ranks_size() == 1) {
+  if (gw_ranks_size() == 1 && !name) { /* as ever: gw_sim_ensemble names the realization */
     return gw_sim_ensemble(lo, n, c->threads, fn, ctx, traj, log);
   }
   guard g = {.fn = fn, .ctx = ctx, .name = name, .failed = -1};
@@ -196,6 +196,10 @@ gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
       name(ctx, g.failed, task, sizeof task);
     } else {
       snprintf(task, sizeof task, "realization %lld", g.failed);
+    }
+    if (gw_ranks_size() == 1) {
+      gw_sim_cli_stop = 0; /* set by the guard, not by a signal: this is no interruption */
+      return gw_error(g.st, "%s: %s", task, g.why);
     }
     fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task,
             g.why);

@@ -68,8 +68,9 @@ gw_status gw_sim_cli_ensemble(sim_cli *c, gw_realization_fn fn);
 typedef void (*gw_task_name_fn)(void *ctx, long long k, char *buf, size_t size);
 
 /* Tasks lo .. lo + n - 1 of fn (ctx) on this process's c->threads threads, outputs appended
- * to traj and log (nullable) in task order.  Under MPI a failed task ends the whole job:
- * one line naming the rank and the task (name NULL: "realization K"), then MPI_Abort. */
+ * to traj and log (nullable) in task order.  A failed task is named (name NULL:
+ * "realization K"); under MPI it ends the whole job: one line naming the rank and the
+ * task, then MPI_Abort.  With a name, the first failure stops the other tasks. */
 gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
                           gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log);
 

@@ -198,6 +198,13 @@ done
 ls "$T/w3" | grep -q -e '\.part$' -e '^fck' && bad "resumed sweep left parts or checkpoints"
 expect 2 mpi 2 "$G" sim sweep shake $W -o "$T/w3/g.xyz" --resume "$T/w3/nothing"
 [ "$(own_lines)" = 1 ] || { bad "sweep, nothing to resume: $(own_lines) lines"; cat "$T/err.txt"; }
+# one process names the failed task the same way, without a rank
+mkdir "$T/w3/h_A0.2.xyz.r2.part"
+expect 1 "$G" sim sweep shake $W -o "$T/w3/h.xyz"
+grep -q '^granwave sim sweep shake: point A0.2, realization 2: ' "$T/err.txt" ||
+  { bad "sweep fault, one process: no line naming the point and realization"; cat "$T/err.txt"; }
+ls "$T/w3" | grep '^h_.*\.part$' | grep -qv '^h_A0.2.xyz.r2.part$' &&
+  bad "a failed sweep without checkpoints left parts"
 # a list that does not parse: found once, before any rank starts
 expect 2 mpi 2 "$G" sim sweep shake --in "$T/bed.xyz" --amplitudes 0.2,x --shakes 3 -o "$T/w3/bad"
 [ "$(own_lines)" = 1 ] || { bad "bad sweep list: $(own_lines) lines"; cat "$T/err.txt"; }
