@@ -15,7 +15,7 @@
 
 enum { TAG_DATA = 1, TAG_END = 2, TAG_FAILED = 3, CHUNK = 1 << 20 };
 
-static int joined, rank, size = 1, local_size = 1;
+static int joined, left, rank, size = 1, local_size = 1;
 static int saved_stderr = -1; /* ranks above 0: the real standard error while quiet */
 
 /* Did an MPI launcher start this process?  Open MPI, PMIx (srun --mpi=pmix), PMI-1/2
@@ -38,7 +38,7 @@ static int launched_by_mpi(void)
 
 void gw_ranks_init(int *argc, char ***argv)
 {
-  if (joined || !launched_by_mpi()) {
+  if (joined || left || !launched_by_mpi()) { /* MPI cannot be joined twice (figure's stages) */
     return;
   }
   int provided;
@@ -79,6 +79,9 @@ void gw_ranks_end(void)
   if (joined) {
     MPI_Finalize();
     joined = 0;
+    left = 1;
+    rank = 0; /* from here on a process of its own */
+    size = local_size = 1;
   }
 }
 

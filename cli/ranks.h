@@ -17,7 +17,8 @@
  * options, checked the same way on every rank, are reported once. */
 void gw_ranks_init(int *argc, char ***argv);
 
-/* Leave the job (MPI_Finalize) if one was joined. */
+/* Leave the job (MPI_Finalize) if one was joined; the process is rank 0 of 1 from then on
+ * and never joins again (MPI allows one MPI_Init per process). */
 void gw_ranks_end(void);
 
 int gw_ranks_rank(void);
