@@ -44,6 +44,8 @@ set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+# ensembles across processes and nodes (docs/MPI.md); also gives MPIEXEC_EXECUTABLE to the tests
+find_package(MPI REQUIRED COMPONENTS C)
 
 # the libraries go into the Python extension module too (python/), which needs them PIC;
 # without semantic interposition PIC code calls and inlines as freely as the executable's

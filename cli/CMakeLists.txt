@@ -9,7 +9,7 @@ target_link_libraries(gw_scene PUBLIC gw_render gw_core PRIVATE PkgConfig::INIH)
 
 add_executable(granwave
   main.c opts.c source.c cmd_info.c cmd_convert.c
-  cmd_sim.c sim_run.c
+  cmd_sim.c sim_run.c sim_sweep.c ranks.c
   cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c
   order_cli.c cmd_voronoi.c cmd_order.c
   cmd_render.c
@@ -17,7 +17,8 @@ add_executable(granwave
   ${CMAKE_CURRENT_BINARY_DIR}/figure_builtin.c)
 target_include_directories(granwave PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granwave PRIVATE gw_scene gw_sim gw_order gw_analyze gw_render gw_core
-                      PkgConfig::CJSON PkgConfig::INIH)
+                      PkgConfig::CJSON PkgConfig::INIH
+                      MPI::MPI_C) # cli/ranks.c, the only user of mpi.h
 set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # the figures' stages.ini and params.ini, built in (figure_builtin.c): `granwave figure`

@@ -13,6 +13,7 @@
 
 #include "cli.h"
 #include "gw_sim.h"
+#include "ranks.h"
 #include "sim_run.h"
 
 static void on_signal(int sig)
@@ -146,7 +147,9 @@ static int parse_knobs(sim_cli *c, gw_opt *o)
   if (one >= 0 && gw_cli_opt(o, "realizations")->value && one >= count) {
     return gw_cli_usage_error(cmd, "--realization %lld is not below --realizations %lld", one, count);
   }
-  c->threads = threads > 0 ? (int)threads : gw_sim_default_threads();
+  /* the cores of a node are shared by the ranks on it */
+  int cores = gw_sim_default_threads() / gw_ranks_local_size();
+  c->threads = threads > 0 ? (int)threads : (cores > 1 ? cores : 1);
   c->quiet = gw_cli_flag(o, "quiet");
   gw_status st = gw_sim_params_check(&c->p);
   return st == GW_OK ? -1 : gw_cli_fail(cmd, st);
@@ -193,6 +196,44 @@ static int parse_list(const gw_cmd_info *cmd, const char *name, const char *v, d
   memcpy(out, x, (size_t)*n * sizeof *x);
   free(x);
   return -1;
+}
+
+/* -------------------------------------------------------------- across ranks */
+
+/* Realizations one process holds at once: its threads, or fewer if its share is smaller. */
+static long long held_at_once(const sim_cli *c)
+{
+  long long share = (c->count + gw_ranks_size() - 1) / gw_ranks_size();
+  return share < c->threads ? share : c->threads;
+}
+
+/* Collective: the checks before the run (st here) must pass on every rank, and the lowest
+ * rank that failed says why, once.  -1 to go on, else the exit code every rank returns. */
+static int agree_to_start(const sim_cli *c, gw_status st)
+{
+  int who, code = st == GW_OK ? 0 : st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
+  code = gw_ranks_agree(code, &who);
+  gw_ranks_speak();
+  if (!code) {
+    return -1;
+  }
+  if (who == gw_ranks_rank() && who > 0) {
+    fprintf(stderr, "granwave %s: rank %d: %s\n", c->cmd->name, who, gw_error_message());
+  } else if (who == gw_ranks_rank()) {
+    gw_cli_fail(c->cmd, st);
+  }
+  return code;
+}
+
+/* The exit status of a run: a failure on another rank was reported there, and a signal
+ * that stopped every rank is reported by rank 0. */
+static int run_status(const sim_cli *c, gw_status st)
+{
+  if (st == GW_OK) {
+    return GW_EXIT_OK;
+  }
+  int quiet = c->others_failed || (gw_sim_cli_stop && gw_ranks_rank() > 0);
+  return quiet ? GW_EXIT_RUNTIME : gw_cli_fail(c->cmd, st);
 }
 
 /* --------------------------------------------------------------- deposit */
@@ -292,21 +333,15 @@ static int cmd_deposit(int argc, char **argv)
     return rc;
   }
   c.p.n = (size_t)n;
-  if (gw_sim_memory_check(c.p.n, c.count < c.threads ? c.count : c.threads) != GW_OK) {
+  if (gw_sim_memory_check(c.p.n, held_at_once(&c)) != GW_OK) {
     return gw_cli_fail(c.cmd, GW_ERR_ARG); /* one line with the estimate, exit 2 */
   }
   c.out = gw_cli_str(opts, "out");
   if (!c.out) {
     return gw_cli_usage_error(c.cmd, "missing -o OUT");
   }
-  gw_afile af;
-  gw_status st = gw_afile_open(c.out, &af);
-  if (st == GW_OK) {
-    st = gw_sim_ensemble(c.r0, c.count, c.threads, deposit_one, &c, af.fp, NULL);
-    gw_status sc = gw_afile_finish(&af, st == GW_OK);
-    st = st == GW_OK ? sc : st;
-  }
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c.cmd, st);
+  gw_ranks_speak();
+  return run_status(&c, gw_sim_cli_ensemble(&c, deposit_one));
 }
 
 /* ------------------------------------------------------------ shake, anneal */
@@ -385,6 +420,39 @@ static char *default_log(const char *out)
   return l;
 }
 
+/* A sweep's --in LIST: one bed file per item (its N and box), named for the points by the
+ * file's name without folder and .xyz, which must differ; -1 to go on. */
+static int parse_bed_list(sim_cli *c, sim_sweep *sw)
+{
+  for (const char *p = c->in;; p++) {
+    const char *end = strchr(p, ',');
+    size_t len = end ? (size_t)(end - p) : strlen(p);
+    sim_bedset *grown = realloc(sw->sets, (size_t)(sw->nsets + 1) * sizeof *grown);
+    if (!grown) {
+      return gw_cli_fail(c->cmd, gw_error(GW_ERR_NOMEM, "out of memory"));
+    }
+    sw->sets = grown;
+    sim_bedset *b = memset(&sw->sets[sw->nsets++], 0, sizeof *b);
+    if (len == 0 || !(b->path = strndup(p, len))) {
+      return gw_cli_usage_error(c->cmd, "--in: empty item %d in \"%s\"", sw->nsets, c->in);
+    }
+    const char *slash = strrchr(b->path, '/'), *base = slash ? slash + 1 : b->path;
+    size_t n = strlen(base);
+    n = n > 4 && !strcmp(base + n - 4, ".xyz") ? n - 4 : n;
+    snprintf(b->name, sizeof b->name, "%.*s", (int)n, base);
+    for (int k = 0; k + 1 < sw->nsets; k++) {
+      if (!strcmp(sw->sets[k].name, b->name)) {
+        return gw_cli_usage_error(c->cmd, "--in: two beds named %s (the points are named after "
+                                          "their beds)", b->name);
+      }
+    }
+    if (!end) {
+      return -1;
+    }
+    p = end;
+  }
+}
+
 /* Options shared by shake and anneal after their schedules are set. */
 static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
 {
@@ -410,6 +478,13 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (!c->in || !c->out) {
     return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
   }
+  if (c->sweep && (!strcmp(c->out, "-") || gw_path_is_special(c->out))) {
+    return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX, not to '%s'",
+                              c->out);
+  }
+  if (c->sweep && (rc = parse_bed_list(c, (sim_sweep *)c->sweep)) >= 0) {
+    return rc;
+  }
   if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
     return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");
   }
@@ -421,12 +496,96 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   return -1;
 }
 
+/* A sweep writes PREFIX_<point>.csv logs unless told not to. */
+static void sweep_logs(sim_cli *c, int on)
+{
+  ((sim_sweep *)c->sweep)->logs = on;
+  c->log = NULL;
+}
+
+/* sim sweep: the comma list of the swept option into sw (distinct values, each with a
+ * schedule the caller makes); -1 to go on, else the exit code. */
+static int parse_points(sim_cli *c, const char *name, const char *list, const char *axis,
+                        sim_sweep *sw)
+{
+  if (!list) {
+    return gw_cli_usage_error(c->cmd, "a sweep needs --%s LIST", name);
+  }
+  if (gw_parse_doubles(list, &sw->vals, &sw->nvals) != GW_OK) {
+    return gw_cli_usage_error(c->cmd, "--%s: %s", name, gw_error_message());
+  }
+  for (int a = 0; a < sw->nvals; a++) {
+    for (int b = 0; b < a; b++) {
+      if (sw->vals[a] == sw->vals[b]) {
+        return gw_cli_usage_error(c->cmd, "--%s lists %g twice", name, sw->vals[a]);
+      }
+    }
+  }
+  sw->axis = axis;
+  sw->scheds = calloc((size_t)sw->nvals, sizeof *sw->scheds);
+  c->sweep = sw;
+  return sw->scheds ? -1 : gw_cli_fail(c->cmd, gw_error(GW_ERR_NOMEM, "out of memory"));
+}
+
+static void free_sweep(sim_sweep *sw)
+{
+  for (int k = 0; k < sw->nsets; k++) {
+    sim_cli c = {.beds = sw->sets[k].beds, .nbeds = sw->sets[k].nbeds};
+    free_beds(&c);
+    free(sw->sets[k].path);
+  }
+  free(sw->sets);
+  free(sw->vals);
+  free(sw->scheds);
+}
+
+/* Read and check the input beds of c->in, before any run starts. */
+static gw_status load_beds(sim_cli *c)
+{
+  gw_status st = read_beds(c);
+  if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
+    st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
+                  c->nbeds, c->r0 + c->count - 1);
+  }
+  if (st == GW_OK) {
+    st = check_beds(c);
+  }
+  for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
+    st = gw_sim_memory_check(c->beds[k]->n, held_at_once(c));
+  }
+  return st;
+}
+
+/* A sweep's bed files, each loaded and checked; c->beds are the first one's. */
+static gw_status load_sweep_beds(sim_cli *c)
+{
+  sim_sweep *sw = (sim_sweep *)c->sweep;
+  gw_status st = GW_OK;
+  for (int k = 0; st == GW_OK && k < sw->nsets; k++) {
+    sim_cli one = *c;
+    one.in = sw->sets[k].path;
+    one.beds = NULL;
+    one.nbeds = 0;
+    st = load_beds(&one);
+    sw->sets[k].beds = one.beds;
+    sw->sets[k].nbeds = one.nbeds;
+  }
+  c->beds = sw->sets[0].beds;
+  c->nbeds = sw->sets[0].nbeds;
+  return st;
+}
+
 /* Read the bed, then run; returns the exit status. */
 static int run_protocol(sim_cli *c, gw_opt *o)
 {
   const char *log = gw_cli_str(o, "log");
   char *dlog = NULL;
-  if (log && !strcmp(log, "none")) {
+  if (c->sweep && log && strcmp(log, "none")) {
+    return gw_cli_usage_error(c->cmd, "a sweep's logs are PREFIX_<point>.csv ('--log none': none)");
+  }
+  if (c->sweep) {
+    sweep_logs(c, !log);
+  } else if (log && !strcmp(log, "none")) {
     c->log = NULL;
   } else {
     c->log = log ? log : (dlog = default_log(c->out));
@@ -437,25 +596,21 @@ static int run_protocol(sim_cli *c, gw_opt *o)
     free(dlog);
     return GW_EXIT_USAGE;
   }
-  gw_status st = read_beds(c);
-  if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
-    st = gw_error(GW_ERR_ARG, "%s has %ld beds but realization %lld needs one of its own", c->in,
-                  c->nbeds, c->r0 + c->count - 1);
-  }
+  gw_status st = c->sweep ? load_sweep_beds(c) : load_beds(c);
   if (st == GW_OK) {
-    st = check_beds(c);
+    st = gw_sim_cli_check(c);
   }
-  for (long k = 0; st == GW_OK && k < c->nbeds; k++) { /* the realizations held at once */
-    st = gw_sim_memory_check(c->beds[k]->n, c->count < c->threads ? c->count : c->threads);
-  }
-  if (st == GW_OK) {
+  int rc = agree_to_start(c, st);
+  if (rc < 0) {
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    st = gw_sim_cli_run(c);
+    rc = run_status(c, gw_sim_cli_run(c));
   }
-  free_beds(c);
+  if (!c->sweep) {
+    free_beds(c);
+  }
   free(dlog);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_fail(c->cmd, st);
+  return rc;
 }
 
 #define RUN_OPTS                                                                               \
@@ -475,36 +630,75 @@ static const gw_cmd_info shake_cmd = {
     "Z, accepted-move fraction, recompression rounds, spheres in arches, frozen spheres\n"
     "(expected 0), refused overlapping moves (expected 0), seconds."};
 
-static int cmd_shake(int argc, char **argv)
+static const gw_cmd_info sweep_shake_cmd = {
+    "sim sweep shake", "--in BED.xyz[,BED2.xyz...] --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
+    "A grid of constant-amplitude runs: every bed (its N and box) and amplitude times the\n"
+    "realizations, each one task over the threads (and, under mpirun or srun, the ranks),\n"
+    "largest first.",
+    "Point A writes PREFIX_AA.xyz and PREFIX_AA.csv (PREFIX: -o without .xyz; with several\n"
+    "beds PREFIX_BED_AA.*, BED the bed's file name without .xyz), the bytes `granwave sim\n"
+    "shake --amplitude A` writes with the same --seed; PREFIX.csv lists every point, its\n"
+    "bed, seed and files.  Under MPI the ranks must share the output folder."};
+
+/* sim shake, or with sweep (sim sweep shake) a list of amplitudes. */
+static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
 {
+  int sweep = cmd == &sweep_shake_cmd;
   gw_opt opts[] = {RUN_OPTS,
                    {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
                    {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
                    SIM_KNOB_OPTS,
+                   {"amplitudes", 0, "LIST", NULL, "the sweep's points: amplitudes (comma list)", NULL},
                    {0}};
+  if (!sweep) { /* the sweep's option ends the table of plain shake */
+    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+  }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
-  int npos, rc = sim_begin(&shake_cmd, opts, argc, argv, &npos, pos, &c);
+  sim_sweep sw = {0};
+  int npos, rc = sim_begin(cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
   double A = NAN;
   long long T = -1;
-  if (!gw_cli_opt(opts, "amplitude")->value || !gw_cli_opt(opts, "shakes")->value) {
-    return gw_cli_usage_error(c.cmd, "need --amplitude A and --shakes T");
+  if (sweep && gw_cli_opt(opts, "amplitude")->value) {
+    return gw_cli_usage_error(c.cmd, "a sweep takes --amplitudes LIST, not --amplitude");
   }
-  if ((rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0 ||
+  if (sweep && (rc = parse_points(&c, "amplitudes", gw_cli_str(opts, "amplitudes"), "A", &sw)) >= 0) {
+    free_sweep(&sw);
+    return rc;
+  }
+  if ((!sweep && !gw_cli_opt(opts, "amplitude")->value) || !gw_cli_opt(opts, "shakes")->value) {
+    free_sweep(&sw);
+    return gw_cli_usage_error(c.cmd, sweep ? "need --shakes T" : "need --amplitude A and --shakes T");
+  }
+  if ((!sweep && (rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0) ||
       (rc = gw_cli_long(c.cmd, opts, "shakes", 0, GW_MAX_SHAKES, &T)) >= 0) {
+    free_sweep(&sw);
     return rc;
   }
-  if (!(A >= 0)) {
-    return gw_cli_usage_error(c.cmd, "--amplitude %g must be >= 0", A);
+  for (int k = 0; k < (sweep ? sw.nvals : 1); k++) {
+    A = sweep ? sw.vals[k] : A;
+    if (!(A >= 0)) {
+      free_sweep(&sw);
+      return gw_cli_usage_error(c.cmd, "--amplitude %g must be >= 0", A);
+    }
+    gw_schedule_constant(sweep ? &sw.scheds[k] : &c.run.sched, A, T);
   }
-  gw_schedule_constant(&c.run.sched, A, T);
-  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
-    return rc;
+  if (sweep) {
+    c.run.sched = sw.scheds[0];
   }
-  return run_protocol(&c, opts);
+  if ((rc = finish_run_opts(&c, opts, npos, pos)) < 0) {
+    rc = run_protocol(&c, opts);
+  }
+  free_sweep(&sw);
+  return rc;
+}
+
+static int cmd_shake(int argc, char **argv)
+{
+  return shake_main(&shake_cmd, argc, argv);
 }
 
 static const gw_cmd_info anneal_cmd = {
@@ -533,41 +727,108 @@ static int check_at(const gw_cmd_info *cmd, const gw_run *run)
   return -1;
 }
 
-static int cmd_anneal(int argc, char **argv)
+static const gw_cmd_info sweep_anneal_cmd = {
+    "sim sweep anneal", "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
+    "A grid of annealed runs: every bed (its N and box) and ramp step times the realizations,\n"
+    "each one task over the threads (and, under mpirun or srun, the ranks), largest first.",
+    "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz; with\n"
+    "several beds PREFIX_BED_stepDA.*), the bytes `granwave sim anneal --step DA` writes with\n"
+    "the same --seed; PREFIX.csv lists every point, its bed, seed and files.  Under MPI the\n"
+    "ranks must share the output folder."};
+
+/* The ramps with step into sched, and every --at on them; -1 to go on. */
+static int anneal_schedule(const sim_cli *c, const double *ends, int nends, double step,
+                           gw_schedule *sched)
 {
+  gw_status st = gw_schedule_ramps(sched, ends, nends, step);
+  if (st != GW_OK) {
+    return gw_cli_fail(c->cmd, st);
+  }
+  gw_run run = c->run;
+  run.sched = *sched;
+  return check_at(c->cmd, &run);
+}
+
+static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw);
+
+/* sim anneal, or with sweep (sim sweep anneal) a list of ramp steps. */
+static int anneal_main(const gw_cmd_info *cmd, int argc, char **argv)
+{
+  int sweep = cmd == &sweep_anneal_cmd;
   gw_opt opts[] = {RUN_OPTS,
                    {"ramp", 0, "LIST", "0.05,1.0,0.05,1.0", "ramp end points (comma list)", NULL},
                    {"step", 0, "DA", "0.002", "amplitude change per shake (the ramps may imply at most 10^8 shakes)", NULL},
                    {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
                    SIM_KNOB_OPTS,
+                   {"steps", 0, "LIST", NULL, "the sweep's points: ramp steps (comma list)", NULL},
                    {0}};
+  if (!sweep) {
+    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+  }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
-  int npos, rc = sim_begin(&anneal_cmd, opts, argc, argv, &npos, pos, &c);
+  sim_sweep sw = {0};
+  int npos, rc = sim_begin(cmd, opts, argc, argv, &npos, pos, &c);
   if (rc >= 0) {
     return rc;
   }
+  if (sweep && gw_cli_opt(opts, "step")->value) {
+    return gw_cli_usage_error(c.cmd, "a sweep takes --steps LIST, not --step");
+  }
+  if (sweep && (rc = parse_points(&c, "steps", gw_cli_str(opts, "steps"), "step", &sw)) >= 0) {
+    free_sweep(&sw);
+    return rc;
+  }
+  rc = anneal_points(&c, opts, sweep ? &sw : NULL);
+  if (rc < 0 && (rc = finish_run_opts(&c, opts, npos, pos)) < 0) {
+    rc = run_protocol(&c, opts);
+  }
+  free_sweep(&sw);
+  return rc;
+}
+
+/* The ramps and --at of anneal, with one step (sw NULL) or each of a sweep's; -1 to go on. */
+static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw)
+{
+  int rc;
   double ends[GW_MAX_RAMP_ENDS], step = 0;
   int nends = 0;
-  if ((rc = parse_list(c.cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
-      (rc = gw_cli_double(c.cmd, opts, "step", &step)) >= 0) {
+  if ((rc = parse_list(c->cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
+      (!sw && (rc = gw_cli_double(c->cmd, opts, "step", &step)) >= 0)) {
     return rc;
   }
   if (gw_cli_str(opts, "at") &&
-      (rc = parse_list(c.cmd, "at", gw_cli_str(opts, "at"), c.run.at, GW_MAX_AT, &c.run.nat)) >= 0) {
+      (rc = parse_list(c->cmd, "at", gw_cli_str(opts, "at"), c->run.at, GW_MAX_AT, &c->run.nat)) >= 0) {
     return rc;
   }
-  gw_status st = gw_schedule_ramps(&c.run.sched, ends, nends, step);
-  if (st != GW_OK) {
-    return gw_cli_fail(c.cmd, st);
+  for (int k = 0; sw && k < sw->nvals; k++) {
+    if ((rc = anneal_schedule(c, ends, nends, sw->vals[k], &sw->scheds[k])) >= 0) {
+      return rc;
+    }
   }
-  if ((rc = check_at(c.cmd, &c.run)) >= 0) {
-    return rc;
+  return anneal_schedule(c, ends, nends, sw ? sw->vals[0] : step, &c->run.sched);
+}
+
+static int cmd_anneal(int argc, char **argv)
+{
+  return anneal_main(&anneal_cmd, argc, argv);
+}
+
+/* sim sweep shake|anneal */
+static int cmd_sweep(int argc, char **argv)
+{
+  if (argc >= 2 && !strcmp(argv[1], "shake")) {
+    return shake_main(&sweep_shake_cmd, argc - 1, argv + 1);
   }
-  if ((rc = finish_run_opts(&c, opts, npos, pos)) >= 0) {
-    return rc;
+  if (argc >= 2 && !strcmp(argv[1], "anneal")) {
+    return anneal_main(&sweep_anneal_cmd, argc - 1, argv + 1);
   }
-  return run_protocol(&c, opts);
+  int help = argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"));
+  fputs("usage: granwave sim sweep shake|anneal [options]\n\n"
+        "  shake    a list of amplitudes (--amplitudes) times the realizations\n"
+        "  anneal   a list of ramp steps (--steps) times the realizations\n",
+        help ? stdout : stderr);
+  return help ? GW_EXIT_OK : GW_EXIT_USAGE;
 }
 
 /* ------------------------------------------------------------------ dispatch */
@@ -578,22 +839,27 @@ int gw_cmd_sim_main(int argc, char **argv)
       "usage: granwave sim deposit|shake|anneal [options]\n\n"
       "  deposit   build initial loose packings (cooperative or sequential)\n"
       "  shake     shake a bed at constant amplitude\n"
-      "  anneal    shake along amplitude ramps (irreversible and reversible branches)\n\n"
+      "  anneal    shake along amplitude ramps (irreversible and reversible branches)\n"
+      "  sweep     a grid of shake or anneal runs (amplitudes, ramp steps) x realizations\n\n"
       "Each subcommand takes --help.  The algorithm is a reconstruction of Barker & Mehta's\n"
       "(see sim/README.md); every choice the seed leaves open is an option.\n";
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
     fputs(usage, argc < 2 ? stderr : stdout);
     return argc < 2 ? GW_EXIT_USAGE : GW_EXIT_OK;
   }
-  if (!strcmp(argv[1], "deposit")) {
-    return cmd_deposit(argc - 1, argv + 1);
+  static const struct {
+    const char *name;
+    int (*fn)(int, char **);
+  } subs[] = {{"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal},
+               {"sweep", cmd_sweep}};
+  for (size_t k = 0; k < sizeof subs / sizeof *subs; k++) {
+    if (!strcmp(argv[1], subs[k].name)) {
+      gw_ranks_init(NULL, NULL); /* under mpirun or srun: this process is one rank */
+      int rc = subs[k].fn(argc - 1, argv + 1);
+      gw_ranks_end();
+      return rc;
+    }
   }
-  if (!strcmp(argv[1], "shake")) {
-    return cmd_shake(argc - 1, argv + 1);
-  }
-  if (!strcmp(argv[1], "anneal")) {
-    return cmd_anneal(argc - 1, argv + 1);
-  }
-  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake or anneal)\n", argv[1]);
+  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake, anneal or sweep)\n", argv[1]);
   return GW_EXIT_USAGE;
 }

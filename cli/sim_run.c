@@ -1,21 +1,29 @@
 /* cli/sim_run.c -- running granwave sim shake|anneal and writing what they make.
  *
  * Outputs are never left half-written under their final names.  A single realization
- * writes OUT.part (and LOG.part) and renames them at the end; they survive an interruption
- * only when a checkpoint was asked for, so --resume can continue them byte for byte.  An
- * ensemble writes each realization to a temporary stream and the whole file through
- * gw_afile.  An ensemble with checkpoints writes each realization r to OUT.rR.part and
- * LOG.rR.part with its own checkpoint CKPT.rR (the last one written when it finishes), so
- * an interrupted ensemble resumes realization by realization; when all are done the parts
- * are joined in realization order -- the bytes an ensemble without checkpoints writes --
- * and removed with the checkpoints.
+ * writes OUT.part (and LOG.part: gw_afile's part mode) and renames them at the end; they
+ * survive an interruption only when a checkpoint was asked for, so --resume can continue
+ * them byte for byte.  An ensemble writes each realization to a temporary stream and the
+ * whole file through gw_afile.  An ensemble with checkpoints writes each realization r to
+ * OUT.rR.part and LOG.rR.part with its own checkpoint CKPT.rR (the last one written when
+ * it finishes), so an interrupted ensemble resumes realization by realization; when all
+ * are done the parts are joined in realization order -- the bytes an ensemble without
+ * checkpoints writes -- and removed with the checkpoints.
+ *
+ * Under MPI (ranks.h, docs/MPI.md) each rank runs a contiguous block of the realizations
+ * on its threads: without checkpoints into temporary streams that rank 0 gathers in rank
+ * order, with checkpoints into the same part files (on a file system all ranks share),
+ * which rank 0 joins when every rank is done.  Either way the bytes are those of one
+ * process.  The sweeps of sim_sweep.c are built of the same pieces.
  */
 #include <errno.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "ranks.h"
 #include "sim_run.h"
 
 volatile sig_atomic_t gw_sim_cli_stop = 0;
@@ -63,89 +71,37 @@ static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
-/* Where a single run writes as it goes: OUT.part, or OUT itself when it is special or "-". */
-static char *part_name(const char *path)
-{
-  char *p = malloc(strlen(path) + 6);
-  if (p) {
-    sprintf(p, !strcmp(path, "-") || gw_path_is_special(path) ? "%s" : "%s.part", path);
-  }
-  return p;
-}
-
-/* Open OUT.part fresh, or at its checkpointed length when resuming. */
-static gw_status open_part(const char *path, long resume_bytes, FILE **fp)
-{
-  if (!strcmp(path, "-")) { /* standard output: never resumed (refused with checkpoints) */
-    *fp = stdout;
-    return GW_OK;
-  }
-  if (resume_bytes < 0) {
-    *fp = fopen(path, "wb");
-  } else {
-    *fp = fopen(path, "r+b");
-    if (*fp && (ftruncate(fileno(*fp), resume_bytes) != 0 || fseek(*fp, 0, SEEK_END) != 0)) {
-      fclose(*fp);
-      *fp = NULL;
-    }
-  }
-  if (!*fp) {
-    return gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, path, 0, "cannot %s: %s",
-                       resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
-  }
-  return GW_OK;
-}
-
-/* Close part files: rename into place on success, else keep (checkpointed) or remove. */
-static gw_status close_part(FILE *fp, const char *part, const char *final, int ok, int keep)
-{
-  if (!fp) {
-    return GW_OK;
-  }
-  int bad = fp == stdout ? fflush(fp) != 0 || ferror(fp) : fclose(fp) != 0;
-  if (!strcmp(part, final)) {
-    return bad && ok ? gw_error_at(GW_ERR_IO, final, 0, "error writing") : GW_OK;
-  }
-  if (ok && !bad) {
-    if (rename(part, final) != 0) {
-      return gw_error_at(GW_ERR_IO, final, 0, "cannot rename into place: %s", strerror(errno));
-    }
-    return GW_OK;
-  }
-  if (!keep) {
-    remove(part);
-  }
-  return bad ? gw_error_at(GW_ERR_IO, part, 0, "error writing") : GW_OK;
-}
-
 /* One realization running into part files. */
 typedef struct part_run {
   gw_sim_params p;
   gw_sim_state *s;
   gw_run run;
-  FILE *traj, *log; /* the open part files (log NULL: none) */
+  gw_afile traj, log; /* the part files (log.fp NULL: none) */
 } part_run;
 
-/* Set up realization r to write into the part files tpart and lpart (NULL: no log) and to
- * checkpoint to ckpt (NULL: never); with resume, from that checkpoint, the parts cut back
- * to the lengths it recorded.  The caller runs it, closes the parts and frees pr->s. */
-static gw_status part_run_open(const sim_cli *c, long long r, const char *tpart,
-                               const char *lpart, const char *resume, const char *ckpt,
+/* Set up realization r to write into the part files of tpath and lpath (NULL: no log) and
+ * to checkpoint to ckpt (NULL: never; else the parts are kept on failure); with resume, from
+ * that checkpoint, the parts cut back to the lengths it recorded.  The caller runs it,
+ * closes the parts and frees pr->s. */
+static gw_status part_run_open(const sim_cli *c, long long r, const char *tpath,
+                               const char *lpath, const char *resume, const char *ckpt,
                                part_run *pr)
 {
   long tb = -1, lb = -1;
+  int keep = ckpt != NULL;
   pr->s = NULL;
-  pr->traj = pr->log = NULL;
+  memset(&pr->traj, 0, sizeof pr->traj);
+  memset(&pr->log, 0, sizeof pr->log);
   gw_status st = start_state(c, r, &pr->p, &pr->s, &pr->run);
   if (st == GW_OK && resume) {
     st = gw_sim_checkpoint_load(resume, &pr->p, pr->s, &pr->run, &tb, &lb);
   }
-  st = st == GW_OK ? open_part(tpart, tb, &pr->traj) : st;
-  if (st == GW_OK && lpart) {
-    st = open_part(lpart, resume ? lb : -1, &pr->log);
+  st = st == GW_OK ? gw_afile_open_part(tpath, tb, keep, &pr->traj) : st;
+  if (st == GW_OK && lpath) {
+    st = gw_afile_open_part(lpath, resume ? lb : -1, keep, &pr->log);
   }
-  pr->run.traj = pr->traj;
-  pr->run.log = pr->log;
+  pr->run.traj = pr->traj.fp;
+  pr->run.log = pr->log.fp;
   pr->run.checkpoint = ckpt;
   pr->run.checkpoint_every = c->ckpt_every;
   pr->run.stop = &gw_sim_cli_stop;
@@ -155,9 +111,8 @@ static gw_status part_run_open(const sim_cli *c, long long r, const char *tpart,
 /* A single realization with part files, checkpoints and resume. */
 static gw_status run_single(sim_cli *c)
 {
-  char *tpart = part_name(c->out), *lpart = c->log ? part_name(c->log) : NULL;
   part_run pr;
-  gw_status st = part_run_open(c, c->r0, tpart, lpart, c->resume, c->ckpt, &pr);
+  gw_status st = part_run_open(c, c->r0, c->out, c->log, c->resume, c->ckpt, &pr);
   if (st == GW_OK) {
     pr.run.log_header = 1;
     gw_progress prog;
@@ -166,9 +121,9 @@ static gw_status run_single(sim_cli *c)
     st = gw_sim_run(&pr.p, pr.s, &pr.run);
     gw_progress_end(&prog);
   }
-  int ok = st == GW_OK, keep = c->ckpt != NULL;
-  gw_status s1 = close_part(pr.traj, tpart, c->out, ok, keep);
-  gw_status s2 = close_part(pr.log, lpart, c->log, ok, keep);
+  int ok = st == GW_OK;
+  gw_status s1 = gw_afile_finish(&pr.traj, ok);
+  gw_status s2 = gw_afile_finish(&pr.log, ok && s1 == GW_OK);
   if (st == GW_END) {
     st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", pr.s->shake,
                   c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
@@ -176,35 +131,158 @@ static gw_status run_single(sim_cli *c)
   } else if (st == GW_OK) {
     st = s1 != GW_OK ? s1 : s2;
   }
-  free(tpart);
-  free(lpart);
   gw_sim_state_free(pr.s);
   return st;
 }
 
-/* An ensemble: temporary streams per realization, then one atomic file each. */
-static gw_status run_ensemble(sim_cli *c)
+/* ------------------------------------------------------------ across ranks */
+
+/* The realizations this rank runs: a contiguous block of r0 .. r0 + count - 1, so that the
+ * ranks' outputs in rank order are the realizations in order (block k of P holds
+ * count*k/P .. count*(k+1)/P - 1; a rank may hold none when count < P). */
+static void my_block(const sim_cli *c, long long *lo, long long *n)
 {
-  gw_afile af, lf;
-  memset(&lf, 0, sizeof lf);
-  gw_status st = gw_afile_open(c->out, &af);
-  if (st == GW_OK && c->log) {
-    st = gw_afile_open(c->log, &lf);
-    if (st != GW_OK) {
-      gw_afile_finish(&af, 0);
-      return st;
-    }
-    fputs(gw_sim_log_header(), lf.fp);
-  }
-  if (st != GW_OK) {
-    return st;
-  }
-  st = gw_sim_ensemble(c->r0, c->count, c->threads, shake_one, c, af.fp, c->log ? lf.fp : NULL);
-  gw_status s1 = gw_afile_finish(&af, st == GW_OK);
-  gw_status s2 = c->log ? gw_afile_finish(&lf, st == GW_OK) : GW_OK;
-  return st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
+  long long P = gw_ranks_size(), k = gw_ranks_rank();
+  long long a = c->count * k / P, b = c->count * (k + 1) / P;
+  *lo = c->r0 + a;
+  *n = b - a;
 }
 
+/* One rank's block under MPI: the first task that fails (not one stopped because of it)
+ * and why; it stops the other threads' tasks at their next shake, as a signal would. */
+typedef struct guard {
+  gw_realization_fn fn;
+  void *ctx;
+  gw_task_name_fn name;
+  pthread_mutex_t lock;
+  long long failed; /* -1: none */
+  gw_status st;
+  char why[1024];
+} guard;
+
+static gw_status guarded(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  guard *g = ctx;
+  gw_status st = g->fn(r, traj, log, g->ctx);
+  if (st != GW_OK) {
+    pthread_mutex_lock(&g->lock);
+    if (g->failed < 0 && !gw_sim_cli_stop) {
+      g->failed = r;
+      g->st = st;
+      snprintf(g->why, sizeof g->why, "%s", gw_error_message());
+      gw_sim_cli_stop = 1;
+    }
+    pthread_mutex_unlock(&g->lock);
+  }
+  return st;
+}
+
+gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
+                          gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log)
+{
+  if (n <= 0) {
+    return GW_OK;
+  }
+  if (gw_ranks_size() == 1 && !name) { /* as ever: gw_sim_ensemble names the realization */
+    return gw_sim_ensemble(lo, n, c->threads, fn, ctx, traj, log);
+  }
+  guard g = {.fn = fn, .ctx = ctx, .name = name, .failed = -1};
+  pthread_mutex_init(&g.lock, NULL);
+  gw_status st = gw_sim_ensemble(lo, n, c->threads, guarded, &g, traj, log);
+  pthread_mutex_destroy(&g.lock);
+  if (g.failed >= 0) {
+    char task[256];
+    if (name) {
+      name(ctx, g.failed, task, sizeof task);
+    } else {
+      snprintf(task, sizeof task, "realization %lld", g.failed);
+    }
+    if (gw_ranks_size() == 1) {
+      gw_sim_cli_stop = 0; /* set by the guard, not by a signal: this is no interruption */
+      return gw_error(g.st, "%s: %s", task, g.why);
+    }
+    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task,
+            g.why);
+    gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
+  }
+  return st;
+}
+
+gw_status gw_sim_cli_all_ok(sim_cli *c, gw_status st)
+{
+  int who, code = gw_ranks_agree(st != GW_OK, &who);
+  if (code && st == GW_OK) {
+    c->others_failed = 1; /* that rank says why */
+    return gw_error(GW_ERR_IO, "rank %d failed", who);
+  }
+  return st;
+}
+
+/* Open the ensemble's outputs (rank 0: the files, through gw_afile; other ranks: temporary
+ * streams, gathered into the files at the end). */
+static gw_status open_outputs(const sim_cli *c, gw_afile *af, gw_afile *lf)
+{
+  memset(af, 0, sizeof *af);
+  memset(lf, 0, sizeof *lf);
+  if (gw_ranks_rank() > 0) {
+    af->fp = tmpfile();
+    lf->fp = c->log ? tmpfile() : NULL;
+    return af->fp && (lf->fp || !c->log)
+               ? GW_OK
+               : gw_error(GW_ERR_IO, "cannot create a temporary file: %s", strerror(errno));
+  }
+  gw_status st = gw_afile_open(c->out, af);
+  if (st == GW_OK && c->log) {
+    st = gw_afile_open(c->log, lf);
+    if (st != GW_OK) {
+      gw_afile_finish(af, 0);
+    } else {
+      fputs(gw_sim_log_header(), lf->fp);
+    }
+  }
+  return st;
+}
+
+/* Close what open_outputs opened: rank 0 commits when ok, the other ranks drop theirs. */
+static gw_status close_outputs(gw_afile *af, gw_afile *lf, int ok)
+{
+  if (gw_ranks_rank() > 0) {
+    if (af->fp) {
+      fclose(af->fp);
+    }
+    if (lf->fp) {
+      fclose(lf->fp);
+    }
+    return GW_OK;
+  }
+  gw_status s1 = gw_afile_finish(af, ok);
+  gw_status s2 = lf->fp ? gw_afile_finish(lf, ok && s1 == GW_OK) : GW_OK;
+  return s1 != GW_OK ? s1 : s2;
+}
+
+gw_status gw_sim_cli_ensemble(sim_cli *c, gw_realization_fn fn)
+{
+  gw_afile af, lf;
+  gw_status st = gw_sim_cli_all_ok(c, open_outputs(c, &af, &lf));
+  if (st != GW_OK) {
+    close_outputs(&af, &lf, 0);
+    return st;
+  }
+  long long lo, n;
+  my_block(c, &lo, &n);
+  st = gw_sim_cli_tasks(c, fn, c, NULL, lo, n, af.fp, lf.fp);
+  if (gw_ranks_size() > 1) {
+    st = gw_sim_cli_all_ok(c, st); /* a rank interrupted by a signal: nobody gathers */
+    gw_status sg = st == GW_OK ? gw_ranks_gather(gw_ranks_rank() > 0 ? af.fp : NULL, af.fp) : GW_OK;
+    if (st == GW_OK && c->log) {
+      gw_status sl = gw_ranks_gather(gw_ranks_rank() > 0 ? lf.fp : NULL, lf.fp);
+      sg = sg != GW_OK ? sg : sl;
+    }
+    st = st != GW_OK ? st : sg;
+  }
+  gw_status sc = close_outputs(&af, &lf, st == GW_OK);
+  return st != GW_OK ? st : sc;
+}
 
 /* path with ".rR" and ext appended: the file of realization r in a checkpointed ensemble. */
 static char *realization_path(const char *path, long long r, const char *ext)
@@ -217,16 +295,7 @@ static char *realization_path(const char *path, long long r, const char *ext)
   return p;
 }
 
-/* Close a part file of one realization; a write error is reported, the file is kept. */
-static gw_status close_kept(FILE *fp, const char *path)
-{
-  return fp && fclose(fp) != 0 ? gw_error_at(GW_ERR_IO, path, 0, "error writing") : GW_OK;
-}
-
-/* Realization r of a checkpointed ensemble, into its own part files and checkpoint: from
- * that checkpoint when resuming and it exists, else from the start.  When the run is done
- * a last checkpoint says so, and a later resume leaves it as it is. */
-static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unused, void *ctx)
+gw_status gw_sim_cli_run_part(long long r, FILE *traj_unused, FILE *log_unused, void *ctx)
 {
   (void)traj_unused;
   (void)log_unused;
@@ -234,35 +303,55 @@ static gw_status run_checkpointed(long long r, FILE *traj_unused, FILE *log_unus
   if (gw_sim_cli_stop) {
     return GW_END; /* interrupted before it began: a resume starts it */
   }
-  char *tpart = realization_path(c->out, r, ".part");
-  char *lpart = c->log ? realization_path(c->log, r, ".part") : NULL;
-  char *ck = realization_path(c->ckpt, r, "");
-  part_run pr = {.s = NULL};
+  char *tpath = realization_path(c->out, r, "");
+  char *lpath = c->log ? realization_path(c->log, r, "") : NULL;
+  char *ck = c->ckpt ? realization_path(c->ckpt, r, "") : NULL;
+  part_run pr;
+  memset(&pr, 0, sizeof pr);
   gw_status st = GW_OK;
-  if (!tpart || !ck || (c->log && !lpart)) {
+  if (!tpath || (c->ckpt && !ck) || (c->log && !lpath)) {
     st = gw_error(GW_ERR_NOMEM, "out of memory");
   } else {
-    int resume = c->resume && access(ck, F_OK) == 0;
-    st = part_run_open(c, r, tpart, lpart, resume ? ck : NULL, ck, &pr);
+    int resume = ck && c->resume && access(ck, F_OK) == 0;
+    st = part_run_open(c, r, tpath, lpath, resume ? ck : NULL, ck, &pr);
   }
   if (st == GW_OK) {
     pr.run.log_header = 0; /* the joined log gets the header once */
     st = gw_sim_run(&pr.p, pr.s, &pr.run);
   }
-  FILE *traj = pr.traj, *log = pr.log;
+  FILE *traj = pr.traj.fp, *log = pr.log.fp;
   if (st == GW_OK && (fflush(traj) != 0 || (log && fflush(log) != 0))) {
-    st = gw_error_at(GW_ERR_IO, tpart, 0, "error writing");
+    st = gw_error_at(GW_ERR_IO, pr.traj.tmp, 0, "error writing");
   }
-  if (st == GW_OK) {
+  if (st == GW_OK && ck) {
     st = gw_sim_checkpoint_save(ck, &pr.p, pr.s, &pr.run, ftell(traj), log ? ftell(log) : 0);
   }
-  gw_status s1 = close_kept(traj, tpart), s2 = close_kept(log, lpart);
+  gw_status s1, s2;
+  if (st == GW_OK || ck) {
+    s1 = gw_afile_keep(&pr.traj);
+    s2 = gw_afile_keep(&pr.log);
+  } else { /* a failed part without a checkpoint is of no use */
+    s1 = gw_afile_finish(&pr.traj, 0);
+    s2 = gw_afile_finish(&pr.log, 0);
+  }
   st = st != GW_OK ? st : (s1 != GW_OK ? s1 : s2);
-  free(tpart);
-  free(lpart);
+  free(tpath);
+  free(lpath);
   free(ck);
   gw_sim_state_free(pr.s);
   return st;
+}
+
+/* Remove the part files of path's realizations. */
+static void remove_parts(const sim_cli *c, const char *path)
+{
+  for (long long r = c->r0; path && r < c->r0 + c->count; r++) {
+    char *part = realization_path(path, r, ".part");
+    if (part) {
+      remove(part);
+    }
+    free(part);
+  }
 }
 
 /* Append the file at path to dst. */
@@ -306,14 +395,30 @@ static gw_status join_parts(const sim_cli *c, const char *path, const char *head
   }
   gw_status sf = gw_afile_finish(&af, st == GW_OK);
   st = st != GW_OK ? st : sf;
-  for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
-    char *part = realization_path(path, r, ".part");
-    if (part) {
-      remove(part);
-    }
-    free(part);
+  if (st == GW_OK) {
+    remove_parts(c, path);
   }
   return st;
+}
+
+static void remove_checkpoints(const sim_cli *c);
+
+gw_status gw_sim_cli_join(const sim_cli *c)
+{
+  gw_status st = join_parts(c, c->out, NULL);
+  if (st == GW_OK && c->log) {
+    st = join_parts(c, c->log, gw_sim_log_header());
+  }
+  if (st == GW_OK && c->ckpt) { /* the run is complete: nothing left to resume */
+    remove_checkpoints(c);
+  }
+  return st;
+}
+
+void gw_sim_cli_remove_parts(const sim_cli *c)
+{
+  remove_parts(c, c->out);
+  remove_parts(c, c->log);
 }
 
 /* Remove every realization's checkpoint after a complete run. */
@@ -330,9 +435,8 @@ static void remove_checkpoints(const sim_cli *c)
 
 /* Before resuming: every realization's checkpoint that exists must belong to this run (so
  * none starts before a mismatch is found), and at least one must exist. */
-static gw_status check_checkpoints(const sim_cli *c)
+gw_status gw_sim_cli_check_resume(const sim_cli *c, int *found)
 {
-  int found = 0;
   gw_status st = GW_OK;
   for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
     char *ck = realization_path(c->resume, r, "");
@@ -344,10 +448,17 @@ static gw_status check_checkpoints(const sim_cli *c)
       st = start_state(c, r, &p, &s, &run);
       st = st == GW_OK ? gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb) : st;
       gw_sim_state_free(s);
-      found = 1;
+      *found = 1;
     }
     free(ck);
   }
+  return st;
+}
+
+static gw_status check_checkpoints(const sim_cli *c)
+{
+  int found = 0;
+  gw_status st = gw_sim_cli_check_resume(c, &found);
   if (st == GW_OK && !found) {
     st = gw_error_at(GW_ERR_ARG, c->resume, 0,
                      "no checkpoint of any realization (%s.r%lld ... %s.r%lld) to resume",
@@ -359,31 +470,35 @@ static gw_status check_checkpoints(const sim_cli *c)
 /* An ensemble with a checkpoint per realization. */
 static gw_status run_ensemble_checkpointed(sim_cli *c)
 {
-  gw_status st0 = c->resume ? check_checkpoints(c) : GW_OK;
-  if (st0 != GW_OK) {
-    return st0;
-  }
-  gw_status st = gw_sim_ensemble(c->r0, c->count, c->threads, run_checkpointed, c, NULL, NULL);
-  if (st != GW_OK && gw_sim_cli_stop) {
+  long long lo, n;
+  my_block(c, &lo, &n);
+  /* every rank's parts are complete before rank 0 joins them */
+  gw_status st = gw_sim_cli_all_ok(c, gw_sim_cli_tasks(c, gw_sim_cli_run_part, c, NULL, lo, n, NULL, NULL));
+  if (st != GW_OK && gw_sim_cli_stop && !c->others_failed) {
     return gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s.rR (resume with --resume %s)",
                     c->ckpt, c->ckpt);
   }
-  if (st == GW_OK) {
-    st = join_parts(c, c->out, NULL);
+  if (gw_ranks_rank() > 0) {
+    return st;
   }
-  if (st == GW_OK && c->log) {
-    st = join_parts(c, c->log, gw_sim_log_header());
+  return st == GW_OK ? gw_sim_cli_join(c) : st;
+}
+
+gw_status gw_sim_cli_check(const sim_cli *c)
+{
+  if (c->sweep) {
+    return gw_sim_cli_sweep_check(c);
   }
-  if (st == GW_OK) {
-    remove_checkpoints(c);
-  }
-  return st;
+  return c->resume && c->count > 1 ? check_checkpoints(c) : GW_OK;
 }
 
 gw_status gw_sim_cli_run(sim_cli *c)
 {
-  if (c->count == 1) {
-    return run_single(c);
+  if (c->sweep) {
+    return gw_sim_cli_sweep(c);
   }
-  return c->ckpt ? run_ensemble_checkpointed(c) : run_ensemble(c);
+  if (c->count == 1) { /* one task: rank 0 runs it */
+    return gw_ranks_rank() == 0 ? run_single(c) : GW_OK;
+  }
+  return c->ckpt ? run_ensemble_checkpointed(c) : gw_sim_cli_ensemble(c, shake_one);
 }
