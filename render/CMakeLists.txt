@@ -4,6 +4,7 @@
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
@@ -15,7 +16,7 @@ add_library(gw_render STATIC
 target_include_directories(gw_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gw_render
   PUBLIC gw_core
-  PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::FREETYPE
+  PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::ZLIB PkgConfig::FREETYPE
           PkgConfig::FONTCONFIG PkgConfig::INIH Threads::Threads m)
 
 # colour fields such as q6 or class are computed on demand

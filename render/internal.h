@@ -95,4 +95,9 @@ int gw_parallel_threads(size_t work);
 /* Run fn(arg, t, nt) for t = 0..nt-1 on nt threads, the caller taking t = 0 (parallel.c). */
 void gw_parallel(int nt, void (*fn)(void *arg, int t, int nt), void *arg);
 
+/* gw_png_write with the rows deflated in `bands` bands, one a thread (0: by size and
+ * cores); exposed so the tests can join bands on any machine (png.c). */
+gw_status gw_png_write_bands(const char *path, const gw_image *img, const gw_png_text *text,
+                             int ntext, int bands);
+
 #endif /* GW_RENDER_INTERNAL_H */

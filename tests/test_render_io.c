@@ -4,6 +4,7 @@
 
 #include "gw_render.h"
 #include "gw_test.h"
+#include "internal.h"
 
 static void test_viridis_end_points(void **state)
 {
@@ -168,6 +169,54 @@ static void test_png_round_trip(void **state)
   free(dir);
 }
 
+/* the writer's bands joined into one zlib stream decode (libpng) to the same pixels, for
+ * 1 to 8 bands and band edges anywhere; a text key PNG cannot hold is refused */
+static void test_png_bands_decode(void **state)
+{
+  (void)state;
+  char *dir = gw_test_tmpdir(), path[4200];
+  snprintf(path, sizeof path, "%s/b.png", dir);
+  gw_image img;
+  const float white[3] = {1, 1, 1};
+  assert_int_equal(gw_image_alloc(&img, 301, 203, white), GW_OK);
+  uint32_t h = 12345;
+  for (int y = 0; y < img.h; y++) {
+    for (int x = 0; x < img.w; x++) {
+      uint8_t *p = img.px + 4 * ((size_t)y * img.w + x);
+      h = h * 1103515245u + 12345u;
+      if ((x / 37 + y / 23) % 3 == 0) { /* noise between flat areas, as in a render */
+        p[0] = (uint8_t)(h >> 24);
+        p[1] = (uint8_t)(h >> 16);
+        p[2] = (uint8_t)(x + y);
+      } else if ((x / 37 + y / 23) % 3 == 1) {
+        p[0] = (uint8_t)(x * 3);
+        p[1] = 40;
+        p[2] = (uint8_t)y;
+      }
+    }
+  }
+  gw_png_text t[1] = {{"Software", "granwave test"}};
+  for (int bands = 1; bands <= 9; bands += 2) {
+    assert_int_equal(gw_png_write_bands(path, &img, t, 1, bands), GW_OK);
+    gw_image back;
+    const char *keys[1] = {"Software"};
+    char *vals[1];
+    assert_int_equal(gw_png_read(path, &back, 1, keys, vals), GW_OK);
+    assert_int_equal(back.w, img.w);
+    assert_int_equal(back.h, img.h);
+    assert_memory_equal(back.px, img.px, (size_t)img.w * img.h * 4);
+    assert_string_equal(vals[0], "granwave test");
+    free(vals[0]);
+    gw_image_free(&back);
+  }
+  gw_png_text bad[1] = {{"", "no key"}};
+  assert_int_equal(gw_png_write(path, &img, bad, 1), GW_ERR_ARG);
+  gw_image_free(&img);
+  remove(path);
+  rmdir(dir);
+  free(dir);
+}
+
 static void test_scene_values(void **state)
 {
   (void)state;
@@ -262,6 +311,7 @@ int main(void)
       cmocka_unit_test(test_nice_ticks),
       cmocka_unit_test(test_label_box_is_not_blank),
       cmocka_unit_test(test_png_round_trip),
+      cmocka_unit_test(test_png_bands_decode),
       cmocka_unit_test(test_scene_values),
       cmocka_unit_test(test_bad_scenes),
   };
