@@ -6,7 +6,7 @@
 
 /* The GL objects of a renderer (ids are GLuint; kept as unsigned so this header needs no GL). */
 typedef struct gw_gl_objects {
-  unsigned sphere_prog;             /* impostor pass */
+  unsigned sphere_prog[4];          /* impostor pass per (ortho, ao), lazily */
   unsigned post_prog[8];            /* outline + downsample pass per (aa - 1, outline), lazily */
   unsigned vao, quad_vbo, inst_vbo; /* quad corners; per-sphere instance data */
   unsigned post_vao;

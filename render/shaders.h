@@ -2,60 +2,71 @@
 #ifndef GW_RENDER_SHADERS_H
 #define GW_RENDER_SHADERS_H
 
+/* The sphere pass is compiled for what the panel uses: ORTHO (1: orthographic, 0:
+ * perspective) and AO (ambient occlusion on or off) are #defined in front of both
+ * texts (spheres.c), so a plain side view runs neither the perspective ray set-up
+ * nor the occlusion terms per fragment, and a process compiles only its variant. */
+
 /* Impostor quad per sphere.  Orthographic: a square of side 2r just in front of
  * the sphere.  Perspective: a square facing the eye in the plane touching the
  * sphere's front, large enough to hold the silhouette cone (half-angle asin r/d). */
 static const char *const gw_sphere_vs =
-    "#version 330 core\n"
     "layout(location = 0) in vec2 corner;\n"
     "layout(location = 1) in vec4 sphere;\n"
     "layout(location = 2) in vec4 color;\n"
     "layout(location = 3) in vec4 vis;\n"
     "uniform mat4 u_view, u_proj;\n"
-    "uniform int u_ortho;\n"
     "out vec3 v_pos;\n"
     "flat out vec3 v_c;\n"
     "flat out float v_r;\n"
     "flat out vec3 v_color;\n"
+    "#if AO\n"
     "flat out vec4 v_vis;\n"
+    "#endif\n"
     "void main() {\n"
     "  vec3 c = (u_view * vec4(sphere.xyz, 1.0)).xyz;\n"
     "  float r = sphere.w;\n"
-    "  vec3 p;\n"
-    "  if (u_ortho == 1) {\n"
-    "    p = vec3(c.xy + corner * r, c.z + r);\n"
-    "  } else {\n"
-    "    float d = length(c);\n"
-    "    vec3 w = -c / d;\n"
-    "    vec3 a = abs(w.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);\n"
-    "    vec3 s = normalize(cross(a, w));\n"
-    "    vec3 u = cross(w, s);\n"
-    "    float h = 1.001 * (d - r) * r / sqrt(max(d * d - r * r, 1e-12));\n"
-    "    p = c + w * r + (s * corner.x + u * corner.y) * h;\n"
-    "  }\n"
+    "#if ORTHO\n"
+    "  vec3 p = vec3(c.xy + corner * r, c.z + r);\n"
+    "#else\n"
+    "  float d = length(c);\n"
+    "  vec3 w = -c / d;\n"
+    "  vec3 a = abs(w.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);\n"
+    "  vec3 s = normalize(cross(a, w));\n"
+    "  vec3 u = cross(w, s);\n"
+    "  float h = 1.001 * (d - r) * r / sqrt(max(d * d - r * r, 1e-12));\n"
+    "  vec3 p = c + w * r + (s * corner.x + u * corner.y) * h;\n"
+    "#endif\n"
     "  v_pos = p; v_c = c; v_r = r; v_color = color.rgb;\n"
+    "#if AO\n"
     "  v_vis = vec4(vis.x, mat3(u_view) * vis.yzw);  /* b.n_world = (R b).n_eye */\n"
+    "#endif\n"
     "  gl_Position = u_proj * vec4(p, 1.0);\n"
     "}\n";
 
 /* Ray-sphere hit per fragment, exact depth, Blinn-Phong with ambient occlusion
  * v(n) = a + b.n evaluated at the normal (ao.c; b turned into eye space per vertex). */
 static const char *const gw_sphere_fs =
-    "#version 330 core\n"
     "in vec3 v_pos;\n"
     "flat in vec3 v_c;\n"
     "flat in float v_r;\n"
     "flat in vec3 v_color;\n"
+    "#if AO\n"
     "flat in vec4 v_vis;\n"
-    "uniform mat4 u_view, u_proj;\n"
-    "uniform int u_ortho;\n"
+    "uniform float u_ao;\n"
+    "#endif\n"
+    "uniform mat4 u_proj;\n"
     "uniform vec3 u_light;\n"
     "uniform vec4 u_mat;\n"
-    "uniform float u_ao;\n"
     "layout(location = 0) out vec4 o_color;\n"
     "void main() {\n"
-    "  vec3 ro = u_ortho == 1 ? v_pos : vec3(0.0);\n"
-    "  vec3 rd = u_ortho == 1 ? vec3(0.0, 0.0, -1.0) : normalize(v_pos);\n"
+    "#if ORTHO\n"
+    "  vec3 ro = v_pos;\n"
+    "  vec3 rd = vec3(0.0, 0.0, -1.0);\n"
+    "#else\n"
+    "  vec3 ro = vec3(0.0);\n"
+    "  vec3 rd = normalize(v_pos);\n"
+    "#endif\n"
     "  vec3 oc = ro - v_c;\n"
     "  float b = dot(oc, rd);\n"
     "  float h = b * b - (dot(oc, oc) - v_r * v_r);\n"
@@ -64,8 +75,12 @@ static const char *const gw_sphere_fs =
     "  vec3 n = (hit - v_c) / v_r;\n"
     "  vec4 clip = u_proj * vec4(hit, 1.0);\n"
     "  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;\n"
+    "#if AO\n"
     "  float vis = clamp(v_vis.x + dot(v_vis.yzw, n), 0.0, 1.0);\n"
     "  float ao = mix(1.0, vis, u_ao);\n"
+    "#else\n"
+    "  float ao = 1.0;\n"
+    "#endif\n"
     "  float ndl = max(dot(n, u_light), 0.0);\n"
     "  vec3 hv = normalize(u_light - rd);\n"
     "  float spec = ndl > 0.0 ? pow(max(dot(n, hv), 0.0), u_mat.w) : 0.0;\n"
@@ -75,7 +90,6 @@ static const char *const gw_sphere_fs =
 
 /* Full-screen triangle at the output size. */
 static const char *const gw_post_vs =
-    "#version 330 core\n"
     "void main() {\n"
     "  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
     "  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);\n"

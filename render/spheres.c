@@ -38,13 +38,13 @@ static gw_status compile(GLenum kind, const char *head, const char *src, const c
   return GW_OK;
 }
 
-static gw_status link(const char *vs, const char *fs_head, const char *fs, const char *what,
+static gw_status link(const char *head, const char *vs, const char *fs, const char *what,
                       unsigned *out)
 {
   GLuint v = 0, f = 0;
-  gw_status st = compile(GL_VERTEX_SHADER, NULL, vs, what, &v);
+  gw_status st = compile(GL_VERTEX_SHADER, head, vs, what, &v);
   if (st == GW_OK) {
-    st = compile(GL_FRAGMENT_SHADER, fs_head, fs, what, &f);
+    st = compile(GL_FRAGMENT_SHADER, head, fs, what, &f);
   }
   if (st != GW_OK) {
     if (v) {
@@ -81,10 +81,6 @@ static void inst_attrib(GLuint loc, size_t offset)
 gw_status gw_spheres_init(gw_renderer *r)
 {
   gw_gl_objects *g = &r->gl;
-  gw_status st = link(gw_sphere_vs, NULL, gw_sphere_fs, "sphere", &g->sphere_prog);
-  if (st != GW_OK) {
-    return st;
-  }
   static const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
   gw_gl.GenVertexArrays(1, &g->vao);
   gw_gl.BindVertexArray(g->vao);
@@ -120,7 +116,11 @@ void gw_spheres_free(gw_renderer *r)
     return;
   }
   free_targets(g);
-  gw_gl.DeleteProgram(g->sphere_prog);
+  for (int k = 0; k < 4; k++) {
+    if (g->sphere_prog[k]) {
+      gw_gl.DeleteProgram(g->sphere_prog[k]);
+    }
+  }
   for (int k = 0; k < 8; k++) {
     if (g->post_prog[k]) {
       gw_gl.DeleteProgram(g->post_prog[k]);
@@ -208,9 +208,32 @@ static void matrix_uniform(GLuint prog, const char *name, const double *m)
   gw_gl.UniformMatrix4fv(gw_gl.GetUniformLocation(prog, name), 1, GL_FALSE, f);
 }
 
-static void sphere_pass(gw_gl_objects *g, const gw_render_params *p, const gw_camera *cam,
-                        size_t n)
+/* the impostor program for the projection and AO on/off, built on first use: a process
+ * compiles (or loads from Mesa's shader cache) only the variant its frames need */
+static gw_status sphere_program(gw_gl_objects *g, int ortho, int ao, GLuint *out)
 {
+  unsigned *prog = &g->sphere_prog[2 * (ortho != 0) + (ao != 0)];
+  if (!*prog) {
+    char head[96];
+    snprintf(head, sizeof head, "#version 330 core\n#define ORTHO %d\n#define AO %d\n",
+             ortho != 0, ao != 0);
+    gw_status st = link(head, gw_sphere_vs, gw_sphere_fs, "sphere", prog);
+    if (st != GW_OK) {
+      return st;
+    }
+  }
+  *out = *prog;
+  return GW_OK;
+}
+
+static gw_status sphere_pass(gw_gl_objects *g, const gw_render_params *p, const gw_camera *cam,
+                             size_t n)
+{
+  GLuint prog;
+  gw_status st = sphere_program(g, cam->ortho, p->ao, &prog);
+  if (st != GW_OK) {
+    return st;
+  }
   gw_gl.BindFramebuffer(GL_FRAMEBUFFER, g->fbo);
   gw_gl.Viewport(0, 0, g->fbo_w, g->fbo_h);
   gw_gl.ClearColor(p->background[0], p->background[1], p->background[2], 1);
@@ -219,7 +242,6 @@ static void sphere_pass(gw_gl_objects *g, const gw_render_params *p, const gw_ca
   gw_gl.DepthFunc(GL_LESS);
   gw_gl.DepthMask(GL_TRUE);
   gw_gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  GLuint prog = g->sphere_prog;
   gw_gl.UseProgram(prog);
   matrix_uniform(prog, "u_view", cam->view);
   double flipped[16]; /* clip y negated: GL's row 0 becomes the image's top row */
@@ -228,7 +250,6 @@ static void sphere_pass(gw_gl_objects *g, const gw_render_params *p, const gw_ca
     flipped[k] = -flipped[k];
   }
   matrix_uniform(prog, "u_proj", flipped);
-  gw_gl.Uniform1i(gw_gl.GetUniformLocation(prog, "u_ortho"), cam->ortho);
   double l[3] = {p->light[0], p->light[1], p->light[2]};
   double len = sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
   len = len > 0 ? len : 1;
@@ -236,11 +257,14 @@ static void sphere_pass(gw_gl_objects *g, const gw_render_params *p, const gw_ca
                   (float)(l[1] / len), (float)(l[2] / len));
   gw_gl.Uniform4f(gw_gl.GetUniformLocation(prog, "u_mat"), (float)p->ambient, (float)p->diffuse,
                   (float)p->specular, (float)p->shininess);
-  gw_gl.Uniform1f(gw_gl.GetUniformLocation(prog, "u_ao"), p->ao ? (float)p->ao_strength : 0.0f);
+  if (p->ao) {
+    gw_gl.Uniform1f(gw_gl.GetUniformLocation(prog, "u_ao"), (float)p->ao_strength);
+  }
   gw_gl.BindVertexArray(g->vao);
   if (n) {
     gw_gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)n);
   }
+  return GW_OK;
 }
 
 /* the outline + downsample program for aa and outline on/off, built on first use */
@@ -251,7 +275,7 @@ static gw_status post_program(gw_gl_objects *g, int aa, int outline, GLuint *out
     char head[96];
     snprintf(head, sizeof head, "#version 330 core\n#define AA %d\n#define OUTLINE %d\n", aa,
              outline != 0);
-    gw_status st = link(gw_post_vs, head, gw_post_fs, "outline", prog);
+    gw_status st = link(head, gw_post_vs, gw_post_fs, "outline", prog);
     if (st != GW_OK) {
       return st;
     }
@@ -317,8 +341,10 @@ gw_status gw_spheres_draw(gw_renderer *r, const gw_render_params *p, const gw_ca
   if (st != GW_OK) {
     return st;
   }
-  sphere_pass(g, p, cam, nkeep);
-  if (p->aa == 1 && !p->outline) {
+  st = sphere_pass(g, p, cam, nkeep);
+  if (st != GW_OK) {
+    return st;
+  } else if (p->aa == 1 && !p->outline) {
     st = read_back(g->fbo_w, g->fbo_h, out); /* nothing to filter: read the samples */
   } else {
     st = post_pass(g, p, cam);
