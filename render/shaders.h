@@ -73,8 +73,12 @@ static const char *const gw_sphere_fs =
     "  if (h < 0.0) discard;\n"
     "  vec3 hit = ro + (-b - sqrt(h)) * rd;\n"
     "  vec3 n = (hit - v_c) / v_r;\n"
+    "#if ORTHO\n" /* the projection's z row is (0, 0, a, b) and w is 1: a third of the work */
+    "  gl_FragDepth = 0.5 * (u_proj[2][2] * hit.z + u_proj[3][2]) + 0.5;\n"
+    "#else\n"
     "  vec4 clip = u_proj * vec4(hit, 1.0);\n"
     "  gl_FragDepth = 0.5 * clip.z / clip.w + 0.5;\n"
+    "#endif\n"
     "#if AO\n"
     "  float vis = clamp(v_vis.x + dot(v_vis.yzw, n), 0.0, 1.0);\n"
     "  float ao = mix(1.0, vis, u_ao);\n"
