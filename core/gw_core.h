@@ -292,6 +292,12 @@ int gw_select_is_all(const gw_select *s);
 gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_opts *opts,
                             long **idx, long *nidx);
 
+/* Resolve ns selections against one trajectory in one pass over its headers: sel[k]'s
+ * indices into idx[k] (nidx[k] of them); on an error *bad is the failing selection (-1:
+ * the file) and no list is left allocated. */
+gw_status gw_select_resolve_many(const gw_select *const *sel, int ns, const char *path,
+                                 const gw_read_opts *opts, long **idx, long *nidx, int *bad);
+
 /* ------------------------------------------------------------- cell lists */
 
 typedef struct gw_cells gw_cells;

@@ -252,19 +252,13 @@ static gw_status mark_frames(const gw_select *s, const char *path, const frame_t
   return GW_OK;
 }
 
-gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_opts *opts,
-                            long **idx, long *nidx)
+/* the sorted indices of the frames of tags t that s selects */
+static gw_status resolve_one(const gw_select *s, const char *path, const frame_tag *t, long n,
+                             long **idx, long *nidx)
 {
-  *idx = NULL;
-  *nidx = 0;
-  frame_tag *t = NULL;
-  long n;
-  gw_status st = scan_tags(path, opts, &t, &n);
-  if (st != GW_OK) {
-    return st;
-  }
   char *mark = calloc((size_t)n + 1, 1);
   long *out = malloc(((size_t)n + 1) * sizeof *out);
+  gw_status st = GW_OK;
   if (!mark || !out) {
     st = gw_error(GW_ERR_NOMEM, "out of memory");
   } else if (gw_select_is_all(s)) {
@@ -278,7 +272,6 @@ gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_
       out[m++] = k;
     }
   }
-  free(t);
   free(mark);
   if (st != GW_OK) {
     free(out);
@@ -287,4 +280,35 @@ gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_
   *idx = out;
   *nidx = m;
   return GW_OK;
+}
+
+gw_status gw_select_resolve_many(const gw_select *const *sel, int ns, const char *path,
+                                 const gw_read_opts *opts, long **idx, long *nidx, int *bad)
+{
+  for (int k = 0; k < ns; k++) {
+    idx[k] = NULL;
+    nidx[k] = 0;
+  }
+  *bad = -1;
+  frame_tag *t = NULL;
+  long n;
+  gw_status st = scan_tags(path, opts, &t, &n);
+  for (int k = 0; st == GW_OK && k < ns; k++) {
+    st = resolve_one(sel[k], path, t, n, &idx[k], &nidx[k]);
+    *bad = st == GW_OK ? -1 : k;
+  }
+  free(t);
+  for (int k = 0; st != GW_OK && k < ns; k++) {
+    free(idx[k]);
+    idx[k] = NULL;
+    nidx[k] = 0;
+  }
+  return st;
+}
+
+gw_status gw_select_resolve(const gw_select *s, const char *path, const gw_read_opts *opts,
+                            long **idx, long *nidx)
+{
+  int bad;
+  return gw_select_resolve_many(&s, 1, path, opts, idx, nidx, &bad);
 }

@@ -27,25 +27,51 @@ static gw_status at_line(const gw_scene *s, long line, gw_status st)
   return gw_error_at(st == GW_ERR_ARG ? GW_ERR_FORMAT : st, s->path, line, "%s", msg);
 }
 
-/* panel k's frame index from its selection */
-static gw_status resolve_panel(const gw_scene *s, gw_panel *p)
+/* the frame index of every panel from its selection: one pass over the headers of
+ * each input, however many panels read it */
+static gw_status resolve_panels(gw_scene *s)
 {
-  FILE *fp = fopen(p->input, "r");
-  if (!fp) {
-    return gw_error_at(GW_ERR_IO, s->path, p->input_line, "cannot open trajectory %s", p->input);
+  for (int k = 0; k < s->npanel; k++) {
+    const gw_panel *p = &s->panel[k];
+    int seen = 0;
+    for (int j = 0; j < k; j++) {
+      seen |= !strcmp(s->panel[j].input, p->input);
+    }
+    if (seen) {
+      continue;
+    }
+    FILE *fp = fopen(p->input, "r");
+    if (!fp) {
+      return gw_error_at(GW_ERR_IO, s->path, p->input_line, "cannot open trajectory %s", p->input);
+    }
+    fclose(fp);
+    const gw_select *sel[GW_SCENE_MAX_PANELS];
+    int who[GW_SCENE_MAX_PANELS], ns = 0, bad;
+    for (int j = k; j < s->npanel; j++) {
+      if (!strcmp(s->panel[j].input, p->input)) {
+        sel[ns] = &s->panel[j].sel;
+        who[ns++] = j;
+      }
+    }
+    long *idx[GW_SCENE_MAX_PANELS], n[GW_SCENE_MAX_PANELS];
+    gw_status st = gw_select_resolve_many(sel, ns, p->input, &s->read, idx, n, &bad);
+    if (st != GW_OK) {
+      return at_line(s, s->panel[who[bad < 0 ? 0 : bad]].sel_line, st);
+    }
+    for (int m = 0; m < ns; m++) {
+      gw_panel *q = &s->panel[who[m]];
+      if (st == GW_OK && n[m] != 1) {
+        st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", q->name, n[m],
+                      q->input);
+        st = at_line(s, q->sel_line, st);
+      }
+      q->frame_index = n[m] == 1 ? idx[m][0] : -1;
+      free(idx[m]);
+    }
+    if (st != GW_OK) {
+      return st;
+    }
   }
-  fclose(fp);
-  long *idx = NULL, n = 0;
-  gw_status st = gw_select_resolve(&p->sel, p->input, &s->read, &idx, &n);
-  if (st == GW_OK && n != 1) {
-    st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", p->name, n, p->input);
-  }
-  if (st != GW_OK) {
-    free(idx);
-    return at_line(s, p->sel_line, st);
-  }
-  p->frame_index = idx[0];
-  free(idx);
   return GW_OK;
 }
 
@@ -219,8 +245,8 @@ gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
   if (st != GW_OK) {
     st = at_line(s, s->font_line, st);
   }
-  for (int k = 0; st == GW_OK && k < s->npanel; k++) {
-    st = resolve_panel(s, &s->panel[k]);
+  if (st == GW_OK) {
+    st = resolve_panels(s);
   }
   if (st == GW_OK) {
     st = read_frames(s, d);

@@ -510,6 +510,48 @@ static void test_resolve_lammps_and_missing(void **state)
   gw_select_free(&s);
 }
 
+/* several selections resolved in one pass give what each gives alone; a failing one is
+ * named by its position and leaves no list allocated */
+static void test_resolve_many(void **state)
+{
+  (void)state;
+  gw_select a, b, c;
+  gw_select_init(&a);
+  gw_select_init(&b);
+  gw_select_init(&c);
+  assert_int_equal(gw_select_parse_range(&a, "1:4"), GW_OK);
+  assert_int_equal(gw_select_parse_shakes(&b, "20,50"), GW_OK);
+  assert_int_equal(gw_select_parse_amps(&c, "0.03"), GW_OK);
+  const gw_select *sel[3] = {&a, &b, &c};
+  long *idx[3], n[3];
+  int bad = 7;
+  assert_int_equal(gw_select_resolve_many(sel, 3, g_long, NULL, idx, n, &bad), GW_OK);
+  assert_int_equal(bad, -1);
+  for (int k = 0; k < 3; k++) {
+    long *one = NULL, m = -1;
+    assert_int_equal(gw_select_resolve(sel[k], g_long, NULL, &one, &m), GW_OK);
+    assert_int_equal(n[k], m);
+    assert_true(m > 0);
+    assert_memory_equal(idx[k], one, (size_t)m * sizeof *one);
+    free(one);
+    free(idx[k]);
+  }
+  assert_int_equal(n[0], 3);
+  assert_int_equal(n[1], 2);
+  gw_select far;
+  gw_select_init(&far);
+  assert_int_equal(gw_select_parse_amps(&far, "7"), GW_OK); /* no frame within tol */
+  const gw_select *sel2[2] = {&a, &far};
+  assert_int_equal(gw_select_resolve_many(sel2, 2, g_long, NULL, idx, n, &bad), GW_ERR_RANGE);
+  assert_int_equal(bad, 1);
+  assert_null(idx[0]);
+  assert_null(idx[1]);
+  gw_select_free(&a);
+  gw_select_free(&b);
+  gw_select_free(&c);
+  gw_select_free(&far);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -523,6 +565,7 @@ int main(void)
       cmocka_unit_test(test_resolve_amplitude_errors),
       cmocka_unit_test(test_resolve_union),
       cmocka_unit_test(test_resolve_lammps_and_missing),
+      cmocka_unit_test(test_resolve_many),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
