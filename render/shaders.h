@@ -103,7 +103,11 @@ static const char *const gw_post_vs =
  * u_width away is farther by more than u_jump (so edges lie inside the nearer
  * sphere's silhouette), then average the samples (box filter).  AA and OUTLINE
  * are #defined in front of this text (spheres.c): constant loop bounds let
- * llvmpipe unroll, which halves this pass's cost. */
+ * llvmpipe unroll, which halves this pass's cost.  At AA 2 (the default) a
+ * pixel's samples are one 2 x 2 block, and so are the four neighbours of each
+ * of them at +-u_width: five textureGather calls fetch the 20 depths that 20
+ * texelFetch calls did (the fetches were 70 % of the pass); the values, the
+ * clamping at the edges (CLAMP_TO_EDGE per texel) and the sums are the same. */
 static const char *const gw_post_fs =
     "uniform sampler2D u_color;\n"
     "uniform sampler2D u_depth;\n"
@@ -118,14 +122,35 @@ static const char *const gw_post_fs =
     "  p = clamp(p, ivec2(0), textureSize(u_depth, 0) - 1);\n"
     "  return lin(texelFetch(u_depth, p, 0).r);\n"
     "}\n"
+    "#define GATHER (OUTLINE && AA == 2)\n"
+    "#if GATHER\n"
+    "vec4 lin4(vec4 z) {\n"
+    "  return u_ortho == 1 ? u_near + (u_far - u_near) * z\n"
+    "                      : u_near * u_far / (u_far - z * (u_far - u_near));\n"
+    "}\n"
+    "/* depths of the 2 x 2 block whose lower-left texel is q, in gather order:\n"
+    " * x (0,1), y (1,1), z (1,0), w (0,0) */\n"
+    "vec4 block(ivec2 q) {\n"
+    "  return lin4(textureGather(u_depth, (vec2(q) + 1.0) / vec2(textureSize(u_depth, 0))));\n"
+    "}\n"
+    "#endif\n"
     "void main() {\n"
     "  ivec2 base = ivec2(gl_FragCoord.xy) * AA;\n"
     "  vec3 sum = vec3(0.0);\n"
+    "#if GATHER\n"
+    "  vec4 d4 = block(base);\n"
+    "  vec4 f4 = max(max(block(base + ivec2(u_width, 0)), block(base - ivec2(u_width, 0))),\n"
+    "                max(block(base + ivec2(0, u_width)), block(base - ivec2(0, u_width))));\n"
+    "  bvec4 e4 = greaterThan(f4 - d4, vec4(u_jump));\n"
+    "  bool edge[4] = bool[4](e4.w, e4.z, e4.x, e4.y);  /* sample (i, j) at 2 j + i */\n"
+    "#endif\n"
     "  for (int j = 0; j < AA; j++) {\n"
     "    for (int i = 0; i < AA; i++) {\n"
     "      ivec2 p = base + ivec2(i, j);\n"
     "      vec3 c = texelFetch(u_color, p, 0).rgb;\n"
-    "#if OUTLINE\n"
+    "#if GATHER\n"
+    "      if (edge[2 * j + i]) c = vec3(0.08);\n"
+    "#elif OUTLINE\n"
     "      float d = dep(p);\n"
     "      float f = max(max(dep(p + ivec2(u_width, 0)), dep(p - ivec2(u_width, 0))),\n"
     "                    max(dep(p + ivec2(0, u_width)), dep(p - ivec2(0, u_width))));\n"

@@ -272,9 +272,10 @@ static gw_status post_program(gw_gl_objects *g, int aa, int outline, GLuint *out
 {
   unsigned *prog = &g->post_prog[2 * (aa - 1) + (outline != 0)];
   if (!*prog) {
-    char head[96];
-    snprintf(head, sizeof head, "#version 330 core\n#define AA %d\n#define OUTLINE %d\n", aa,
-             outline != 0);
+    char head[160];
+    snprintf(head, sizeof head,
+             "#version 330 core\n#extension GL_ARB_texture_gather : require\n"
+             "#define AA %d\n#define OUTLINE %d\n", aa, outline != 0);
     gw_status st = link(head, gw_post_vs, gw_post_fs, "outline", prog);
     if (st != GW_OK) {
       return st;
