@@ -7,6 +7,7 @@
  * OSMesa still needs a colour buffer to make the context current; a 1x1 one
  * is enough.  EGL binds no surface at all (EGL_KHR_surfaceless_context).
  */
+#include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -52,6 +53,22 @@ static void *egl_getproc(const char *name)
   return v;
 }
 
+/* the backend whose entry points gw_gl holds (-1: none).  Renderers of one backend share
+ * them (both backends hand out context-independent dispatch stubs), so the table is
+ * written once per backend switch, never while another thread's renderer calls through
+ * it (render strip draws on two threads, one context each). */
+static atomic_int gl_loaded = -1;
+
+static gw_status load_for(gw_backend b)
+{
+  if (atomic_load(&gl_loaded) == (int)b) {
+    return GW_OK;
+  }
+  gw_status st = gw_gl_load(b == GW_BACKEND_EGL ? egl_getproc : osmesa_getproc);
+  atomic_store(&gl_loaded, st == GW_OK ? (int)b : -1);
+  return st;
+}
+
 static gw_status open_osmesa(gw_renderer *r)
 {
   /* no forward-compatible flag: OSMesa has none (docs/RENDERING.md, 'The GL context') */
@@ -66,7 +83,7 @@ static gw_status open_osmesa(gw_renderer *r)
   if (!OSMesaMakeCurrent(ctx, r->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
     return gw_error(GW_ERR_IO, "OSMesa: cannot make the context current");
   }
-  return gw_gl_load(osmesa_getproc);
+  return load_for(GW_BACKEND_OSMESA);
 }
 
 static gw_status open_egl(gw_renderer *r)
@@ -98,7 +115,7 @@ static gw_status open_egl(gw_renderer *r)
   if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
     return gw_error(GW_ERR_IO, "EGL: cannot make the context current without a surface");
   }
-  return gw_gl_load(egl_getproc);
+  return load_for(GW_BACKEND_EGL);
 }
 
 gw_status gw_context_open(gw_renderer *r, gw_backend b)
@@ -129,8 +146,8 @@ gw_status gw_context_current(gw_renderer *r)
   if (!ok) {
     return gw_error(GW_ERR_IO, "%s: cannot make the context current", gw_backend_name(r->backend));
   }
-  /* the table may hold another renderer's pointers; reload for this backend */
-  return gw_gl_load(r->backend == GW_BACKEND_EGL ? egl_getproc : osmesa_getproc);
+  /* the table may hold the other backend's pointers */
+  return load_for(r->backend);
 }
 
 void gw_context_close(gw_renderer *r)

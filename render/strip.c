@@ -7,12 +7,20 @@
  * column the file carries); panels colouring by the same field share one
  * range, and all panels share one viewing height, so a strip reads as one
  * figure.  Errors name the scene file and the line of the offending key.
+ *
+ * Panels are drawn by two threads when there are two cores, each with its own
+ * GL context, taking the next undrawn panel in turn: one panel's CPU passes
+ * (culling, ambient occlusion: one thread each at this size) then run while
+ * the other's GL pass rasterises, instead of leaving a core idle.  The
+ * pictures do not depend on which context drew them.
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "internal.h"
 #include "strip_internal.h"
 
 /* re-issue the current error located at the scene's line */
@@ -210,6 +218,61 @@ static gw_status render_panel(gw_renderer *r, gw_scene *s, gw_strip_data *d, int
   return st == GW_OK ? GW_OK : at_line(s, p->sec_line, st);
 }
 
+/* the panel loop shared by the drawing threads */
+typedef struct panel_job {
+  gw_renderer *r;         /* the caller's renderer, for thread 0 */
+  gw_scene *s;
+  gw_strip_data *d;
+  const gw_render_params *base;
+  atomic_int next;        /* next panel to draw */
+  gw_status st[GW_SCENE_MAX_PANELS];
+  char msg[GW_SCENE_MAX_PANELS][1024]; /* errors are per thread: kept per panel */
+} panel_job;
+
+static void draw_share(void *arg, int t, int nt)
+{
+  panel_job *j = arg;
+  (void)nt;
+  gw_renderer *own = NULL, *r = j->r;
+  if (t > 0 && gw_renderer_alloc(j->r->backend, &own) != GW_OK) {
+    return; /* no second context: the other thread draws every panel */
+  }
+  r = t > 0 ? own : r;
+  for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->s->npanel;) {
+    j->st[k] = render_panel(r, j->s, j->d, k, j->base);
+    if (j->st[k] != GW_OK) {
+      snprintf(j->msg[k], sizeof j->msg[k], "%s", gw_error_message());
+      atomic_store(&j->next, j->s->npanel); /* stop both threads */
+    }
+  }
+  gw_renderer_free(own);
+}
+
+/* draw every panel on `threads` threads (0: two when there are two cores and panels) */
+static gw_status draw_panels(gw_renderer *r, gw_scene *s, gw_strip_data *d,
+                             const gw_render_params *base, int threads)
+{
+  panel_job *j = calloc(1, sizeof *j);
+  if (!j) {
+    return gw_error(GW_ERR_NOMEM, "out of memory for a strip");
+  }
+  *j = (panel_job){.r = r, .s = s, .d = d, .base = base};
+  atomic_init(&j->next, 0);
+  for (int k = 0; k < s->npanel; k++) {
+    j->st[k] = GW_OK;
+  }
+  int nt = threads > 0 ? threads : gw_parallel_threads(1 << 20) > 1 && s->npanel > 1 ? 2 : 1;
+  gw_parallel(nt > 2 ? 2 : nt, draw_share, j);
+  gw_status st = GW_OK;
+  for (int k = 0; k < s->npanel && st == GW_OK; k++) {
+    if (j->st[k] != GW_OK) { /* the first failing panel, as one thread would report it */
+      st = gw_error(j->st[k], "%s", j->msg[k]);
+    }
+  }
+  free(j);
+  return st;
+}
+
 static void free_data(gw_strip_data *d, int n)
 {
   for (int k = 0; k < n; k++) {
@@ -222,6 +285,11 @@ static void free_data(gw_strip_data *d, int n)
 }
 
 gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
+{
+  return gw_strip_render_threads(r, s, out, 0);
+}
+
+gw_status gw_strip_render_threads(gw_renderer *r, gw_scene *s, gw_image *out, int threads)
 {
   memset(out, 0, sizeof *out);
   if (s->params.width <= 0 || s->params.height <= 0) {
@@ -258,9 +326,7 @@ gw_status gw_strip_render(gw_renderer *r, gw_scene *s, gw_image *out)
     ranges(s, d);
     gw_render_params base = s->params;
     base.zmax = common_zmax(s, d);
-    for (int k = 0; st == GW_OK && k < s->npanel; k++) {
-      st = render_panel(r, s, d, k, &base);
-    }
+    st = draw_panels(r, s, d, &base, threads);
   }
   if (st == GW_OK) {
     st = gw_strip_layout(s, d, out);

@@ -13,6 +13,10 @@ typedef struct gw_strip_data {
   gw_font *font;
 } gw_strip_data;
 
+/* gw_strip_render with the panels drawn on `threads` threads, each with its own GL context
+ * (0: two when there are two cores; strip.c); exposed for the tests. */
+gw_status gw_strip_render_threads(gw_renderer *r, gw_scene *s, gw_image *out, int threads);
+
 /* Compose panels, labels, title and colour bar into out (layout.c). */
 gw_status gw_strip_layout(const gw_scene *s, const gw_strip_data *d, gw_image *out);
 

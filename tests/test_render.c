@@ -9,6 +9,7 @@
  * never by this test.
  */
 #include "gw_render.h"
+#include "strip_internal.h"
 #include "gw_test.h"
 
 /* largest mean absolute difference per channel accepted against a golden image.
@@ -364,6 +365,35 @@ static void test_golden_egl(void **state)
   gw_image_free(&b);
 }
 
+/* a strip drawn by two threads (two GL contexts) is the strip one thread draws, to the
+ * byte, and so is the one drawn with the automatic choice of threads */
+static void test_strip_threads_same_pixels(void **state)
+{
+  (void)state;
+  gw_renderer *r = open_backend(GW_BACKEND_OSMESA);
+  if (!r) {
+    fail_msg("no osmesa context: the golden tests need Mesa (make deps)");
+  }
+  gw_image img[3];
+  for (int k = 0; k < 3; k++) {
+    gw_scene s;
+    assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
+    assert_true(s.npanel >= 2);
+    assert_int_equal(gw_strip_render_threads(r, &s, &img[k], k == 0 ? 1 : k == 1 ? 2 : 0),
+                     GW_OK);
+    gw_scene_free(&s);
+  }
+  for (int k = 1; k < 3; k++) {
+    assert_int_equal(img[k].w, img[0].w);
+    assert_int_equal(img[k].h, img[0].h);
+    assert_memory_equal(img[k].px, img[0].px, (size_t)img[0].w * img[0].h * 4);
+  }
+  for (int k = 0; k < 3; k++) {
+    gw_image_free(&img[k]);
+  }
+  gw_renderer_free(r);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -373,6 +403,7 @@ int main(void)
       cmocka_unit_test(test_culling_changes_no_pixel),
       cmocka_unit_test(test_slab_and_cut_remove_spheres),
       cmocka_unit_test(test_golden_osmesa),
+      cmocka_unit_test(test_strip_threads_same_pixels),
       cmocka_unit_test(test_golden_egl),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
