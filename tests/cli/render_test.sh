@@ -37,6 +37,18 @@ expect 0 "$G" render frame "$DATA/render/classes.xyz" --frames 2 --view perspect
   --color class --colorbar --label "frame 2" -W 120 -H 160 -o "$T/out/persp.png" -q
 expect 0 "$G" render frame "$SRC/samples/lammps/fcc-bed.dump" --view top --slab 2:6 \
   --replicas 2:1 -W 100 -H 100 -o "$T/out/top.png" -q
+
+# Mesa's shader cache is a convenience: a cache folder that cannot be made (under a
+# regular file) or the cache turned off still draws, and the same pixels (the PNG writer
+# is deterministic, so the same bytes)
+expect 0 "$G" render frame "$DATA/render/classes.xyz" --frames 2 -W 120 -H 160 -o "$T/out/c0.png" -q
+expect 0 env MESA_SHADER_CACHE_DIR="$T/out/c0.png/cache" XDG_CACHE_HOME="$T/out/c0.png" \
+  "$G" render frame "$DATA/render/classes.xyz" --frames 2 -W 120 -H 160 -o "$T/out/c1.png" -q
+expect 0 env MESA_SHADER_CACHE_DISABLE=true \
+  "$G" render frame "$DATA/render/classes.xyz" --frames 2 -W 120 -H 160 -o "$T/out/c2.png" -q
+cmp -s "$T/out/c0.png" "$T/out/c1.png" && ok || bad "an unwritable shader cache changed the picture"
+cmp -s "$T/out/c0.png" "$T/out/c2.png" && ok || bad "the shader cache off changed the picture"
+only_files "c0.png c1.png c2.png frame.png persp.png top.png "
 rm -f "$T/out"/*.png
 
 # --- a strip from a scene ---
