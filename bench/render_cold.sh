@@ -67,38 +67,53 @@ awk 'NR == 1 { n = $1 } NR == 2 { h = $0; sub(/ shake=.*/, "", h) } NR > 2 { l[N
       for (i = 1; i <= n; i++) print l[i] } }' "$W/bed.xyz" >"$W/anneal.xyz"
 sed -e 's|^input = .*|input = anneal.xyz|' "$(dirname "$0")/../samples/fig5/height.ini" >"$W/strip.ini"
 
+# timed CMD...: one whole process; appends its wall time to $T.w and its CPU time (user +
+# system, all threads) to $T.c.  CPU time is the steadier figure on a shared VM.
 timed() {
-  /usr/bin/time -f "%e" -o "$W/t" "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
-  cat "$W/t"
+  /usr/bin/time -f "%e %U %S" -o "$W/t" "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
+  awk -v w="$W/$T.w" -v c="$W/$T.c" '{ print $1 >>w; print $2 + $3 >>c }' "$W/t"
 }
-nine_tachyon() {
-  t0=$(date +%s.%N)
-  for k in 1 2 3 4 5 6 7 8 9; do
-    tachyon "$W/panel.dat" -mediumshade -format PNG -o "$W/p$k.png" >/dev/null 2>&1
-  done
-  echo "$(date +%s.%N) $t0" | awk '{ printf "%.2f\n", $1 - $2 }'
-}
+# nine Tachyon processes, one a panel, as one timed job
+for k in 1 2 3 4 5 6 7 8 9; do
+  echo "tachyon '$W/panel.dat' -mediumshade -format PNG -o '$W/p$k.png'"
+done >"$W/nine.sh"
 stats() { sort -g | awk '{ v[NR] = $1 } END { m = NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2
-                         printf "%.2f (%.2f-%.2f)", m, v[1], v[NR] }'; }
+                         printf "%.3f (%.2f-%.2f)", m, v[1], v[NR] }'; }
 ratio() { paste "$1" "$2" | awk '{ print $1 / $2 }' | stats; }
+# cell KEY: "wall median (range) / CPU median"
+cell() { printf "%s / %s" "$(stats <"$W/$1.w")" "$(stats <"$W/$1.c" | cut -d' ' -f1)"; }
 
-for f in gp gq tp tt pp gs ts; do : >"$W/$f"; done
+# granwave keeps Mesa's on-disk shader cache where Mesa puts it ($XDG_CACHE_HOME or
+# ~/.cache, mesa_shader_cache); one untimed run of each job fills it, as any earlier run
+# would have.  "cache off" (MESA_SHADER_CACHE_DISABLE) is what the very first run costs.
+FRAME="render frame --in $W/bed.xyz -o $W/g.png -W 800 -H 1600 -q"
+PLAIN="--aa 1 --no-ao --no-outline"
+"$G" $FRAME $PLAIN && "$G" $FRAME && "$G" $FRAME $PLAIN --backend egl
+"$G" render strip --scene "$W/strip.ini" -o "$W/s.png" -q
 for r in $(seq "$RUNS"); do
-  timed "$G" render frame --in "$W/bed.xyz" -o "$W/g.png" -W 800 -H 1600 --aa 1 --no-ao --no-outline -q >>"$W/gp"
-  timed tachyon "$W/frame.dat" -mediumshade -format PNG -o "$W/t.png" >>"$W/tp"
-  timed "$G" render frame --in "$W/bed.xyz" -o "$W/g.png" -W 800 -H 1600 -q >>"$W/gq"
-  timed tachyon "$W/frame.dat" -mediumshade -o "$W/t.tga" >>"$W/tt"
-  timed povray +I"$W/frame.pov" +O"$W/p.png" +W800 +H1600 -D +FN -A -GA >>"$W/pp"
-  timed "$G" render strip --scene "$W/strip.ini" -o "$W/s.png" -q >>"$W/gs"
-  nine_tachyon >>"$W/ts"
+  T=gp timed "$G" $FRAME $PLAIN
+  T=tp timed tachyon "$W/frame.dat" -mediumshade -format PNG -o "$W/t.png"
+  T=gq timed "$G" $FRAME
+  T=tt timed tachyon "$W/frame.dat" -mediumshade -o "$W/t.tga"
+  T=ge timed "$G" $FRAME $PLAIN --backend egl
+  T=gc timed env MESA_SHADER_CACHE_DISABLE=true "$G" $FRAME $PLAIN
+  T=pp timed povray +I"$W/frame.pov" +O"$W/p.png" +W800 +H1600 -D +FN -A -GA
+  T=gs timed "$G" render strip --scene "$W/strip.ini" -o "$W/s.png" -q
+  T=ts timed sh "$W/nine.sh"
 done
-echo "$RUNS interleaved runs, $(nproc) cores; whole processes, seconds, median (range)"
+echo "$RUNS interleaved runs, $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg) at the end; whole processes;"
+echo "seconds: wall median (range) / CPU median (user + system, all threads); ratios of wall times, per run"
 echo
-echo "| job | granwave (PNG) | Tachyon PNG | Tachyon TGA | POV-Ray PNG | Tachyon PNG / granwave | Tachyon TGA / granwave | POV-Ray / granwave |"
+echo "| job | granwave | Tachyon PNG | Tachyon TGA | POV-Ray PNG | Tachyon PNG / granwave | Tachyon TGA / granwave | POV-Ray / granwave |"
 echo "|---|---|---|---|---|---|---|---|"
-echo "| frame 800 x 1600, plain | $(stats <"$W/gp") | $(stats <"$W/tp") | $(stats <"$W/tt") | $(stats <"$W/pp") | $(ratio "$W/tp" "$W/gp") | $(ratio "$W/tt" "$W/gp") | $(ratio "$W/pp" "$W/gp") |"
-echo "| frame 800 x 1600, granwave default (aa 2, AO, outlines) vs peers plain | $(stats <"$W/gq") | $(stats <"$W/tp") | $(stats <"$W/tt") | $(stats <"$W/pp") | $(ratio "$W/tp" "$W/gq") | $(ratio "$W/tt" "$W/gq") | $(ratio "$W/pp" "$W/gq") |"
-echo "| nine-panel strip (fig5-like) vs nine Tachyon PNG panels | $(stats <"$W/gs") | $(stats <"$W/ts") | - | - | $(ratio "$W/ts" "$W/gs") | - | - |"
+row() { # label key
+  echo "| $1 | $(cell "$2") | $(cell tp) | $(cell tt) | $(cell pp) | $(ratio "$W/tp.w" "$W/$2.w") | $(ratio "$W/tt.w" "$W/$2.w") | $(ratio "$W/pp.w" "$W/$2.w") |"
+}
+row "frame 800 x 1600, plain (aa 1, no AO, no outlines)" gp
+row "the same, EGL surfaceless" ge
+row "the same, Mesa shader cache off (a first run)" gc
+row "frame 800 x 1600, granwave default (aa 2, AO, outlines) vs peers plain" gq
+echo "| nine-panel strip (fig5-like) vs nine Tachyon PNG panels, 220 x 280 | $(cell gs) | $(cell ts) | - | - | $(ratio "$W/ts.w" "$W/gs.w") | - | - |"
 if [ -x "$B/bench/bench_render" ]; then
   echo
   echo "Warm in-process (bench_render --quick --peers-only: a synthetic 1300-sphere bed, granwave one panel in a warm renderer):"
