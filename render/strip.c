@@ -256,11 +256,15 @@ static gw_status draw_panels(gw_renderer *r, gw_scene *s, gw_strip_data *d,
   if (!j) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a strip");
   }
-  *j = (panel_job){.r = r, .s = s, .d = d, .base = base};
+  j->r = r;
+  j->s = s;
+  j->d = d;
+  j->base = base;
   atomic_init(&j->next, 0);
   for (int k = 0; k < s->npanel; k++) {
     j->st[k] = GW_OK;
   }
+  /* gw_parallel_threads of a large job: the cores, capped at 8 */
   int nt = threads > 0 ? threads : gw_parallel_threads(1 << 20) > 1 && s->npanel > 1 ? 2 : 1;
   gw_parallel(nt > 2 ? 2 : nt, draw_share, j);
   gw_status st = GW_OK;
