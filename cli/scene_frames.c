@@ -1,7 +1,8 @@
 /* cli/scene_frames.c -- a scene's panels from trajectories to a strip.
  *
- * Only what the scene needs is read: each panel's selection is resolved on
- * frame headers alone (gw_select_resolve skips positions), then every input is
+ * Only what the scene needs is read: the panels' selections are resolved on
+ * frame headers alone, in one pass per input (gw_select_resolve_many skips
+ * positions), then every input is
  * streamed once, parsing only the selected frames and skipping the rest.  The
  * renderer then draws the frames in memory; whatever fails, here or there, is
  * reported at the scene file's line of the key behind it.
@@ -22,26 +23,50 @@ gw_status gw_scene_at(const gw_scene *s, long line, gw_status st)
   return gw_error_at(st == GW_ERR_ARG ? GW_ERR_FORMAT : st, s->path, line, "%s", msg);
 }
 
-/* panel p's frame index from its selection */
-static gw_status resolve_panel(const gw_scene *s, gw_scene_panel *p)
+/* the frame index of every panel reading panel k's input from its selection: one pass
+ * over the headers of that input, however many panels read it */
+static gw_status resolve_input(gw_scene *s, int k)
 {
+  const gw_scene_panel *p = &s->panel[k];
   FILE *fp = fopen(p->input, "r");
   if (!fp) {
     return gw_error_at(GW_ERR_IO, s->path, p->input_line, "cannot open trajectory %s", p->input);
   }
   fclose(fp);
-  long *idx = NULL, n = 0;
-  gw_status st = gw_select_resolve(&p->sel, p->input, &s->read, &idx, &n);
-  if (st == GW_OK && n != 1) {
-    st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", p->name, n, p->input);
+  const gw_select *sel[GW_STRIP_MAX_PANELS];
+  int who[GW_STRIP_MAX_PANELS], ns = 0, bad;
+  for (int j = k; j < s->strip.npanel; j++) {
+    if (!strcmp(s->panel[j].input, p->input)) {
+      sel[ns] = &s->panel[j].sel;
+      who[ns++] = j;
+    }
   }
+  long *idx[GW_STRIP_MAX_PANELS], n[GW_STRIP_MAX_PANELS];
+  gw_status st = gw_select_resolve_many(sel, ns, p->input, &s->read, idx, n, &bad);
   if (st != GW_OK) {
-    free(idx);
-    return gw_scene_at(s, p->sel_line, st);
+    return gw_scene_at(s, s->panel[who[bad < 0 ? 0 : bad]].sel_line, st);
   }
-  p->frame_index = idx[0];
-  free(idx);
-  return GW_OK;
+  for (int m = 0; m < ns; m++) {
+    gw_scene_panel *q = &s->panel[who[m]];
+    if (st == GW_OK && n[m] != 1) {
+      st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", q->name, n[m],
+                    q->input);
+      st = gw_scene_at(s, q->sel_line, st);
+    }
+    q->frame_index = n[m] == 1 ? idx[m][0] : -1;
+    free(idx[m]);
+  }
+  return st;
+}
+
+/* true if panel k reads the same input as an earlier panel */
+static int input_seen(const gw_scene *s, int k)
+{
+  int seen = 0;
+  for (int j = 0; j < k; j++) {
+    seen |= !strcmp(s->panel[j].input, s->panel[k].input);
+  }
+  return seen;
 }
 
 /* true if panel k still wants frame at of input */
@@ -93,14 +118,10 @@ gw_status gw_scene_read(gw_scene *s)
     return gw_scene_at(s, s->size_line, st);
   }
   for (int k = 0; st == GW_OK && k < s->strip.npanel; k++) {
-    st = resolve_panel(s, &s->panel[k]);
+    st = input_seen(s, k) ? GW_OK : resolve_input(s, k);
   }
   for (int k = 0; st == GW_OK && k < s->strip.npanel; k++) {
-    int seen = 0;
-    for (int j = 0; j < k; j++) {
-      seen |= !strcmp(s->panel[j].input, s->panel[k].input);
-    }
-    if (!seen && (st = read_input(s, s->panel[k].input)) != GW_OK) {
+    if (!input_seen(s, k) && (st = read_input(s, s->panel[k].input)) != GW_OK) {
       st = gw_scene_at(s, s->panel[k].input_line, st);
     }
   }

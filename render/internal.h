@@ -6,7 +6,7 @@
 
 /* The GL objects of a renderer (ids are GLuint; kept as unsigned so this header needs no GL). */
 typedef struct gw_gl_objects {
-  unsigned sphere_prog;             /* impostor pass */
+  unsigned sphere_prog[4];          /* impostor pass per (ortho, ao), lazily */
   unsigned post_prog[8];            /* outline + downsample pass per (aa - 1, outline), lazily */
   unsigned vao, quad_vbo, inst_vbo; /* quad corners; per-sphere instance data */
   unsigned post_vao;
@@ -94,5 +94,10 @@ int gw_parallel_threads(size_t work);
 
 /* Run fn(arg, t, nt) for t = 0..nt-1 on nt threads, the caller taking t = 0 (parallel.c). */
 void gw_parallel(int nt, void (*fn)(void *arg, int t, int nt), void *arg);
+
+/* gw_png_write with the rows deflated in `bands` bands, one a thread (0: by size and
+ * cores); exposed so the tests can join bands on any machine (png.c). */
+gw_status gw_png_write_bands(const char *path, const gw_image *img, const gw_png_text *text,
+                             int ntext, int bands);
 
 #endif /* GW_RENDER_INTERNAL_H */
