@@ -36,10 +36,13 @@ typedef struct gw_voronoi_params {
   double face_threshold; /* faces below this fraction of the cell surface are not
                             neighbours (default 1e-8); weights still include them */
   int keep_faces;        /* store the faces (default 1); 0 keeps volumes and flags only */
-  long slab_spheres;     /* most spheres per horizontal slab triangulated at a time; 0
-                            (default): n / 25000 slabs, at least 1 and at most 4 */
-  int threads;           /* slabs triangulated at once, one per thread (default 1; 0: all
+  long slab_spheres;     /* most spheres per slab triangulated at a time; 0 (default):
+                            n / 25000 slabs (at least one per thread from 10 000 spheres),
+                            at most 4 across z, or slabs at least 8 halos wide across x, y */
+  int threads;           /* slabs triangulated at once, one per thread (default 0: all
                             online CPUs); each holds a slab's triangulation in memory */
+  int slab_axis;         /* the slabs cut across x (0), y (1) or z (2); -1 (default): the
+                            longest of lx, ly and the top plane's height */
 } gw_voronoi_params;
 
 /* One face of a cell.  Its normal points from the sphere to the neighbour's image,

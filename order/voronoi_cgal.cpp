@@ -45,10 +45,10 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <cstdio>
 #include <functional>
 #include <iterator>
 #include <new>
@@ -63,6 +63,8 @@
 
 #include "gw_order.h"
 
+#include <chrono>
+#define DBGT(stmt, name) do { auto t0_ = std::chrono::steady_clock::now(); stmt; if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "  %s %.3f\n", name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()); } while (0)
 namespace {
 
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
@@ -102,18 +104,20 @@ struct Halo {
   double side, base, top;
 };
 
-/* One horizontal slab of the bed: the spheres it owns, a range of the spatial order. */
+/* One slab of the bed, cut across x, y or z: the spheres it owns, a range of the spatial
+ * order. */
 struct Slab {
-  size_t k0, k1;     /* owned spheres k0 .. k1 - 1 */
-  double zmin, zmax; /* lowest and highest owned centre */
-  double zlo, zhi;   /* the planes its layer widths count from: the base or its lower
-                        boundary, the top plane or its upper boundary */
+  size_t k0, k1;       /* owned spheres k0 .. k1 - 1 */
+  double cmin, cmax;   /* lowest and highest owned centre along the cut axis */
+  double lo[3], hi[3]; /* the planes its layer widths count from: the box's sides, the base
+                          and the top plane, or its own boundaries along the cut axis */
 };
 
 /* The box, the centres wrapped into it, the slab being triangulated and its halo. */
 struct Geometry {
   size_t n;
   double lx, ly, ztop;
+  int axis;                       /* the slabs are cut across x (0), y (1) or z (2) */
   Halo halo;
   const double *pos;              /* n x 3, wrapped, in spatial order */
   const size_t *orig;             /* n, the frame's index of each sphere in that order */
@@ -128,8 +132,9 @@ bool is_owned(const Geometry &g, uint64_t c) { return c >= g.own0 && c < g.own1;
 /* True when (x, y, z) lies in the slab's layer: the box, and its planes, widened by h. */
 bool in_halo(const Geometry &g, const Halo &h, double x, double y, double z)
 {
-  return x >= -h.side && x <= g.lx + h.side && y >= -h.side && y <= g.ly + h.side &&
-         z >= g.slab.zlo - h.base && z <= g.slab.zhi + h.top;
+  const Slab &s = g.slab;
+  return x >= s.lo[0] - h.side && x <= s.hi[0] + h.side && y >= s.lo[1] - h.side &&
+         y <= s.hi[1] + h.side && z >= s.lo[2] - h.base && z <= s.hi[2] + h.top;
 }
 
 /* Append centre i and every image of it in the layer of g.halo but not in that of hold
@@ -146,7 +151,7 @@ void add_images(const Geometry &g, const Halo *hold, long i,
   double zs[3] = {p[2], -p[2], 2.0 * g.ztop - p[2]};
   for (int mz = 0; mz < 3; mz++) {
     // most centres of a thin slab's neighbours have no image in it at all
-    if (zs[mz] < g.slab.zlo - h.base || zs[mz] > g.slab.zhi + h.top) {
+    if (zs[mz] < g.slab.lo[2] - h.base || zs[mz] > g.slab.hi[2] + h.top) {
       continue;
     }
     for (int sy = -ky; sy <= ky; sy++) {
@@ -162,23 +167,36 @@ void add_images(const Geometry &g, const Halo *hold, long i,
   }
 }
 
-/* True when some image of slab t's centres (itself, or a mirror) can lie in [lo, hi]. */
-bool reaches(const Slab &t, double lo, double hi, double ztop)
+/* True when some image of slab t's centres (itself, a mirror or a periodic image) can lie
+ * in [lo, hi] along the cut axis. */
+bool reaches(const Geometry &g, const Slab &t, double lo, double hi)
 {
-  return (t.zmax >= lo && t.zmin <= hi) || (-t.zmin >= lo && -t.zmax <= hi) ||
-         (2.0 * ztop - t.zmin >= lo && 2.0 * ztop - t.zmax <= hi);
+  if (g.axis == 2) {
+    return (t.cmax >= lo && t.cmin <= hi) || (-t.cmin >= lo && -t.cmax <= hi) ||
+           (2.0 * g.ztop - t.cmin >= lo && 2.0 * g.ztop - t.cmax <= hi);
+  }
+  double l = g.axis ? g.ly : g.lx;
+  int k = (int)std::ceil(g.halo.side / l);
+  for (int sh = -k; sh <= k; sh++) {
+    if (t.cmax + sh * l >= lo && t.cmin + sh * l <= hi) {
+      return true;
+    }
+  }
+  return false;
 }
 
 /* Insert the centres and images between halo hold and g.halo (hold nullptr: none yet),
  * looking only at the slabs that can have images in the layer. */
 void insert_shell(const Geometry &g, const Halo *hold, DT &dt)
 {
-  double lo = g.slab.zlo - g.halo.base, hi = g.slab.zhi + g.halo.top;
+  int a = g.axis;
+  double lo = g.slab.lo[a] - (a == 2 ? g.halo.base : g.halo.side);
+  double hi = g.slab.hi[a] + (a == 2 ? g.halo.top : g.halo.side);
   size_t m = g.slab.k1 - g.slab.k0;
   std::vector<std::pair<Point, uint64_t>> pts;
   pts.reserve(!hold ? m + m / 4 : m / 8);
   for (const Slab &t : *g.slabs) {
-    if (reaches(t, lo, hi, g.ztop)) {
+    if (reaches(g, t, lo, hi)) {
       for (size_t k = t.k0; k < t.k1; k++) {
         add_images(g, hold, (long)k, pts);
       }
@@ -239,12 +257,14 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
     }
     Point o = dt.dual(c);
     double r = std::sqrt(CGAL::squared_distance(o, c->vertex(0)->point()));
-    double side[4] = {-(o.x() - r), o.x() + r - g.lx, -(o.y() - r), o.y() + r - g.ly};
+    const Slab &s = g.slab;
+    double side[4] = {s.lo[0] - (o.x() - r), o.x() + r - s.hi[0], s.lo[1] - (o.y() - r),
+                      o.y() + r - s.hi[1]};
     for (double d : side) {
       need.side = std::fmax(need.side, d);
     }
-    need.base = std::fmax(need.base, r - o.z() + g.slab.zlo);
-    need.top = std::fmax(need.top, o.z() + r - g.slab.zhi);
+    need.base = std::fmax(need.base, r - o.z() + s.lo[2]);
+    need.top = std::fmax(need.top, o.z() + r - s.hi[2]);
     c->info() = (long)cc.size();
     cc.push_back(o);
   }
@@ -574,8 +594,10 @@ std::vector<size_t> spatial_order(const std::vector<double> &pos,
   return order;
 }
 
-const size_t kAutoSlab = 25000; /* automatic slabs: one per this many spheres ... */
+const size_t kAutoSlab = 25000;  /* automatic slabs: one per this many spheres ... */
 const size_t kThreadSlab = 10000; /* with threads, slabs down to this many spheres */
+const size_t kAutoSlabsZ = 4;     /* ... up to this many height slabs (bench/bench_order) */
+const double kSlabWidth = 8.0;    /* ... or side slabs at least this many halos wide */
 
 /* Threads asked for: par->threads, or all online CPUs for 0. */
 int thread_count(const gw_voronoi_params *par)
@@ -583,27 +605,37 @@ int thread_count(const gw_voronoi_params *par)
   int t = par->threads > 0 ? par->threads : (int)std::thread::hardware_concurrency();
   return std::max(1, t);
 }
-const size_t kAutoSlabs = 4;     /* ... up to this many (measured with bench/bench_order) */
+
+/* The axis the slabs cut: par->slab_axis, or the longest extent of the bed (a wide bed is
+ * cut into columns, whose margins are only as large as its height times its depth). */
+int slab_axis(const gw_voronoi_params *par, double lx, double ly, double ztop)
+{
+  if (par->slab_axis >= 0) {
+    return par->slab_axis;
+  }
+  return ztop > std::fmax(lx, ly) ? 2 : (ly > lx ? 1 : 0);
+}
 
 /* How many slabs: enough to keep each within par->slab_spheres, or automatically few
- * enough that the overlaps cost little and many enough that one slab's triangulation is
- * a fraction of the results' memory. */
-size_t slab_count(const gw_voronoi_params *par, size_t n)
+ * enough that the margins cost little and many enough that one slab's triangulation is
+ * a fraction of the results' memory, and one per thread where slabs still pay their
+ * margins.  extent: the bed's length along the cut axis. */
+size_t slab_count(const gw_voronoi_params *par, size_t n, int axis, double extent)
 {
   if (par->slab_spheres > 0) {
     return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
   }
-  size_t ns = std::max((size_t)1, std::min(kAutoSlabs, n / kAutoSlab));
-  // threads want a slab each, where a slab still holds enough spheres to pay its overlaps
-  return std::max(ns, std::min((size_t)thread_count(par), n / kThreadSlab));
+  size_t most = axis == 2 ? kAutoSlabsZ : (size_t)(extent / (kSlabWidth * par->halo));
+  size_t ns = std::min(most, std::max(n / kAutoSlab, std::min((size_t)thread_count(par),
+                                                              n / kThreadSlab)));
+  return std::max((size_t)1, ns);
 }
 
-/* Lower boundaries of the slabs above the first, at quantiles of the centres' heights so
- * that each owns about as many; none for one slab. */
-std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<double> &pos)
+/* Lower boundaries of the slabs past the first, at quantiles of the centres' coordinates
+ * along the axis so that each owns about as many; none for one slab. */
+std::vector<double> slab_bounds(size_t ns, int axis, const std::vector<double> &pos)
 {
   size_t n = pos.size() / 3;
-  size_t ns = slab_count(par, n);
   std::vector<double> bounds;
   if (ns <= 1) {
     return bounds;
@@ -611,7 +643,7 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
   std::vector<double> z(n);
   double zmin = INFINITY;
   for (size_t i = 0; i < n; i++) {
-    z[i] = pos[3 * i + 2];
+    z[i] = pos[3 * i + (size_t)axis];
     zmin = std::fmin(zmin, z[i]);
   }
   size_t lo = 0;
@@ -620,7 +652,7 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
     size_t k = s * n / ns;
     std::nth_element(z.begin() + (long)lo, z.begin() + (long)k, z.end());
     lo = k;
-    // a boundary at a centre's height, strictly rising: no slab is empty
+    // a boundary at a centre's coordinate, strictly rising: no slab is empty
     if (z[k] > zmin && (bounds.empty() || z[k] > bounds.back())) {
       bounds.push_back(z[k]);
     }
@@ -628,25 +660,28 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
   return bounds;
 }
 
-/* The slabs of the spatial order: owned ranges, heights and layer planes. */
+/* The slabs of the spatial order: owned ranges, extents and layer planes. */
 std::vector<Slab> make_slabs(const std::vector<double> &bounds, const std::vector<double> &spos,
-                             double ztop)
+                             int axis, double lx, double ly, double ztop)
 {
   size_t n = spos.size() / 3;
   std::vector<Slab> slabs(bounds.size() + 1);
+  double top[3] = {lx, ly, ztop};
   for (size_t s = 0; s < slabs.size(); s++) {
-    slabs[s] = Slab{0, 0, INFINITY, -INFINITY, s ? bounds[s - 1] : 0.0,
-                    s < bounds.size() ? bounds[s] : ztop};
+    Slab &t = slabs[s];
+    t = Slab{0, 0, INFINITY, -INFINITY, {0.0, 0.0, 0.0}, {lx, ly, ztop}};
+    t.lo[axis] = s ? bounds[s - 1] : 0.0;
+    t.hi[axis] = s < bounds.size() ? bounds[s] : top[axis];
   }
   size_t s = 0;
   for (size_t k = 0; k < n; k++) {
-    double z = spos[3 * k + 2];
+    double z = spos[3 * k + (size_t)axis];
     while (s < bounds.size() && z >= bounds[s]) {
       slabs[++s].k0 = k;
     }
     slabs[s].k1 = k + 1;
-    slabs[s].zmin = std::fmin(slabs[s].zmin, z);
-    slabs[s].zmax = std::fmax(slabs[s].zmax, z);
+    slabs[s].cmin = std::fmin(slabs[s].cmin, z);
+    slabs[s].cmax = std::fmax(slabs[s].cmax, z);
   }
   return slabs;
 }
@@ -662,6 +697,10 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
   }
   if (par->threads < 0) {
     return gw_error(GW_ERR_ARG, "voronoi: threads must be >= 0, got %d", par->threads);
+  }
+  if (par->slab_axis < -1 || par->slab_axis > 2) {
+    return gw_error(GW_ERR_ARG, "voronoi: slab_axis must be -1, 0, 1 or 2, got %d",
+                    par->slab_axis);
   }
   if (par->slab_spheres < 0) {
     return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld",
@@ -711,12 +750,12 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   double hmax = 100.0 * std::fmin(g.lx, g.ly);
   Halo hold;
   for (*widenings = 0;; (*widenings)++) {
-    insert_shell(g, *widenings ? &hold : nullptr, dt);
+    DBGT(insert_shell(g, *widenings ? &hold : nullptr, dt), "insert");
     gw_status st = *widenings ? GW_OK : real_vertices(g, dt, vh);
     if (st != GW_OK) {
       return st;
     }
-    Halo need = circumcentres(g, dt, cc);
+    Halo need; DBGT(need = circumcentres(g, dt, cc), "cc");
     if (need.side <= g.halo.side && need.base <= g.halo.base && need.top <= g.halo.top) {
       *need_out = need;
       return GW_OK;
@@ -732,18 +771,28 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   }
 }
 
-/* The starting halo of slab s of ns: h, except that past the first the sides and the
- * boundary with the slab below start from what slab s - 1 needed at its sides and top
- * (the same statistics), which mostly saves a widening and its overshoot. */
-Halo start_halo(double h, size_t s, size_t ns, const Halo &prev)
+/* The starting halo of slab s of ns: h for a thread's first slab; past that, what the
+ * thread's previous slab needed, since neighbouring slabs have the same statistics and a
+ * widening is dear (the shell lies outside the hull, where the cells' circumspheres are
+ * huge).  Across x or y every slab has the base, the top and the sides; across z the
+ * boundary with the slab below starts from what the one below needed at its top.
+ * Which slabs a thread runs is fixed (see run_slabs), so the halo, and with it the
+ * triangulation and the last bits of the sums, are the same in every run. */
+Halo start_halo(double h, int axis, bool first, bool last, const Halo &prev)
 {
-  if (s == 0) {
+  if (first) {
     return Halo{h, h, h};
   }
-  // not below h / 2: a widening doubles at most, and a too narrow start costs passes
-  double side = std::fmax(0.5 * h, 1.05 * prev.side + 0.01);
-  double inner = std::fmax(0.5 * h, 1.05 * prev.top + 0.01);
-  return Halo{side, inner, s + 1 < ns ? inner : h};
+  // not below h / 2: a widening doubles at most, and a too narrow start costs passes.  The
+  // sides are set by a few loose cells at the base and the top near each boundary, which
+  // vary from slab to slab (by 1.3x in the cooperative bed of bench/voronoi_dense.sh):
+  // overshooting costs a few per cent more points, a widening a quarter of a slab
+  double side = std::fmax(0.5 * h, 1.3 * prev.side + 0.01);
+  double top = std::fmax(0.5 * h, 1.05 * prev.top + 0.01);
+  if (axis < 2) {
+    return Halo{side, std::fmax(0.5 * h, 1.05 * prev.base + 0.01), top};
+  }
+  return Halo{side, top, last ? h : top};
 }
 
 /* The face sums of the slab's own cells; its triangulation is freed on return. */
@@ -755,7 +804,8 @@ gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &
   std::vector<DT::Vertex_handle> vh;
   gw_status st = build(g, dt, vh, cc, widenings, need);
   if (st == GW_OK) {
-    collect_faces(g, dt, vh, cc, fs, over);
+    DBGT(collect_faces(g, dt, vh, cc, fs, over), "faces");
+    if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "slab %zu..%zu owned %zu verts %zu cells %zu halo %g %g %g wid %d need %g %g %g\n", g.slab.k0, g.slab.k1, g.slab.k1-g.slab.k0, dt.number_of_vertices(), dt.number_of_cells(), g.halo.side, g.halo.base, g.halo.top, *widenings, need->side, need->base, need->top);
   }
   return st;
 }
@@ -790,24 +840,24 @@ gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo
   run->widenings = 0;
   gw_status st = slab_faces(g, fs, over, &run->widenings, need);
   if (st == GW_OK) {
-    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
+    DBGT(store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr), "store");
     run->halo = g.halo;
   }
   return st;
 }
 
-/* One worker of a threaded run: slabs from a shared counter, each starting from what its
- * previous slab needed.  Errors and exceptions stay in the thread, as a status and text
- * (gw_error's message is per thread), so the caller can report the first one. */
-void slab_worker(const gw_voronoi_params *par, const Geometry &g, std::atomic<size_t> &next,
+/* Worker t of nt: slabs t, t + nt, ..., each starting from what the previous needed.
+ * Errors and exceptions stay in the thread, as a status and text (gw_error's message is
+ * per thread), so the caller can report the first one. */
+void slab_worker(const gw_voronoi_params *par, const Geometry &g, size_t t, size_t nt,
                  std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
                  std::vector<SlabRun> &runs, gw_status *st, std::string *why)
 {
-  Halo need = {par->halo, par->halo, par->halo};
-  size_t ns = g.slabs->size(), done = 0;
+  Halo need = {0.0, 0.0, 0.0};
+  size_t ns = g.slabs->size();
   try {
-    for (size_t s = next++; s < ns && *st == GW_OK; s = next++, done++) {
-      Halo start = start_halo(par->halo, done ? s : 0, ns, need);
+    for (size_t s = t; s < ns && *st == GW_OK; s += nt) {
+      Halo start = start_halo(par->halo, g.axis, s == t, s + 1 == ns, need);
       if ((*st = run_one(par, g, s, start, cs, faces, &runs[s], &need)) != GW_OK) {
         *why = gw_error_message();
       }
@@ -830,20 +880,19 @@ gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
   if (nt <= 1) {
     Halo need = {0.0, 0.0, 0.0};
     for (size_t s = 0; s < slabs.size(); s++) {
-      gw_status st = run_one(par, g, s, start_halo(par->halo, s, slabs.size(), need), cs, faces,
-                             &runs[s], &need);
+      Halo start = start_halo(par->halo, g.axis, s == 0, s + 1 == slabs.size(), need);
+      gw_status st = run_one(par, g, s, start, cs, faces, &runs[s], &need);
       if (st != GW_OK) {
         return st;
       }
     }
     return GW_OK;
   }
-  std::atomic<size_t> next(0);
   std::vector<gw_status> st(nt, GW_OK);
   std::vector<std::string> why(nt);
   std::vector<std::thread> pool;
   for (size_t t = 0; t < nt; t++) {
-    pool.emplace_back(slab_worker, par, std::cref(g), std::ref(next), std::ref(cs),
+    pool.emplace_back(slab_worker, par, std::cref(g), t, nt, std::ref(cs),
                       std::ref(faces), std::ref(runs), &st[t], &why[t]);
   }
   for (std::thread &t : pool) {
@@ -866,10 +915,14 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
     return st;
   }
   double ztop = zmax + par->top_margin;
-  std::vector<double> bounds = slab_bounds(par, pos);
+  int axis = slab_axis(par, f->box.lx, f->box.ly, ztop);
+  double extent[3] = {f->box.lx, f->box.ly, ztop};
+  std::vector<double> bounds =
+      slab_bounds(slab_count(par, f->n, axis, extent[axis]), axis, pos);
   std::vector<uint32_t> slab_of(f->n);
   for (size_t i = 0; i < f->n; i++) {
-    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(), pos[3 * i + 2]) -
+    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(),
+                                             pos[3 * i + (size_t)axis]) -
                             bounds.begin());
   }
   std::vector<size_t> orig = spatial_order(pos, slab_of);
@@ -879,19 +932,23 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
     std::memcpy(&spos[3 * k], &pos[3 * orig[k]], 3 * sizeof(double));
   }
   std::vector<double>().swap(pos);
-  std::vector<Slab> slabs = make_slabs(bounds, spos, ztop);
-  Geometry g = {f->n,        f->box.lx, f->box.ly, ztop, {0.0, 0.0, 0.0},
-                spos.data(), orig.data(), &slabs,   slabs[0], 0, 0};
+  std::vector<Slab> slabs = make_slabs(bounds, spos, axis, f->box.lx, f->box.ly, ztop);
+  Geometry g = {f->n,        f->box.lx,   f->box.ly, ztop,     axis, {0.0, 0.0, 0.0},
+                spos.data(), orig.data(), &slabs,    slabs[0], 0,    0};
   std::vector<CellSum> cs(f->n);
   std::vector<std::vector<gw_vface>> faces(slabs.size());
   std::vector<SlabRun> runs(slabs.size());
   if ((st = run_slabs(par, g, slabs, cs, faces, runs)) != GW_OK) {
     return st;
   }
-  Halo used = {0.0, runs[0].halo.base, runs.back().halo.top};
+  // the base and top widths of the slabs that reach the base and the top
+  Halo used = {0.0, 0.0, 0.0};
   int widest = 0;
-  for (const SlabRun &r : runs) {
+  for (size_t s = 0; s < runs.size(); s++) {
+    const SlabRun &r = runs[s];
     used.side = std::fmax(used.side, r.halo.side);
+    used.base = axis < 2 || s == 0 ? std::fmax(used.base, r.halo.base) : used.base;
+    used.top = axis < 2 || s + 1 == runs.size() ? std::fmax(used.top, r.halo.top) : used.top;
     widest = std::max(widest, r.widenings);
   }
   gw_voronoi *v = gather(g, cs, par->keep_faces != 0);
@@ -922,7 +979,8 @@ gw_voronoi_params gw_voronoi_params_default(void)
   p.face_threshold = 1e-8;
   p.keep_faces = 1;
   p.slab_spheres = 0;
-  p.threads = 1;
+  p.threads = 0;
+  p.slab_axis = -1;
   return p;
 }
 
