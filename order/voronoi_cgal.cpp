@@ -137,16 +137,34 @@ bool in_halo(const Geometry &g, const Halo &h, double x, double y, double z)
          y <= s.hi[1] + h.side && z >= s.lo[2] - h.base && z <= s.hi[2] + h.top;
 }
 
-/* Append centre i and every image of it in the layer of g.halo but not in that of hold
- * (nullptr: none). */
-void add_images(const Geometry &g, const Halo *hold, long i,
-                std::vector<std::pair<Point, uint64_t>> &pts)
+typedef std::vector<std::pair<Point, uint64_t>> Points;
+
+/* The pool layer of a halo h: kPool times as wide.  Its points are not inserted but looked up,
+ * and inserted only when a circumsphere of an owned cell holds one. */
+const double kPool = 2.5; /* the pool layer is this much wider than the halo */
+Halo pool_of(const Halo &h) { return Halo{kPool * h.side, kPool * h.base, kPool * h.top}; }
+
+/* Sort image (x, y, z) of code c: into pts when it lies in the layer of g.halo but not in
+ * that of hold (nullptr: none), else into pool when that is given and it lies in the
+ * pool layer. */
+void add_point(const Geometry &g, const Halo *hold, double x, double y, double z, uint64_t c,
+               Points &pts, Points *pool)
+{
+  if (in_halo(g, g.halo, x, y, z)) {
+    if (!(hold && in_halo(g, *hold, x, y, z))) {
+      pts.push_back(std::make_pair(Point(x, y, z), c));
+    }
+  } else if (pool && in_halo(g, pool_of(g.halo), x, y, z)) {
+    pool->push_back(std::make_pair(Point(x, y, z), c));
+  }
+}
+
+/* Centre i and every image of it, through add_point. */
+void add_images(const Geometry &g, const Halo *hold, long i, Points &pts, Points *pool)
 {
   const double *p = g.pos + 3 * i;
-  const Halo &h = g.halo;
-  if (in_halo(g, h, p[0], p[1], p[2]) && !(hold && in_halo(g, *hold, p[0], p[1], p[2]))) {
-    pts.push_back(std::make_pair(Point(p[0], p[1], p[2]), encode(i, 0, 0, 0)));
-  }
+  const Halo h = pool ? pool_of(g.halo) : g.halo;
+  add_point(g, hold, p[0], p[1], p[2], encode(i, 0, 0, 0), pts, pool);
   int kx = (int)std::ceil(h.side / g.lx), ky = (int)std::ceil(h.side / g.ly);
   double zs[3] = {p[2], -p[2], 2.0 * g.ztop - p[2]};
   for (int mz = 0; mz < 3; mz++) {
@@ -157,10 +175,8 @@ void add_images(const Geometry &g, const Halo *hold, long i,
     for (int sy = -ky; sy <= ky; sy++) {
       double y = p[1] + sy * g.ly;
       for (int sx = -kx; sx <= kx; sx++) {
-        double x = p[0] + sx * g.lx;
-        if ((sx || sy || mz) && in_halo(g, h, x, y, zs[mz]) &&
-            !(hold && in_halo(g, *hold, x, y, zs[mz]))) {
-          pts.push_back(std::make_pair(Point(x, y, zs[mz]), encode(i, sx, sy, mz)));
+        if (sx || sy || mz) {
+          add_point(g, hold, p[0] + sx * g.lx, y, zs[mz], encode(i, sx, sy, mz), pts, pool);
         }
       }
     }
@@ -169,14 +185,14 @@ void add_images(const Geometry &g, const Halo *hold, long i,
 
 /* True when some image of slab t's centres (itself, a mirror or a periodic image) can lie
  * in [lo, hi] along the cut axis. */
-bool reaches(const Geometry &g, const Slab &t, double lo, double hi)
+bool reaches(const Geometry &g, const Slab &t, double lo, double hi, double side)
 {
   if (g.axis == 2) {
     return (t.cmax >= lo && t.cmin <= hi) || (-t.cmin >= lo && -t.cmax <= hi) ||
            (2.0 * g.ztop - t.cmin >= lo && 2.0 * g.ztop - t.cmax <= hi);
   }
   double l = g.axis ? g.ly : g.lx;
-  int k = (int)std::ceil(g.halo.side / l);
+  int k = (int)std::ceil(side / l);
   for (int sh = -k; sh <= k; sh++) {
     if (t.cmax + sh * l >= lo && t.cmin + sh * l <= hi) {
       return true;
@@ -186,24 +202,104 @@ bool reaches(const Geometry &g, const Slab &t, double lo, double hi)
 }
 
 /* Insert the centres and images between halo hold and g.halo (hold nullptr: none yet),
- * looking only at the slabs that can have images in the layer. */
-void insert_shell(const Geometry &g, const Halo *hold, DT &dt)
+ * looking only at the slabs that can have images in the layer; put those of the pool
+ * layer beyond into pool (nullptr: none). */
+void insert_shell(const Geometry &g, const Halo *hold, DT &dt, Points *pool)
 {
   int a = g.axis;
-  double lo = g.slab.lo[a] - (a == 2 ? g.halo.base : g.halo.side);
-  double hi = g.slab.hi[a] + (a == 2 ? g.halo.top : g.halo.side);
+  const Halo h = pool ? pool_of(g.halo) : g.halo;
+  double lo = g.slab.lo[a] - (a == 2 ? h.base : h.side);
+  double hi = g.slab.hi[a] + (a == 2 ? h.top : h.side);
   size_t m = g.slab.k1 - g.slab.k0;
-  std::vector<std::pair<Point, uint64_t>> pts;
+  Points pts;
   pts.reserve(!hold ? m + m / 4 : m / 8);
   for (const Slab &t : *g.slabs) {
-    if (reaches(g, t, lo, hi)) {
+    if (reaches(g, t, lo, hi, h.side)) {
       for (size_t k = t.k0; k < t.k1; k++) {
-        add_images(g, hold, (long)k, pts);
+        add_images(g, hold, (long)k, pts, pool);
       }
     }
   }
   dt.insert(pts.begin(), pts.end());
 }
+
+/* The points of the pool layer in a grid of cubes, to find those inside a sphere. */
+struct Pool {
+  Points pts;                  /* bucketed by cube after build */
+  std::vector<uint32_t> start; /* cube c holds pts[start[c] .. start[c + 1]) */
+  std::vector<char> taken;     /* already inserted */
+  double lo[3], cube;
+  long dim[3];
+
+  long index(const double *x, int a) const
+  {
+    return std::min(dim[a] - 1, std::max(0L, (long)std::floor((x[a] - lo[a]) / cube)));
+  }
+  void build()
+  {
+    cube = 1.5;
+    double hi[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = INFINITY;
+      hi[a] = -INFINITY;
+    }
+    for (const auto &p : pts) {
+      for (int a = 0; a < 3; a++) {
+        lo[a] = std::fmin(lo[a], p.first[a]);
+        hi[a] = std::fmax(hi[a], p.first[a]);
+      }
+    }
+    for (int a = 0; a < 3; a++) {
+      dim[a] = pts.empty() ? 1 : std::max(1L, (long)std::ceil((hi[a] - lo[a]) / cube + 1e-9));
+    }
+    std::vector<uint32_t> cell(pts.size());
+    start.assign((size_t)(dim[0] * dim[1] * dim[2]) + 1, 0);
+    for (size_t k = 0; k < pts.size(); k++) {
+      double x[3] = {pts[k].first.x(), pts[k].first.y(), pts[k].first.z()};
+      cell[k] = (uint32_t)((index(x, 2) * dim[1] + index(x, 1)) * dim[0] + index(x, 0));
+      start[cell[k] + 1]++;
+    }
+    for (size_t c = 1; c < start.size(); c++) {
+      start[c] += start[c - 1];
+    }
+    Points sorted(pts.size());
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t k = 0; k < pts.size(); k++) {
+      sorted[fill[cell[k]]++] = pts[k];
+    }
+    pts.swap(sorted);
+    taken.assign(pts.size(), 0);
+  }
+  /* Move the points not yet taken inside or on the sphere (o, r) into out. */
+  void take(const Point &o, double r, Points &out)
+  {
+    if (pts.empty()) {
+      return;
+    }
+    double c[3] = {o.x(), o.y(), o.z()}, lo3[3], hi3[3];
+    long i0[3], i1[3];
+    for (int a = 0; a < 3; a++) {
+      lo3[a] = c[a] - r;
+      hi3[a] = c[a] + r;
+      i0[a] = index(lo3, a);
+      i1[a] = index(hi3, a);
+    }
+    // a point on the sphere is taken too: cospherical points cannot spoil a cell, but an
+    // inexact test could miss one just inside
+    double r2 = r * r * (1.0 + 1e-9);
+    for (long z = i0[2]; z <= i1[2]; z++) {
+      for (long y = i0[1]; y <= i1[1]; y++) {
+        size_t row = (size_t)((z * dim[1] + y) * dim[0]);
+        for (size_t k = start[row + (size_t)i0[0]]; k < start[row + (size_t)i1[0] + 1]; k++) {
+          if (!taken[k] && CGAL::squared_distance(o, pts[k].first) <= r2) {
+            taken[k] = 1;
+            out.push_back(pts[k]);
+          }
+        }
+      }
+    }
+  }
+};
 
 /* The vertex of every owned sphere; a sphere without one coincides with another. */
 gw_status real_vertices(const Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh)
@@ -240,10 +336,12 @@ bool touches_owned(const Geometry &g, const DT::Cell_handle &c)
 /* Circumcentres of the cells around owned vertices (indexed by cell info) and the halo
  * they need: how far their circumspheres reach out of the box and the slab's planes on
  * each side; infinity if an owned vertex is on the hull. */
-Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
+Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc,
+                   std::vector<std::pair<Point, double>> &out)
 {
   Halo need = {0.0, 0.0, 0.0};
   cc.clear();
+  out.clear();
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     c->info() = -1;
     if (dt.is_infinite(c)) {
@@ -260,11 +358,14 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
     const Slab &s = g.slab;
     double side[4] = {s.lo[0] - (o.x() - r), o.x() + r - s.hi[0], s.lo[1] - (o.y() - r),
                       o.y() + r - s.hi[1]};
-    for (double d : side) {
-      need.side = std::fmax(need.side, d);
+    double dside = std::fmax(std::fmax(side[0], side[1]), std::fmax(side[2], side[3]));
+    double dbase = r - o.z() + s.lo[2], dtop = o.z() + r - s.hi[2];
+    need.side = std::fmax(need.side, dside);
+    need.base = std::fmax(need.base, dbase);
+    need.top = std::fmax(need.top, dtop);
+    if (dside > g.halo.side || dbase > g.halo.base || dtop > g.halo.top) {
+      out.push_back(std::make_pair(o, r));
     }
-    need.base = std::fmax(need.base, r - o.z() + s.lo[2]);
-    need.top = std::fmax(need.top, o.z() + r - s.hi[2]);
     c->info() = (long)cc.size();
     cc.push_back(o);
   }
@@ -338,13 +439,11 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
   static const int edges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
                                   {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
   // the vertices once: the stores into fs would otherwise make every edge reload them
-  const void *addr[4];
   const Point *pt[4];
   uint64_t code[4];
   bool own[4];
   for (int k = 0; k < 4; k++) {
     DT::Vertex_handle v = c->vertex(k);
-    addr[k] = &*v;
     pt[k] = &v->point();
     code[k] = v->info();
     own[k] = is_owned(g, code[k]);
@@ -357,8 +456,9 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
       continue;
     }
     // every cell around an edge must turn the same way and fan from the same end: take
-    // the edge from the vertex at the lower address
-    if (std::less<const void *>()(addr[ib], addr[ia])) {
+    // the edge from the vertex with the lower image code (unique; not the address, which
+    // depends on the allocator, so on the thread, and would change the sums' last bits)
+    if (code[ib] < code[ia]) {
       std::swap(ia, ib);
     }
     const Point &pa = *pt[ia];
@@ -740,25 +840,44 @@ double widen(double h, double need, double hmax)
   return std::fmin(hmax, std::fmin(2.0 * h, 1.25 * need + 0.01));
 }
 
-/* Triangulate the slab, widening its halo until every owned cell is exact: a tetrahedron
- * whose circumsphere lies inside the widened layer is in the triangulation of the infinite
- * image set, so the missing images of a wider shell are inserted until that holds. */
+/* Triangulate the slab until every owned cell is exact: a tetrahedron is in the
+ * triangulation of the infinite image set when no image lies inside its circumsphere.
+ * Every image in the halo's layer is inserted, and those of the wider pool layer are
+ * looked up: while some circumsphere at an owned vertex holds pool points, they are
+ * inserted (a few loose cells at the base and the top reach far; the bulk does not).  A
+ * circumsphere that leaves the pool layer widens the halo, inserting the missing shell. */
 gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::vector<Point> &cc,
                 int *widenings, Halo *need_out)
 {
   // images are coded with shifts of at most 127 boxes; far beyond any sane need
   double hmax = 100.0 * std::fmin(g.lx, g.ly);
-  Halo hold;
+  Halo hold, need;
+  std::vector<std::pair<Point, double>> out;
+  Points extra;
   for (*widenings = 0;; (*widenings)++) {
-    DBGT(insert_shell(g, *widenings ? &hold : nullptr, dt), "insert");
+    Pool pool;
+    DBGT(insert_shell(g, *widenings ? &hold : nullptr, dt, &pool.pts), "insert");
+    pool.build();
     gw_status st = *widenings ? GW_OK : real_vertices(g, dt, vh);
     if (st != GW_OK) {
       return st;
     }
-    Halo need; DBGT(need = circumcentres(g, dt, cc), "cc");
-    if (need.side <= g.halo.side && need.base <= g.halo.base && need.top <= g.halo.top) {
-      *need_out = need;
-      return GW_OK;
+    Halo wide = pool_of(g.halo);
+    for (;;) {
+      DBGT(need = circumcentres(g, dt, cc, out), "cc");
+      if (need.side > wide.side || need.base > wide.base || need.top > wide.top) {
+        break;
+      }
+      extra.clear();
+      for (const auto &b : out) {
+        pool.take(b.first, b.second, extra);
+      }
+      if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "  out %zu pool %zu extra %zu\n", out.size(), pool.pts.size(), extra.size());
+      if (extra.empty()) {
+        *need_out = need;
+        return GW_OK;
+      }
+      DBGT(dt.insert(extra.begin(), extra.end()), "extra");
     }
     double widest = std::fmax(g.halo.side, std::fmax(g.halo.base, g.halo.top));
     if (widest >= hmax || *widenings >= 16) {
@@ -771,29 +890,11 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   }
 }
 
-/* The starting halo of slab s of ns: h for a thread's first slab; past that, what the
- * thread's previous slab needed, since neighbouring slabs have the same statistics and a
- * widening is dear (the shell lies outside the hull, where the cells' circumspheres are
- * huge).  Across x or y every slab has the base, the top and the sides; across z the
- * boundary with the slab below starts from what the one below needed at its top.
- * Which slabs a thread runs is fixed (see run_slabs), so the halo, and with it the
- * triangulation and the last bits of the sums, are the same in every run. */
-Halo start_halo(double h, int axis, bool first, bool last, const Halo &prev)
-{
-  if (first) {
-    return Halo{h, h, h};
-  }
-  // not below h / 2: a widening doubles at most, and a too narrow start costs passes.  The
-  // sides are set by a few loose cells at the base and the top near each boundary, which
-  // vary from slab to slab (by 1.3x in the cooperative bed of bench/voronoi_dense.sh):
-  // overshooting costs a few per cent more points, a widening a quarter of a slab
-  double side = std::fmax(0.5 * h, 1.3 * prev.side + 0.01);
-  double top = std::fmax(0.5 * h, 1.05 * prev.top + 0.01);
-  if (axis < 2) {
-    return Halo{side, std::fmax(0.5 * h, 1.05 * prev.base + 0.01), top};
-  }
-  return Halo{side, top, last ? h : top};
-}
+/* The starting halo of every slab: h on all sides.  The pool, not a wide halo, catches
+ * the few loose cells that reach far; and the halo must not depend on which slab a
+ * thread ran before, since it decides which points are inserted, hence the
+ * triangulation's cell order and the last bits of the sums. */
+Halo start_halo(double h) { return Halo{h, h, h}; }
 
 /* The face sums of the slab's own cells; its triangulation is freed on return. */
 gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &over,
@@ -857,7 +958,7 @@ void slab_worker(const gw_voronoi_params *par, const Geometry &g, size_t t, size
   size_t ns = g.slabs->size();
   try {
     for (size_t s = t; s < ns && *st == GW_OK; s += nt) {
-      Halo start = start_halo(par->halo, g.axis, s == t, s + 1 == ns, need);
+      Halo start = start_halo(par->halo);
       if ((*st = run_one(par, g, s, start, cs, faces, &runs[s], &need)) != GW_OK) {
         *why = gw_error_message();
       }
@@ -880,7 +981,7 @@ gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
   if (nt <= 1) {
     Halo need = {0.0, 0.0, 0.0};
     for (size_t s = 0; s < slabs.size(); s++) {
-      Halo start = start_halo(par->halo, g.axis, s == 0, s + 1 == slabs.size(), need);
+      Halo start = start_halo(par->halo);
       gw_status st = run_one(par, g, s, start, cs, faces, &runs[s], &need);
       if (st != GW_OK) {
         return st;
