@@ -148,6 +148,7 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   if ((rc = gw_cli_voronoi_opts(&voronoi_cmd, opts, &c.par)) >= 0 ||
       gw_cli_double(&voronoi_cmd, opts, "dz", &c.dz) >= 0)
     return rc >= 0 ? rc : GW_EXIT_USAGE;
+  c.par.keep_faces = 0; // the outputs need face counts and flags, not the face lists
   const char *dg = gw_cli_str(opts, "digits");
   long long digits = GW_CSV_EXACT;
   if (strcmp(dg, "exact") != 0 && gw_cli_long(&voronoi_cmd, opts, "digits", 1, 17, &digits) >= 0)

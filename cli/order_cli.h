@@ -15,7 +15,7 @@
   {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
   {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
   {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
-  {"threads", 0, "T", "1", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
+  {"threads", 0, "T", "0", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
 
 /* The three leading cells of every row: frame index, shake (or index), realization. */
 void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);

@@ -9,32 +9,38 @@
  * mirrors never beat the originals, so the cells inside the box are the true ones.
  *
  * Images are only inserted within a layer around the box, its width kept separately for
- * the sides, below the base and above the top (where a loose surface needs the most).  A
- * Delaunay tetrahedron is certainly part of the triangulation of the infinite image set
- * when its circumsphere lies inside that layer, since every image point there is present.  So after
- * triangulating, the circumspheres of all tetrahedra touching a real vertex are checked;
- * if one sticks out, the images of a wider shell are inserted (the triangulation is
- * incremental) and the check repeated.  Dense beds need one pass; a handful of spheres in
- * a wide box needs a few.
+ * the sides, below the base and above the top.  A Delaunay tetrahedron is certainly part
+ * of the triangulation of the infinite image set when no image lies inside its
+ * circumsphere.  Every image in the layer is inserted; those of a pool layer kPool times
+ * as wide are kept in a grid instead.  After triangulating, the circumspheres of all
+ * tetrahedra touching a real vertex are checked: one that leaves the layer has the pool
+ * points inside it inserted (a few loose cells at the base and the top reach far, the
+ * bulk does not), and the check is repeated; one that leaves the pool layer widens the
+ * halo (the triangulation is incremental).  Dense beds need one pass and a handful of
+ * pool points; a few spheres in a wide box need widenings.
  *
- * Large beds are triangulated in horizontal slabs, one at a time, so that only one slab's
- * triangulation is ever held.  A slab owns the centres with heights in [z0, z1) and
- * inserts, besides their images, every centre and image within a margin below z0 and
- * above z1; the layer test above then simply counts its widths from z0 and z1 instead of
- * the base and the top plane (except at the base and the top, where the mirrors are), so
- * every owned cell is exactly the one of the whole bed.  Only owned cells are summed;
- * their results are kept in the spatial order, compactly, and the triangulation is freed
- * before the next slab.  The margins cost insertions, so slabs are few and thick: the
- * boundaries are at quantiles of the heights, and each slab starts from the widths the
- * previous one needed.
+ * Large beds are triangulated in slabs, cut across the longest extent of the bed: a wide
+ * bed into columns across x (or y), whose margins are only the bed's height times its
+ * depth, a tall one into horizontal slabs.  A slab owns the centres with coordinates in
+ * [c0, c1) along its axis and inserts, besides their images, every centre and image
+ * within a margin beyond c0 and c1; the check above then counts its widths from c0 and
+ * c1 instead of the box's sides (or the base and the top plane), so every owned cell is
+ * exactly the one of the whole bed.  Only owned cells are summed; their results are kept
+ * in the spatial order, compactly, and the triangulation is freed before the next slab.
+ * The boundaries are at quantiles of the coordinates.  Threads run slabs at once; every
+ * slab starts from the same halo and the sums never depend on addresses, so the cells
+ * are bit-identical whatever thread runs a slab and however many run (for one slab count,
+ * which depends on the thread count only for beds under 25 000 spheres per thread).
  *
  * Faces are summed tetrahedron by tetrahedron: each contributes one fan triangle to the
  * polygon of each of its six edges, the polygon's order coming exactly from the cells'
  * positive orientation.  That walks the cells in memory order, which is several times
- * faster than circulating around every Delaunay edge.
+ * faster than circulating around every Delaunay edge; each cell keeps its circumcentre,
+ * which its neighbours read, and those of cells a few ahead are prefetched.
  *
  * Kernel: exact predicates, inexact constructions (Epick).  Cospherical points (fcc's
- * octahedral holes) are split by CGAL's symbolic perturbation into tetrahedra whose
+ * octahedral holes; any two centres with their mirrors, since a sphere through a point
+ * and its mirror is centred on the plane) are split by CGAL's symbolic perturbation into tetrahedra whose
  * circumcentres coincide, which leaves zero-area Delaunay edges: they become faces of area
  * ~1e-17 that the relative face threshold keeps out of the neighbour counts.
  */
@@ -48,7 +54,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <functional>
 #include <iterator>
 #include <new>
@@ -63,14 +68,18 @@
 
 #include "gw_order.h"
 
-#include <chrono>
-#define DBGT(stmt, name) do { auto t0_ = std::chrono::steady_clock::now(); stmt; if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "  %s %.3f\n", name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()); } while (0)
 namespace {
 
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Triangulation_vertex_base_with_info_3<uint64_t, K> Vb;
 typedef CGAL::Delaunay_triangulation_cell_base_3<K> Dcb;
-typedef CGAL::Triangulation_cell_base_with_info_3<long, K, Dcb> Cb;
+/* A cell's circumcentre, kept in the cell: the face sums read it from the neighbours, and
+ * one load from a neighbouring cell is cheaper than that plus one from a separate array. */
+struct CellCc {
+  K::Point_3 o;
+  bool on; /* o is set: the cell touches an owned vertex */
+};
+typedef CGAL::Triangulation_cell_base_with_info_3<CellCc, K, Dcb> Cb;
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
 typedef CGAL::Delaunay_triangulation_3<K, Tds> DT;
 typedef K::Point_3 Point;
@@ -336,14 +345,12 @@ bool touches_owned(const Geometry &g, const DT::Cell_handle &c)
 /* Circumcentres of the cells around owned vertices (indexed by cell info) and the halo
  * they need: how far their circumspheres reach out of the box and the slab's planes on
  * each side; infinity if an owned vertex is on the hull. */
-Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc,
-                   std::vector<std::pair<Point, double>> &out)
+Halo circumcentres(const Geometry &g, DT &dt, std::vector<std::pair<Point, double>> &out)
 {
   Halo need = {0.0, 0.0, 0.0};
-  cc.clear();
   out.clear();
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
-    c->info() = -1;
+    c->info().on = false;
     if (dt.is_infinite(c)) {
       if (touches_owned(g, c)) {
         need.side = need.base = need.top = INFINITY;
@@ -366,8 +373,7 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc,
     if (dside > g.halo.side || dbase > g.halo.base || dtop > g.halo.top) {
       out.push_back(std::make_pair(o, r));
     }
-    c->info() = (long)cc.size();
-    cc.push_back(o);
+    c->info() = CellCc{o, true};
   }
   return need;
 }
@@ -433,8 +439,7 @@ int next_facet(int ia, int ib, int ix, int iy)
 }
 
 /* Add cell c's part of the areas of the faces dual to its six edges (fan from vertex a). */
-void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vector<Point> &cc,
-                     FaceSums &fs)
+void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, FaceSums &fs)
 {
   static const int edges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
                                   {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
@@ -448,7 +453,7 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
     code[k] = v->info();
     own[k] = is_owned(g, code[k]);
   }
-  const Point &o = cc[(size_t)c->info()];
+  const Point &o = c->info().o;
   long k0 = (long)g.slab.k0;
   for (const int *e : edges) {
     int ia = e[0], ib = e[1];
@@ -462,7 +467,7 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
       std::swap(ia, ib);
     }
     const Point &pa = *pt[ia];
-    const Point &q = cc[(size_t)c->neighbor(next_facet(ia, ib, e[2], e[3]))->info()];
+    const Point &q = c->neighbor(next_facet(ia, ib, e[2], e[3]))->info().o;
     K::Vector_3 n = *pt[ib] - pa;
     double len = std::sqrt(n.squared_length());
     double part = 0.5 * (CGAL::cross_product(o - pa, q - pa) * n) / len;
@@ -476,13 +481,13 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
 }
 
 /* Area of the Voronoi face dual to edge e by circulating its cells (overflowed cells). */
-double face_area(const DT &dt, const DT::Edge &e, const std::vector<Point> &cc)
+double face_area(const DT &dt, const DT::Edge &e)
 {
   DT::Cell_circulator c = dt.incident_cells(e), done = c;
   const Point *p0 = nullptr, *prev = nullptr;
   K::Vector_3 sum(0, 0, 0);
   do {
-    const Point *p = &cc[(size_t)c->info()];
+    const Point *p = &c->info().o;
     if (!p0) {
       p0 = p;
     } else if (prev) {
@@ -496,15 +501,27 @@ double face_area(const DT &dt, const DT::Edge &e, const std::vector<Point> &cc)
 /* Sum the faces cell by cell over the tetrahedra, which walks memory in order; a sphere
  * with more than kSlots faces is redone by edge circulation into over[k]. */
 void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex_handle> &vh,
-                   const std::vector<Point> &cc, FaceSums &fs,
-                   std::vector<std::vector<Slot>> &over)
+                   FaceSums &fs, std::vector<std::vector<Slot>> &over)
 {
   fs.slot.resize(vh.size() * kSlots);
   fs.count.assign(vh.size(), 0);
   fs.vol.assign(vh.size(), 0.0);
+  // the neighbours' circumcentres are scattered over the cells: fetch those of the cell
+  // a few ahead while this one is summed
+  const int ahead = 4;
+  auto next = dt.finite_cells_begin();
+  for (int k = 0; k < ahead && next != dt.finite_cells_end(); k++) {
+    ++next;
+  }
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
-    if (c->info() >= 0) {
-      cell_face_parts(g, c, cc, fs);
+    if (next != dt.finite_cells_end()) {
+      for (int k = 0; k < 4; k++) {
+        __builtin_prefetch(&next->neighbor(k)->info());
+      }
+      ++next;
+    }
+    if (c->info().on) {
+      cell_face_parts(g, c, fs);
     }
   }
   over.resize(vh.size());
@@ -518,7 +535,7 @@ void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex
     for (const DT::Edge &e : edges) {
       DT::Vertex_handle a = e.first->vertex(e.second), b = e.first->vertex(e.third);
       DT::Vertex_handle w = a == vh[k] ? b : a;
-      double area = face_area(dt, e, cc);
+      double area = face_area(dt, e);
       over[k].push_back(Slot{w->info(), area});
       fs.vol[k] += area * std::sqrt(CGAL::squared_distance(vh[k]->point(), w->point())) / 6.0;
     }
@@ -846,7 +863,7 @@ double widen(double h, double need, double hmax)
  * looked up: while some circumsphere at an owned vertex holds pool points, they are
  * inserted (a few loose cells at the base and the top reach far; the bulk does not).  A
  * circumsphere that leaves the pool layer widens the halo, inserting the missing shell. */
-gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::vector<Point> &cc,
+gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh,
                 int *widenings, Halo *need_out)
 {
   // images are coded with shifts of at most 127 boxes; far beyond any sane need
@@ -856,7 +873,7 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   Points extra;
   for (*widenings = 0;; (*widenings)++) {
     Pool pool;
-    DBGT(insert_shell(g, *widenings ? &hold : nullptr, dt, &pool.pts), "insert");
+    insert_shell(g, *widenings ? &hold : nullptr, dt, &pool.pts);
     pool.build();
     gw_status st = *widenings ? GW_OK : real_vertices(g, dt, vh);
     if (st != GW_OK) {
@@ -864,7 +881,7 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
     }
     Halo wide = pool_of(g.halo);
     for (;;) {
-      DBGT(need = circumcentres(g, dt, cc, out), "cc");
+      need = circumcentres(g, dt, out);
       if (need.side > wide.side || need.base > wide.base || need.top > wide.top) {
         break;
       }
@@ -872,12 +889,11 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
       for (const auto &b : out) {
         pool.take(b.first, b.second, extra);
       }
-      if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "  out %zu pool %zu extra %zu\n", out.size(), pool.pts.size(), extra.size());
       if (extra.empty()) {
         *need_out = need;
         return GW_OK;
       }
-      DBGT(dt.insert(extra.begin(), extra.end()), "extra");
+      dt.insert(extra.begin(), extra.end());
     }
     double widest = std::fmax(g.halo.side, std::fmax(g.halo.base, g.halo.top));
     if (widest >= hmax || *widenings >= 16) {
@@ -901,12 +917,10 @@ gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &
                      int *widenings, Halo *need)
 {
   DT dt;
-  std::vector<Point> cc;
   std::vector<DT::Vertex_handle> vh;
-  gw_status st = build(g, dt, vh, cc, widenings, need);
+  gw_status st = build(g, dt, vh, widenings, need);
   if (st == GW_OK) {
-    DBGT(collect_faces(g, dt, vh, cc, fs, over), "faces");
-    if (getenv("GW_VOR_DEBUG")) fprintf(stderr, "slab %zu..%zu owned %zu verts %zu cells %zu halo %g %g %g wid %d need %g %g %g\n", g.slab.k0, g.slab.k1, g.slab.k1-g.slab.k0, dt.number_of_vertices(), dt.number_of_cells(), g.halo.side, g.halo.base, g.halo.top, *widenings, need->side, need->base, need->top);
+    collect_faces(g, dt, vh, fs, over);
   }
   return st;
 }
@@ -941,7 +955,7 @@ gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo
   run->widenings = 0;
   gw_status st = slab_faces(g, fs, over, &run->widenings, need);
   if (st == GW_OK) {
-    DBGT(store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr), "store");
+    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
     run->halo = g.halo;
   }
   return st;

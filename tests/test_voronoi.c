@@ -357,6 +357,94 @@ static void test_random_slabs(void **state)
   gsl_rng_free(rng);
 }
 
+/* cells of f with the given slab size, axis (-1: automatic) and threads */
+static gw_voronoi *cells_cut(const gw_frame *f, long slab, int axis, int threads)
+{
+  gw_voronoi_params par = gw_voronoi_params_default();
+  par.slab_spheres = slab;
+  par.slab_axis = axis;
+  par.threads = threads;
+  gw_voronoi *v = NULL;
+  if (gw_voronoi_compute(&par, f, &v) != GW_OK)
+    fail_msg("voronoi failed: %s", gw_error_message());
+  return v;
+}
+
+/* a and b identical bit for bit: volumes, areas and every face */
+static void assert_identical_cells(const gw_voronoi *a, const gw_voronoi *b)
+{
+  assert_int_equal(a->n, b->n);
+  assert_memory_equal(a->volume, b->volume, a->n * sizeof(double));
+  assert_memory_equal(a->area, b->area, a->n * sizeof(double));
+  assert_memory_equal(a->nface, b->nface, a->n * sizeof(int));
+  assert_memory_equal(a->face_start, b->face_start, (a->n + 1) * sizeof(size_t));
+  for (size_t k = 0; k < a->face_start[a->n]; k++) {
+    assert_int_equal(a->face[k].nb, b->face[k].nb);
+    assert_memory_equal(&a->face[k].area, &b->face[k].area, sizeof(double));
+  }
+}
+
+/* A wide bed whose base layer rests exactly at z = 0.5 (every centre and its mirror are
+ * cospherical with every other such pair: CGAL's exact fallback and symbolic
+ * perturbation), cut into columns across x (the automatic axis of a wide bed), across y
+ * and across z: the cells of the whole bed, volumes summing to the box, identical bit for
+ * bit on 1, 2 and 3 threads, and equal to voro++'s library. */
+static void test_columns_threads(void **state)
+{
+  (void)state;
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  gsl_rng_set(rng, 5);
+  gw_frame *f = gw_frame_alloc();
+  f->box.lx = 24.0;
+  f->box.ly = 22.0;
+  gw_frame_resize(f, 20 * 18);
+  for (int i = 0; i < 20; i++) {
+    for (int j = 0; j < 18; j++) {
+      double *p = f->pos + 3 * (size_t)(i * 18 + j);
+      p[0] = 1.2 * i + 0.1 * (gsl_rng_uniform(rng) - 0.5);
+      p[1] = 22.0 / 18.0 * j + 0.1 * (gsl_rng_uniform(rng) - 0.5);
+      p[2] = 0.5;
+    }
+  }
+  size_t n = f->n + gw_lat_rsa(f, rng, 1400, 1.5, 6.0);
+  assert_true(n > 1500);
+  gw_voronoi *one = cells_cut(f, LONG_MAX, -1, 1);
+  assert_volume_conserved(one, 1e-10);
+  gw_voronoi *cols = cells_cut(f, (long)n / 5, -1, 1);
+  assert_same_cells(cols, one, 1e-12);
+  assert_volume_conserved(cols, 1e-10);
+  for (int t = 2; t <= 3; t++) {
+    gw_voronoi *th = cells_cut(f, (long)n / 5, -1, t);
+    assert_identical_cells(th, cols);
+    gw_voronoi_free(th);
+  }
+  for (int axis = 0; axis < 3; axis++) {
+    gw_voronoi *v = cells_cut(f, (long)n / 4, axis, 2);
+    assert_same_cells(v, one, 1e-12);
+    assert_volume_conserved(v, 1e-10);
+    gw_voronoi_free(v);
+  }
+  // the automatic count: at least a slab per thread from 10 000 spheres only, so one
+  gw_voronoi *au = cells_cut(f, 0, -1, 0);
+  assert_identical_cells(au, one);
+  gw_voronoi_free(au);
+#ifdef GW_HAVE_VORO
+  double *ref = malloc(n * sizeof *ref), rel = 0.0;
+  assert_int_equal(gw_test_voro_volumes(n, cols->pos, cols->lx, cols->ly, cols->ztop, ref),
+                   (int)n);
+  for (size_t i = 0; i < n; i++)
+    rel = fmax(rel, fabs(ref[i] - cols->volume[i]) / ref[i]);
+  print_message("voro++ against CGAL columns, base at z = 0.5: largest relative volume "
+                "difference %.3g\n", rel);
+  assert_true(rel < 1e-12);
+  free(ref);
+#endif
+  gw_voronoi_free(cols);
+  gw_voronoi_free(one);
+  gw_frame_free(f);
+  gsl_rng_free(rng);
+}
+
 /* Bad input: a clear error, no crash. */
 static void test_bad_input(void **state)
 {
@@ -399,6 +487,10 @@ static void test_bad_input(void **state)
   par.slab_spheres = -1;
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
   assert_non_null(strstr(gw_error_message(), "slab_spheres"));
+  par = gw_voronoi_params_default();
+  par.slab_axis = 3;
+  assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
+  assert_non_null(strstr(gw_error_message(), "slab_axis"));
   par = gw_voronoi_params_default();
   f->box.lx = 0.0;
   assert_int_equal(gw_voronoi_compute(&par, f, &v), GW_ERR_ARG);
@@ -463,7 +555,7 @@ int main(void)
       cmocka_unit_test(test_few_spheres),    cmocka_unit_test(test_halo_grows),
       cmocka_unit_test(test_many_faces),     cmocka_unit_test(test_bad_input),
       cmocka_unit_test(test_against_voro),   cmocka_unit_test(test_stack_slabs),
-      cmocka_unit_test(test_random_slabs),
+      cmocka_unit_test(test_random_slabs),   cmocka_unit_test(test_columns_threads),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
