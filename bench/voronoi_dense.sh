@@ -61,10 +61,10 @@ vinput() {
     >"$2" 2>"$2.box"
 }
 
-# whole-process wall time and peak RSS of a command
+# whole-process wall time, peak RSS and CPU time (user + system) of a command
 timed() {
-  /usr/bin/time -f "%e %M" -o "$W/t" "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
-  cat "$W/t"
+  /usr/bin/time -f "%e %M %U %S" -o "$W/t" "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
+  awk '{ printf "%s %s %.2f\n", $1, $2, $3 + $4 }' "$W/t"
 }
 
 # median and range of a list of numbers
@@ -86,26 +86,30 @@ done
 NC=$(nproc)
 echo "granwave $("$G" --version 2>&1 | head -1); $(voro++ -h 2>&1 | grep -m1 -i 'voro++' || echo voro++); $NC cores; $RUNS interleaved runs"
 echo
-echo "| bed | N | phi (bulk) | granwave 1 thread s | granwave $NC threads s | voro++ s | voro++ / granwave 1 t | voro++ / granwave $NC t | granwave peak RSS bytes/sphere | CSV bytes/sphere | voro++ .vol bytes/sphere |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| bed | N | phi (bulk) | granwave 1 thread s | granwave $NC threads s | voro++ s | voro++ / granwave 1 t | voro++ / granwave $NC t | CPU s: granwave 1 t, $NC t, voro++ | granwave peak RSS bytes/sphere (1 t, $NC t) | CSV bytes/sphere | voro++ .vol bytes/sphere |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for bed in $beds; do
   f="$W/$bed.xyz"
   n=$(head -1 "$f")
   vinput "$f" "$W/v.txt"
   set -- $(cat "$W/v.txt.box")
   phi=$("$G" analyze voronoi --in "$f" --json - -q --threads 0 | sed -n 's/.*"phi_local_mean":[[:space:]]*\([0-9.]*\).*/\1/p' | head -1)
-  : >"$W/g1"; : >"$W/gn"; : >"$W/vp"; : >"$W/r1"
+  : >"$W/g1"; : >"$W/gn"; : >"$W/vp"; : >"$W/r1"; : >"$W/rn"; : >"$W/c1"; : >"$W/cn"; : >"$W/cv"
   for r in $(seq "$RUNS"); do
     timed "$G" analyze voronoi --in "$f" -o "$W/c.csv" --threads 1 -q >"$W/x"
-    cut -d' ' -f1 "$W/x" >>"$W/g1"; cut -d' ' -f2 "$W/x" >>"$W/r1"
-    timed "$G" analyze voronoi --in "$f" -o "$W/c.csv" --threads 0 -q | cut -d' ' -f1 >>"$W/gn"
-    timed voro++ -px -py -c "%i %q %v %s %f %n" "$@" "$W/v.txt" | cut -d' ' -f1 >>"$W/vp"
+    cut -d' ' -f1 "$W/x" >>"$W/g1"; cut -d' ' -f2 "$W/x" >>"$W/r1"; cut -d' ' -f3 "$W/x" >>"$W/c1"
+    timed "$G" analyze voronoi --in "$f" -o "$W/c.csv" --threads 0 -q >"$W/x"
+    cut -d' ' -f1 "$W/x" >>"$W/gn"; cut -d' ' -f2 "$W/x" >>"$W/rn"; cut -d' ' -f3 "$W/x" >>"$W/cn"
+    timed voro++ -px -py -c "%i %q %v %s %f %n" "$@" "$W/v.txt" >"$W/x"
+    cut -d' ' -f1 "$W/x" >>"$W/vp"; cut -d' ' -f3 "$W/x" >>"$W/cv"
   done
   paste "$W/vp" "$W/g1" | awk '{ print $1 / $2 }' >"$W/q1"
   paste "$W/vp" "$W/gn" | awk '{ print $1 / $2 }' >"$W/qn"
-  rss=$(sort -g "$W/r1" | tail -1)
-  printf "| %s | %s | %.3f | %s | %s | %s | %s | %s | %d | %d | %d |\n" "$bed" "$n" "$phi" \
+  rss=$(sort -g "$W/r1" | tail -1); rssn=$(sort -g "$W/rn" | tail -1)
+  med() { sort -g | awk '{ v[NR] = $1 } END { printf "%.2f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+  printf "| %s | %s | %.3f | %s | %s | %s | %s | %s | %s, %s, %s | %d, %d | %d | %d |\n" "$bed" "$n" "$phi" \
     "$(stats <"$W/g1")" "$(stats <"$W/gn")" "$(stats <"$W/vp")" "$(stats <"$W/q1")" \
-    "$(stats <"$W/qn")" "$((rss * 1024 / n))" "$(($(wc -c <"$W/c.csv") / n))" \
+    "$(stats <"$W/qn")" "$(med <"$W/c1")" "$(med <"$W/cn")" "$(med <"$W/cv")" \
+    "$((rss * 1024 / n))" "$((rssn * 1024 / n))" "$(($(wc -c <"$W/c.csv") / n))" \
     "$(($(wc -c <"$W/v.txt.vol") / n))"
 done
