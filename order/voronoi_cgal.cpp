@@ -30,7 +30,7 @@
  * The boundaries are at quantiles of the coordinates.  Threads run slabs at once; every
  * slab starts from the same halo and the sums never depend on addresses, so the cells
  * are bit-identical whatever thread runs a slab and however many run (for one slab count,
- * which depends on the thread count only for beds under 25 000 spheres per thread).
+ * which depends on the thread count only from 10 000 spheres to 25 000 per thread).
  *
  * Faces are summed tetrahedron by tetrahedron: each contributes one fan triangle to the
  * polygon of each of its six edges, the polygon's order coming exactly from the cells'
