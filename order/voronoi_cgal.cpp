@@ -9,32 +9,38 @@
  * mirrors never beat the originals, so the cells inside the box are the true ones.
  *
  * Images are only inserted within a layer around the box, its width kept separately for
- * the sides, below the base and above the top (where a loose surface needs the most).  A
- * Delaunay tetrahedron is certainly part of the triangulation of the infinite image set
- * when its circumsphere lies inside that layer, since every image point there is present.  So after
- * triangulating, the circumspheres of all tetrahedra touching a real vertex are checked;
- * if one sticks out, the images of a wider shell are inserted (the triangulation is
- * incremental) and the check repeated.  Dense beds need one pass; a handful of spheres in
- * a wide box needs a few.
+ * the sides, below the base and above the top.  A Delaunay tetrahedron is certainly part
+ * of the triangulation of the infinite image set when no image lies inside its
+ * circumsphere.  Every image in the layer is inserted; those of a pool layer kPool times
+ * as wide are kept in a grid instead.  After triangulating, the circumspheres of all
+ * tetrahedra touching a real vertex are checked: one that leaves the layer has the pool
+ * points inside it inserted (a few loose cells at the base and the top reach far, the
+ * bulk does not), and the check is repeated; one that leaves the pool layer widens the
+ * halo (the triangulation is incremental).  Dense beds need one pass and a handful of
+ * pool points; a few spheres in a wide box need widenings.
  *
- * Large beds are triangulated in horizontal slabs, one at a time, so that only one slab's
- * triangulation is ever held.  A slab owns the centres with heights in [z0, z1) and
- * inserts, besides their images, every centre and image within a margin below z0 and
- * above z1; the layer test above then simply counts its widths from z0 and z1 instead of
- * the base and the top plane (except at the base and the top, where the mirrors are), so
- * every owned cell is exactly the one of the whole bed.  Only owned cells are summed;
- * their results are kept in the spatial order, compactly, and the triangulation is freed
- * before the next slab.  The margins cost insertions, so slabs are few and thick: the
- * boundaries are at quantiles of the heights, and each slab starts from the widths the
- * previous one needed.
+ * Large beds are triangulated in slabs, cut across the longest extent of the bed: a wide
+ * bed into columns across x (or y), whose margins are only the bed's height times its
+ * depth, a tall one into horizontal slabs.  A slab owns the centres with coordinates in
+ * [c0, c1) along its axis and inserts, besides their images, every centre and image
+ * within a margin beyond c0 and c1; the check above then counts its widths from c0 and
+ * c1 instead of the box's sides (or the base and the top plane), so every owned cell is
+ * exactly the one of the whole bed.  Only owned cells are summed; their results are kept
+ * in the spatial order, compactly, and the triangulation is freed before the next slab.
+ * The boundaries are at quantiles of the coordinates.  Threads run slabs at once; every
+ * slab starts from the same halo and the sums never depend on addresses, so the cells
+ * are bit-identical whatever thread runs a slab and however many run (for one slab count,
+ * which depends on the thread count only from 10 000 spheres to 25 000 per thread).
  *
  * Faces are summed tetrahedron by tetrahedron: each contributes one fan triangle to the
  * polygon of each of its six edges, the polygon's order coming exactly from the cells'
  * positive orientation.  That walks the cells in memory order, which is several times
- * faster than circulating around every Delaunay edge.
+ * faster than circulating around every Delaunay edge; each cell keeps its circumcentre,
+ * which its neighbours read, and those of cells a few ahead are prefetched.
  *
  * Kernel: exact predicates, inexact constructions (Epick).  Cospherical points (fcc's
- * octahedral holes) are split by CGAL's symbolic perturbation into tetrahedra whose
+ * octahedral holes; any two centres with their mirrors, since a sphere through a point
+ * and its mirror is centred on the plane) are split by CGAL's symbolic perturbation into tetrahedra whose
  * circumcentres coincide, which leaves zero-area Delaunay edges: they become faces of area
  * ~1e-17 that the relative face threshold keeps out of the neighbour counts.
  */
@@ -45,7 +51,6 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -68,7 +73,13 @@ namespace {
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Triangulation_vertex_base_with_info_3<uint64_t, K> Vb;
 typedef CGAL::Delaunay_triangulation_cell_base_3<K> Dcb;
-typedef CGAL::Triangulation_cell_base_with_info_3<long, K, Dcb> Cb;
+/* A cell's circumcentre, kept in the cell: the face sums read it from the neighbours, and
+ * one load from a neighbouring cell is cheaper than that plus one from a separate array. */
+struct CellCc {
+  K::Point_3 o;
+  bool on; /* o is set: the cell touches an owned vertex */
+};
+typedef CGAL::Triangulation_cell_base_with_info_3<CellCc, K, Dcb> Cb;
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
 typedef CGAL::Delaunay_triangulation_3<K, Tds> DT;
 typedef K::Point_3 Point;
@@ -102,18 +113,20 @@ struct Halo {
   double side, base, top;
 };
 
-/* One horizontal slab of the bed: the spheres it owns, a range of the spatial order. */
+/* One slab of the bed, cut across x, y or z: the spheres it owns, a range of the spatial
+ * order. */
 struct Slab {
-  size_t k0, k1;     /* owned spheres k0 .. k1 - 1 */
-  double zmin, zmax; /* lowest and highest owned centre */
-  double zlo, zhi;   /* the planes its layer widths count from: the base or its lower
-                        boundary, the top plane or its upper boundary */
+  size_t k0, k1;       /* owned spheres k0 .. k1 - 1 */
+  double cmin, cmax;   /* lowest and highest owned centre along the cut axis */
+  double lo[3], hi[3]; /* the planes its layer widths count from: the box's sides, the base
+                          and the top plane, or its own boundaries along the cut axis */
 };
 
 /* The box, the centres wrapped into it, the slab being triangulated and its halo. */
 struct Geometry {
   size_t n;
   double lx, ly, ztop;
+  int axis;                       /* the slabs are cut across x (0), y (1) or z (2) */
   Halo halo;
   const double *pos;              /* n x 3, wrapped, in spatial order */
   const size_t *orig;             /* n, the frame's index of each sphere in that order */
@@ -128,64 +141,174 @@ bool is_owned(const Geometry &g, uint64_t c) { return c >= g.own0 && c < g.own1;
 /* True when (x, y, z) lies in the slab's layer: the box, and its planes, widened by h. */
 bool in_halo(const Geometry &g, const Halo &h, double x, double y, double z)
 {
-  return x >= -h.side && x <= g.lx + h.side && y >= -h.side && y <= g.ly + h.side &&
-         z >= g.slab.zlo - h.base && z <= g.slab.zhi + h.top;
+  const Slab &s = g.slab;
+  return x >= s.lo[0] - h.side && x <= s.hi[0] + h.side && y >= s.lo[1] - h.side &&
+         y <= s.hi[1] + h.side && z >= s.lo[2] - h.base && z <= s.hi[2] + h.top;
 }
 
-/* Append centre i and every image of it in the layer of g.halo but not in that of hold
- * (nullptr: none). */
-void add_images(const Geometry &g, const Halo *hold, long i,
-                std::vector<std::pair<Point, uint64_t>> &pts)
+typedef std::vector<std::pair<Point, uint64_t>> Points;
+
+/* The pool layer of a halo h: kPool times as wide.  Its points are not inserted but looked up,
+ * and inserted only when a circumsphere of an owned cell holds one. */
+const double kPool = 2.5; /* the pool layer is this much wider than the halo */
+Halo pool_of(const Halo &h) { return Halo{kPool * h.side, kPool * h.base, kPool * h.top}; }
+
+/* Sort image (x, y, z) of code c: into pts when it lies in the layer of g.halo but not in
+ * that of hold (nullptr: none), else into pool when that is given and it lies in the
+ * pool layer. */
+void add_point(const Geometry &g, const Halo *hold, double x, double y, double z, uint64_t c,
+               Points &pts, Points *pool)
+{
+  if (in_halo(g, g.halo, x, y, z)) {
+    if (!(hold && in_halo(g, *hold, x, y, z))) {
+      pts.push_back(std::make_pair(Point(x, y, z), c));
+    }
+  } else if (pool && in_halo(g, pool_of(g.halo), x, y, z)) {
+    pool->push_back(std::make_pair(Point(x, y, z), c));
+  }
+}
+
+/* Centre i and every image of it, through add_point. */
+void add_images(const Geometry &g, const Halo *hold, long i, Points &pts, Points *pool)
 {
   const double *p = g.pos + 3 * i;
-  const Halo &h = g.halo;
-  if (in_halo(g, h, p[0], p[1], p[2]) && !(hold && in_halo(g, *hold, p[0], p[1], p[2]))) {
-    pts.push_back(std::make_pair(Point(p[0], p[1], p[2]), encode(i, 0, 0, 0)));
-  }
+  const Halo h = pool ? pool_of(g.halo) : g.halo;
+  add_point(g, hold, p[0], p[1], p[2], encode(i, 0, 0, 0), pts, pool);
   int kx = (int)std::ceil(h.side / g.lx), ky = (int)std::ceil(h.side / g.ly);
   double zs[3] = {p[2], -p[2], 2.0 * g.ztop - p[2]};
   for (int mz = 0; mz < 3; mz++) {
     // most centres of a thin slab's neighbours have no image in it at all
-    if (zs[mz] < g.slab.zlo - h.base || zs[mz] > g.slab.zhi + h.top) {
+    if (zs[mz] < g.slab.lo[2] - h.base || zs[mz] > g.slab.hi[2] + h.top) {
       continue;
     }
     for (int sy = -ky; sy <= ky; sy++) {
       double y = p[1] + sy * g.ly;
       for (int sx = -kx; sx <= kx; sx++) {
-        double x = p[0] + sx * g.lx;
-        if ((sx || sy || mz) && in_halo(g, h, x, y, zs[mz]) &&
-            !(hold && in_halo(g, *hold, x, y, zs[mz]))) {
-          pts.push_back(std::make_pair(Point(x, y, zs[mz]), encode(i, sx, sy, mz)));
+        if (sx || sy || mz) {
+          add_point(g, hold, p[0] + sx * g.lx, y, zs[mz], encode(i, sx, sy, mz), pts, pool);
         }
       }
     }
   }
 }
 
-/* True when some image of slab t's centres (itself, or a mirror) can lie in [lo, hi]. */
-bool reaches(const Slab &t, double lo, double hi, double ztop)
+/* True when some image of slab t's centres (itself, a mirror or a periodic image) can lie
+ * in [lo, hi] along the cut axis. */
+bool reaches(const Geometry &g, const Slab &t, double lo, double hi, double side)
 {
-  return (t.zmax >= lo && t.zmin <= hi) || (-t.zmin >= lo && -t.zmax <= hi) ||
-         (2.0 * ztop - t.zmin >= lo && 2.0 * ztop - t.zmax <= hi);
+  if (g.axis == 2) {
+    return (t.cmax >= lo && t.cmin <= hi) || (-t.cmin >= lo && -t.cmax <= hi) ||
+           (2.0 * g.ztop - t.cmin >= lo && 2.0 * g.ztop - t.cmax <= hi);
+  }
+  double l = g.axis ? g.ly : g.lx;
+  int k = (int)std::ceil(side / l);
+  for (int sh = -k; sh <= k; sh++) {
+    if (t.cmax + sh * l >= lo && t.cmin + sh * l <= hi) {
+      return true;
+    }
+  }
+  return false;
 }
 
 /* Insert the centres and images between halo hold and g.halo (hold nullptr: none yet),
- * looking only at the slabs that can have images in the layer. */
-void insert_shell(const Geometry &g, const Halo *hold, DT &dt)
+ * looking only at the slabs that can have images in the layer; put those of the pool
+ * layer beyond into pool (nullptr: none). */
+void insert_shell(const Geometry &g, const Halo *hold, DT &dt, Points *pool)
 {
-  double lo = g.slab.zlo - g.halo.base, hi = g.slab.zhi + g.halo.top;
+  int a = g.axis;
+  const Halo h = pool ? pool_of(g.halo) : g.halo;
+  double lo = g.slab.lo[a] - (a == 2 ? h.base : h.side);
+  double hi = g.slab.hi[a] + (a == 2 ? h.top : h.side);
   size_t m = g.slab.k1 - g.slab.k0;
-  std::vector<std::pair<Point, uint64_t>> pts;
+  Points pts;
   pts.reserve(!hold ? m + m / 4 : m / 8);
   for (const Slab &t : *g.slabs) {
-    if (reaches(t, lo, hi, g.ztop)) {
+    if (reaches(g, t, lo, hi, h.side)) {
       for (size_t k = t.k0; k < t.k1; k++) {
-        add_images(g, hold, (long)k, pts);
+        add_images(g, hold, (long)k, pts, pool);
       }
     }
   }
   dt.insert(pts.begin(), pts.end());
 }
+
+/* The points of the pool layer in a grid of cubes, to find those inside a sphere. */
+struct Pool {
+  Points pts;                  /* bucketed by cube after build */
+  std::vector<uint32_t> start; /* cube c holds pts[start[c] .. start[c + 1]) */
+  std::vector<char> taken;     /* already inserted */
+  double lo[3], cube;
+  long dim[3];
+
+  long index(const double *x, int a) const
+  {
+    return std::min(dim[a] - 1, std::max(0L, (long)std::floor((x[a] - lo[a]) / cube)));
+  }
+  void build()
+  {
+    cube = 1.5;
+    double hi[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = INFINITY;
+      hi[a] = -INFINITY;
+    }
+    for (const auto &p : pts) {
+      for (int a = 0; a < 3; a++) {
+        lo[a] = std::fmin(lo[a], p.first[a]);
+        hi[a] = std::fmax(hi[a], p.first[a]);
+      }
+    }
+    for (int a = 0; a < 3; a++) {
+      dim[a] = pts.empty() ? 1 : std::max(1L, (long)std::ceil((hi[a] - lo[a]) / cube + 1e-9));
+    }
+    std::vector<uint32_t> cell(pts.size());
+    start.assign((size_t)(dim[0] * dim[1] * dim[2]) + 1, 0);
+    for (size_t k = 0; k < pts.size(); k++) {
+      double x[3] = {pts[k].first.x(), pts[k].first.y(), pts[k].first.z()};
+      cell[k] = (uint32_t)((index(x, 2) * dim[1] + index(x, 1)) * dim[0] + index(x, 0));
+      start[cell[k] + 1]++;
+    }
+    for (size_t c = 1; c < start.size(); c++) {
+      start[c] += start[c - 1];
+    }
+    Points sorted(pts.size());
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t k = 0; k < pts.size(); k++) {
+      sorted[fill[cell[k]]++] = pts[k];
+    }
+    pts.swap(sorted);
+    taken.assign(pts.size(), 0);
+  }
+  /* Move the points not yet taken inside or on the sphere (o, r) into out. */
+  void take(const Point &o, double r, Points &out)
+  {
+    if (pts.empty()) {
+      return;
+    }
+    double c[3] = {o.x(), o.y(), o.z()}, lo3[3], hi3[3];
+    long i0[3], i1[3];
+    for (int a = 0; a < 3; a++) {
+      lo3[a] = c[a] - r;
+      hi3[a] = c[a] + r;
+      i0[a] = index(lo3, a);
+      i1[a] = index(hi3, a);
+    }
+    // a point on the sphere is taken too: cospherical points cannot spoil a cell, but an
+    // inexact test could miss one just inside
+    double r2 = r * r * (1.0 + 1e-9);
+    for (long z = i0[2]; z <= i1[2]; z++) {
+      for (long y = i0[1]; y <= i1[1]; y++) {
+        size_t row = (size_t)((z * dim[1] + y) * dim[0]);
+        for (size_t k = start[row + (size_t)i0[0]]; k < start[row + (size_t)i1[0] + 1]; k++) {
+          if (!taken[k] && CGAL::squared_distance(o, pts[k].first) <= r2) {
+            taken[k] = 1;
+            out.push_back(pts[k]);
+          }
+        }
+      }
+    }
+  }
+};
 
 /* The vertex of every owned sphere; a sphere without one coincides with another. */
 gw_status real_vertices(const Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh)
@@ -222,12 +345,12 @@ bool touches_owned(const Geometry &g, const DT::Cell_handle &c)
 /* Circumcentres of the cells around owned vertices (indexed by cell info) and the halo
  * they need: how far their circumspheres reach out of the box and the slab's planes on
  * each side; infinity if an owned vertex is on the hull. */
-Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
+Halo circumcentres(const Geometry &g, DT &dt, std::vector<std::pair<Point, double>> &out)
 {
   Halo need = {0.0, 0.0, 0.0};
-  cc.clear();
+  out.clear();
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
-    c->info() = -1;
+    c->info().on = false;
     if (dt.is_infinite(c)) {
       if (touches_owned(g, c)) {
         need.side = need.base = need.top = INFINITY;
@@ -239,14 +362,18 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<Point> &cc)
     }
     Point o = dt.dual(c);
     double r = std::sqrt(CGAL::squared_distance(o, c->vertex(0)->point()));
-    double side[4] = {-(o.x() - r), o.x() + r - g.lx, -(o.y() - r), o.y() + r - g.ly};
-    for (double d : side) {
-      need.side = std::fmax(need.side, d);
+    const Slab &s = g.slab;
+    double side[4] = {s.lo[0] - (o.x() - r), o.x() + r - s.hi[0], s.lo[1] - (o.y() - r),
+                      o.y() + r - s.hi[1]};
+    double dside = std::fmax(std::fmax(side[0], side[1]), std::fmax(side[2], side[3]));
+    double dbase = r - o.z() + s.lo[2], dtop = o.z() + r - s.hi[2];
+    need.side = std::fmax(need.side, dside);
+    need.base = std::fmax(need.base, dbase);
+    need.top = std::fmax(need.top, dtop);
+    if (dside > g.halo.side || dbase > g.halo.base || dtop > g.halo.top) {
+      out.push_back(std::make_pair(o, r));
     }
-    need.base = std::fmax(need.base, r - o.z() + g.slab.zlo);
-    need.top = std::fmax(need.top, o.z() + r - g.slab.zhi);
-    c->info() = (long)cc.size();
-    cc.push_back(o);
+    c->info() = CellCc{o, true};
   }
   return need;
 }
@@ -312,24 +439,21 @@ int next_facet(int ia, int ib, int ix, int iy)
 }
 
 /* Add cell c's part of the areas of the faces dual to its six edges (fan from vertex a). */
-void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vector<Point> &cc,
-                     FaceSums &fs)
+void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, FaceSums &fs)
 {
   static const int edges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
                                   {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
   // the vertices once: the stores into fs would otherwise make every edge reload them
-  const void *addr[4];
   const Point *pt[4];
   uint64_t code[4];
   bool own[4];
   for (int k = 0; k < 4; k++) {
     DT::Vertex_handle v = c->vertex(k);
-    addr[k] = &*v;
     pt[k] = &v->point();
     code[k] = v->info();
     own[k] = is_owned(g, code[k]);
   }
-  const Point &o = cc[(size_t)c->info()];
+  const Point &o = c->info().o;
   long k0 = (long)g.slab.k0;
   for (const int *e : edges) {
     int ia = e[0], ib = e[1];
@@ -337,12 +461,13 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
       continue;
     }
     // every cell around an edge must turn the same way and fan from the same end: take
-    // the edge from the vertex at the lower address
-    if (std::less<const void *>()(addr[ib], addr[ia])) {
+    // the edge from the vertex with the lower image code (unique; not the address, which
+    // depends on the allocator, so on the thread, and would change the sums' last bits)
+    if (code[ib] < code[ia]) {
       std::swap(ia, ib);
     }
     const Point &pa = *pt[ia];
-    const Point &q = cc[(size_t)c->neighbor(next_facet(ia, ib, e[2], e[3]))->info()];
+    const Point &q = c->neighbor(next_facet(ia, ib, e[2], e[3]))->info().o;
     K::Vector_3 n = *pt[ib] - pa;
     double len = std::sqrt(n.squared_length());
     double part = 0.5 * (CGAL::cross_product(o - pa, q - pa) * n) / len;
@@ -356,13 +481,13 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, const std::vec
 }
 
 /* Area of the Voronoi face dual to edge e by circulating its cells (overflowed cells). */
-double face_area(const DT &dt, const DT::Edge &e, const std::vector<Point> &cc)
+double face_area(const DT &dt, const DT::Edge &e)
 {
   DT::Cell_circulator c = dt.incident_cells(e), done = c;
   const Point *p0 = nullptr, *prev = nullptr;
   K::Vector_3 sum(0, 0, 0);
   do {
-    const Point *p = &cc[(size_t)c->info()];
+    const Point *p = &c->info().o;
     if (!p0) {
       p0 = p;
     } else if (prev) {
@@ -376,15 +501,27 @@ double face_area(const DT &dt, const DT::Edge &e, const std::vector<Point> &cc)
 /* Sum the faces cell by cell over the tetrahedra, which walks memory in order; a sphere
  * with more than kSlots faces is redone by edge circulation into over[k]. */
 void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex_handle> &vh,
-                   const std::vector<Point> &cc, FaceSums &fs,
-                   std::vector<std::vector<Slot>> &over)
+                   FaceSums &fs, std::vector<std::vector<Slot>> &over)
 {
   fs.slot.resize(vh.size() * kSlots);
   fs.count.assign(vh.size(), 0);
   fs.vol.assign(vh.size(), 0.0);
+  // the neighbours' circumcentres are scattered over the cells: fetch those of the cell
+  // a few ahead while this one is summed
+  const int ahead = 4;
+  auto next = dt.finite_cells_begin();
+  for (int k = 0; k < ahead && next != dt.finite_cells_end(); k++) {
+    ++next;
+  }
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
-    if (c->info() >= 0) {
-      cell_face_parts(g, c, cc, fs);
+    if (next != dt.finite_cells_end()) {
+      for (int k = 0; k < 4; k++) {
+        __builtin_prefetch(&next->neighbor(k)->info());
+      }
+      ++next;
+    }
+    if (c->info().on) {
+      cell_face_parts(g, c, fs);
     }
   }
   over.resize(vh.size());
@@ -398,7 +535,7 @@ void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex
     for (const DT::Edge &e : edges) {
       DT::Vertex_handle a = e.first->vertex(e.second), b = e.first->vertex(e.third);
       DT::Vertex_handle w = a == vh[k] ? b : a;
-      double area = face_area(dt, e, cc);
+      double area = face_area(dt, e);
       over[k].push_back(Slot{w->info(), area});
       fs.vol[k] += area * std::sqrt(CGAL::squared_distance(vh[k]->point(), w->point())) / 6.0;
     }
@@ -574,8 +711,10 @@ std::vector<size_t> spatial_order(const std::vector<double> &pos,
   return order;
 }
 
-const size_t kAutoSlab = 25000; /* automatic slabs: one per this many spheres ... */
+const size_t kAutoSlab = 25000;  /* automatic slabs: one per this many spheres ... */
 const size_t kThreadSlab = 10000; /* with threads, slabs down to this many spheres */
+const size_t kAutoSlabsZ = 4;     /* ... up to this many height slabs (bench/bench_order) */
+const double kSlabWidth = 8.0;    /* ... or side slabs at least this many halos wide */
 
 /* Threads asked for: par->threads, or all online CPUs for 0. */
 int thread_count(const gw_voronoi_params *par)
@@ -583,27 +722,37 @@ int thread_count(const gw_voronoi_params *par)
   int t = par->threads > 0 ? par->threads : (int)std::thread::hardware_concurrency();
   return std::max(1, t);
 }
-const size_t kAutoSlabs = 4;     /* ... up to this many (measured with bench/bench_order) */
+
+/* The axis the slabs cut: par->slab_axis, or the longest extent of the bed (a wide bed is
+ * cut into columns, whose margins are only as large as its height times its depth). */
+int slab_axis(const gw_voronoi_params *par, double lx, double ly, double ztop)
+{
+  if (par->slab_axis >= 0) {
+    return par->slab_axis;
+  }
+  return ztop > std::fmax(lx, ly) ? 2 : (ly > lx ? 1 : 0);
+}
 
 /* How many slabs: enough to keep each within par->slab_spheres, or automatically few
- * enough that the overlaps cost little and many enough that one slab's triangulation is
- * a fraction of the results' memory. */
-size_t slab_count(const gw_voronoi_params *par, size_t n)
+ * enough that the margins cost little and many enough that one slab's triangulation is
+ * a fraction of the results' memory, and one per thread where slabs still pay their
+ * margins.  extent: the bed's length along the cut axis. */
+size_t slab_count(const gw_voronoi_params *par, size_t n, int axis, double extent)
 {
   if (par->slab_spheres > 0) {
     return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
   }
-  size_t ns = std::max((size_t)1, std::min(kAutoSlabs, n / kAutoSlab));
-  // threads want a slab each, where a slab still holds enough spheres to pay its overlaps
-  return std::max(ns, std::min((size_t)thread_count(par), n / kThreadSlab));
+  size_t most = axis == 2 ? kAutoSlabsZ : (size_t)(extent / (kSlabWidth * par->halo));
+  size_t ns = std::min(most, std::max(n / kAutoSlab, std::min((size_t)thread_count(par),
+                                                              n / kThreadSlab)));
+  return std::max((size_t)1, ns);
 }
 
-/* Lower boundaries of the slabs above the first, at quantiles of the centres' heights so
- * that each owns about as many; none for one slab. */
-std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<double> &pos)
+/* Lower boundaries of the slabs past the first, at quantiles of the centres' coordinates
+ * along the axis so that each owns about as many; none for one slab. */
+std::vector<double> slab_bounds(size_t ns, int axis, const std::vector<double> &pos)
 {
   size_t n = pos.size() / 3;
-  size_t ns = slab_count(par, n);
   std::vector<double> bounds;
   if (ns <= 1) {
     return bounds;
@@ -611,7 +760,7 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
   std::vector<double> z(n);
   double zmin = INFINITY;
   for (size_t i = 0; i < n; i++) {
-    z[i] = pos[3 * i + 2];
+    z[i] = pos[3 * i + (size_t)axis];
     zmin = std::fmin(zmin, z[i]);
   }
   size_t lo = 0;
@@ -620,7 +769,7 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
     size_t k = s * n / ns;
     std::nth_element(z.begin() + (long)lo, z.begin() + (long)k, z.end());
     lo = k;
-    // a boundary at a centre's height, strictly rising: no slab is empty
+    // a boundary at a centre's coordinate, strictly rising: no slab is empty
     if (z[k] > zmin && (bounds.empty() || z[k] > bounds.back())) {
       bounds.push_back(z[k]);
     }
@@ -628,25 +777,28 @@ std::vector<double> slab_bounds(const gw_voronoi_params *par, const std::vector<
   return bounds;
 }
 
-/* The slabs of the spatial order: owned ranges, heights and layer planes. */
+/* The slabs of the spatial order: owned ranges, extents and layer planes. */
 std::vector<Slab> make_slabs(const std::vector<double> &bounds, const std::vector<double> &spos,
-                             double ztop)
+                             int axis, double lx, double ly, double ztop)
 {
   size_t n = spos.size() / 3;
   std::vector<Slab> slabs(bounds.size() + 1);
+  double top[3] = {lx, ly, ztop};
   for (size_t s = 0; s < slabs.size(); s++) {
-    slabs[s] = Slab{0, 0, INFINITY, -INFINITY, s ? bounds[s - 1] : 0.0,
-                    s < bounds.size() ? bounds[s] : ztop};
+    Slab &t = slabs[s];
+    t = Slab{0, 0, INFINITY, -INFINITY, {0.0, 0.0, 0.0}, {lx, ly, ztop}};
+    t.lo[axis] = s ? bounds[s - 1] : 0.0;
+    t.hi[axis] = s < bounds.size() ? bounds[s] : top[axis];
   }
   size_t s = 0;
   for (size_t k = 0; k < n; k++) {
-    double z = spos[3 * k + 2];
+    double z = spos[3 * k + (size_t)axis];
     while (s < bounds.size() && z >= bounds[s]) {
       slabs[++s].k0 = k;
     }
     slabs[s].k1 = k + 1;
-    slabs[s].zmin = std::fmin(slabs[s].zmin, z);
-    slabs[s].zmax = std::fmax(slabs[s].zmax, z);
+    slabs[s].cmin = std::fmin(slabs[s].cmin, z);
+    slabs[s].cmax = std::fmax(slabs[s].cmax, z);
   }
   return slabs;
 }
@@ -662,6 +814,10 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
   }
   if (par->threads < 0) {
     return gw_error(GW_ERR_ARG, "voronoi: threads must be >= 0, got %d", par->threads);
+  }
+  if (par->slab_axis < -1 || par->slab_axis > 2) {
+    return gw_error(GW_ERR_ARG, "voronoi: slab_axis must be -1, 0, 1 or 2, got %d",
+                    par->slab_axis);
   }
   if (par->slab_spheres < 0) {
     return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld",
@@ -701,25 +857,43 @@ double widen(double h, double need, double hmax)
   return std::fmin(hmax, std::fmin(2.0 * h, 1.25 * need + 0.01));
 }
 
-/* Triangulate the slab, widening its halo until every owned cell is exact: a tetrahedron
- * whose circumsphere lies inside the widened layer is in the triangulation of the infinite
- * image set, so the missing images of a wider shell are inserted until that holds. */
-gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::vector<Point> &cc,
+/* Triangulate the slab until every owned cell is exact: a tetrahedron is in the
+ * triangulation of the infinite image set when no image lies inside its circumsphere.
+ * Every image in the halo's layer is inserted, and those of the wider pool layer are
+ * looked up: while some circumsphere at an owned vertex holds pool points, they are
+ * inserted (a few loose cells at the base and the top reach far; the bulk does not).  A
+ * circumsphere that leaves the pool layer widens the halo, inserting the missing shell. */
+gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh,
                 int *widenings, Halo *need_out)
 {
   // images are coded with shifts of at most 127 boxes; far beyond any sane need
   double hmax = 100.0 * std::fmin(g.lx, g.ly);
-  Halo hold;
+  Halo hold, need;
+  std::vector<std::pair<Point, double>> out;
+  Points extra;
   for (*widenings = 0;; (*widenings)++) {
-    insert_shell(g, *widenings ? &hold : nullptr, dt);
+    Pool pool;
+    insert_shell(g, *widenings ? &hold : nullptr, dt, &pool.pts);
+    pool.build();
     gw_status st = *widenings ? GW_OK : real_vertices(g, dt, vh);
     if (st != GW_OK) {
       return st;
     }
-    Halo need = circumcentres(g, dt, cc);
-    if (need.side <= g.halo.side && need.base <= g.halo.base && need.top <= g.halo.top) {
-      *need_out = need;
-      return GW_OK;
+    Halo wide = pool_of(g.halo);
+    for (;;) {
+      need = circumcentres(g, dt, out);
+      if (need.side > wide.side || need.base > wide.base || need.top > wide.top) {
+        break;
+      }
+      extra.clear();
+      for (const auto &b : out) {
+        pool.take(b.first, b.second, extra);
+      }
+      if (extra.empty()) {
+        *need_out = need;
+        return GW_OK;
+      }
+      dt.insert(extra.begin(), extra.end());
     }
     double widest = std::fmax(g.halo.side, std::fmax(g.halo.base, g.halo.top));
     if (widest >= hmax || *widenings >= 16) {
@@ -732,30 +906,21 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, std::ve
   }
 }
 
-/* The starting halo of slab s of ns: h, except that past the first the sides and the
- * boundary with the slab below start from what slab s - 1 needed at its sides and top
- * (the same statistics), which mostly saves a widening and its overshoot. */
-Halo start_halo(double h, size_t s, size_t ns, const Halo &prev)
-{
-  if (s == 0) {
-    return Halo{h, h, h};
-  }
-  // not below h / 2: a widening doubles at most, and a too narrow start costs passes
-  double side = std::fmax(0.5 * h, 1.05 * prev.side + 0.01);
-  double inner = std::fmax(0.5 * h, 1.05 * prev.top + 0.01);
-  return Halo{side, inner, s + 1 < ns ? inner : h};
-}
+/* The starting halo of every slab: h on all sides.  The pool, not a wide halo, catches
+ * the few loose cells that reach far; and the halo must not depend on which slab a
+ * thread ran before, since it decides which points are inserted, hence the
+ * triangulation's cell order and the last bits of the sums. */
+Halo start_halo(double h) { return Halo{h, h, h}; }
 
 /* The face sums of the slab's own cells; its triangulation is freed on return. */
 gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &over,
                      int *widenings, Halo *need)
 {
   DT dt;
-  std::vector<Point> cc;
   std::vector<DT::Vertex_handle> vh;
-  gw_status st = build(g, dt, vh, cc, widenings, need);
+  gw_status st = build(g, dt, vh, widenings, need);
   if (st == GW_OK) {
-    collect_faces(g, dt, vh, cc, fs, over);
+    collect_faces(g, dt, vh, fs, over);
   }
   return st;
 }
@@ -796,18 +961,18 @@ gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo
   return st;
 }
 
-/* One worker of a threaded run: slabs from a shared counter, each starting from what its
- * previous slab needed.  Errors and exceptions stay in the thread, as a status and text
- * (gw_error's message is per thread), so the caller can report the first one. */
-void slab_worker(const gw_voronoi_params *par, const Geometry &g, std::atomic<size_t> &next,
+/* Worker t of nt: slabs t, t + nt, ..., each starting from what the previous needed.
+ * Errors and exceptions stay in the thread, as a status and text (gw_error's message is
+ * per thread), so the caller can report the first one. */
+void slab_worker(const gw_voronoi_params *par, const Geometry &g, size_t t, size_t nt,
                  std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
                  std::vector<SlabRun> &runs, gw_status *st, std::string *why)
 {
-  Halo need = {par->halo, par->halo, par->halo};
-  size_t ns = g.slabs->size(), done = 0;
+  Halo need = {0.0, 0.0, 0.0};
+  size_t ns = g.slabs->size();
   try {
-    for (size_t s = next++; s < ns && *st == GW_OK; s = next++, done++) {
-      Halo start = start_halo(par->halo, done ? s : 0, ns, need);
+    for (size_t s = t; s < ns && *st == GW_OK; s += nt) {
+      Halo start = start_halo(par->halo);
       if ((*st = run_one(par, g, s, start, cs, faces, &runs[s], &need)) != GW_OK) {
         *why = gw_error_message();
       }
@@ -830,20 +995,19 @@ gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
   if (nt <= 1) {
     Halo need = {0.0, 0.0, 0.0};
     for (size_t s = 0; s < slabs.size(); s++) {
-      gw_status st = run_one(par, g, s, start_halo(par->halo, s, slabs.size(), need), cs, faces,
-                             &runs[s], &need);
+      Halo start = start_halo(par->halo);
+      gw_status st = run_one(par, g, s, start, cs, faces, &runs[s], &need);
       if (st != GW_OK) {
         return st;
       }
     }
     return GW_OK;
   }
-  std::atomic<size_t> next(0);
   std::vector<gw_status> st(nt, GW_OK);
   std::vector<std::string> why(nt);
   std::vector<std::thread> pool;
   for (size_t t = 0; t < nt; t++) {
-    pool.emplace_back(slab_worker, par, std::cref(g), std::ref(next), std::ref(cs),
+    pool.emplace_back(slab_worker, par, std::cref(g), t, nt, std::ref(cs),
                       std::ref(faces), std::ref(runs), &st[t], &why[t]);
   }
   for (std::thread &t : pool) {
@@ -866,10 +1030,14 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
     return st;
   }
   double ztop = zmax + par->top_margin;
-  std::vector<double> bounds = slab_bounds(par, pos);
+  int axis = slab_axis(par, f->box.lx, f->box.ly, ztop);
+  double extent[3] = {f->box.lx, f->box.ly, ztop};
+  std::vector<double> bounds =
+      slab_bounds(slab_count(par, f->n, axis, extent[axis]), axis, pos);
   std::vector<uint32_t> slab_of(f->n);
   for (size_t i = 0; i < f->n; i++) {
-    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(), pos[3 * i + 2]) -
+    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(),
+                                             pos[3 * i + (size_t)axis]) -
                             bounds.begin());
   }
   std::vector<size_t> orig = spatial_order(pos, slab_of);
@@ -879,19 +1047,23 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
     std::memcpy(&spos[3 * k], &pos[3 * orig[k]], 3 * sizeof(double));
   }
   std::vector<double>().swap(pos);
-  std::vector<Slab> slabs = make_slabs(bounds, spos, ztop);
-  Geometry g = {f->n,        f->box.lx, f->box.ly, ztop, {0.0, 0.0, 0.0},
-                spos.data(), orig.data(), &slabs,   slabs[0], 0, 0};
+  std::vector<Slab> slabs = make_slabs(bounds, spos, axis, f->box.lx, f->box.ly, ztop);
+  Geometry g = {f->n,        f->box.lx,   f->box.ly, ztop,     axis, {0.0, 0.0, 0.0},
+                spos.data(), orig.data(), &slabs,    slabs[0], 0,    0};
   std::vector<CellSum> cs(f->n);
   std::vector<std::vector<gw_vface>> faces(slabs.size());
   std::vector<SlabRun> runs(slabs.size());
   if ((st = run_slabs(par, g, slabs, cs, faces, runs)) != GW_OK) {
     return st;
   }
-  Halo used = {0.0, runs[0].halo.base, runs.back().halo.top};
+  // the base and top widths of the slabs that reach the base and the top
+  Halo used = {0.0, 0.0, 0.0};
   int widest = 0;
-  for (const SlabRun &r : runs) {
+  for (size_t s = 0; s < runs.size(); s++) {
+    const SlabRun &r = runs[s];
     used.side = std::fmax(used.side, r.halo.side);
+    used.base = axis < 2 || s == 0 ? std::fmax(used.base, r.halo.base) : used.base;
+    used.top = axis < 2 || s + 1 == runs.size() ? std::fmax(used.top, r.halo.top) : used.top;
     widest = std::max(widest, r.widenings);
   }
   gw_voronoi *v = gather(g, cs, par->keep_faces != 0);
@@ -922,7 +1094,8 @@ gw_voronoi_params gw_voronoi_params_default(void)
   p.face_threshold = 1e-8;
   p.keep_faces = 1;
   p.slab_spheres = 0;
-  p.threads = 1;
+  p.threads = 0;
+  p.slab_axis = -1;
   return p;
 }
 
