@@ -577,7 +577,7 @@ static int pick_figure(fig_ctx *c, const fig_plan *all, fig_plan *plan, const ch
   return 0;
 }
 
-/* print where the figures are */
+/* print where the figures (and movies) are */
 static void report(const fig_plan *plan)
 {
   fprintf(stderr, "granwave figure: outputs:\n");
@@ -585,7 +585,7 @@ static void report(const fig_plan *plan)
     const fig_stage *s = plan->st[k];
     for (int j = 0; j < s->nout; j++) {
       const char *dot = strrchr(s->out[j], '.');
-      if (dot && !strcmp(dot, ".png") && s->run) {
+      if (dot && (!strcmp(dot, ".png") || !strcmp(dot, ".mp4")) && s->run) {
         fprintf(stderr, "  %s\n", s->out[j]);
       }
     }

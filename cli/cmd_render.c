@@ -1,4 +1,4 @@
-/* cli/cmd_render.c -- granwave render frame|strip: headless PNG snapshots.
+/* cli/cmd_render.c -- granwave render frame|strip|movie: headless PNG snapshots and movies.
  *
  * The renderer colours by what a frame carries.  A colour field that a frame lacks but
  * the order analysis computes (q6, class, psi6, ...) is added here first, as a column,
@@ -225,9 +225,8 @@ static int strip_main(int argc, char **argv)
 }
 
 /* the view options of render frame; -1 to go on, else an exit status */
-static int view_opts(gw_opt *opts, gw_render_params *p)
+static int view_opts(const gw_cmd_info *c, gw_opt *opts, gw_render_params *p)
 {
-  const gw_cmd_info *c = &frame_cmd;
   const char *v;
   double a, b;
   if ((v = gw_cli_str(opts, "view")) && gw_view_parse(v, &p->view) != GW_OK) {
@@ -269,9 +268,8 @@ static int view_opts(gw_opt *opts, gw_render_params *p)
 }
 
 /* fill the one panel of render frame; -1 to go on, else an exit status */
-static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
+static int panel_opts(const gw_cmd_info *c, gw_opt *opts, gw_scene *s, const char *in, int all)
 {
-  const gw_cmd_info *c = &frame_cmd;
   int k = gw_scene_add_panel(s, "frame");
   gw_scene_panel *sp = &s->panel[k];
   gw_panel *p = &s->strip.panel[k];
@@ -281,7 +279,7 @@ static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
     gw_select_init(&sp->sel);
     return rc;
   }
-  if (gw_select_is_all(&sp->sel)) {
+  if (!all && gw_select_is_all(&sp->sel)) { /* one frame: the first */
     gw_select_parse_range(&sp->sel, "0");
   }
   sp->input = strdup(in);
@@ -304,76 +302,306 @@ static int panel_opts(gw_opt *opts, gw_scene *s, const char *in)
   return sp->input ? -1 : gw_cli_fail(c, gw_error(GW_ERR_NOMEM, "out of memory"));
 }
 
-static int frame_main(int argc, char **argv)
+/* the options of render frame, which render movie shares */
+#define FRAME_OPTS                                                                                \
+  {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},               \
+  GW_CLI_READ_OPTS,                                                                              \
+  GW_CLI_SELECT_OPTS,                                                                            \
+  {"color", 'c', "FIELD", "z", "colour by x, y, z, id or a per-sphere column", NULL},            \
+  {"range", 0, "LO:HI", NULL, "colour range (default: the frame's min:max)", NULL},              \
+  {"colormap", 0, "NAME", NULL, "viridis or categorical (default from the field)", NULL},       \
+  {"view", 0, "NAME", "side", "side (along y), top (down z) or perspective", NULL},             \
+  {"azimuth", 0, "DEG", "30", "perspective: camera angle about z (0 = from -y)", NULL},         \
+  {"elevation", 0, "DEG", "20", "perspective: camera angle above the x-y plane", NULL},         \
+  {"distance", 0, "D", NULL, "perspective: camera distance (default: fit)", NULL},              \
+  {"fov", 0, "DEG", "30", "perspective: vertical field of view", NULL},                         \
+  {"zmax", 0, "Z", NULL, "viewing height (default: top of the spheres)", NULL},                 \
+  {"slab", 0, "LO:HI", NULL, "only spheres with LO <= y <= HI", NULL},                          \
+  {"cut", 0, "X:Y", NULL, "cut-away: drop spheres with x > X and y < Y", NULL},                 \
+  {"replicas", 0, "NX:NY", NULL, "periodic images along x and y", NULL},                        \
+  {"width", 'W', "PX", "400", "image width", NULL},                                              \
+  {"height", 'H', "PX", "800", "image height", NULL},                                            \
+  {"background", 0, "COLOR", "white", "#rrggbb, white or black", NULL},                         \
+  {"colorbar", 0, NULL, NULL, "add a colour bar (or category legend)", NULL},                   \
+  {"font", 0, "FILE", NULL, "TrueType font (default: DejaVu Sans)", NULL},                      \
+  RENDER_QUALITY_OPTS
+
+/* a one-panel scene from the options of render frame (all: every frame selected by
+ * default, for a movie); -1 to go on, else an exit status */
+static int frame_setup(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos, gw_scene *s,
+                       int all, const char **inp)
 {
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
-                   {"out", 'o', "FILE", NULL, "output PNG", NULL},
-                   GW_CLI_READ_OPTS,
-                   GW_CLI_SELECT_OPTS,
-                   {"color", 'c', "FIELD", "z", "colour by x, y, z, id or a per-sphere column", NULL},
-                   {"range", 0, "LO:HI", NULL, "colour range (default: the frame's min:max)", NULL},
-                   {"colormap", 0, "NAME", NULL, "viridis or categorical (default from the field)", NULL},
-                   {"view", 0, "NAME", "side", "side (along y), top (down z) or perspective", NULL},
-                   {"azimuth", 0, "DEG", "30", "perspective: camera angle about z (0 = from -y)", NULL},
-                   {"elevation", 0, "DEG", "20", "perspective: camera angle above the x-y plane", NULL},
-                   {"distance", 0, "D", NULL, "perspective: camera distance (default: fit)", NULL},
-                   {"fov", 0, "DEG", "30", "perspective: vertical field of view", NULL},
-                   {"zmax", 0, "Z", NULL, "viewing height (default: top of the spheres)", NULL},
-                   {"slab", 0, "LO:HI", NULL, "only spheres with LO <= y <= HI", NULL},
-                   {"cut", 0, "X:Y", NULL, "cut-away: drop spheres with x > X and y < Y", NULL},
-                   {"replicas", 0, "NX:NY", NULL, "periodic images along x and y", NULL},
-                   {"width", 'W', "PX", "400", "image width", NULL},
-                   {"height", 'H', "PX", "800", "image height", NULL},
-                   {"background", 0, "COLOR", "white", "#rrggbb, white or black", NULL},
-                   {"label", 0, "TEXT", NULL, "label under the picture", NULL},
-                   {"colorbar", 0, NULL, NULL, "add a colour bar (or category legend)", NULL},
-                   {"font", 0, "FILE", NULL, "TrueType font (default: DejaVu Sans)", NULL},
-                   RENDER_QUALITY_OPTS,
-                   {0}};
-  char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&frame_cmd, opts, argc, argv, &npos, pos);
-  gw_scene s;
-  gw_scene_init(&s);
-  s.strip.params.width = 400;
-  s.strip.params.height = 800;
-  s.strip.colorbar = gw_cli_flag(opts, "colorbar");
-  if (rc < 0) {
-    rc = gw_cli_read_opts(&frame_cmd, opts, &s.read);
-  }
-  const char *in = gw_cli_str(opts, "in"), *out = gw_cli_str(opts, "out");
+  const char *out = gw_cli_str(opts, "out");
+  s->strip.params.width = 400;
+  s->strip.params.height = 800;
+  s->strip.colorbar = gw_cli_flag(opts, "colorbar");
+  int rc = gw_cli_read_opts(cmd, opts, &s->read);
+  const char *in = gw_cli_str(opts, "in");
   if (rc < 0 && ((in && npos > 0) || (!in && npos != 1))) {
-    rc = gw_cli_usage_error(&frame_cmd, "give exactly one input (--in FILE or FILE)");
+    rc = gw_cli_usage_error(cmd, "give exactly one input (--in FILE or FILE)");
   }
   in = in ? in : (npos ? pos[0] : NULL);
   if (rc < 0 && in && !strcmp(in, "-") && gw_cli_spool_stdin(&in) != GW_OK) {
-    rc = gw_cli_runtime_fail(&frame_cmd);
+    rc = gw_cli_runtime_fail(cmd);
   }
   if (rc < 0 && !out) {
-    rc = gw_cli_usage_error(&frame_cmd, "missing -o OUT.png");
+    rc = gw_cli_usage_error(cmd, "missing -o %s", all ? "OUT.mp4" : "OUT.png");
   }
   if (rc < 0) {
-    rc = gw_cli_binary_output(&frame_cmd, out);
+    rc = gw_cli_binary_output(cmd, out);
   }
   long long w = 400, h = 800;
-  if (rc < 0 && (gw_cli_long(&frame_cmd, opts, "width", 1, 16384, &w) >= 0 ||
-                 gw_cli_long(&frame_cmd, opts, "height", 1, 16384, &h) >= 0)) {
+  if (rc < 0 && (gw_cli_long(cmd, opts, "width", 1, 16384, &w) >= 0 ||
+                 gw_cli_long(cmd, opts, "height", 1, 16384, &h) >= 0)) {
     rc = GW_EXIT_USAGE;
   }
-  s.strip.params.width = (int)w;
-  s.strip.params.height = (int)h;
+  s->strip.params.width = (int)w;
+  s->strip.params.height = (int)h;
   const char *font = gw_cli_str(opts, "font");
-  s.strip.font = font ? strdup(font) : NULL;
+  s->strip.font = font ? strdup(font) : NULL;
+  rc = rc < 0 ? view_opts(cmd, opts, &s->strip.params) : rc;
+  rc = rc < 0 ? quality(cmd, opts, s) : rc;
+  rc = rc < 0 ? panel_opts(cmd, opts, s, in, all) : rc;
+  *inp = in;
+  return rc;
+}
+
+static int frame_main(int argc, char **argv)
+{
+  gw_opt opts[] = {FRAME_OPTS,
+                   {"out", 'o', "FILE", NULL, "output PNG", NULL},
+                   {"label", 0, "TEXT", NULL, "label under the picture", NULL},
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&frame_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  const char *in = NULL;
+  gw_scene s;
+  gw_scene_init(&s);
+  rc = frame_setup(&frame_cmd, opts, npos, pos, &s, 0, &in);
   if (rc < 0) {
-    rc = view_opts(opts, &s.strip.params);
+    rc = run(&frame_cmd, opts, &s, gw_cli_str(opts, "out"));
+  }
+  gw_scene_free(&s);
+  return rc;
+}
+
+/* ------------------------------------------------------------------ movies */
+
+static const gw_cmd_info movie_cmd = {
+    "render movie", "[options] --in FILE [selection] -o RUN.mp4",
+    "Render the selected frames of a trajectory in sequence into a movie or a PNG series.",
+    "The frames are drawn as render frame draws one (every option of render frame applies),\n"
+    "with a label per frame from --label's template: {shake}, {A}, {branch}, {ramp},\n"
+    "{frame} (the index in the file) and {n} (the movie's frame number).  The colour range\n"
+    "and the viewing height are the first frame's unless --range and --zmax fix them, so\n"
+    "colours mean the same all through.  OUT.mp4 is H.264, OUT.webm VP9, OUT.mkv lossless\n"
+    "FFV1 (the rendered pixels exactly); a name with a printf number (frames/f%05d.png)\n"
+    "writes one PNG per frame.  Every frame is selected by default."};
+
+typedef struct movie_ctx {
+  gw_opt *opts;
+  gw_scene *s;
+  gw_order_plan plan;  /* the order options, for fields a frame lacks */
+  gw_renderer *r;
+  gw_movie *movie;     /* NULL for a PNG series */
+  const char *out;
+  const char *label;   /* the label template */
+  gw_frame *copy;      /* the frame being drawn, with any order fields added */
+  long long n;         /* frames written */
+} movie_ctx;
+
+/* the label of frame f from template t ({shake}, {A}, {branch}, {ramp}, {frame}, {n}) */
+static void movie_label(const char *t, const gw_frame *f, long index, long long n, char *buf,
+                        size_t size)
+{
+  size_t k = 0;
+  while (*t && k + 1 < size) {
+    char val[96] = "";
+    const char *close = *t == '{' ? strchr(t, '}') : NULL;
+    size_t len = close ? (size_t)(close - t - 1) : 0;
+    const gw_meta *m = &f->meta;
+#define KEY(name) (len == strlen(name) && !strncmp(t + 1, name, len))
+    if (close && KEY("shake")) {
+      snprintf(val, sizeof val, "%lld", gw_cli_frame_time(f, index));
+    } else if (close && KEY("A")) {
+      snprintf(val, sizeof val, m->set & GW_META_A ? "%.4g" : "", m->amplitude);
+    } else if (close && KEY("branch")) {
+      snprintf(val, sizeof val, "%s", m->set & GW_META_BRANCH ? m->branch : "");
+    } else if (close && KEY("ramp")) {
+      snprintf(val, sizeof val, "%s", m->set & GW_META_RAMP ? m->ramp : "");
+    } else if (close && KEY("frame")) {
+      snprintf(val, sizeof val, "%ld", index);
+    } else if (close && KEY("n")) {
+      snprintf(val, sizeof val, "%lld", n);
+    } else {
+      buf[k++] = *t++;
+      continue;
+    }
+#undef KEY
+    k += (size_t)snprintf(buf + k, size - k, "%s", val);
+    k = k < size ? k : size - 1;
+    t = close + 1;
+  }
+  while (k > 0 && buf[k - 1] == ' ') { /* an empty last field leaves no padding */
+    k--;
+  }
+  buf[k] = '\0';
+}
+
+/* the first frame fixes the colour range and the viewing height for the rest */
+static void movie_fix_view(gw_scene *s, const gw_frame *f)
+{
+  gw_panel *p = &s->strip.panel[0];
+  if (!p->range_set) {
+    p->range[0] = p->used_range[0];
+    p->range[1] = p->used_range[1];
+    p->range_set = p->range[1] > p->range[0];
+  }
+  if (s->strip.params.zmax <= 0) {
+    double top = 0;
+    for (size_t i = 0; i < f->n; i++) {
+      top = f->pos[3 * i + 2] + s->strip.params.radius > top ? f->pos[3 * i + 2] + s->strip.params.radius : top;
+    }
+    s->strip.params.zmax = top > 0 ? top : 1;
+  }
+}
+
+/* file n of a PNG series named like frames/f%05d.png (checked by movie_target) */
+static void series_path(const char *pattern, long long n, char *buf, size_t size)
+{
+  const char *pc = strchr(pattern, '%');
+  char *end;
+  int width = (int)strtol(pc + 1, &end, 10); /* the digits after %, with a leading 0 */
+  snprintf(buf, size, "%.*s%0*lld%s", (int)(pc - pattern), pattern, width, n, end + 1);
+}
+
+/* one frame of the movie: order fields, label, render, encode (or write its PNG) */
+static gw_status movie_frame(const gw_frame *f, long index, void *arg)
+{
+  movie_ctx *c = arg;
+  gw_scene *s = c->s;
+  gw_panel *p = &s->strip.panel[0];
+  gw_status st = gw_frame_copy(c->copy, f);
+  gw_order_field fd;
+  if (st == GW_OK && gw_frame_find_column(c->copy, p->field) < 0 &&
+      gw_order_field_parse(p->field, &fd)) {
+    st = add_order_field(&c->plan, p->field, c->copy);
+  }
+  char label[256];
+  movie_label(c->label, f, index, c->n, label, sizeof label);
+  free(p->label);
+  p->label = label[0] ? strdup(label) : NULL;
+  p->frame = c->copy;
+  if (st == GW_OK && c->n == 0) {
+    movie_fix_view(s, c->copy);
+  }
+  gw_image img = {0};
+  st = st == GW_OK ? gw_strip_render(c->r, &s->strip, &img) : st;
+  if (st == GW_OK && c->n == 0) {
+    movie_fix_view(s, c->copy); /* the range drawn, now that it is known */
+  }
+  if (st == GW_OK && gw_movie_format_known(c->out) && !c->movie) {
+    st = gw_movie_open(c->out, img.w, img.h, (int)strtol(gw_cli_str(c->opts, "fps"), NULL, 10),
+                       &c->movie);
+  }
+  if (st == GW_OK && c->movie) {
+    st = gw_movie_add(c->movie, &img);
+  } else if (st == GW_OK) {
+    char path[4096];
+    series_path(c->out, c->n, path, sizeof path);
+    st = gw_png_write(path, &img, NULL, 0);
+  }
+  gw_image_free(&img);
+  c->n += st == GW_OK;
+  return st;
+}
+
+/* a movie file by its name, or a PNG series by a printf number in it; 0 when valid */
+static int movie_target(const char *out)
+{
+  if (gw_movie_format_known(out)) {
+    return 0;
+  }
+  const char *pc = strchr(out, '%');
+  if (!pc || strchr(pc + 1, '%')) {
+    return -1;
+  }
+  size_t k = 1;
+  k += pc[k] == '0';
+  while (pc[k] >= '0' && pc[k] <= '9') {
+    k++;
+  }
+  return pc[k] == 'd' && (!strcmp(out + strlen(out) - 4, ".png")) ? 0 : -1;
+}
+
+static int movie_run(movie_ctx *c, const char *in)
+{
+  gw_scene *s = c->s;
+  gw_scene_panel *sp = &s->panel[0];
+  gw_cli_source src = {.in = in, .ro = s->read, .quiet = gw_cli_flag(c->opts, "quiet")};
+  gw_status st = gw_select_is_all(&sp->sel)
+                     ? GW_OK
+                     : gw_select_resolve(&sp->sel, in, &s->read, &src.idx, &src.nidx);
+  c->copy = gw_frame_alloc();
+  if (st == GW_OK && !c->copy) {
+    st = gw_error(GW_ERR_NOMEM, "out of memory");
+  }
+  st = st == GW_OK ? gw_renderer_alloc(s->backend, &c->r) : st;
+  long nframes = 0;
+  double t0 = gw_clock();
+  st = st == GW_OK ? gw_cli_stream(&src, "render movie", movie_frame, c, &nframes) : st;
+  gw_status sc = gw_movie_close(c->movie, st == GW_OK);
+  st = st != GW_OK ? st : sc;
+  s->strip.panel[0].frame = NULL;
+  gw_frame_free(c->copy);
+  gw_renderer_free(c->r);
+  free(src.idx);
+  if (st != GW_OK) {
+    return gw_cli_fail(&movie_cmd, st);
+  }
+  if (!src.quiet) {
+    fprintf(stderr, "granwave render movie: wrote %lld frames to %s (%.1f s)\n", c->n, c->out,
+            gw_clock() - t0);
+  }
+  return GW_EXIT_OK;
+}
+
+static int movie_main(int argc, char **argv)
+{
+  gw_opt opts[] = {FRAME_OPTS,
+                   {"out", 'o', "FILE", NULL, "RUN.mp4, RUN.webm, RUN.mkv or DIR/f%05d.png", NULL},
+                   {"label", 0, "TEXT", "shake {shake}   A = {A}   {branch}",
+                    "label template under each frame ('' none)", NULL},
+                   {"fps", 0, "N", "10", "frames per second", NULL},
+                   {0}};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&movie_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  const char *out = gw_cli_str(opts, "out");
+  if (out && movie_target(out) != 0) {
+    return gw_cli_usage_error(&movie_cmd, "-o needs a name ending .mp4, .webm or .mkv, or a PNG "
+                              "series like frames/f%%05d.png, got \"%s\"", out);
+  }
+  long long fps = 10;
+  if (gw_cli_long(&movie_cmd, opts, "fps", 1, 240, &fps) >= 0) {
+    return GW_EXIT_USAGE;
+  }
+  movie_ctx c = {.opts = opts, .out = out, .label = gw_cli_str(opts, "label")};
+  gw_scene s;
+  gw_scene_init(&s);
+  c.s = &s;
+  const char *in = NULL;
+  rc = frame_setup(&movie_cmd, opts, npos, pos, &s, 1, &in);
+  if (rc < 0) {
+    rc = gw_cli_order_opts(&movie_cmd, opts, &c.plan);
   }
   if (rc < 0) {
-    rc = quality(&frame_cmd, opts, &s);
-  }
-  if (rc < 0) {
-    rc = panel_opts(opts, &s, in);
-  }
-  if (rc < 0) {
-    rc = run(&frame_cmd, opts, &s, out);
+    rc = movie_run(&c, in);
   }
   gw_scene_free(&s);
   return rc;
@@ -381,12 +609,13 @@ static int frame_main(int argc, char **argv)
 
 static void render_usage(FILE *fp)
 {
-  fprintf(fp, "usage: granwave render frame|strip [options]\n\n"
+  fprintf(fp, "usage: granwave render frame|strip|movie [options]\n\n"
               "Draw spheres headless (OSMesa or EGL surfaceless) into PNG files.\n\n"
               "subcommands:\n"
               "  frame      one frame of a trajectory, from options alone\n"
-              "  strip      the panels of an INI scene file, laid out with labels and a colour bar\n\n"
-              "Run 'granwave render frame --help' or 'granwave render strip --help' for options.\n"
+              "  strip      the panels of an INI scene file, laid out with labels and a colour bar\n"
+              "  movie      the selected frames in sequence: MP4, WebM, lossless MKV or PNG series\n\n"
+              "Run 'granwave render SUBCOMMAND --help' for its options.\n"
               "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
 }
 
@@ -407,7 +636,10 @@ int gw_cmd_render_main(int argc, char **argv)
   if (!strcmp(sub, "strip")) {
     return strip_main(argc - 1, argv + 1);
   }
-  fprintf(stderr, "granwave render: unknown subcommand '%s' (valid: frame, strip); "
+  if (!strcmp(sub, "movie")) {
+    return movie_main(argc - 1, argv + 1);
+  }
+  fprintf(stderr, "granwave render: unknown subcommand '%s' (valid: frame, strip, movie); "
                   "see 'granwave render --help'\n", sub);
   return GW_EXIT_USAGE;
 }

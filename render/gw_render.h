@@ -292,6 +292,23 @@ gw_status gw_strip_check(gw_strip *s);
  * Panels colouring by the same field share one range, and all share one viewing height. */
 gw_status gw_strip_render(gw_renderer *r, gw_strip *s, gw_image *out);
 
+/* ------------------------------------------------------------------ movies */
+
+/* A movie being written (render/movie.c, FFmpeg's libavcodec and libavformat). */
+typedef struct gw_movie gw_movie;
+
+/* True if path names a movie format: .mp4 (H.264), .webm (VP9), .mkv (lossless FFV1). */
+int gw_movie_format_known(const char *path);
+
+/* Start a movie of w x h RGBA images at fps frames per second, written atomically. */
+gw_status gw_movie_open(const char *path, int w, int h, int fps, gw_movie **out);
+
+/* Encode the next image (w x h, as opened). */
+gw_status gw_movie_add(gw_movie *m, const gw_image *img);
+
+/* Finish the movie and put it in place when ok, else remove it; frees m (NULL is allowed). */
+gw_status gw_movie_close(gw_movie *m, int ok);
+
 #ifdef __cplusplus
 }
 #endif

@@ -101,8 +101,13 @@ add_test(NAME render_cli
                  ${GW_TEST_DATA} ${CMAKE_SOURCE_DIR})
 set_tests_properties(render_cli PROPERTIES TIMEOUT 300)
 
+# movies decoded back by Debian's ffmpeg and ffprobe
+add_test(NAME movie_cli
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/movie_test.sh $<TARGET_FILE:granwave> ${GW_TEST_DATA})
+set_tests_properties(movie_cli PROPERTIES TIMEOUT 300)
+
 # Mesa keeps some driver state for the life of the process
-foreach(t test_render test_render_io render_cli)
+foreach(t test_render test_render_io render_cli movie_cli)
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
                "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/render/lsan.supp")
 endforeach()

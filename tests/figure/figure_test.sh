@@ -45,14 +45,15 @@ say "figure all --small: $(( $(date +%s) - start )) s"
 cp "$T/err.txt" "$T/first.txt"
 n_run=$(grep -c ': running$' "$T/first.txt")
 [ "$n_run" -ge 25 ] || bad "only $n_run stages ran"
-if "$G" render --help >/dev/null 2>&1; then
-  for png in height class psi6; do
-    [ -s "$O/fig5/$png.png" ] || bad "render is built but $O/fig5/$png.png is missing"
-  done
-else
-  grep -q "fig5: render height strip: skipped: this granwave was built without the render" \
-    "$T/first.txt" || bad "the render stage did not say why it was skipped"
-fi
+for png in height class psi6; do
+  [ -s "$O/fig5/$png.png" ] || bad "$O/fig5/$png.png is missing"
+done
+# the annealed run's movie: one frame per frame of the class trajectory
+movie=$O/fig5/anneal-classes.mp4
+want=$(grep -c '^[0-9][0-9]*$' "$O/fig4/anneal-classes.xyz")
+got=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames \
+  -of csv=p=0 "$movie" 2>/dev/null)
+[ "$got" = "$want" ] || bad "$movie: '$got' frames, wanted $want"
 
 # the claims and the shape of every table
 "$PY" "$SRC/tests/figure/check_figure.py" "$O" "$SRC/samples" small --report >"$T/check.txt" 2>&1 ||
