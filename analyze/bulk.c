@@ -32,10 +32,7 @@ gw_status gw_phi_between(const gw_frame *f, double r, double a, double b, double
     return st;
   if (!(b > a))
     return gw_error(GW_ERR_ARG, "zone [%g, %g] is empty", a, b);
-  double vol = 0.0;
-  for (size_t i = 0; i < f->n; i++)
-    vol += gw_slab_volume(f->pos[3 * i + 2], r, a, b);
-  *phi = vol / (f->box.lx * f->box.ly * (b - a));
+  *phi = gw_slab_phi(f->pos, f->n, f->box.lx, f->box.ly, r, a, b);
   return GW_OK;
 }
 
@@ -48,15 +45,12 @@ gw_status gw_bulk_compute(const gw_bulk_params *par, const gw_frame *f, gw_bulk 
     return gw_error(GW_ERR_ARG, "central zone %gZ-%gZ is empty", par->zone_lo, par->zone_hi);
 
   // equal spheres: the volume-weighted mean height is the mean centre height
-  double sum = 0.0, top = -INFINITY;
-  for (size_t i = 0; i < f->n; i++) {
-    double z = f->pos[3 * i + 2];
-    sum += z;
-    top = fmax(top, z);
-  }
+  double top = -INFINITY;
+  for (size_t i = 0; i < f->n; i++)
+    top = fmax(top, f->pos[3 * i + 2]);
   out->n = f->n;
   out->area = f->box.lx * f->box.ly;
-  out->Z = sum / (double)f->n;
+  out->Z = gw_mean_height(f->pos, f->n);
   out->top = top + par->radius;
   out->h0 = par->zone_lo * out->Z;
   out->h1 = par->zone_hi * out->Z;

@@ -19,11 +19,6 @@
 extern "C" {
 #endif
 
-/* ------------------------------------------------------------ slab geometry */
-
-/* Volume of the part of a sphere (centre height zc, radius r) between planes a <= b. */
-double gw_slab_volume(double zc, double r, double a, double b);
-
 /* ------------------------------------------------------------ layer profile */
 
 /* How to cut a frame into horizontal layers. */

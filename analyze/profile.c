@@ -1,31 +1,16 @@
-/* analyze/profile.c -- exact sphere-slab intersection volumes and layer profiles.
+/* analyze/profile.c -- layer profiles from exact sphere-slab intersection volumes.
  *
  * The part of a sphere of radius r between two horizontal planes is a difference of
  * spherical caps: with u the height above the centre, the cross-section is pi (r^2 - u^2),
- * so the volume from u1 to u2 is F(u2) - F(u1) with F(u) = pi (r^2 u - u^3 / 3).  A layer
- * profile walks each sphere over the few layers it touches, so its cost is O(N) and
- * independent of the layer thickness once dz is below the diameter.
+ * so the volume from u1 to u2 is F(u2) - F(u1) with F(u) = pi (r^2 u - u^3 / 3) (core's
+ * gw_slab_volume and gw_cap_primitive).  A layer profile walks each sphere over the few
+ * layers it touches, so its cost is O(N) and independent of the layer thickness once dz
+ * is below the diameter.
  */
 #include <math.h>
 #include <stdlib.h>
 
 #include "gw_analyze.h"
-#include "internal.h"
-
-/* antiderivative of the sphere's cross-section, u in [-r, r] */
-static double cap_primitive(double u, double r)
-{
-  return GW_PI * (r * r * u - u * u * u / 3.0);
-}
-
-double gw_slab_volume(double zc, double r, double a, double b)
-{
-  double u1 = fmax(a - zc, -r);
-  double u2 = fmin(b - zc, r);
-  if (!(u2 > u1))
-    return 0.0;
-  return cap_primitive(u2, r) - cap_primitive(u1, r);
-}
 
 gw_profile_params gw_profile_params_default(void)
 {
@@ -105,9 +90,9 @@ static int profile_add_sphere(const gw_profile *pr, double z, double *vol, size_
   long k1 = khi >= (double)nl ? (long)nl - 1 : (long)khi;
 
   // walk the layers the sphere touches, sharing each plane's primitive between two layers
-  double fprev = cap_primitive(fmax(zb + (double)k0 * dz - z, -r), r);
+  double fprev = gw_cap_primitive(fmax(zb + (double)k0 * dz - z, -r), r);
   for (long k = k0; k <= k1; k++) {
-    double fnext = cap_primitive(fmin(zb + (double)(k + 1) * dz - z, r), r);
+    double fnext = gw_cap_primitive(fmin(zb + (double)(k + 1) * dz - z, r), r);
     if (fnext > fprev)
       vol[k] += fnext - fprev;
     fprev = fnext;

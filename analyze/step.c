@@ -12,7 +12,6 @@
 #include <stdlib.h>
 
 #include "gw_analyze.h"
-#include "internal.h"
 #include "nls.h"
 
 enum { STEP_H, STEP_W, STEP_LO, STEP_HI, STEP_NP };

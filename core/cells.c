@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gw_core.h"
+#include "internal.h"
 
 #if defined(__SSE__) && !defined(GW_NO_SSE) /* GW_NO_SSE: the portable loop, for testing */
 #include <xmmintrin.h>
@@ -143,23 +143,9 @@ void gw_cells_free(gw_cells *c)
   free(c);
 }
 
-/* floor(x / h) for 0 <= x < 2^20 h without the division where x * ih (ih = 1 / h) is not
- * within 1e-9 of a whole number: both err by under 3e-10 there, so they round alike;
- * -1 if unsure. */
-static int floor_div_fast(double x, double ih)
-{
-  double t = x * ih;
-  if (!(x >= 0 && t < 0x1p20)) {
-    return -1;
-  }
-  int k = (int)t;
-  double f = t - k;
-  return f > 1e-9 && f < 1 - 1e-9 ? k : -1;
-}
-
 static int layer_of(const gw_cells *c, double z)
 {
-  int f = floor_div_fast(z, c->ihz);
+  int f = gw_floor_div_fast(z, c->ihz);
   if (f < 0) {
     double k = floor(z / c->hz);
     f = k < 0 ? 0 : (k >= c->nzmax ? c->nzmax - 1 : (int)k);
@@ -173,18 +159,10 @@ static double layer_top(const gw_cells *c, int iz)
   return iz >= c->nzmax - 1 ? INFINITY : (iz + 1) * c->hz;
 }
 
-/* x wrapped into [0, l), then its cell; x < l (1 - 2^-50) wraps to itself */
-static int column_of(double x, double l, double hcell, double ih, int m)
-{
-  int f = x < l * (1 - 0x1p-50) ? floor_div_fast(x, ih) : -1;
-  int k = f >= 0 ? f : (int)floor((x - l * floor(x / l)) / hcell);
-  return k < 0 ? 0 : (k >= m ? m - 1 : k);
-}
-
 static long cell_of(const gw_cells *c, const double *p, int iz)
 {
-  int ix = column_of(p[0], c->box.lx, c->hx, c->ihx, c->mx);
-  int iy = column_of(p[1], c->box.ly, c->hy, c->ihy, c->my);
+  int ix = gw_column_of(p[0], c->box.lx, c->hx, c->ihx, c->mx);
+  int iy = gw_column_of(p[1], c->box.ly, c->hy, c->ihy, c->my);
   return ((long)iz * c->my + iy) * c->mx + ix;
 }
 
@@ -545,18 +523,12 @@ static double near_delta(const gw_box *box, const double a[3], const double b[3]
   if (r2 > r2max) {
     return r2;
   }
-  d[0] = b[0] - a[0];
-  if (fabs(d[0]) > 0.5 * box->lx) {
-    d[0] -= box->lx * nearbyint(d[0] / box->lx);
-  }
+  d[0] = gw_box_image(b[0] - a[0], box->lx);
   r2 += d[0] * d[0];
   if (r2 > r2max) {
     return r2;
   }
-  d[1] = b[1] - a[1];
-  if (fabs(d[1]) > 0.5 * box->ly) {
-    d[1] -= box->ly * nearbyint(d[1] / box->ly);
-  }
+  d[1] = gw_box_image(b[1] - a[1], box->ly);
   return r2 + d[1] * d[1];
 }
 

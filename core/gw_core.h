@@ -9,6 +9,7 @@
 #ifndef GW_CORE_H
 #define GW_CORE_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -173,11 +174,58 @@ const char *gw_meta_get(const gw_meta *m, const char *key);
 /* Release a metadata block's pairs and reset it. */
 void gw_meta_clear(gw_meta *m);
 
+/* ------------------------------------------------ box geometry and constants */
+
+/* pi; strict C11 does not promise M_PI */
+#define GW_PI 3.14159265358979323846
+
 /* Wrap x and y of point p into [0, lx) x [0, ly). */
 void gw_box_wrap(const gw_box *box, double p[3]);
 
 /* Minimum-image separation b - a into d; returns |d|^2. */
 double gw_box_delta(const gw_box *box, const double a[3], const double b[3], double d[3]);
+
+/* The minimum image of a separation d along a periodic axis of length l: d where
+ * |d| <= l / 2, else d - l nearbyint(d / l).  The cell lists and the static grid measure
+ * with it (and sum z^2 + x^2 + y^2 in that order). */
+static inline double gw_box_image(double d, double l)
+{
+  return fabs(d) > 0.5 * l ? d - l * nearbyint(d / l) : d;
+}
+
+/* The same for |d| < 1.5 l by two selects, which compile without branches (the
+ * simulator's form: d - l, d + l or d); h is l / 2. */
+static inline double gw_box_near(double d, double l, double h)
+{
+  d = d > h ? d - l : d;
+  return d < -h ? d + l : d;
+}
+
+/* F(u) = pi (r^2 u - u^3 / 3), the antiderivative of a sphere's cross-section
+ * pi (r^2 - u^2) at height u above its centre, u in [-r, r]. */
+static inline double gw_cap_primitive(double u, double r)
+{
+  return GW_PI * (r * r * u - u * u * u / 3.0);
+}
+
+/* Volume of the part between the planes z = a and z = b of a sphere of radius r centred
+ * at height zc: a difference of caps, F(u2) - F(u1). */
+double gw_slab_volume(double zc, double r, double a, double b);
+
+/* Packing fraction between z = a < b of n spheres of radius r at pos (n x 3) in a box of
+ * lateral area lx ly: their slab volumes summed in index order over lx ly (b - a). */
+double gw_slab_phi(const double *pos, size_t n, double lx, double ly, double r, double a,
+                   double b);
+
+/* Mean centre height of n spheres at pos (n x 3), summed in index order; 0 for none. */
+double gw_mean_height(const double *pos, size_t n);
+
+/* ---- structure classes (the order library's gw_class; names used by every module) */
+
+#define GW_CLASS_COUNT 5
+
+/* Name of class k: "disordered", "fcc", "hcp", "bcc", "ico"; "unknown" out of range. */
+const char *gw_class_label(int k);
 
 /* ----------------------------------------------------------- trajectories */
 
@@ -355,6 +403,107 @@ gw_status gw_cells_any_closer(gw_cells *c, const double p[3], double r, size_t s
 
 /* Free a neighbour list's arrays. */
 void gw_nblist_free(gw_nblist *l);
+
+/* ------------------------------------------------------------ static grid */
+
+#define GW_GRID_MAXCOL 1024 /* most cells along x or y, as in the cell list */
+
+/* The spheres sorted cell by cell (x fastest, then y, then z) with their positions copied
+ * in that order: a query reads a few contiguous runs of memory, and visiting the spheres
+ * in this order keeps consecutive queries on cells already in cache.  Columns as the cell
+ * list's (gw_grid_columns, cap GW_GRID_MAXCOL), layers from the lowest centre, and at most
+ * gw_grid_budget(n) cells in all (taller layers then).  Zero it before the first build;
+ * a build reuses the arrays of the last. */
+typedef struct gw_grid {
+  gw_box box;
+  int mx, my, mz;       /* cells along x, y, z */
+  double hx, hy, hz;    /* cell edges */
+  double ihx, ihy, ihz; /* their inverses */
+  double z0;            /* layer 0 starts here (and holds anything below) */
+  size_t n, ncell;      /* spheres and cells */
+  uint32_t *cstart;     /* ncell + 1: entries of cell c are cstart[c] .. cstart[c + 1] */
+  double *pos;          /* n x 3, the positions in cell order */
+  int32_t *idx;         /* n, the sphere of each entry */
+  uint32_t *slot;       /* n, the entry of each sphere */
+  size_t cap, ccap;     /* room for spheres and cells */
+} gw_grid;
+
+/* Neighbours found by one query: all of them, or the keep nearest by (distance, index). */
+typedef struct gw_hit {
+  double r2;
+  int32_t idx; /* sphere */
+  uint32_t t;  /* grid entry */
+} gw_hit;
+
+typedef struct gw_hits {
+  gw_hit *h;
+  size_t n, cap;  /* held, room */
+  size_t keep;    /* 0: keep all, else the nearest keep */
+  size_t found;   /* within the radius, kept or not */
+} gw_hits;
+
+/* What one query covers along the periodic axes: columns lo .. lo + cnt - 1 (unwrapped)
+ * with the squared gap from the query point to each (scratch of gw_grid_query). */
+typedef struct gw_gridspan {
+  int x0, nx, y0, ny;
+  double gx[GW_GRID_MAXCOL + 1], gy[GW_GRID_MAXCOL + 1];
+} gw_gridspan;
+
+/* Sort the n spheres at pos into cells of edge at least h. */
+gw_status gw_grid_build(gw_grid *g, const gw_box *box, size_t n, const double *pos, double h);
+
+/* Free the grid's arrays (not g itself) and zero it. */
+void gw_grid_free(gw_grid *g);
+
+/* The cell (ix, iy, iz) a point is filed in (x and y wrapped into the box first). */
+void gw_grid_cell(const gw_grid *g, const double p[3], int c[3]);
+
+/* The spheres within r of q (sphere self left out, -1: none) into s: all, in grid order,
+ * or the s->keep nearest by (distance, index).  r <= min(lx, ly) / 2. */
+gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t self,
+                        gw_hits *s, gw_gridspan *sp);
+
+/* qsort order of hits: distance, then the lower index. */
+int gw_hit_cmp(const void *a, const void *b);
+
+/* Minimum-image separation p - q into d and its square, as the grid and the cell list
+ * measure them (z^2 + x^2 + y^2). */
+static inline double gw_grid_delta(const gw_box *box, const double q[3], const double p[3],
+                                   double d[3])
+{
+  d[2] = p[2] - q[2];
+  d[0] = gw_box_image(p[0] - q[0], box->lx);
+  d[1] = gw_box_image(p[1] - q[1], box->ly);
+  return d[2] * d[2] + d[0] * d[0] + d[1] * d[1];
+}
+
+/* Called for a pair of non-empty neighbouring cells a, b: the images of cell b's spheres
+ * shifted by (sx, sy) are neighbours of cell a's; same: a == b, unshifted. */
+typedef void (*gw_cellpair_fn)(void *ctx, const gw_grid *g, size_t a, size_t b, double sx,
+                               double sy, int same);
+
+/* Every pair of neighbouring cells once (the forward half of the 27-cell stencil, cells
+ * in grid order): with cells of edge >= r and r < min(lx, ly) / 2 every pair of spheres
+ * within r is met exactly once, under the one shift that brings it within r -- also with
+ * fewer than 3 cells along an axis, where one cell is met under several shifts. */
+void gw_grid_sweep(const gw_grid *g, gw_cellpair_fn fn, void *ctx);
+
+/* Room for size bytes, in transparent huge pages for large arrays where Linux offers
+ * them; freed with free(). */
+void *gw_big_alloc(size_t size);
+
+/* ----------------------------------------------------------- threads */
+
+/* Online processor cores (at least 1). */
+int gw_core_count(void);
+
+/* Work item item of a pool run, on worker thread worker (0 .. nthreads - 1). */
+typedef void (*gw_pool_fn)(void *ctx, size_t item, int worker);
+
+/* Run fn on items 0 .. nitems - 1, each exactly once, on up to nthreads threads (the
+ * caller is worker 0) taking the next item from a shared counter; returns when all are
+ * done.  Threads that cannot be started leave their work to the others. */
+void gw_pool_run(int nthreads, size_t nitems, gw_pool_fn fn, void *ctx);
 
 /* -------------------------------------------------------- random numbers */
 

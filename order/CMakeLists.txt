@@ -10,7 +10,6 @@ add_library(gw_order STATIC
   fields.c
   voronoi_cgal.cpp
   bonds.c
-  nbgrid.c
   order.c
   classes.c
   layers.c

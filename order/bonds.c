@@ -13,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "nbgrid.h"
 #include "gw_order.h"
 
 gw_bond_params gw_bond_params_default(void)
@@ -167,15 +166,15 @@ static double nearest_radius(const gw_bond_params *par, const gw_frame *f)
 /* Neighbours of the sphere at grid entry t into s, sorted by (distance, index): all within
  * the cutoff, or the nnn nearest (growing the radius up to half the box, and taking what
  * there is if that holds fewer).  The result depends only on the final radius. */
-static gw_status near_one(const gw_bond_params *par, const gw_nbgrid *g, uint32_t t, double r0,
-                          double q[3], gw_hits *s, gw_nbspan *sp)
+static gw_status near_one(const gw_bond_params *par, const gw_grid *g, uint32_t t, double r0,
+                          double q[3], gw_hits *s, gw_gridspan *sp)
 {
   double rmax = 0.5 * fmin(g->box.lx, g->box.ly);
   double r = par->mode == GW_NB_CUTOFF ? par->cutoff : fmin(r0, rmax);
   memcpy(q, g->pos + 3 * (size_t)t, 3 * sizeof *q);
   gw_box_wrap(&g->box, q);
   for (;;) {
-    gw_status st = gw_nbgrid_query(g, q, r, g->idx[t], s, sp);
+    gw_status st = gw_grid_query(g, q, r, g->idx[t], s, sp);
     if (st != GW_OK)
       return st;
     if (par->mode == GW_NB_CUTOFF || s->found >= (size_t)par->nnn || r >= rmax)
@@ -221,7 +220,7 @@ static gw_status ranked_grow(ranked *r, size_t need, size_t have)
 }
 
 /* The neighbours of every sphere, visiting them in grid order, into r. */
-static gw_status near_fill(const gw_bond_params *par, const gw_nbgrid *g, size_t n, double r0,
+static gw_status near_fill(const gw_bond_params *par, const gw_grid *g, size_t n, double r0,
                            ranked *r)
 {
   gw_hits s = {0};
@@ -230,7 +229,7 @@ static gw_status near_fill(const gw_bond_params *par, const gw_nbgrid *g, size_t
     s.keep = s.cap = nnn;
     s.h = malloc(nnn * sizeof *s.h);
   }
-  gw_nbspan *sp = malloc(sizeof *sp);
+  gw_gridspan *sp = malloc(sizeof *sp);
   gw_status st = sp && (s.h || par->mode == GW_NB_CUTOFF)
                      ? GW_OK
                      : gw_error(GW_ERR_NOMEM, "out of memory for neighbour searches");
@@ -254,7 +253,7 @@ static gw_status near_fill(const gw_bond_params *par, const gw_nbgrid *g, size_t
 /* Pair each bond with the opposite one in its neighbour's row.  Both directions are then
  * exact negatives when both centres lie in the box (wrapping leaves them unchanged, and
  * the minimum image of -d is exactly -d), so the pairs need no comparison of directions. */
-static void near_pair(const gw_nbgrid *g, size_t n, ranked *r)
+static void near_pair(const gw_grid *g, size_t n, ranked *r)
 {
   uint8_t *out = gw_big_alloc(n + 1);
   if (!out)
@@ -291,7 +290,7 @@ static void near_pair(const gw_nbgrid *g, size_t n, ranked *r)
 
 /* Ask early for the rows grid order writes out of sphere order: the row start two spheres
  * ahead, the row itself one ahead (without, each row's stores wait on their misses). */
-static void near_store_prefetch(const gw_nbgrid *g, size_t n, const ranked *r, const gw_bonds *b,
+static void near_store_prefetch(const gw_grid *g, size_t n, const ranked *r, const gw_bonds *b,
                                 size_t t)
 {
   if (t + 2 < n)
@@ -309,7 +308,7 @@ static void near_store_prefetch(const gw_nbgrid *g, size_t n, const ranked *r, c
 }
 
 /* Rows in sphere order from the grid-order lists: directions, unit weights, partners. */
-static gw_status near_store(const gw_nbgrid *g, size_t n, const ranked *r, gw_bonds *b, size_t *cap)
+static gw_status near_store(const gw_grid *g, size_t n, const ranked *r, gw_bonds *b, size_t *cap)
 {
   for (size_t t = 0; t < n; t++)
     b->start[(size_t)g->idx[t] + 1] = r->start[t + 1] - r->start[t];
@@ -326,7 +325,7 @@ static gw_status near_store(const gw_nbgrid *g, size_t n, const ranked *r, gw_bo
     size_t k = b->start[g->idx[t]];
     for (size_t a = r->start[t]; a < r->start[t + 1]; a++, k++) {
       double d[3];
-      gw_nbgrid_delta(&g->box, q, g->pos + 3 * (size_t)r->nb[a], d);
+      gw_grid_delta(&g->box, q, g->pos + 3 * (size_t)r->nb[a], d);
       bond_push(b, k, (size_t)g->idx[r->nb[a]], d, 1.0);
       b->rev[k] = r->rev[a];
     }
@@ -342,8 +341,8 @@ static gw_status bonds_near(const gw_bond_params *par, const gw_frame *f, gw_bon
   if (par->mode == GW_NB_CUTOFF && !(par->cutoff <= 0.5 * fmin(f->box.lx, f->box.ly)))
     return gw_error(GW_ERR_ARG, "cutoff %g exceeds half the box (%g x %g)", par->cutoff,
                     f->box.lx, f->box.ly);
-  gw_nbgrid g;
-  gw_status st = gw_nbgrid_build(&g, &f->box, f->n, f->pos, 1.0);
+  gw_grid g = {0};
+  gw_status st = gw_grid_build(&g, &f->box, f->n, f->pos, 1.0);
   if (st != GW_OK)
     return st;
   size_t n = f->n;
@@ -361,7 +360,7 @@ static gw_status bonds_near(const gw_bond_params *par, const gw_frame *f, gw_bon
   if (st == GW_OK)
     st = near_store(&g, n, &r, b, cap);
   ranked_free(&r);
-  gw_nbgrid_free(&g);
+  gw_grid_free(&g);
   return st;
 }
 

@@ -40,8 +40,7 @@ gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_
 
 const char *gw_class_name(gw_class c)
 {
-  static const char *names[GW_NCLASS] = {"disordered", "fcc", "hcp", "bcc", "ico"};
-  return c >= 0 && c < GW_NCLASS ? names[c] : "unknown";
+  return gw_class_label((int)c);
 }
 
 void gw_class_reference(gw_class c, gw_nbmode mode, double ref[4])

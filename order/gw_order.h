@@ -180,7 +180,7 @@ typedef enum gw_class {
   GW_CLASS_HCP = 2,
   GW_CLASS_BCC = 3,
   GW_CLASS_ICO = 4,
-  GW_NCLASS = 5
+  GW_NCLASS = GW_CLASS_COUNT /* names: gw_class_label in core */
 } gw_class;
 
 /* The ten Wolde solid-bond criterion. */

@@ -10,7 +10,6 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
-#include "nbgrid.h"
 #include "gw_order.h"
 
 #define CLOSE_PACKED_AREAL 1.1547005383792515 /* 2 / sqrt 3: touching triangular layer */
@@ -72,13 +71,13 @@ static gw_status assign_layers(const gw_layer_params *cut, const gw_frame *f, gw
 /* Complex psi_4 and psi_6 sums of one sphere over the grid's hits (bond directions from
  * the lateral minimum image; a neighbour straight above or below has no angle and is
  * left out).  Returns the neighbours used. */
-static long psi_sums(const gw_nbgrid *g, const double q[3], const gw_hits *s, double c4[2],
+static long psi_sums(const gw_grid *g, const double q[3], const gw_hits *s, double c4[2],
                      double c6[2])
 {
   long used = 0;
   c4[0] = c4[1] = c6[0] = c6[1] = 0.0;
   for (size_t a = 0; a < s->n; a++) {
-    double d[3], r2 = gw_nbgrid_delta(&g->box, q, g->pos + 3 * (size_t)s->h[a].t, d);
+    double d[3], r2 = gw_grid_delta(&g->box, q, g->pos + 3 * (size_t)s->h[a].t, d);
     if (!(r2 > 0.0))
       continue;
     double r = sqrt(r2), x = d[0] / r, y = d[1] / r;
@@ -113,24 +112,23 @@ static double *stacked_positions(const gw_frame *f, const long *layer, double rc
 static gw_status psi_all(const gw_frame *f, double rc, gw_layer_order *lo, double *c, long *nb)
 {
   double *p = stacked_positions(f, lo->layer, rc);
-  gw_nbspan *sp = malloc(sizeof *sp);
+  gw_gridspan *sp = malloc(sizeof *sp);
   gw_hits s = {0};
-  gw_nbgrid g;
-  memset(&g, 0, sizeof g);
-  gw_status st = p && sp ? gw_nbgrid_build(&g, &f->box, f->n, p, rc)
+  gw_grid g = {0};
+  gw_status st = p && sp ? gw_grid_build(&g, &f->box, f->n, p, rc)
                          : gw_error(GW_ERR_NOMEM, "out of memory for lateral neighbours");
   for (size_t i = 0; st == GW_OK && i < f->n; i++) {
     double *ci = c + 4 * i;
     nb[i] = 0;
     ci[0] = ci[1] = ci[2] = ci[3] = 0.0;
-    if (lo->layer[i] >= 0 && (st = gw_nbgrid_query(&g, p + 3 * i, rc, (int32_t)i, &s, sp)) == GW_OK)
+    if (lo->layer[i] >= 0 && (st = gw_grid_query(&g, p + 3 * i, rc, (int32_t)i, &s, sp)) == GW_OK)
       nb[i] = psi_sums(&g, p + 3 * i, &s, ci, ci + 2);
     for (int k = 0; nb[i] > 0 && k < 4; k++)
       ci[k] /= (double)nb[i];
     lo->psi4[i] = hypot(ci[0], ci[1]);
     lo->psi6[i] = hypot(ci[2], ci[3]);
   }
-  gw_nbgrid_free(&g);
+  gw_grid_free(&g);
   free(s.h);
   free(sp);
   free(p);

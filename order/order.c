@@ -20,10 +20,7 @@
 #include <gsl/gsl_sf_coupling.h>
 #include <gsl/gsl_sf_legendre.h>
 
-#include "nbgrid.h"
 #include "gw_order.h"
-
-#define ORDER_PI 3.14159265358979323846
 
 /* The non-zero Wigner 3j symbols (l l l; m1 m2 m3) with m1 + m2 + m3 = 0. */
 struct gw_w3j {
@@ -311,7 +308,7 @@ double gw_qlm_ql(const gw_qlm *q, size_t i)
 {
   size_t w = (size_t)q->l + 1;
   double s = row_norm2(q->l, q->re + i * w, q->im + i * w);
-  return sqrt(4.0 * ORDER_PI / (2.0 * q->l + 1.0) * s);
+  return sqrt(4.0 * GW_PI / (2.0 * q->l + 1.0) * s);
 }
 
 /* normalised w_l of one row (m >= 0 stored; negative m from the symmetry) */
@@ -369,6 +366,6 @@ void gw_qlm_global(const gw_qlm *q, const int *mask, double *Ql, double *Wl)
     re[m] = cnt ? re[m] / (double)cnt : NAN;
     im[m] = cnt ? im[m] / (double)cnt : NAN;
   }
-  *Ql = sqrt(4.0 * ORDER_PI / (2.0 * q->l + 1.0) * row_norm2(q->l, re, im));
+  *Ql = sqrt(4.0 * GW_PI / (2.0 * q->l + 1.0) * row_norm2(q->l, re, im));
   *Wl = row_wl(q->w3j, q->l, re, im);
 }

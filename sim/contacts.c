@@ -12,8 +12,6 @@
 
 #include "internal.h"
 
-#define GW_PI 3.14159265358979323846
-
 /* Make room for m neighbour images. */
 static gw_status reserve_q(gw_sim_state *s, size_t m)
 {
@@ -178,8 +176,8 @@ int gw_sim_passes(const gw_sim_params *p, const gw_sim_state *s, size_t i, int a
   for (int k = 0; k < nc; k++) {
     int j = c[k];
     const double *y = s->pos + 3 * (size_t)j; /* contacts: far inside half the box */
-    double d[3] = {gw_sim_wrap1(x[0] - y[0], s->box.lx), gw_sim_wrap1(x[1] - y[1], s->box.ly),
-                   x[2] - y[2]};
+    double d[3] = {gw_box_near(x[0] - y[0], s->box.lx, 0.5 * s->box.lx),
+                   gw_box_near(x[1] - y[1], s->box.ly, 0.5 * s->box.ly), x[2] - y[2]};
     double r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     for (int a = 0; a < 3; a++) {
       nrm[3 * k + a] = d[a] / r;

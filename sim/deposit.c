@@ -6,8 +6,6 @@
 
 #include "internal.h"
 
-#define GW_PI 3.14159265358979323846
-
 /* Random sequential addition of n spheres into a gas of packing fraction gas_phi. */
 static gw_status gas(const gw_sim_params *p, gw_sim_state *s)
 {

@@ -4,10 +4,8 @@
  * its own temporary streams, and the streams are appended to the outputs in realization
  * order afterwards, so the result does not depend on the number of threads or on timing.
  */
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "gw_sim.h"
 
@@ -18,25 +16,18 @@ typedef struct job {
   FILE **traj, **log;      /* count temporary streams each */
   gw_status *status;       /* count results */
   char **message;          /* count error messages (owned) */
-  long long next;          /* next realization to take */
-  pthread_mutex_t lock;
 } job;
 
-static void *worker(void *arg)
+/* Realization r0 + k into its own streams, on whichever worker of the pool. */
+static void run_one(void *arg, size_t item, int worker)
 {
+  (void)worker;
   job *j = arg;
-  for (;;) {
-    pthread_mutex_lock(&j->lock);
-    long long k = j->next++;
-    pthread_mutex_unlock(&j->lock);
-    if (k >= j->count) {
-      return NULL;
-    }
-    gw_error_clear();
-    j->status[k] = j->fn(j->r0 + k, j->traj[k], j->log ? j->log[k] : NULL, j->ctx);
-    if (j->status[k] != GW_OK) {
-      j->message[k] = strdup(gw_error_message());
-    }
+  size_t k = item;
+  gw_error_clear();
+  j->status[k] = j->fn(j->r0 + (long long)k, j->traj[k], j->log ? j->log[k] : NULL, j->ctx);
+  if (j->status[k] != GW_OK) {
+    j->message[k] = strdup(gw_error_message());
   }
 }
 
@@ -56,8 +47,7 @@ static gw_status append(FILE *dst, FILE *src)
 
 int gw_sim_default_threads(void)
 {
-  long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n > 0 ? (int)n : 1;
+  return gw_core_count();
 }
 
 /* Open the temporary streams; 0 on failure. */
@@ -89,26 +79,10 @@ static void close_streams(job *j)
   free(j->message);
 }
 
-/* Run the threads and collect the outputs in order. */
+/* Run the realizations on the pool and collect the outputs in order. */
 static gw_status run_threads(job *j, int nthreads, FILE *traj, FILE *log)
 {
-  pthread_t *th = calloc((size_t)nthreads, sizeof *th);
-  if (!th) {
-    return gw_error(GW_ERR_NOMEM, "out of memory for threads");
-  }
-  int started = 0;
-  for (; started < nthreads; started++) {
-    if (pthread_create(&th[started], NULL, worker, j) != 0) {
-      break;
-    }
-  }
-  if (started == 0) {
-    worker(j); /* no threads available: run here */
-  }
-  for (int t = 0; t < started; t++) {
-    pthread_join(th[t], NULL);
-  }
-  free(th);
+  gw_pool_run(nthreads, (size_t)j->count, run_one, j);
   gw_status st = GW_OK;
   for (long long k = 0; k < j->count && st == GW_OK; k++) {
     if (j->status[k] != GW_OK) {
@@ -140,7 +114,6 @@ gw_status gw_sim_ensemble(long long r0, long long count, int nthreads, gw_realiz
   j.log = log ? calloc(c, sizeof *j.log) : NULL;
   j.status = calloc(c, sizeof *j.status);
   j.message = calloc(c, sizeof *j.message);
-  pthread_mutex_init(&j.lock, NULL);
   gw_status st = GW_OK;
   if (!j.traj || (log && !j.log) || !j.status || !j.message) {
     st = gw_error(GW_ERR_NOMEM, "out of memory for %lld realizations", count);
@@ -159,6 +132,5 @@ gw_status gw_sim_ensemble(long long r0, long long count, int nthreads, gw_realiz
     free(j.status);
     free(j.message);
   }
-  pthread_mutex_destroy(&j.lock);
   return st;
 }

@@ -19,7 +19,6 @@
 
 #include "gw_sim.h"
 
-#define GW_PI 3.14159265358979323846
 #define GW_TAN_TOL 1e-12 /* |approach rate| below this counts as tangential */
 #define GW_DET_TOL 1e-13 /* |det| of three unit normals below this is coplanar */
 

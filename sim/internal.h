@@ -10,17 +10,6 @@ _Static_assert(GW_VERLET_CAP <= GW_QBUF_MIN, "a Verlet list must fit the neighbo
 
 /* ---- what a moving sphere sees and touches (sim/contacts.c) */
 
-/* Minimum-image separation b - a along a periodic axis of length l (|b - a| < 1.5 l). */
-static inline double gw_sim_wrap1(double d, double l)
-{
-  if (d > 0.5 * l) {
-    d -= l;
-  } else if (d < -0.5 * l) {
-    d += l;
-  }
-  return d;
-}
-
 /* Spheres seen through a cell list: all (map NULL: the state's own cells), or those filed
  * in a separate cell list whose entry k is sphere map[k]; sorted: in index order. */
 typedef struct gw_sim_view {

@@ -72,14 +72,6 @@ static void catch_up_for(double delta, gw_sim_state *s, const rounds *R, size_t 
   }
 }
 
-/* Minimum image by two selects, which compile without branches (the same bits as
- * gw_sim_wrap1: d - l, d + l or d); h is half of l. */
-static double wrap_nb(double d, double l, double h)
-{
-  d = d > h ? d - l : d;
-  return d < -h ? d + l : d;
-}
-
 /* Neighbours of sphere i within r from its Verlet list, as unwrapped images in s->qbuf
  * (sleepers brought up to date first: with R, delta is the fall of a round).  Written
  * without branches on the distances, which are unpredictable: every entry is stored and
@@ -96,7 +88,8 @@ static int gather_verlet(gw_sim_state *s, rounds *R, double delta, size_t i, dou
       catch_up_for(delta, s, R, (size_t)j);
     }
     const double *y = s->pos + 3 * (size_t)j;
-    double d0 = wrap_nb(y[0] - x[0], s->box.lx, hx), d1 = wrap_nb(y[1] - x[1], s->box.ly, hy);
+    double d0 = gw_box_near(y[0] - x[0], s->box.lx, hx);
+    double d1 = gw_box_near(y[1] - x[1], s->box.ly, hy);
     double d2z = y[2] - x[2];
     double d2 = d0 * d0 + d1 * d1 + d2z * d2z;
     near[nn] = j; /* for warn_near, should this advance not be a pure fall */

@@ -7,8 +7,6 @@
 
 #include "internal.h"
 
-#define GW_PI 3.14159265358979323846
-
 void gw_sim_params_default(gw_sim_params *p)
 {
   memset(p, 0, sizeof *p);
@@ -320,33 +318,14 @@ gw_status gw_sim_to_frame(const gw_sim_state *s, gw_frame *f)
 
 /* ---------------------------------------------------------------- measurements */
 
-/* Volume of a unit-diameter sphere centred at z between the planes z0 < z1. */
-static double cap_volume(double z, double z0, double z1)
-{
-  const double R = 0.5;
-  double u1 = fmax(z0, z - R) - z, u2 = fmin(z1, z + R) - z;
-  if (u2 <= u1) {
-    return 0;
-  }
-  return GW_PI * ((R * R * u2 - u2 * u2 * u2 / 3) - (R * R * u1 - u1 * u1 * u1 / 3));
-}
-
 double gw_sim_slab_phi(const gw_sim_state *s, double z0, double z1)
 {
-  double v = 0;
-  for (size_t i = 0; i < s->n; i++) {
-    v += cap_volume(s->pos[3 * i + 2], z0, z1);
-  }
-  return v / (s->box.lx * s->box.ly * (z1 - z0));
+  return gw_slab_phi(s->pos, s->n, s->box.lx, s->box.ly, 0.5, z0, z1);
 }
 
 double gw_sim_central_phi(const gw_sim_state *s, double *Z)
 {
-  double sum = 0;
-  for (size_t i = 0; i < s->n; i++) {
-    sum += s->pos[3 * i + 2];
-  }
-  double z = s->n ? sum / (double)s->n : 0;
+  double z = gw_mean_height(s->pos, s->n);
   if (Z) {
     *Z = z;
   }

@@ -28,85 +28,28 @@
 
 #include "internal.h"
 
-/* Cells of side >= r over the bed, refilled by a counting sort at every build; at most
- * gw_grid_budget(n) of them (wider or taller ones where the box or the bed's height would
- * need more), so memory follows the spheres, not the box. */
+/* Cells of side >= r over the bed: core's static grid, refilled at every build (at most
+ * gw_grid_budget(n) cells, so memory follows the spheres, not the box), with the flags
+ * the sweep reads beside it. */
 struct gw_sim_vgrid {
-  int mx, my, mz;      /* cells along x, y (periodic) and z */
-  double hx, hy, z0, hz;
-  double ix, iy, iz;    /* 1 / hx, 1 / hy, 1 / hz: filing multiplies */
-  size_t ncell, ccap;  /* cells, and room in start */
-  size_t n;            /* spheres filed */
-  int *start;          /* ncell + 1: spheres of cell c are slot start[c] .. start[c+1] */
-  int *idx;            /* n, sphere of each slot */
-  double *p;           /* n x 3, their centres */
-  unsigned char *mob;  /* n, their flags: needs a list (MOBILE and awake) */
-  unsigned char *fix;  /* n, their rigid flags (the pair needs no new measurement) */
+  gw_grid g;           /* the spheres in cell order, their centres copied */
+  unsigned char *mob;  /* per entry: needs a list (MOBILE and awake) */
+  unsigned char *fix;  /* per entry: rigid (the pair needs no new measurement) */
   unsigned char *cmob, *cfree; /* per cell: holds a MOBILE sphere, holds a non-rigid one */
-  int *cell;           /* n, scratch: cell of each sphere */
-  int *slot;           /* n, the slot of each sphere */
+  size_t n, ccap;      /* room for entries and cells */
   double r;            /* the list radius of the last build */
 };
 
 void gw_sim_verlet_free(struct gw_sim_vgrid *g)
 {
   if (g) {
-    free(g->start);
-    free(g->idx);
-    free(g->p);
+    gw_grid_free(&g->g);
     free(g->mob);
     free(g->fix);
     free(g->cmob);
     free(g->cfree);
-    free(g->cell);
-    free(g->slot);
     free(g);
   }
-}
-
-/* Room for n spheres and ncell cells. */
-static gw_status vgrid_reserve(struct gw_sim_vgrid *g, size_t n, size_t ncell)
-{
-  if (n > g->n) {
-    int *a = realloc(g->idx, n * sizeof *a);
-    if (a) g->idx = a;
-    double *b = a ? realloc(g->p, 3 * n * sizeof *b) : NULL;
-    if (b) g->p = b;
-    unsigned char *c = b ? realloc(g->mob, n) : NULL;
-    if (c) g->mob = c;
-    unsigned char *e = c ? realloc(g->fix, n) : NULL;
-    if (e) g->fix = e;
-    int *d = e ? realloc(g->cell, n * sizeof *d) : NULL;
-    if (d) g->cell = d;
-    int *f = d ? realloc(g->slot, n * sizeof *f) : NULL;
-    if (!f) {
-      return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", n);
-    }
-    g->slot = f;
-    g->n = n;
-  }
-  if (ncell + 1 > g->ccap) {
-    int *s = realloc(g->start, (ncell + 1) * sizeof *s);
-    if (s) g->start = s;
-    unsigned char *a = s ? realloc(g->cmob, ncell) : NULL;
-    if (a) g->cmob = a;
-    unsigned char *b = a ? realloc(g->cfree, ncell) : NULL;
-    if (!b) {
-      return gw_error(GW_ERR_NOMEM, "out of memory for %zu Verlet cells", ncell);
-    }
-    g->cfree = b;
-    g->ccap = ncell + 1;
-  }
-  return GW_OK;
-}
-
-/* Cell index along an axis of m cells of size 1 / inv (clamped: x, y are wrapped already).
- * A centre within rounding of a cell's edge may be filed on either side: the stencil and
- * its gaps hold a margin of 1e-9 (cell_side, query_one's cut), far beyond that. */
-static int axis_cell(double x, double inv, int m)
-{
-  int k = (int)(x * inv);
-  return k < 0 ? 0 : (k >= m ? m - 1 : k);
 }
 
 /* Side of the sweep's cells: a hair wider than r, so no pair within r skips a cell. */
@@ -115,78 +58,49 @@ static double cell_side(double r)
   return r * (1 + 1e-9);
 }
 
-/* Columns of the sweep's cells: side >= r, and in a box too wide for the spheres' budget
- * wider ones (any cells of side >= r give the same lists). */
-static void vgrid_columns(const gw_sim_state *s, double r, int *mx, int *my)
+/* File every sphere into cells of side >= r (any such cells give the same lists). */
+static gw_status vgrid_fill(struct gw_sim_vgrid *v, const gw_sim_state *s, double r)
 {
-  gw_grid_columns(s->box.lx, s->box.ly, cell_side(r), 1e9, gw_grid_budget(s->n), mx, my);
+  v->r = r;
+  return gw_grid_build(&v->g, &s->box, s->n, s->pos, cell_side(r));
 }
 
-/* Layers of side >= r over heights zlo .. zhi: as many as fit, or as many as the budget
- * leaves over per columns, taller then (everything above lands in the top one). */
-static int vgrid_layers(double zlo, double zhi, double side, size_t per, size_t budget, double *hz)
+/* The flags of the entries and cells, from the state's (after keep_rigid). */
+static gw_status vgrid_flags(struct gw_sim_vgrid *v, const gw_sim_state *s)
 {
-  double dz = zhi - zlo, mz = dz >= 0 ? floor(dz / side) + 1 : 1;
-  double most = fmax(1.0, floor((double)budget / (double)per));
-  *hz = side;
-  if (!(mz <= most)) {
-    mz = most;
-    *hz = fmax(side, dz / mz);
+  const gw_grid *g = &v->g;
+  if (s->n > v->n) {
+    unsigned char *a = realloc(v->mob, s->n);
+    if (a) v->mob = a;
+    unsigned char *b = a ? realloc(v->fix, s->n) : NULL;
+    if (!b) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", s->n);
+    }
+    v->fix = b;
+    v->n = s->n;
   }
-  return (int)mz;
-}
-
-/* File every sphere into cells of side >= r by a counting sort. */
-static gw_status vgrid_fill(struct gw_sim_vgrid *g, const gw_sim_state *s, double r)
-{
-  double zlo = INFINITY, zhi = -INFINITY;
-  for (size_t i = 0; i < s->n; i++) {
-    double z = s->pos[3 * i + 2];
-    zlo = z < zlo ? z : zlo; /* not fmin: a libm call */
-    zhi = z > zhi ? z : zhi;
-  }
-  double side = cell_side(r);
-  vgrid_columns(s, r, &g->mx, &g->my);
-  g->hx = s->box.lx / g->mx;
-  g->hy = s->box.ly / g->my;
-  g->z0 = zlo;
-  g->mz = vgrid_layers(zlo, zhi, side, (size_t)g->mx * (size_t)g->my, gw_grid_budget(s->n), &g->hz);
-  g->ix = 1 / g->hx;
-  g->iy = 1 / g->hy;
-  g->iz = 1 / g->hz;
-  g->r = r;
-  g->ncell = (size_t)g->mx * (size_t)g->my * (size_t)g->mz;
-  gw_status st = vgrid_reserve(g, s->n, g->ncell);
-  if (st != GW_OK) {
-    return st;
-  }
-  memset(g->start, 0, (g->ncell + 1) * sizeof *g->start);
-  memset(g->cmob, 0, g->ncell);
-  memset(g->cfree, 0, g->ncell);
-  for (size_t i = 0; i < s->n; i++) {
-    const double *x = s->pos + 3 * i;
-    int c = (axis_cell(x[2] - zlo, g->iz, g->mz) * g->my + axis_cell(x[1], g->iy, g->my)) * g->mx +
-            axis_cell(x[0], g->ix, g->mx);
-    g->cell[i] = c;
-    g->start[c + 1]++;
-    g->cmob[c] |= s->mobile[i] & !s->asleep[i];
-    g->cfree[c] |= !s->rigid[i];
+  if (g->ncell > v->ccap) {
+    unsigned char *a = realloc(v->cmob, g->ncell);
+    if (a) v->cmob = a;
+    unsigned char *b = a ? realloc(v->cfree, g->ncell) : NULL;
+    if (!b) {
+      return gw_error(GW_ERR_NOMEM, "out of memory for %zu Verlet cells", g->ncell);
+    }
+    v->cfree = b;
+    v->ccap = g->ncell;
   }
   for (size_t c = 0; c < g->ncell; c++) {
-    g->start[c + 1] += g->start[c];
+    unsigned char m = 0, f = 0;
+    for (uint32_t t = g->cstart[c]; t < g->cstart[c + 1]; t++) {
+      int i = g->idx[t];
+      v->mob[t] = s->mobile[i] & !s->asleep[i];
+      v->fix[t] = s->rigid[i];
+      m |= v->mob[t];
+      f |= !v->fix[t];
+    }
+    v->cmob[c] = m;
+    v->cfree[c] = f;
   }
-  for (size_t i = 0; i < s->n; i++) {
-    int t = g->start[g->cell[i]]++; /* start[c] runs to the end of cell c ... */
-    g->idx[t] = (int)i;
-    g->slot[i] = t;
-    memcpy(g->p + 3 * t, s->pos + 3 * i, 3 * sizeof *g->p);
-    g->mob[t] = s->mobile[i] & !s->asleep[i];
-    g->fix[t] = s->rigid[i];
-  }
-  for (size_t c = g->ncell; c > 0; c--) {
-    g->start[c] = g->start[c - 1]; /* ... so shift back by one cell */
-  }
-  g->start[0] = 0;
   return GW_OK;
 }
 
@@ -201,60 +115,37 @@ static void list_add(gw_sim_state *s, int i, int j)
   }
 }
 
-/* All pairs between cell a and cell b (b shifted by sx lx, sy ly); same: a == b. */
-static void cell_pairs(const struct gw_sim_vgrid *g, gw_sim_state *s, int a, int b, double sx,
-                       double sy, double r2, int same)
+typedef struct sweep_ctx {
+  const struct gw_sim_vgrid *v;
+  gw_sim_state *s;
+  double r2;
+} sweep_ctx;
+
+/* All pairs between cell a and cell b (b shifted by sx lx, sy ly; same: a == b) that
+ * involve a sphere needing a list and a non-rigid one (two rigid ones keep theirs). */
+static void cell_pairs(void *ctx, const gw_grid *g, size_t a, size_t b, double sx, double sy,
+                       int same)
 {
-  for (int u = g->start[a]; u < g->start[a + 1]; u++) {
-    const double *x = g->p + 3 * u;
+  const sweep_ctx *c = ctx;
+  const struct gw_sim_vgrid *v = c->v;
+  if (!((v->cmob[a] | v->cmob[b]) && (v->cfree[a] | v->cfree[b]))) {
+    return;
+  }
+  for (uint32_t u = g->cstart[a]; u < g->cstart[a + 1]; u++) {
+    const double *x = g->pos + 3 * u;
     double qx = x[0] - sx, qy = x[1] - sy, qz = x[2];
-    for (int v = same ? u + 1 : g->start[b]; v < g->start[b + 1]; v++) {
-      if (!(g->mob[u] | g->mob[v]) || (g->fix[u] & g->fix[v])) {
+    for (uint32_t w = same ? u + 1 : g->cstart[b]; w < g->cstart[b + 1]; w++) {
+      if (!(v->mob[u] | v->mob[w]) || (v->fix[u] & v->fix[w])) {
         continue; /* two that need no list; two rigid ones keep theirs */
       }
-      const double *y = g->p + 3 * v;
+      const double *y = g->pos + 3 * w;
       double dx = y[0] - qx, dy = y[1] - qy, dz = y[2] - qz;
-      if (dx * dx + dy * dy + dz * dz <= r2) {
-        if (g->mob[u]) {
-          list_add(s, g->idx[u], g->idx[v]);
+      if (dx * dx + dy * dy + dz * dz <= c->r2) {
+        if (v->mob[u]) {
+          list_add(c->s, g->idx[u], g->idx[w]);
         }
-        if (g->mob[v]) {
-          list_add(s, g->idx[v], g->idx[u]);
-        }
-      }
-    }
-  }
-}
-
-/* The 13 forward offsets of the 27-cell stencil, plus the cell itself, for every cell. */
-static void sweep(const struct gw_sim_vgrid *g, gw_sim_state *s, double r)
-{
-  double r2 = r * r;
-  for (int iz = 0; iz < g->mz; iz++) {
-    for (int iy = 0; iy < g->my; iy++) {
-      for (int ix = 0; ix < g->mx; ix++) {
-        int a = (iz * g->my + iy) * g->mx + ix;
-        if (g->start[a] == g->start[a + 1]) {
-          continue;
-        }
-        for (int dz = 0; dz <= 1; dz++) {
-          int jz = iz + dz;
-          for (int dy = -1; dy <= 1 && jz < g->mz; dy++) {
-            for (int dx = -1; dx <= 1; dx++) {
-              if (dz == 0 && (dy < 0 || (dy == 0 && dx < 0))) {
-                continue; /* the backward half: visited from the other cell */
-              }
-              int jy = iy + dy, jx = ix + dx;
-              double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
-              double sx = jx < 0 ? -s->box.lx : (jx >= g->mx ? s->box.lx : 0);
-              jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
-              jx = jx < 0 ? jx + g->mx : (jx >= g->mx ? jx - g->mx : jx);
-              int b = (jz * g->my + jy) * g->mx + jx;
-              if ((g->cmob[a] | g->cmob[b]) && (g->cfree[a] | g->cfree[b])) {
-                cell_pairs(g, s, a, b, sx, sy, r2, dx == 0 && dy == 0 && dz == 0);
-              }
-            }
-          }
+        if (v->mob[w]) {
+          list_add(c->s, g->idx[w], g->idx[u]);
         }
       }
     }
@@ -284,14 +175,14 @@ static double cell_gap2(double x, int k, double h)
 /* Append to found (n entries so far) the spheres in slots v0 .. v1 - 1 within sqrt(r2) of
  * x, shifted by (sx, sy), except sphere i; -1 if they might not fit in room.  Written
  * without branches on the distances: every entry is stored, the hits are counted. */
-static int scan_slots(const struct gw_sim_vgrid *g, const double x[3], int i, int v0, int v1,
-                      double sx, double sy, double r2, int *found, int n, int room)
+static int scan_slots(const gw_grid *g, const double x[3], int i, int v0, int v1, double sx,
+                      double sy, double r2, int *found, int n, int room)
 {
   if (n + (v1 - v0) > room) {
     return -1;
   }
   for (int v = v0; v < v1; v++) {
-    const double *y = g->p + 3 * v;
+    const double *y = g->pos + 3 * v;
     double ex = y[0] + sx - x[0], ey = y[1] + sy - x[1], ez = y[2] - x[2];
     found[n] = g->idx[v];
     n += (ex * ex + ey * ey + ez * ez <= r2) & (g->idx[v] != i);
@@ -305,14 +196,16 @@ static int scan_slots(const struct gw_sim_vgrid *g, const double x[3], int i, in
  * scanned as one run of slots.  With fewer than 3 cells along an axis the stencil meets a
  * cell more than once, under other periodic shifts; r < half the box keeps at most one
  * image of a sphere within r. */
-static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
+static void query_one(const struct gw_sim_vgrid *v, gw_sim_state *s, int i)
 {
   enum { ROOM = 1024 };
   int found[ROOM];
-  const double *x = g->p + 3 * (size_t)g->slot[i];
-  double r2 = g->r * g->r, cut = r2 * (1 + 1e-9); /* a gap is pruned only beyond rounding */
-  int cx = axis_cell(x[0], g->ix, g->mx), cy = axis_cell(x[1], g->iy, g->my);
-  int cz = axis_cell(x[2] - g->z0, g->iz, g->mz), n = 0;
+  const gw_grid *g = &v->g;
+  const double *x = g->pos + 3 * (size_t)g->slot[i];
+  double r2 = v->r * v->r, cut = r2 * (1 + 1e-9); /* a gap is pruned only beyond rounding */
+  int c[3], n = 0;
+  gw_grid_cell(g, x, c);
+  int cx = c[0], cy = c[1], cz = c[2];
   double gxlo = cell_gap2(x[0], cx - 1, g->hx), gxhi = cell_gap2(x[0], cx + 1, g->hx);
   for (int jz = cz - 1; jz <= cz + 1 && n >= 0; jz++) {
     if (jz < 0 || jz >= g->mz) {
@@ -328,17 +221,19 @@ static void query_one(const struct gw_sim_vgrid *g, gw_sim_state *s, int i)
       int jy = cy + dy;
       double sy = jy < 0 ? -s->box.ly : (jy >= g->my ? s->box.ly : 0);
       jy = jy < 0 ? jy + g->my : (jy >= g->my ? jy - g->my : jy);
-      const int *row = g->start + (size_t)(jz * g->my + jy) * (size_t)g->mx;
+      const uint32_t *row = g->cstart + (size_t)(jz * g->my + jy) * (size_t)g->mx;
       int dlo = gyz + gxlo <= cut ? -1 : 0, dhi = gyz + gxhi <= cut ? 1 : 0;
       int a = cx + dlo < 0 ? 0 : dlo, b = cx + dhi >= g->mx ? 0 : dhi; /* the unshifted run */
       if (dlo < a) { /* the cell left of column 0: the last one, one box to the left */
-        n = scan_slots(g, x, i, row[g->mx - 1], row[g->mx], -s->box.lx, sy, r2, found, n, ROOM);
+        n = scan_slots(g, x, i, (int)row[g->mx - 1], (int)row[g->mx], -s->box.lx, sy, r2, found,
+                       n, ROOM);
       }
       if (n >= 0) {
-        n = scan_slots(g, x, i, row[cx + a], row[cx + b + 1], 0, sy, r2, found, n, ROOM);
+        n = scan_slots(g, x, i, (int)row[cx + a], (int)row[cx + b + 1], 0, sy, r2, found, n,
+                       ROOM);
       }
       if (n >= 0 && dhi > b) { /* the cell right of the last column: column 0, shifted */
-        n = scan_slots(g, x, i, row[0], row[1], s->box.lx, sy, r2, found, n, ROOM);
+        n = scan_slots(g, x, i, (int)row[0], (int)row[1], s->box.lx, sy, r2, found, n, ROOM);
       }
     }
   }
@@ -384,24 +279,26 @@ static void finish_list(gw_sim_state *s, size_t i)
 
 gw_status gw_sim_verlet_build(gw_sim_state *s, double r, size_t nawake, int keep)
 {
-  /* at least 3 cells per axis, or the stencil would visit a neighbour cell twice */
-  int mx, my;
-  vgrid_columns(s, r, &mx, &my);
-  int sweepable = mx >= 3 && my >= 3;
-  int swept = sweepable && 4 * nawake >= s->n;
   if (!s->vgrid && !(s->vgrid = calloc(1, sizeof *s->vgrid))) {
     return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells");
-  }
-  if (swept) {
-    keep_rigid(s, keep);
   }
   gw_status st = vgrid_fill(s->vgrid, s, r);
   if (st != GW_OK) {
     return st;
   }
+  /* at least 3 cells per axis: the sweep is right with fewer, but then visits a cell
+   * under several shifts, and one query per sphere costs less */
+  int swept = s->vgrid->g.mx >= 3 && s->vgrid->g.my >= 3 && 4 * nawake >= s->n;
+  if (swept) {
+    keep_rigid(s, keep);
+  }
+  if ((st = vgrid_flags(s->vgrid, s)) != GW_OK) {
+    return st;
+  }
   s->vbuild++;
   if (swept) {
-    sweep(s->vgrid, s, r);
+    sweep_ctx c = {s->vgrid, s, r * r};
+    gw_grid_sweep(&s->vgrid->g, cell_pairs, &c);
   }
   for (size_t i = 0; i < s->n; i++) {
     if (s->mobile[i] && !s->asleep[i]) {
