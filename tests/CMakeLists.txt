@@ -27,6 +27,7 @@ gw_add_test(test_xyz)
 gw_add_test(test_afile)
 gw_add_test(test_lammps)
 gw_add_test(test_cells)
+gw_add_test(test_grid)
 gw_add_test(test_rng)
 gw_add_test(test_select)
 
