@@ -49,7 +49,7 @@ void gw_grid_free(gw_grid *g)
 }
 
 /* layer of height z: monotone in z, clamped to the grid */
-static int grid_layer(const gw_grid *g, double z)
+static inline int grid_layer(const gw_grid *g, double z)
 {
   int f = gw_floor_div_fast(z - g->z0, g->ihz);
   if (f < 0) {
@@ -64,6 +64,15 @@ void gw_grid_cell(const gw_grid *g, const double p[3], int c[3])
   c[0] = gw_column_of(p[0], g->box.lx, g->hx, g->ihx, g->mx);
   c[1] = gw_column_of(p[1], g->box.ly, g->hy, g->ihy, g->my);
   c[2] = grid_layer(g, p[2]);
+}
+
+/* the index of the cell gw_grid_cell gives (inline: a build files every sphere) */
+static inline uint32_t cell_index(const gw_grid *g, const double p[3])
+{
+  int ix = gw_column_of(p[0], g->box.lx, g->hx, g->ihx, g->mx);
+  int iy = gw_column_of(p[1], g->box.ly, g->hy, g->ihy, g->my);
+  return (uint32_t)(((size_t)grid_layer(g, p[2]) * (size_t)g->my + (size_t)iy) *
+                        (size_t)g->mx + (size_t)ix);
 }
 
 /* Layers of side >= h over heights zlo .. zhi: as many as fit, or as many as the budget
@@ -144,10 +153,7 @@ gw_status gw_grid_build(gw_grid *g, const gw_box *box, size_t n, const double *p
   }
   memset(g->cstart, 0, (g->ncell + 2) * sizeof *g->cstart);
   for (size_t i = 0; i < n; i++) {
-    int c[3];
-    gw_grid_cell(g, pos + 3 * i, c);
-    g->slot[i] = (uint32_t)(((size_t)c[2] * (size_t)g->my + (size_t)c[1]) * (size_t)g->mx +
-                            (size_t)c[0]);
+    g->slot[i] = cell_index(g, pos + 3 * i);
     g->cstart[g->slot[i] + 2]++;
   }
   // cstart[c + 1] becomes the fill cursor of cell c, and ends as its end
@@ -297,35 +303,41 @@ gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t s
   return GW_OK;
 }
 
-/* The 13 forward neighbours of cell (ix, iy, iz), and the cell itself. */
-static void sweep_cell(const gw_grid *g, int ix, int iy, int iz, gw_cellpair_fn fn, void *ctx)
+/* The 13 forward neighbours of cell (ix, iy, iz) that hold spheres, and the cell itself,
+ * into nb; returns how many. */
+static int forward_cells(const gw_grid *g, int ix, int iy, int iz, gw_cellnb nb[14])
 {
-  size_t a = ((size_t)iz * (size_t)g->my + (size_t)iy) * (size_t)g->mx + (size_t)ix;
+  int n = 0;
   for (int dz = 0; dz <= 1 && iz + dz < g->mz; dz++) {
     for (int dy = -1; dy <= 1; dy++) {
       for (int dx = -1; dx <= 1; dx++) {
         if (dz == 0 && (dy < 0 || (dy == 0 && dx < 0)))
           continue; /* the backward half: visited from the other cell */
         int jy = iy + dy, jx = ix + dx;
-        double sy = jy < 0 ? -g->box.ly : (jy >= g->my ? g->box.ly : 0);
-        double sx = jx < 0 ? -g->box.lx : (jx >= g->mx ? g->box.lx : 0);
         size_t b = ((size_t)(iz + dz) * (size_t)g->my + (size_t)wrap_col(jy, g->my)) *
                        (size_t)g->mx + (size_t)wrap_col(jx, g->mx);
-        if (g->cstart[b] != g->cstart[b + 1])
-          fn(ctx, g, a, b, sx, sy, dx == 0 && dy == 0 && dz == 0);
+        if (g->cstart[b] == g->cstart[b + 1])
+          continue;
+        nb[n].b = b;
+        nb[n].sy = jy < 0 ? -g->box.ly : (jy >= g->my ? g->box.ly : 0);
+        nb[n].sx = jx < 0 ? -g->box.lx : (jx >= g->mx ? g->box.lx : 0);
+        nb[n].same = dx == 0 && dy == 0 && dz == 0;
+        n++;
       }
     }
   }
+  return n;
 }
 
 void gw_grid_sweep(const gw_grid *g, gw_cellpair_fn fn, void *ctx)
 {
+  gw_cellnb nb[14];
   for (int iz = 0; iz < g->mz; iz++) {
     for (int iy = 0; iy < g->my; iy++) {
       for (int ix = 0; ix < g->mx; ix++) {
         size_t a = ((size_t)iz * (size_t)g->my + (size_t)iy) * (size_t)g->mx + (size_t)ix;
         if (g->cstart[a] != g->cstart[a + 1])
-          sweep_cell(g, ix, iy, iz, fn, ctx);
+          fn(ctx, g, a, nb, forward_cells(g, ix, iy, iz, nb));
       }
     }
   }

@@ -1,5 +1,7 @@
-/* core/gw_core.h -- granwave core: data model, trajectory formats, cell lists,
- * errors, random numbers, progress and atomic output.
+/* core/gw_core.h -- granwave core: data model, trajectory formats, errors, random
+ * numbers, progress and atomic output, and the neighbourhood module every other library
+ * uses: box geometry (minimum images, slab volumes), the dynamic cell list, the static
+ * grid, structure-class names and the thread pool.
  *
  * Units: lengths in sphere diameters; the box is periodic in x and y and has a
  * hard base at z = 0 and a free top (README.md, "Conventions and file formats").  Every function that can
@@ -377,6 +379,30 @@ size_t gw_grid_budget(size_t n);
 void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
                      int *my);
 
+/* floor(x / h) for 0 <= x < 2^20 h without the division where x * ih (ih = 1 / h) is not
+ * within 1e-9 of a whole number: both err by under 3e-10 there, so they round alike;
+ * -1 if unsure. */
+static inline int gw_floor_div_fast(double x, double ih)
+{
+  double t = x * ih;
+  if (!(x >= 0 && t < 1048576.0)) {
+    return -1;
+  }
+  int k = (int)t;
+  double f = t - k;
+  return f > 1e-9 && f < 1 - 1e-9 ? k : -1;
+}
+
+/* The one filing rule of the grids: x wrapped into [0, l), then its column of m of side
+ * hcell (ih = 1 / hcell), clamped: floor((x - l floor(x / l)) / hcell), where
+ * x < l (1 - 2^-50) wraps to itself. */
+static inline int gw_column_of(double x, double l, double hcell, double ih, int m)
+{
+  int f = x < l * (1 - 1.0 / 1125899906842624.0) ? gw_floor_div_fast(x, ih) : -1;
+  int k = f >= 0 ? f : (int)floor((x - l * floor(x / l)) / hcell);
+  return k < 0 ? 0 : (k >= m ? m - 1 : k);
+}
+
 /* Free a cell list. NULL is allowed. */
 void gw_cells_free(gw_cells *c);
 
@@ -477,10 +503,17 @@ static inline double gw_grid_delta(const gw_box *box, const double q[3], const d
   return d[2] * d[2] + d[0] * d[0] + d[1] * d[1];
 }
 
-/* Called for a pair of non-empty neighbouring cells a, b: the images of cell b's spheres
- * shifted by (sx, sy) are neighbours of cell a's; same: a == b, unshifted. */
-typedef void (*gw_cellpair_fn)(void *ctx, const gw_grid *g, size_t a, size_t b, double sx,
-                               double sy, int same);
+/* A neighbour cell b of a sweep's cell a: the images of b's spheres shifted by (sx, sy)
+ * are neighbours of a's; same: b is a itself, unshifted (pairs u < v only). */
+typedef struct gw_cellnb {
+  size_t b;
+  double sx, sy;
+  int same;
+} gw_cellnb;
+
+/* Called for each non-empty cell a with its nnb non-empty forward neighbours nb. */
+typedef void (*gw_cellpair_fn)(void *ctx, const gw_grid *g, size_t a, const gw_cellnb *nb,
+                               int nnb);
 
 /* Every pair of neighbouring cells once (the forward half of the 27-cell stencil, cells
  * in grid order): with cells of edge >= r and r < min(lx, ly) / 2 every pair of spheres

@@ -45,29 +45,4 @@ gw_status gw_xyz_read(gw_lines *l, gw_frame *f, int full);
 /* LAMMPS text dump: read one frame; full = 0 skips the atom lines. */
 gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter);
 
-/* ---- filing into cells (core/cells.c, core/grid.c) */
-
-/* floor(x / h) for 0 <= x < 2^20 h without the division where x * ih (ih = 1 / h) is not
- * within 1e-9 of a whole number: both err by under 3e-10 there, so they round alike;
- * -1 if unsure. */
-static inline int gw_floor_div_fast(double x, double ih)
-{
-  double t = x * ih;
-  if (!(x >= 0 && t < 0x1p20)) {
-    return -1;
-  }
-  int k = (int)t;
-  double f = t - k;
-  return f > 1e-9 && f < 1 - 1e-9 ? k : -1;
-}
-
-/* x wrapped into [0, l), then its column of m of side hcell (ih = 1 / hcell), clamped:
- * floor((x - l floor(x / l)) / hcell), where x < l (1 - 2^-50) wraps to itself. */
-static inline int gw_column_of(double x, double l, double hcell, double ih, int m)
-{
-  int f = x < l * (1 - 0x1p-50) ? gw_floor_div_fast(x, ih) : -1;
-  int k = f >= 0 ? f : (int)floor((x - l * floor(x / l)) / hcell);
-  return k < 0 ? 0 : (k >= m ? m - 1 : k);
-}
-
 #endif

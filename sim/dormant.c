@@ -35,7 +35,9 @@ typedef struct dcol {
 
 struct gw_sim_dgrid {
   int mx, my;        /* columns along x and y: side >= reach, at most gw_grid_budget(n) */
+  gw_box box;        /* the box they cover */
   double hx, hy;     /* their sides */
+  double ihx, ihy;   /* and inverses */
   double reach;      /* how far an advance looks */
   double delta;      /* the fall of one round */
   double *hs;        /* per column: highest STABLE centre (0.5: the base) */
@@ -61,16 +63,11 @@ void gw_sim_dorm_free(struct gw_sim_dgrid *g)
   }
 }
 
-/* the column along one axis, clamped in doubles (no int overflow whatever the box) */
-static int axis_column(double x, double h, int m)
-{
-  double k = x / h;
-  return !(k >= 0) ? 0 : (k >= m ? m - 1 : (int)k);
-}
-
+/* the column of a centre, by the grids' filing rule */
 static int column_of(const struct gw_sim_dgrid *g, const double *x)
 {
-  return axis_column(x[1], g->hy, g->my) * g->mx + axis_column(x[0], g->hx, g->mx);
+  return gw_column_of(x[1], g->box.ly, g->hy, g->ihy, g->my) * g->mx +
+         gw_column_of(x[0], g->box.lx, g->hx, g->ihx, g->mx);
 }
 
 /* top = highest hs over the 3 x 3 columns around each column (periodic); afterwards
@@ -133,8 +130,11 @@ gw_status gw_sim_dorm_start(gw_sim_state *s, double reach, double delta)
     return st;
   }
   struct gw_sim_dgrid *g = s->dgrid;
+  g->box = s->box;
   g->hx = s->box.lx / g->mx;
   g->hy = s->box.ly / g->my;
+  g->ihx = 1 / g->hx;
+  g->ihy = 1 / g->hy;
   g->reach = reach;
   g->delta = delta;
   for (size_t c = 0; c < g->ncol; c++) {

@@ -121,16 +121,11 @@ typedef struct sweep_ctx {
   double r2;
 } sweep_ctx;
 
-/* All pairs between cell a and cell b (b shifted by sx lx, sy ly; same: a == b) that
- * involve a sphere needing a list and a non-rigid one (two rigid ones keep theirs). */
-static void cell_pairs(void *ctx, const gw_grid *g, size_t a, size_t b, double sx, double sy,
-                       int same)
+/* All pairs between cell a and cell b (b shifted by sx lx, sy ly); same: a == b. */
+static void pairs_of(const sweep_ctx *c, const gw_grid *g, size_t a, size_t b, double sx,
+                     double sy, int same)
 {
-  const sweep_ctx *c = ctx;
   const struct gw_sim_vgrid *v = c->v;
-  if (!((v->cmob[a] | v->cmob[b]) && (v->cfree[a] | v->cfree[b]))) {
-    return;
-  }
   for (uint32_t u = g->cstart[a]; u < g->cstart[a + 1]; u++) {
     const double *x = g->pos + 3 * u;
     double qx = x[0] - sx, qy = x[1] - sy, qz = x[2];
@@ -148,6 +143,20 @@ static void cell_pairs(void *ctx, const gw_grid *g, size_t a, size_t b, double s
           list_add(c->s, g->idx[w], g->idx[u]);
         }
       }
+    }
+  }
+}
+
+/* The pairs of cell a with its forward neighbours that involve a sphere needing a list
+ * and a non-rigid one. */
+static void cell_pairs(void *ctx, const gw_grid *g, size_t a, const gw_cellnb *nb, int nnb)
+{
+  const sweep_ctx *c = ctx;
+  const struct gw_sim_vgrid *v = c->v;
+  for (int k = 0; k < nnb; k++) {
+    size_t b = nb[k].b;
+    if ((v->cmob[a] | v->cmob[b]) && (v->cfree[a] | v->cfree[b])) {
+      pairs_of(c, g, a, b, nb[k].sx, nb[k].sy, nb[k].same);
     }
   }
 }

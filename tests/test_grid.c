@@ -62,19 +62,19 @@ typedef struct pairs {
   double r2;
 } pairs;
 
-static void count_pair(void *ctx, const gw_grid *g, size_t a, size_t b, double sx, double sy,
-                       int same)
+static void count_pairs(void *ctx, const gw_grid *g, size_t a, const gw_cellnb *nb, int nnb)
 {
   pairs *p = ctx;
-  for (uint32_t u = g->cstart[a]; u < g->cstart[a + 1]; u++)
-    for (uint32_t v = same ? u + 1 : g->cstart[b]; v < g->cstart[b + 1]; v++) {
-      const double *x = g->pos + 3 * u, *y = g->pos + 3 * v;
-      double dx = y[0] + sx - x[0], dy = y[1] + sy - x[1], dz = y[2] - x[2];
-      if (g->idx[u] != g->idx[v] && dx * dx + dy * dy + dz * dz <= p->r2) {
-        size_t i = (size_t)g->idx[u], j = (size_t)g->idx[v];
-        p->count[i < j ? i * p->n + j : j * p->n + i]++;
+  for (int k = 0; k < nnb; k++)
+    for (uint32_t u = g->cstart[a]; u < g->cstart[a + 1]; u++)
+      for (uint32_t v = nb[k].same ? u + 1 : g->cstart[nb[k].b]; v < g->cstart[nb[k].b + 1]; v++) {
+        const double *x = g->pos + 3 * u, *y = g->pos + 3 * v;
+        double dx = y[0] + nb[k].sx - x[0], dy = y[1] + nb[k].sy - x[1], dz = y[2] - x[2];
+        if (g->idx[u] != g->idx[v] && dx * dx + dy * dy + dz * dz <= p->r2) {
+          size_t i = (size_t)g->idx[u], j = (size_t)g->idx[v];
+          p->count[i < j ? i * p->n + j : j * p->n + i]++;
+        }
       }
-    }
 }
 
 /* the sweep meets each pair within r once and no other; the queries find the same sets */
@@ -85,7 +85,7 @@ static void check_grid(size_t n, double lx, double ly, double lz, double r, doub
   gw_grid g = {0};
   assert_int_equal(gw_grid_build(&g, &box, n, pos, h), GW_OK);
   pairs p = {n, calloc(n * n + 1, sizeof(int)), r * r};
-  gw_grid_sweep(&g, count_pair, &p);
+  gw_grid_sweep(&g, count_pairs, &p);
   gw_hits hits = {0};
   gw_gridspan *sp = malloc(sizeof *sp);
   for (size_t i = 0; i < n; i++) {
