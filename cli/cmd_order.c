@@ -356,7 +356,8 @@ static void order_headers(const order_ctx *c)
   }
   if (c->layers) {
     const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
-                       "disordered", "fcc", "hcp", "bcc", "ico", "crystalline", "z",
+                       gw_class_label(0), gw_class_label(1), gw_class_label(2),
+                       gw_class_label(3), gw_class_label(4), "crystalline", "z",
                        "areal_density", "areal_rel", "solid", "psi_count", "psi6_local",
                        "psi6_global", "psi4_local", "psi4_global"};
     gw_csv_header(c->layers, 22, h);
@@ -373,7 +374,8 @@ static void order_headers(const order_ctx *c)
       gw_csv_str(c->summary, q, 0);
       gw_csv_str(c->summary, w, 0);
     }
-    const char *rest[] = {"disordered", "fcc", "hcp", "bcc", "ico", "front_h", "front_h_err",
+    const char *rest[] = {gw_class_label(0), gw_class_label(1), gw_class_label(2),
+                          gw_class_label(3), gw_class_label(4), "front_h", "front_h_err",
                           "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why",
                           "layers", "layer_spacing", "ordered_h", "ordered_h_err",
                           "ordered_layers", "ordered_why", "A", "branch", "ramp"};
