@@ -13,13 +13,12 @@
 
 #include "gw_analyze.h"
 
-#define PI 3.14159265358979323846
 
 /* ideal-gas bed: packing fraction phid below h and phil above, n spheres in lx x ly */
 static void planted(gw_frame *f, gsl_rng *rng, size_t n, double lx, double ly, double h,
                     double phid, double phil)
 {
-  double v = PI / 6.0;
+  double v = GW_PI / 6.0;
   size_t nd = (size_t)fmin((double)n, floor(phid * lx * ly * (h - 0.5) / v + 0.5));
   double top = h + (double)(n - nd) * v / (phil * lx * ly);
   gw_frame_resize(f, n);

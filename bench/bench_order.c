@@ -32,7 +32,7 @@
 /* random sequential addition of n spheres at packing fraction about phi */
 static gw_frame *make_packing(size_t n, double phi)
 {
-  double v = (double)n * 3.14159265358979323846 / 6.0 / phi, l = cbrt(2.0 * v), h = l / 2.0;
+  double v = (double)n * GW_PI / 6.0 / phi, l = cbrt(2.0 * v), h = l / 2.0;
   gw_frame *f = gw_frame_alloc();
   gw_frame_reserve(f, n);
   f->box = (gw_box){l, l, h + 1.0, {1, 1, 0}};

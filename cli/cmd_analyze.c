@@ -157,8 +157,7 @@ static void bulk_write_row(FILE *fp, const gw_frame *f, long index, const gw_bul
  * phi H A = N v and Z = H / 2 give N v / (2 A), independent of phi and H */
 static double bulk_uniform_phiZ(const gw_bulk *b, double radius)
 {
-  const double pi = 3.14159265358979323846;
-  double v = 4.0 / 3.0 * pi * radius * radius * radius;
+  double v = 4.0 / 3.0 * GW_PI * radius * radius * radius;
   return (double)b->n * v / (2.0 * b->area);
 }
 

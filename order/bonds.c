@@ -159,8 +159,8 @@ static double nearest_radius(const gw_bond_params *par, const gw_frame *f)
     zhi = fmax(zhi, f->pos[3 * i + 2]);
   }
   double vol = f->box.lx * f->box.ly * fmax(zhi - zlo + 1.0, 1.0);
-  double rho = (double)f->n / vol, pi = 3.14159265358979323846;
-  return fmax(1.0, 1.2 * cbrt(par->nnn / (4.0 / 3.0 * pi * rho)));
+  double rho = (double)f->n / vol;
+  return fmax(1.0, 1.2 * cbrt(par->nnn / (4.0 / 3.0 * GW_PI * rho)));
 }
 
 /* Neighbours of the sphere at grid entry t into s, sorted by (distance, index): all within

@@ -31,7 +31,7 @@ enum { NDIR = 32 };
 /* NDIR directions spread evenly over the unit sphere (golden-angle spiral) */
 static void fibonacci_dirs(double d[NDIR][3])
 {
-  const double golden = 3.14159265358979323846 * (3 - sqrt(5.0));
+  const double golden = GW_PI * (3 - sqrt(5.0));
   for (int k = 0; k < NDIR; k++) {
     double z = 1 - (2.0 * k + 1) / NDIR, s = sqrt(1 - z * z), phi = golden * k;
     d[k][0] = s * cos(phi);

@@ -10,7 +10,7 @@
 
 #include "internal.h"
 
-static const double deg = 3.14159265358979323846 / 180.0;
+static const double deg = GW_PI / 180.0;
 
 gw_status gw_view_parse(const char *name, gw_view_kind *out)
 {
