@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "internal.h"
+#include "gw_core.h"
 
 #if defined(__SSE__) && !defined(GW_NO_SSE) /* GW_NO_SSE: the portable loop, for testing */
 #include <xmmintrin.h>

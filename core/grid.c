@@ -18,7 +18,7 @@
 #include <sys/mman.h>
 #endif
 
-#include "internal.h"
+#include "gw_core.h"
 
 /* Room for a large array, in transparent huge pages where Linux offers them: the first
  * touch of each 4 KiB page cost 5-20 us on the shared VM measured (more than finding the
