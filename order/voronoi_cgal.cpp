@@ -58,7 +58,6 @@
 #include <iterator>
 #include <new>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -719,7 +718,7 @@ const double kSlabWidth = 8.0;    /* ... or side slabs at least this many halos 
 /* Threads asked for: par->threads, or all online CPUs for 0. */
 int thread_count(const gw_voronoi_params *par)
 {
-  int t = par->threads > 0 ? par->threads : (int)std::thread::hardware_concurrency();
+  int t = par->threads > 0 ? par->threads : gw_core_count();
   return std::max(1, t);
 }
 
@@ -961,28 +960,36 @@ gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo
   return st;
 }
 
-/* Worker t of nt: slabs t, t + nt, ..., each starting from what the previous needed.
- * Errors and exceptions stay in the thread, as a status and text (gw_error's message is
- * per thread), so the caller can report the first one. */
-void slab_worker(const gw_voronoi_params *par, const Geometry &g, size_t t, size_t nt,
-                 std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
-                 std::vector<SlabRun> &runs, gw_status *st, std::string *why)
+/* The slabs of a threaded run, handed out by core's pool; errors and exceptions stay
+ * with their slab, as a status and text (gw_error's message is per thread), so the
+ * caller can report the first one in slab order. */
+struct SlabJob {
+  const gw_voronoi_params *par;
+  const Geometry *g;
+  std::vector<CellSum> *cs;
+  std::vector<std::vector<gw_vface>> *faces;
+  std::vector<SlabRun> *runs;
+  std::vector<gw_status> st;  /* per slab */
+  std::vector<std::string> why;
+  std::vector<Halo> need;     /* per worker: what its slabs so far needed */
+};
+
+void slab_item(void *ctx, size_t s, int worker)
 {
-  Halo need = {0.0, 0.0, 0.0};
-  size_t ns = g.slabs->size();
+  SlabJob *j = static_cast<SlabJob *>(ctx);
   try {
-    for (size_t s = t; s < ns && *st == GW_OK; s += nt) {
-      Halo start = start_halo(par->halo);
-      if ((*st = run_one(par, g, s, start, cs, faces, &runs[s], &need)) != GW_OK) {
-        *why = gw_error_message();
-      }
+    Halo start = start_halo(j->par->halo);
+    j->st[s] = run_one(j->par, *j->g, s, start, *j->cs, *j->faces, &(*j->runs)[s],
+                       &j->need[(size_t)worker]);
+    if (j->st[s] != GW_OK) {
+      j->why[s] = gw_error_message();
     }
   } catch (const std::bad_alloc &) {
-    *st = GW_ERR_NOMEM;
-    *why = "voronoi: out of memory triangulating a slab";
+    j->st[s] = GW_ERR_NOMEM;
+    j->why[s] = "voronoi: out of memory triangulating a slab";
   } catch (const std::exception &e) {
-    *st = GW_ERR_NUMERIC;
-    *why = std::string("voronoi: CGAL failed: ") + e.what();
+    j->st[s] = GW_ERR_NUMERIC;
+    j->why[s] = std::string("voronoi: CGAL failed: ") + e.what();
   }
 }
 
@@ -1003,19 +1010,12 @@ gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
     }
     return GW_OK;
   }
-  std::vector<gw_status> st(nt, GW_OK);
-  std::vector<std::string> why(nt);
-  std::vector<std::thread> pool;
-  for (size_t t = 0; t < nt; t++) {
-    pool.emplace_back(slab_worker, par, std::cref(g), t, nt, std::ref(cs),
-                      std::ref(faces), std::ref(runs), &st[t], &why[t]);
-  }
-  for (std::thread &t : pool) {
-    t.join();
-  }
-  for (size_t t = 0; t < nt; t++) {
-    if (st[t] != GW_OK) {
-      return gw_error(st[t], "%s", why[t].c_str());
+  SlabJob j{par, &g, &cs, &faces, &runs, std::vector<gw_status>(slabs.size(), GW_OK),
+            std::vector<std::string>(slabs.size()), std::vector<Halo>(nt, Halo{0.0, 0.0, 0.0})};
+  gw_pool_run((int)nt, slabs.size(), slab_item, &j);
+  for (size_t s = 0; s < slabs.size(); s++) {
+    if (j.st[s] != GW_OK) {
+      return gw_error(j.st[s], "%s", j.why[s].c_str());
     }
   }
   return GW_OK;

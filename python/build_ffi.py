@@ -104,7 +104,8 @@ double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, s
 void gw_order_frame_release(gw_order_frame *o);
 gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
 int gw_order_field_parse(const char *s, gw_order_field *f);
-const char *gw_class_name(int c);
+#define GW_CLASS_COUNT ...
+const char *gw_class_label(int k);
 
 /* render */
 typedef struct gw_image { int w, h; uint8_t *px; ...; } gw_image;

@@ -86,14 +86,11 @@ static gw_status category(gw_categories *cats, const char *s, double *out)
   return GW_OK;
 }
 
-/* structure classes by the order analysis' numbering (order/gw_order.h: 0 disordered ... 4 ico) */
-static const char *const class_names[] = {"disordered", "fcc", "hcp", "bcc", "ico"};
-
 /* the category name of integer v of a field named as cats says */
 static const char *int_name(gw_field_cats cats, long long v, char buf[32])
 {
-  if (cats == GW_CATS_CLASS && v >= 0 && v < 5) {
-    return class_names[v];
+  if (cats == GW_CATS_CLASS && v >= 0 && v < GW_CLASS_COUNT) { /* core's numbering */
+    return gw_class_label((int)v);
   }
   if (cats == GW_CATS_YESNO) {
     return v != 0 ? "yes" : "no";
@@ -107,8 +104,8 @@ static gw_status column_values(const gw_column *c, gw_field_cats kind, size_t n,
 {
   gw_status st = GW_OK;
   double unused;
-  for (int k = 0; kind == GW_CATS_CLASS && st == GW_OK && k < 5; k++) {
-    st = category(cats, class_names[k], &unused); /* all five, in this order, in the legend */
+  for (int k = 0; kind == GW_CATS_CLASS && st == GW_OK && k < GW_CLASS_COUNT; k++) {
+    st = category(cats, gw_class_label(k), &unused); /* all five, in this order, in the legend */
   }
   for (size_t i = 0; i < n && st == GW_OK; i++) {
     size_t at = i * (size_t)c->width; /* first component of a vector column */

@@ -17,8 +17,8 @@ import numpy as np
 from ._gw import ffi, lib
 
 __all__ = ["GranwaveError", "Frame", "Trajectory", "open", "read", "write_xyz", "profile",
-           "bulk", "voronoi", "order", "add_order_fields", "class_names", "render", "write_png", "read_png",
-           "version"]
+           "bulk", "voronoi", "order", "add_order_fields", "class_names", "render", "write_png",
+           "read_png", "version"]
 
 
 class GranwaveError(Exception):
@@ -305,7 +305,7 @@ def order(frame, fields="q4,q6", **options):
 
 def class_names():
     """The structure classes of order(..., fields="class"), by their numbers."""
-    return [ffi.string(lib.gw_class_name(c)).decode() for c in range(5)]
+    return [ffi.string(lib.gw_class_label(c)).decode() for c in range(lib.GW_CLASS_COUNT)]
 
 
 _renderers = {}

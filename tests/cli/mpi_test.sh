@@ -118,7 +118,12 @@ expect 0 "$G" sim shake $I -o "$T/iref.xyz"
 "$MPIRUN" --oversubscribe -n 2 "$G" sim shake $I -o "$T/int.xyz" --checkpoint "$T/ick" \
   2>"$T/err.txt" &
 pid=$!
-for i in $(seq 1 200); do [ -f "$T/int.xyz.r0.part" ] && break; sleep 0.05; done
+# both ranks running (rank 0 has realizations 0-1, rank 1 has 2), however loaded the machine
+for i in $(seq 1 1200); do
+  [ -f "$T/int.xyz.r0.part" ] && [ -f "$T/int.xyz.r2.part" ] && break
+  sleep 0.05
+done
+[ -f "$T/int.xyz.r2.part" ] || bad "interrupt: the ranks did not start within 60 s"
 sleep 0.5
 kill -TERM $pid 2>/dev/null
 if wait $pid; then
