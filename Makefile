@@ -46,10 +46,10 @@ fuzz: deps
 	@sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 
 # the C style of .clang-format: format rewrites the files, format-check only reports
-format:
+format: deps
 	@sh scripts/format.sh
 
-format-check:
+format-check: deps
 	@sh scripts/format.sh --check
 
 demo: build

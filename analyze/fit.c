@@ -30,8 +30,7 @@ const char *gw_law_param_name(gw_law law, int k)
 }
 
 /* Knight law in fit parameters q = (phi_f, dphi, ln B, ln tau) */
-static void knight_model(const double *q, double t, double *val, double *grad,
-                         const void *user)
+static void knight_model(const double *q, double t, double *val, double *grad, const void *user)
 {
   (void)user;
   double B = exp(q[LAW_LN1]), tau = exp(q[LAW_LN2]);
@@ -44,8 +43,7 @@ static void knight_model(const double *q, double t, double *val, double *grad,
 }
 
 /* stretched exponential in q = (phi_inf, phi_0, ln tau, ln beta) */
-static void kww_model(const double *q, double t, double *val, double *grad,
-                      const void *user)
+static void kww_model(const double *q, double t, double *val, double *grad, const void *user)
 {
   (void)user;
   double tau = exp(q[LAW_LN1]), beta = exp(q[LAW_LN2]), x = t / tau;
@@ -97,8 +95,8 @@ static void law_basis(gw_law law, double l1, double l2, double t, double *b0, do
 }
 
 /* best densities and chi2 at fixed log parameters (weighted 2x2 normal equations) */
-static double law_linear(const gw_nls_problem *pb, gw_law law, double l1, double l2,
-                         double *a, double *b)
+static double law_linear(const gw_nls_problem *pb, gw_law law, double l1, double l2, double *a,
+                         double *b)
 {
   double s00 = 0, s01 = 0, s11 = 0, r0 = 0, r1 = 0;
   for (size_t i = 0; i < pb->n; i++) {
@@ -136,8 +134,8 @@ static void law_start(const gw_nls_problem *pb, gw_law law, double *q0)
     double lt = lt0 + (lt1 - lt0) * i / (nt - 1);
     for (int j = 0; j < nb; j++) {
       // Knight: ln B over [-5, 5]; KWW: beta over [0.15, 2]
-      double other = law == GW_LAW_KNIGHT ? -5.0 + 10.0 * j / (nb - 1)
-                                          : log(0.15 + 1.85 * j / (nb - 1));
+      double other =
+          law == GW_LAW_KNIGHT ? -5.0 + 10.0 * j / (nb - 1) : log(0.15 + 1.85 * j / (nb - 1));
       double l1 = law == GW_LAW_KNIGHT ? other : lt, l2 = law == GW_LAW_KNIGHT ? lt : other;
       double a = 0.0, b = 0.0, c = law_linear(pb, law, l1, l2, &a, &b);
       if (c < best) {
@@ -162,8 +160,7 @@ static void law_criteria(gw_law_fit *out)
 }
 
 /* copy the fit out, mapping the covariance through d p / d q */
-static void law_store(gw_law law, const gw_nls_problem *pb, const gw_nls_result *r,
-                      gw_law_fit *out)
+static void law_store(gw_law law, const gw_nls_problem *pb, const gw_nls_result *r, gw_law_fit *out)
 {
   double jac[GW_LAW_NP];
   law_natural(law, r->p, out->p);
@@ -190,16 +187,25 @@ gw_status gw_law_fit_run(gw_law law, size_t n, const double *t, const double *y,
 {
   memset(out, 0, sizeof *out);
   if (n <= GW_LAW_NP)
-    return gw_error(GW_ERR_ARG, "the %s law has %d parameters and needs more than %d points, "
-                    "got %zu", gw_law_name(law), GW_LAW_NP, GW_LAW_NP, n);
+    return gw_error(GW_ERR_ARG,
+                    "the %s law has %d parameters and needs more than %d points, "
+                    "got %zu",
+                    gw_law_name(law), GW_LAW_NP, GW_LAW_NP, n);
   for (size_t i = 0; i < n; i++)
     if (!(t[i] >= 0.0))
-      return gw_error(GW_ERR_ARG, "compaction-law times must be >= 0 (point %zu is %g)", i,
-                      t[i]);
-  gw_nls_problem pb = {.n = n, .np = GW_LAW_NP, .x = t, .y = y, .sigma = sigma,
+      return gw_error(GW_ERR_ARG, "compaction-law times must be >= 0 (point %zu is %g)", i, t[i]);
+  gw_nls_problem pb = {.n = n,
+                       .np = GW_LAW_NP,
+                       .x = t,
+                       .y = y,
+                       .sigma = sigma,
                        .model = law == GW_LAW_KNIGHT ? knight_model : kww_model,
-                       .max_iter = 500, .xtol = 1e-10, .gtol = 1e-10, .ftol = 1e-12,
-                       .scale_cov = 1, .names = law_fit_names(law)};
+                       .max_iter = 500,
+                       .xtol = 1e-10,
+                       .gtol = 1e-10,
+                       .ftol = 1e-12,
+                       .scale_cov = 1,
+                       .names = law_fit_names(law)};
   double q0[GW_LAW_NP] = {0};
   law_start(&pb, law, q0);
   gw_nls_result r;

@@ -17,16 +17,19 @@
 
 gw_front_params gw_front_params_default(void)
 {
-  gw_front_params p = {.step = gw_step_params_default(), .base_skip = 1.0, .top_skip = 1.5,
-                       .smooth = 1.0, .min_signif = 5.0, .denser_below = 1};
+  gw_front_params p = {.step = gw_step_params_default(),
+                       .base_skip = 1.0,
+                       .top_skip = 1.5,
+                       .smooth = 1.0,
+                       .min_signif = 5.0,
+                       .denser_below = 1};
   // a sphere spans one diameter of layers, so layer values correlate over that length
   p.step.corr_length = 1.0;
   return p;
 }
 
 /* first and one-past-last layer inside [zlo, zhi] */
-static void front_window(size_t n, const double *z, double zlo, double zhi, size_t *i0,
-                         size_t *i1)
+static void front_window(size_t n, const double *z, double zlo, double zhi, size_t *i0, size_t *i1)
 {
   *i0 = 0;
   while (*i0 < n && z[*i0] < zlo)
@@ -51,13 +54,13 @@ static int front_significant(const gw_front_params *par, gw_front *out)
   const gw_step_fit *f = &out->fit;
   double amp = f->lo - f->hi, err = hypot(f->lo_err, f->hi_err);
   if (par->denser_below && !(amp > 0.0)) {
-    snprintf(out->why, sizeof out->why, "fit: the step is denser above (%g below, %g above)",
-             f->lo, f->hi);
+    snprintf(out->why, sizeof out->why, "fit: the step is denser above (%g below, %g above)", f->lo,
+             f->hi);
     return 0;
   }
   if (!(fabs(amp) >= par->min_signif * err)) {
-    snprintf(out->why, sizeof out->why, "fit: step %g +- %g is below %g sigma", fabs(amp),
-             err, par->min_signif);
+    snprintf(out->why, sizeof out->why, "fit: step %g +- %g is below %g sigma", fabs(amp), err,
+             par->min_signif);
     return 0;
   }
   return 1;
@@ -91,9 +94,8 @@ static double front_split_signif(const gw_front_params *par, size_t n, const dou
   return best;
 }
 
-gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z,
-                        const double *y, const double *sigma, double surface,
-                        gw_front *out)
+gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z, const double *y,
+                        const double *sigma, double surface, gw_front *out)
 {
   memset(out, 0, sizeof *out);
   out->h_mid = NAN;
@@ -112,8 +114,7 @@ gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z,
   const double *s = sigma ? sigma + i0 : NULL;
   double split = front_split_signif(par, out->npts, z + i0, y + i0);
   if (split < 0.5 * par->min_signif) {
-    snprintf(out->why, sizeof out->why, "no step: the best two-level split is %.2g sigma",
-             split);
+    snprintf(out->why, sizeof out->why, "no step: the best two-level split is %.2g sigma", split);
   } else if (gw_step_fit_run(&par->step, out->npts, z + i0, y + i0, s, &out->fit) != GW_OK) {
     front_note(out, "fit");
   } else {
@@ -128,8 +129,8 @@ gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z,
 }
 
 /* slope of the points of one window, weighted when errors are given */
-static void speed_window(size_t m, const double *t, const double *h, const double *w,
-                         double *slope, double *slope_err)
+static void speed_window(size_t m, const double *t, const double *h, const double *w, double *slope,
+                         double *slope_err)
 {
   double c0, c1, cov00, cov01, cov11, sumsq;
   if (w) {

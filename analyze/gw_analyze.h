@@ -109,8 +109,7 @@ gw_status gw_ensemble_alloc(int nvar, gw_ensemble **out);
 void gw_ensemble_free(gw_ensemble *e);
 
 /* Add one sample x (nvar values) to group key; tags (GW_ENS_TAGS strings) is nullable. */
-gw_status gw_ensemble_add(gw_ensemble *e, long long key, const double *x,
-                          const char *const *tags);
+gw_status gw_ensemble_add(gw_ensemble *e, long long key, const double *x, const char *const *tags);
 
 /* Fail with GW_ERR_FORMAT unless every frame checked has the same sphere count n. */
 gw_status gw_ensemble_require_n(gw_ensemble *e, size_t n, long frame);
@@ -137,14 +136,14 @@ typedef enum gw_step_shape {
 
 /* Options of a smooth-step fit y = lo + (hi - lo) S((x - h) / w). */
 typedef struct gw_step_params {
-  gw_step_shape shape; /* default tanh */
-  double w0;           /* starting width (0: a tenth of the x range, at least two spacings) */
-  int max_iter;        /* iterations of the trust-region solver (default 200) */
+  gw_step_shape shape;     /* default tanh */
+  double w0;               /* starting width (0: a tenth of the x range, at least two spacings) */
+  int max_iter;            /* iterations of the trust-region solver (default 200) */
   double xtol, gtol, ftol; /* GSL stopping tolerances (1e-8, 1e-8, 1e-10) */
-  int scale_cov;       /* scale the covariance by chi2/dof (default 1; always if no sigma) */
-  int correlated;      /* widen errors for correlated residuals (default 1) */
-  double corr_length;  /* known correlation length of the data in x (0: none; fronts: 1) */
-  double w_min;        /* narrowest resolvable width (0: half the point spacing) */
+  int scale_cov;           /* scale the covariance by chi2/dof (default 1; always if no sigma) */
+  int correlated;          /* widen errors for correlated residuals (default 1) */
+  double corr_length;      /* known correlation length of the data in x (0: none; fronts: 1) */
+  double w_min;            /* narrowest resolvable width (0: half the point spacing) */
 } gw_step_params;
 
 /* A fitted step: height h, width w and the plateaus below (lo) and above (hi). */
@@ -171,14 +170,13 @@ double gw_step_eval(gw_step_shape shape, double x, double h, double w, double lo
  * widened by sqrt(1 + 2 sum_k rho_k) over the positive autocorrelations of the residuals,
  * and at least by the factor for averages over windows corr_length wide.  A step narrower
  * than w_min is refitted with its width fixed at w_min (w_err is then NaN). */
-gw_status gw_step_fit_run(const gw_step_params *par, size_t n, const double *x,
-                          const double *y, const double *sigma, gw_step_fit *out);
+gw_status gw_step_fit_run(const gw_step_params *par, size_t n, const double *x, const double *y,
+                          const double *sigma, gw_step_fit *out);
 
 /* Model-free step height: where y smoothed over 2*half+1 points crosses the midpoint of
  * its plateaus (means of the lowest and highest quarters); of several crossings, the one
  * splitting y into the most different halves. */
-gw_status gw_step_midpoint(size_t n, const double *x, const double *y, size_t half,
-                           double *h);
+gw_status gw_step_midpoint(size_t n, const double *x, const double *y, size_t half, double *h);
 
 /* ---------------------------------------------------------------------- fronts */
 
@@ -208,9 +206,8 @@ gw_front_params gw_front_params_default(void);
 
 /* Find the front in a profile (n layers at heights z, values y, errors sigma nullable)
  * below a surface height; a failed fit is reported in out, not as an error. */
-gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z,
-                        const double *y, const double *sigma, double surface,
-                        gw_front *out);
+gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z, const double *y,
+                        const double *sigma, double surface, gw_front *out);
 
 /* Front speed at each of n times from a linear fit of h over the points with
  * |t - t_i| <= half_window (weighted by 1/err^2 if err is given); NaN where < 3 points. */
@@ -230,17 +227,17 @@ typedef enum gw_law {
 /* A fitted compaction law. */
 typedef struct gw_law_fit {
   gw_law law;
-  size_t n;                            /* points fitted */
-  double p[GW_LAW_NP];                 /* parameters, in gw_law_param_name order */
-  double err[GW_LAW_NP];               /* 1-sigma errors (covariance scaled by chi2/dof) */
-  double cov[GW_LAW_NP * GW_LAW_NP];   /* covariance of p */
-  double chi2;                         /* weighted (or plain) sum of squared residuals */
-  int dof;                             /* n - 4 */
-  double chi2_red;                     /* chi2 / dof */
-  double aic;                          /* Akaike criterion (corrected for small n) */
-  double bic;                          /* Bayesian criterion */
-  int weighted;                        /* sigma was given */
-  int iter;                            /* solver iterations of the final fit */
+  size_t n;                          /* points fitted */
+  double p[GW_LAW_NP];               /* parameters, in gw_law_param_name order */
+  double err[GW_LAW_NP];             /* 1-sigma errors (covariance scaled by chi2/dof) */
+  double cov[GW_LAW_NP * GW_LAW_NP]; /* covariance of p */
+  double chi2;                       /* weighted (or plain) sum of squared residuals */
+  int dof;                           /* n - 4 */
+  double chi2_red;                   /* chi2 / dof */
+  double aic;                        /* Akaike criterion (corrected for small n) */
+  double bic;                        /* Bayesian criterion */
+  int weighted;                      /* sigma was given */
+  int iter;                          /* solver iterations of the final fit */
 } gw_law_fit;
 
 /* Value of a law with parameters p at time t. */
@@ -306,18 +303,18 @@ typedef struct gw_wave_speed_fit {
 } gw_wave_speed_fit;
 
 /* Fit the constant front speed of the model to n values phi(t) (sigma nullable). */
-gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t,
-                            const double *phi, const double *sigma, gw_wave_speed_fit *out);
+gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                            const double *sigma, gw_wave_speed_fit *out);
 
 /* ---------------------------------------------------------------- CSV tables */
 
 /* A CSV table read whole (tables are small: one row per frame or shake). */
 typedef struct gw_table {
-  int ncol;        /* columns */
-  size_t nrow;     /* data rows */
-  char **name;     /* ncol, header names */
-  char **cell;     /* nrow x ncol, cell text */
-  double *num;     /* nrow x ncol, cell values (NaN if empty or not a number) */
+  int ncol;    /* columns */
+  size_t nrow; /* data rows */
+  char **name; /* ncol, header names */
+  char **cell; /* nrow x ncol, cell text */
+  double *num; /* nrow x ncol, cell values (NaN if empty or not a number) */
 } gw_table;
 
 /* Read a CSV file with a header row ("-" is standard input). */
@@ -359,22 +356,22 @@ void gw_csv_str(FILE *fp, const char *s, int first);
 
 /* One curve of a plot. */
 typedef struct gw_plot_series {
-  const char *label; /* legend text */
-  size_t n;          /* points */
-  const double *x;   /* n */
-  const double *y;   /* n */
-  const double *yerr;/* n 1-sigma errors, nullable; NaN entries are skipped */
-  int symbol_only;   /* draw symbols without joining lines */
+  const char *label;  /* legend text */
+  size_t n;           /* points */
+  const double *x;    /* n */
+  const double *y;    /* n */
+  const double *yerr; /* n 1-sigma errors, nullable; NaN entries are skipped */
+  int symbol_only;    /* draw symbols without joining lines */
 } gw_plot_series;
 
 /* Layout of a figure. */
 typedef struct gw_plot_params {
-  const char *title;  /* nullable */
+  const char *title; /* nullable */
   const char *xlabel;
   const char *ylabel;
-  int width, height;  /* pixels (default 1200 x 900) */
-  int logx;           /* logarithmic x axis (x <= 0 skipped) */
-  int legend_corner;  /* 0 top right, 1 bottom right, 2 top left, 3 bottom left */
+  int width, height; /* pixels (default 1200 x 900) */
+  int logx;          /* logarithmic x axis (x <= 0 skipped) */
+  int legend_corner; /* 0 top right, 1 bottom right, 2 top left, 3 bottom left */
 } gw_plot_params;
 
 /* Default figure layout. */
@@ -382,8 +379,7 @@ gw_plot_params gw_plot_params_default(void);
 
 /* Draw ns series into a PNG at path (written atomically) with PLplot's cairo driver
  * (PLplot keeps global state: one figure at a time, not thread-safe). */
-gw_status gw_plot_png(const char *path, const gw_plot_params *par, int ns,
-                      const gw_plot_series *s);
+gw_status gw_plot_png(const char *path, const gw_plot_params *par, int ns, const gw_plot_series *s);
 
 #ifdef __cplusplus
 }

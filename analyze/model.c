@@ -17,16 +17,15 @@
 
 gw_wave_params gw_wave_params_make(double phi0, double phimax, double z00)
 {
-  gw_wave_params p = {.phi0 = phi0, .phimax = phimax, .z00 = z00, .zone_lo = 0.2,
-                      .zone_hi = 1.8};
+  gw_wave_params p = {.phi0 = phi0, .phimax = phimax, .z00 = z00, .zone_lo = 0.2, .zone_hi = 1.8};
   return p;
 }
 
 gw_status gw_wave_check(const gw_wave_params *par)
 {
   if (!(par->phi0 > 0.0 && par->phi0 < 1.0) || !(par->phimax > 0.0 && par->phimax < 1.0))
-    return gw_error(GW_ERR_ARG, "model densities must lie in (0, 1): phi0 %g, phimax %g",
-                    par->phi0, par->phimax);
+    return gw_error(GW_ERR_ARG, "model densities must lie in (0, 1): phi0 %g, phimax %g", par->phi0,
+                    par->phimax);
   if (!(par->z00 > 0.0) || !isfinite(par->z00))
     return gw_error(GW_ERR_ARG, "initial surface height must be positive, got %g", par->z00);
   if (!(par->zone_lo >= 0.0 && par->zone_hi > par->zone_lo && par->zone_hi <= 2.0))
@@ -74,14 +73,14 @@ double gw_wave_eq8(const gw_wave_params *par, double zmax)
 {
   double dphi = par->phimax - par->phi0;
   double s = dphi * zmax / (par->phi0 * par->z00); // 1 - z0(t)/z0(0)
-  double cs = zmax / par->z00;                      // phi0/(phimax - phi0) * s, exactly
+  double cs = zmax / par->z00;                     // phi0/(phimax - phi0) * s, exactly
   double first = 1.0 - s;
   return first * first + cs * s;
 }
 
 /* chi2 of the model with front speed v against phi(t) */
-static double speed_chi2(const gw_wave_params *par, size_t n, const double *t,
-                         const double *phi, const double *sigma, double v)
+static double speed_chi2(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                         const double *sigma, double v)
 {
   double c = 0.0;
   for (size_t i = 0; i < n; i++) {
@@ -94,8 +93,8 @@ static double speed_chi2(const gw_wave_params *par, size_t n, const double *t,
 }
 
 /* golden-section refinement of a bracketed minimum of chi2 in ln v */
-static double speed_golden(const gw_wave_params *par, size_t n, const double *t,
-                           const double *phi, const double *sigma, double a, double b)
+static double speed_golden(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                           const double *sigma, double a, double b)
 {
   const double g = 0.618033988749895;
   double c = b - g * (b - a), d = a + g * (b - a);
@@ -120,9 +119,8 @@ static double speed_golden(const gw_wave_params *par, size_t n, const double *t,
 }
 
 /* the speed on one side of v where chi2 has risen by dchi (bisection, v stays positive) */
-static double speed_edge(const gw_wave_params *par, size_t n, const double *t,
-                         const double *phi, const double *sigma, double v, double target,
-                         double dir)
+static double speed_edge(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                         const double *sigma, double v, double target, double dir)
 {
   double lo = 0.0, hi = 1.0;
   // grow the step (in ln v) until chi2 passes the target, then bisect
@@ -142,8 +140,8 @@ static double speed_edge(const gw_wave_params *par, size_t n, const double *t,
  * brackets the minimum, golden sections refine it, and the error is read off where chi2
  * has risen by chi2/dof on each side (half the distance between them), not from a
  * derivative. */
-gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t,
-                            const double *phi, const double *sigma, gw_wave_speed_fit *out)
+gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                            const double *sigma, gw_wave_speed_fit *out)
 {
   gw_status st = gw_wave_check(par);
   if (st != GW_OK)
@@ -186,7 +184,9 @@ gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t
   double vhi = speed_edge(par, n, t, phi, sigma, out->v, out->chi2 + rise, 1.0);
   out->v_err = 0.5 * (vhi - vlo);
   if (best == 0 || best == NG - 1)
-    return gw_error(GW_ERR_NUMERIC, "front speed not bracketed: the best speed %g lies at "
-                                    "the edge of [%g, %g]", out->v, exp(l0), exp(l1));
+    return gw_error(GW_ERR_NUMERIC,
+                    "front speed not bracketed: the best speed %g lies at "
+                    "the edge of [%g, %g]",
+                    out->v, exp(l0), exp(l1));
   return GW_OK;
 }

@@ -60,8 +60,7 @@ static gw_status nls_check(const gw_nls_problem *pb)
   if (pb->np < 1 || pb->np > GW_NLS_MAXP)
     return gw_error(GW_ERR_ARG, "a fit needs 1 to %d parameters, got %d", GW_NLS_MAXP, pb->np);
   if (pb->n <= (size_t)pb->np)
-    return gw_error(GW_ERR_ARG,
-                    "a fit of %d parameters needs more than %d points, got %zu", pb->np,
+    return gw_error(GW_ERR_ARG, "a fit of %d parameters needs more than %d points, got %zu", pb->np,
                     pb->np, pb->n);
   for (size_t i = 0; i < pb->n; i++) {
     if (!isfinite(pb->x[i]) || !isfinite(pb->y[i]))
@@ -89,10 +88,14 @@ static gw_status nls_covariance(const gw_nls_problem *pb, gsl_multifit_nlinear_w
   for (size_t a = 0; a < np && st == GW_OK; a++) {
     double d = rc == GSL_SUCCESS ? gsl_matrix_get(cov, a, a) : NAN;
     if (!isfinite(d) || !(d > 0.0))
-      st = pb->names ? gw_error(GW_ERR_NUMERIC, "fit covariance is singular: %s is not "
-                                                "determined by the data", pb->names[a])
-                     : gw_error(GW_ERR_NUMERIC, "fit covariance is singular: parameter %zu "
-                                                "is not determined by the data", a);
+      st = pb->names ? gw_error(GW_ERR_NUMERIC,
+                                "fit covariance is singular: %s is not "
+                                "determined by the data",
+                                pb->names[a])
+                     : gw_error(GW_ERR_NUMERIC,
+                                "fit covariance is singular: parameter %zu "
+                                "is not determined by the data",
+                                a);
   }
   for (size_t a = 0; a < np && st == GW_OK; a++)
     for (size_t b = 0; b < np; b++)
@@ -106,13 +109,13 @@ static gw_status nls_run(const gw_nls_problem *pb, gsl_multifit_nlinear_workspac
                          const double *p0, gw_nls_result *out)
 {
   gsl_vector_const_view p0v = gsl_vector_const_view_array(p0, (size_t)pb->np);
-  gsl_multifit_nlinear_fdf fdf = {.f = nls_f, .df = nls_df, .fvv = NULL, .n = pb->n,
-                                  .p = (size_t)pb->np, .params = (void *)pb};
+  gsl_multifit_nlinear_fdf fdf = {
+      .f = nls_f, .df = nls_df, .fvv = NULL, .n = pb->n, .p = (size_t)pb->np, .params = (void *)pb};
   int info = 0;
   int rc = gsl_multifit_nlinear_init(&p0v.vector, &fdf, w);
   if (rc == GSL_SUCCESS)
-    rc = gsl_multifit_nlinear_driver((size_t)pb->max_iter, pb->xtol, pb->gtol, pb->ftol,
-                                     NULL, NULL, &info, w);
+    rc = gsl_multifit_nlinear_driver((size_t)pb->max_iter, pb->xtol, pb->gtol, pb->ftol, NULL, NULL,
+                                     &info, w);
   out->iter = (int)gsl_multifit_nlinear_niter(w);
   out->info = info;
   // the last position is kept even on failure, so a caller can see where it went

@@ -25,7 +25,7 @@ typedef struct gw_nls_problem {
   const void *user;
   int max_iter;
   double xtol, gtol, ftol;
-  int scale_cov;       /* scale covariance by chi2/dof (forced when sigma is NULL) */
+  int scale_cov;            /* scale covariance by chi2/dof (forced when sigma is NULL) */
   const char *const *names; /* np parameter names for messages, nullable */
 } gw_nls_problem;
 

@@ -17,9 +17,9 @@
 #include "gw_analyze.h"
 
 /* cmap0: white background, black ink, then the Okabe-Ito colour-blind-safe palette */
-static const int plot_palette[][3] = {
-    {255, 255, 255}, {0, 0, 0},     {0, 114, 178},  {213, 94, 0},  {0, 158, 115},
-    {204, 121, 167}, {230, 159, 0}, {86, 180, 233}, {240, 228, 66}};
+static const int plot_palette[][3] = {{255, 255, 255}, {0, 0, 0},      {0, 114, 178},
+                                      {213, 94, 0},    {0, 158, 115},  {204, 121, 167},
+                                      {230, 159, 0},   {86, 180, 233}, {240, 228, 66}};
 enum { PLOT_NCOL = sizeof plot_palette / sizeof plot_palette[0], PLOT_FIRST_SERIES = 2 };
 
 /* open circles, crosses, squares, triangles, diamonds, plus (the seed's Fig. 1 uses the
@@ -45,8 +45,13 @@ static void plot_on_abort(const char *msg)
 
 gw_plot_params gw_plot_params_default(void)
 {
-  gw_plot_params p = {.title = NULL, .xlabel = "x", .ylabel = "y", .width = 1200,
-                      .height = 900, .logx = 0, .legend_corner = 0};
+  gw_plot_params p = {.title = NULL,
+                      .xlabel = "x",
+                      .ylabel = "y",
+                      .width = 1200,
+                      .height = 900,
+                      .logx = 0,
+                      .legend_corner = 0};
   return p;
 }
 
@@ -59,8 +64,7 @@ static double plot_x(const gw_plot_params *par, double x)
 }
 
 /* data range of every drawable point, error bars included */
-static int plot_range(const gw_plot_params *par, int ns, const gw_plot_series *s,
-                      double *lim)
+static int plot_range(const gw_plot_params *par, int ns, const gw_plot_series *s, double *lim)
 {
   lim[0] = lim[2] = INFINITY;
   lim[1] = lim[3] = -INFINITY;
@@ -78,8 +82,8 @@ static int plot_range(const gw_plot_params *par, int ns, const gw_plot_series *s
   if (!(lim[1] >= lim[0]))
     return 0;
   for (int a = 0; a < 4; a += 2) {
-    double pad = lim[a + 1] > lim[a] ? 0.05 * (lim[a + 1] - lim[a])
-                                     : 0.05 * fmax(fabs(lim[a]), 1.0);
+    double pad =
+        lim[a + 1] > lim[a] ? 0.05 * (lim[a + 1] - lim[a]) : 0.05 * fmax(fabs(lim[a]), 1.0);
     lim[a] -= pad;
     lim[a + 1] += pad;
   }
@@ -148,20 +152,18 @@ static void plot_legend(const gw_plot_params *par, int ns, const gw_plot_series 
     text[k] = s[k].label ? s[k].label : "";
     sym[k] = plot_symbols[k % PLOT_NSYM];
   }
-  static const PLINT corner[4] = {PL_POSITION_RIGHT | PL_POSITION_TOP,
-                                  PL_POSITION_RIGHT | PL_POSITION_BOTTOM,
-                                  PL_POSITION_LEFT | PL_POSITION_TOP,
-                                  PL_POSITION_LEFT | PL_POSITION_BOTTOM};
+  static const PLINT corner[4] = {
+      PL_POSITION_RIGHT | PL_POSITION_TOP, PL_POSITION_RIGHT | PL_POSITION_BOTTOM,
+      PL_POSITION_LEFT | PL_POSITION_TOP, PL_POSITION_LEFT | PL_POSITION_BOTTOM};
   PLFLT w, h;
   pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           corner[par->legend_corner & 3] | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.02,
-           0.02, 0.1, 0, 1, 1, 0, 0, n, opt, 1.0, 1.0, 2.0, 0.0, tcol, text, NULL, NULL, NULL,
-           NULL, lcol, lsty, lwid, scol, sscale, snum, sym);
+           corner[par->legend_corner & 3] | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.02, 0.02,
+           0.1, 0, 1, 1, 0, 0, n, opt, 1.0, 1.0, 2.0, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol,
+           lsty, lwid, scol, sscale, snum, sym);
 }
 
 /* the whole figure on the current stream */
-static void plot_draw(const gw_plot_params *par, int ns, const gw_plot_series *s,
-                      const double *lim)
+static void plot_draw(const gw_plot_params *par, int ns, const gw_plot_series *s, const double *lim)
 {
   pladv(0);
   plvpor(0.15, 0.96, 0.15, par->title ? 0.91 : 0.96);
@@ -204,13 +206,11 @@ static FILE *plot_dup(FILE *fp)
   return d;
 }
 
-gw_status gw_plot_png(const char *path, const gw_plot_params *par, int ns,
-                      const gw_plot_series *s)
+gw_status gw_plot_png(const char *path, const gw_plot_params *par, int ns, const gw_plot_series *s)
 {
   double lim[4];
   if (par->width < 100 || par->height < 100)
-    return gw_error(GW_ERR_ARG, "figure of %dx%d pixels is too small", par->width,
-                    par->height);
+    return gw_error(GW_ERR_ARG, "figure of %dx%d pixels is too small", par->width, par->height);
   if (!plot_range(par, ns, s, lim))
     return gw_error(GW_ERR_ARG, "nothing to plot: no finite points%s",
                     par->logx ? " with x > 0 on a log axis" : "");

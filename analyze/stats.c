@@ -80,8 +80,7 @@ static size_t ensemble_lower_bound(const gw_ensemble *e, long long k)
 }
 
 /* open an empty group for key k at position g, moving later groups up */
-static gw_status ensemble_insert(gw_ensemble *e, size_t g, long long k,
-                                 const char *const *tags)
+static gw_status ensemble_insert(gw_ensemble *e, size_t g, long long k, const char *const *tags)
 {
   gw_status st = ensemble_reserve(e, e->ngroup + 1);
   if (st != GW_OK)
@@ -105,8 +104,7 @@ static gw_status ensemble_insert(gw_ensemble *e, size_t g, long long k,
   return GW_OK;
 }
 
-gw_status gw_ensemble_add(gw_ensemble *e, long long key, const double *x,
-                          const char *const *tags)
+gw_status gw_ensemble_add(gw_ensemble *e, long long key, const double *x, const char *const *tags)
 {
   size_t g = ensemble_lower_bound(e, key);
   if (g == e->ngroup || e->key[g] != key) {

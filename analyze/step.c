@@ -21,9 +21,16 @@ static const char *const step_names_wfixed[3] = {"height h", "lower plateau", "u
 
 gw_step_params gw_step_params_default(void)
 {
-  gw_step_params p = {.shape = GW_STEP_TANH, .w0 = 0.0, .max_iter = 200, .xtol = 1e-8,
-                      .gtol = 1e-8, .ftol = 1e-10, .scale_cov = 1,
-                      .correlated = 1, .corr_length = 0.0, .w_min = 0.0};
+  gw_step_params p = {.shape = GW_STEP_TANH,
+                      .w0 = 0.0,
+                      .max_iter = 200,
+                      .xtol = 1e-8,
+                      .gtol = 1e-8,
+                      .ftol = 1e-10,
+                      .scale_cov = 1,
+                      .correlated = 1,
+                      .corr_length = 0.0,
+                      .w_min = 0.0};
   return p;
 }
 
@@ -54,8 +61,7 @@ typedef struct step_user {
 } step_user;
 
 /* the model for gw_nls_solve: p = (h, w, lo, hi) */
-static void step_model(const double *p, double x, double *val, double *grad,
-                       const void *user)
+static void step_model(const double *p, double x, double *val, double *grad, const void *user)
 {
   const step_user *su = user;
   double w = p[STEP_W], u = (x - p[STEP_H]) / w, s, ds;
@@ -99,8 +105,7 @@ static void smooth_moving(size_t n, const double *y, size_t half, double *out)
 }
 
 /* crossings of level by s[] (a change of side), linearly interpolated, into c[] */
-static size_t level_crossings(size_t n, const double *x, const double *s, double level,
-                              double *c)
+static size_t level_crossings(size_t n, const double *x, const double *s, double level, double *c)
 {
   size_t m = 0;
   for (size_t i = 0; i + 1 < n; i++) {
@@ -133,8 +138,7 @@ static double split_contrast(size_t n, const double *x, const double *y, double 
  * crossings the front is the one that best splits the data into a low and a high part,
  * i.e. with the largest contrast between the means on its two sides (in the direction of
  * the plateaus). */
-gw_status gw_step_midpoint(size_t n, const double *x, const double *y, size_t half,
-                           double *h)
+gw_status gw_step_midpoint(size_t n, const double *x, const double *y, size_t half, double *h)
 {
   if (n < 4)
     return gw_error(GW_ERR_ARG, "a step midpoint needs at least 4 points, got %zu", n);
@@ -161,8 +165,8 @@ gw_status gw_step_midpoint(size_t n, const double *x, const double *y, size_t ha
 }
 
 /* starting point: plateaus from the outer quarters, h from the midpoint, a broad width */
-static void step_start(const gw_step_params *par, size_t n, const double *x,
-                       const double *y, double *p0)
+static void step_start(const gw_step_params *par, size_t n, const double *x, const double *y,
+                       double *p0)
 {
   size_t q = n / 4 ? n / 4 : 1;
   double range = x[n - 1] - x[0], spacing = range / (double)(n - 1);
@@ -234,8 +238,8 @@ static gw_status step_correlation(const gw_step_params *par, const gw_nls_proble
   if (!r)
     return gw_error(GW_ERR_NOMEM, "out of memory for %zu residuals", pb->n);
   for (size_t i = 0; i < pb->n; i++)
-    r[i] = (gw_step_eval(par->shape, pb->x[i], out->h, out->w, out->lo, out->hi) -
-            pb->y[i]) / (pb->sigma ? pb->sigma[i] : 1.0);
+    r[i] = (gw_step_eval(par->shape, pb->x[i], out->h, out->w, out->lo, out->hi) - pb->y[i]) /
+           (pb->sigma ? pb->sigma[i] : 1.0);
   out->rho1 = autocorr(pb->n, r, 1);
   double sum = 0.0;
   for (size_t k = 1; k < pb->n / 4; k++) {
@@ -262,8 +266,7 @@ static gw_status step_correlation(const gw_step_params *par, const gw_nls_proble
 static gw_status step_check(size_t n, const double *x)
 {
   if (n <= STEP_NP)
-    return gw_error(GW_ERR_ARG, "a step fit of 4 parameters needs more than 4 points, got %zu",
-                    n);
+    return gw_error(GW_ERR_ARG, "a step fit of 4 parameters needs more than 4 points, got %zu", n);
   for (size_t i = 0; i + 1 < n; i++)
     if (!(x[i + 1] > x[i]))
       return gw_error(GW_ERR_ARG, "step-fit abscissae must increase (point %zu)", i + 1);
@@ -271,8 +274,7 @@ static gw_status step_check(size_t n, const double *x)
 }
 
 /* a step sharper than the data can show: hold the width at w_min and fit the rest */
-static gw_status step_refit_wfixed(gw_nls_problem *pb, step_user *su, double wmin,
-                                   gw_step_fit *out)
+static gw_status step_refit_wfixed(gw_nls_problem *pb, step_user *su, double wmin, gw_step_fit *out)
 {
   double p0[3] = {out->h, out->lo, out->hi};
   su->wfix = wmin;
@@ -286,17 +288,26 @@ static gw_status step_refit_wfixed(gw_nls_problem *pb, step_user *su, double wmi
   return st;
 }
 
-gw_status gw_step_fit_run(const gw_step_params *par, size_t n, const double *x,
-                          const double *y, const double *sigma, gw_step_fit *out)
+gw_status gw_step_fit_run(const gw_step_params *par, size_t n, const double *x, const double *y,
+                          const double *sigma, gw_step_fit *out)
 {
   gw_status st = step_check(n, x);
   if (st != GW_OK)
     return st;
   step_user su = {.shape = par->shape, .wfix = 0.0};
-  gw_nls_problem pb = {.n = n, .np = STEP_NP, .x = x, .y = y, .sigma = sigma,
-                       .model = step_model, .user = &su, .max_iter = par->max_iter,
-                       .xtol = par->xtol, .gtol = par->gtol, .ftol = par->ftol,
-                       .scale_cov = par->scale_cov, .names = step_names};
+  gw_nls_problem pb = {.n = n,
+                       .np = STEP_NP,
+                       .x = x,
+                       .y = y,
+                       .sigma = sigma,
+                       .model = step_model,
+                       .user = &su,
+                       .max_iter = par->max_iter,
+                       .xtol = par->xtol,
+                       .gtol = par->gtol,
+                       .ftol = par->ftol,
+                       .scale_cov = par->scale_cov,
+                       .names = step_names};
   double p0[STEP_NP], range = x[n - 1] - x[0];
   double wmin = par->w_min > 0.0 ? par->w_min : 0.5 * range / (double)(n - 1);
   step_start(par, n, x, y, p0);
@@ -316,8 +327,7 @@ gw_status gw_step_fit_run(const gw_step_params *par, size_t n, const double *x,
   if (st != GW_OK)
     return st;
   if (!(out->h >= x[0] && out->h <= x[n - 1]) || !(out->w < range))
-    return gw_error(GW_ERR_NUMERIC,
-                    "no step inside [%g, %g]: the fit put it at %g with width %g", x[0],
-                    x[n - 1], out->h, out->w);
+    return gw_error(GW_ERR_NUMERIC, "no step inside [%g, %g]: the fit put it at %g with width %g",
+                    x[0], x[n - 1], out->h, out->w);
   return step_correlation(par, &pb, out);
 }

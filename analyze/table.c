@@ -92,8 +92,8 @@ static gw_status table_row(gw_table *t, const csv_line *l, size_t *cap, const ch
                            long lineno)
 {
   if (l->n != t->ncol)
-    return gw_error_at(GW_ERR_FORMAT, path, lineno, "row has %d cells, the header has %d",
-                       l->n, t->ncol);
+    return gw_error_at(GW_ERR_FORMAT, path, lineno, "row has %d cells, the header has %d", l->n,
+                       t->ncol);
   size_t nc = (size_t)t->ncol;
   if (t->nrow == *cap) {
     size_t c = *cap ? 2 * *cap : 256;

@@ -13,7 +13,6 @@
 
 #include "gw_analyze.h"
 
-
 /* ideal-gas bed: packing fraction phid below h and phil above, n spheres in lx x ly */
 static void planted(gw_frame *f, gsl_rng *rng, size_t n, double lx, double ly, double h,
                     double phid, double phil)
@@ -144,8 +143,8 @@ static void bench_error(gsl_rng *rng, int nt)
         }
         gw_front_params fp = gw_front_params_default();
         gw_front fr;
-        gw_front_find(&fp, pp.nfixed, z, y, R > 1 ? s : NULL,
-                      2.0 * gw_ensemble_mean(ens, 0, 0), &fr);
+        gw_front_find(&fp, pp.nfixed, z, y, R > 1 ? s : NULL, 2.0 * gw_ensemble_mean(ens, 0, 0),
+                      &fr);
         time += gw_clock() - t0;
         if (fr.fit_ok) {
           double d = fr.fit.h - h0;

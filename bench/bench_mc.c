@@ -87,9 +87,9 @@ static int time_row(const gw_sim_params *p, gw_sim_state *s, double A, int repea
   free(bed);
   double med = bench_median(t, repeats), lo = t[0], hi = t[repeats - 1];
   double per = 1e9 / (double)tried;
-  printf("%8zu %6.3g %6.1f %7d %10ld %9.4f %10.1f %10.1f %10.1f  %016llx\n", s->n, A,
-         p->box.lx, p->n_sweeps, tried, (double)acc / (double)tried, med * per, lo * per,
-         hi * per, (unsigned long long)h);
+  printf("%8zu %6.3g %6.1f %7d %10ld %9.4f %10.1f %10.1f %10.1f  %016llx\n", s->n, A, p->box.lx,
+         p->n_sweeps, tried, (double)acc / (double)tried, med * per, lo * per, hi * per,
+         (unsigned long long)h);
   fflush(stdout);
   return 0;
 }
@@ -104,11 +104,11 @@ int main(int argc, char **argv)
   int coop = argc > 5 && strcmp(argv[5], "cooperative") == 0;
   repeats = repeats < 1 ? 1 : (repeats > MAX_REPEATS ? MAX_REPEATS : repeats);
   sweeps = sweeps < 1 ? 1 : sweeps;
-  printf("# bench_mc: %d sweeps per run, median of %d runs, %s beds, one core, CPU time\n",
-         sweeps, repeats, coop ? "cooperative" : "sequential");
+  printf("# bench_mc: %d sweeps per run, median of %d runs, %s beds, one core, CPU time\n", sweeps,
+         repeats, coop ? "cooperative" : "sequential");
   printf("# gw_rng_uniform: %.1f ns per call\n", rng_ns());
-  printf("%8s %6s %6s %7s %10s %9s %10s %10s %10s  %-16s\n", "N", "A", "box", "sweeps",
-         "trials", "accepted", "ns/trial", "min", "max", "positions hash");
+  printf("%8s %6s %6s %7s %10s %9s %10s %10s %10s  %-16s\n", "N", "A", "box", "sweeps", "trials",
+         "accepted", "ns/trial", "min", "max", "positions hash");
   for (int a = 0; a < nn; a++) {
     gw_sim_params p;
     gw_sim_params_default(&p);

@@ -62,9 +62,9 @@ static gw_frame *make_packing(size_t n, double phi)
 
 /* voro++'s cells, read back from its command-line output */
 typedef struct voro_out {
-  double *vol;     /* n volumes */
-  gw_bonds *bw;    /* area-weighted face bonds (walls left out) */
-  gw_bonds *bu;    /* unweighted face bonds (every face, voro++ has no threshold) */
+  double *vol;  /* n volumes */
+  gw_bonds *bw; /* area-weighted face bonds (walls left out) */
+  gw_bonds *bu; /* unweighted face bonds (every face, voro++ has no threshold) */
 } voro_out;
 
 /* one line "%i %v %s %l %f %n": its faces appended as bonds of sphere id */
@@ -139,15 +139,13 @@ static void regroup(gw_bonds *b, size_t n, const size_t *line_id, size_t nlines)
 
 /* run the voro++ command line on the packing and read its cells back; its time returned
  * (NaN when voro++ is not installed) */
-static double run_voro(const char *dir, const gw_frame *f, double ztop, voro_out *o,
-                       int repeats)
+static double run_voro(const char *dir, const gw_frame *f, double ztop, voro_out *o, int repeats)
 {
   char in[512], cmd[1400], out[600];
   snprintf(in, sizeof in, "%s/pack.txt", dir);
   FILE *fp = fopen(in, "w");
   for (size_t i = 0; i < f->n; i++)
-    fprintf(fp, "%zu %.17g %.17g %.17g\n", i, f->pos[3 * i], f->pos[3 * i + 1],
-            f->pos[3 * i + 2]);
+    fprintf(fp, "%zu %.17g %.17g %.17g\n", i, f->pos[3 * i], f->pos[3 * i + 1], f->pos[3 * i + 2]);
   fclose(fp);
   const char *skip = getenv("GW_BENCH_NO_VORO");
   if ((skip && *skip && *skip != '0') || system("command -v voro++ >/dev/null 2>&1") != 0) {
@@ -230,7 +228,8 @@ static void settings_tables(const gw_frame *g, const double *vref, const double 
   double *q = malloc(n * sizeof *q), *vol = malloc(n * sizeof *vol);
   printf("\nN = %zu: starting halo (the halo is widened until every cell is exact)\n\n"
          "| halo | cells s | widenings | final halo side/base/top | volume-sum rel err "
-         "| max rel dV vs voro++ | max dq'6 vs voro++ |\n|---|---|---|---|---|---|---|\n", n);
+         "| max rel dV vs voro++ | max dq'6 vs voro++ |\n|---|---|---|---|---|---|---|\n",
+         n);
   const double halos[] = {0.5, 1.0, 2.0, 4.0};
   for (int k = 0; k < 4; k++) {
     gw_voronoi_params vp = gw_voronoi_params_default();
@@ -245,14 +244,14 @@ static void settings_tables(const gw_frame *g, const double *vref, const double 
     }
     q6_mode(g, v, GW_NB_VORONOI_WEIGHTED, q);
     double box = v->lx * v->ly * v->ztop;
-    printf("| %g | %.3f | %d | %.2f/%.2f/%.2f | %.1e | %.1e | %.1e |\n", halos[k], t,
-           v->widenings, v->halo[0], v->halo[1], v->halo[2],
-           fabs(sum - box) / box, dv, max_diff(n, q, qw_ref));
+    printf("| %g | %.3f | %d | %.2f/%.2f/%.2f | %.1e | %.1e | %.1e |\n", halos[k], t, v->widenings,
+           v->halo[0], v->halo[1], v->halo[2], fabs(sum - box) / box, dv, max_diff(n, q, qw_ref));
     gw_voronoi_free(v);
   }
   printf("\nN = %zu: relative face threshold (unweighted Voronoi neighbours; voro++ keeps "
          "every face)\n\n| threshold | faces/cell | <q6> unweighted | max dq6 vs voro++ "
-         "| <q'6> | max dq'6 vs voro++ |\n|---|---|---|---|---|---|\n", n);
+         "| <q'6> | max dq'6 vs voro++ |\n|---|---|---|---|---|---|\n",
+         n);
   const double thr[] = {0.0, 1e-8, 1e-6, 1e-4, 1e-2};
   double *qw = malloc(n * sizeof *qw);
   for (int k = 0; k < 5; k++) {
@@ -268,8 +267,8 @@ static void settings_tables(const gw_frame *g, const double *vref, const double 
       mq += q[i];
       mw += qw[i];
     }
-    printf("| %g | %.2f | %.5f | %.1e | %.5f | %.1e |\n", thr[k], faces / (double)n,
-           mq / (double)n, max_diff(n, q, qu_ref), mw / (double)n, max_diff(n, qw, qw_ref));
+    printf("| %g | %.2f | %.5f | %.1e | %.5f | %.1e |\n", thr[k], faces / (double)n, mq / (double)n,
+           max_diff(n, q, qu_ref), mw / (double)n, max_diff(n, qw, qw_ref));
     gw_voronoi_free(v);
   }
   free(q);
@@ -287,8 +286,7 @@ static double peak_rss(void)
 
 /* read the file, compute the cells, then the Minkowski q'6: times of the three into t,
  * the peak resident memory after the cells into *rss_cells */
-static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3],
-                     double *rss_cells)
+static void pipeline(const char *path, gw_frame **g, gw_voronoi **v, double t[3], double *rss_cells)
 {
   double t0 = gw_clock();
   gw_reader *r;
@@ -391,9 +389,9 @@ static void bench_one(size_t n)
     dq = max_diff(n, qw, qref);
   }
   printf("| %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.1e | %.1f | %.0f | %.3f | %.2f | %.1e "
-         "| %.1e | %.0f |\n", n, t1 - t0, t2 - t1, t3 - t2, t3 - t0, t5 - t4,
-         fabs(vsum - box) / box, faces / (double)n, (rss1 - rss0) / (double)n, tv,
-         tv / (t3 - t0), worst, dq, (rssc - rss0) / (double)n);
+         "| %.1e | %.0f |\n",
+         n, t1 - t0, t2 - t1, t3 - t2, t3 - t0, t5 - t4, fabs(vsum - box) / box, faces / (double)n,
+         (rss1 - rss0) / (double)n, tv, tv / (t3 - t0), worst, dq, (rssc - rss0) / (double)n);
   fflush(stdout);
   if (isfinite(tv) && n <= 20000)
     settings_tables(g, vol, qref, quref);

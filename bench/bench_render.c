@@ -89,7 +89,8 @@ static spheres make_bed(size_t n)
   s.box = (gw_box){nx, ny * 0.8660254037844386, nl + 1.0, {1, 1, 0}};
   s.pos = malloc((size_t)nx * ny * nl * 3 * sizeof *s.pos);
   s.n = 0;
-  static const double shift[3][2] = {{0, 0}, {0.5, 0.28867513459481287}, {1.0, 0.57735026918962573}};
+  static const double shift[3][2] = {
+      {0, 0}, {0.5, 0.28867513459481287}, {1.0, 0.57735026918962573}};
   for (int l = 0; l < nl; l++) {
     for (int j = 0; j < ny; j++) {
       for (int i = 0; i < nx && s.n < n; i++) {
@@ -98,7 +99,8 @@ static spheres make_bed(size_t n)
         }
         double *p = s.pos + 3 * s.n++;
         p[0] = fmod(i + 0.5 * (j % 2) + shift[l % 3][0] + 0.03 * (uniform() - 0.5) + nx, nx);
-        p[1] = fmod(j * 0.8660254037844386 + shift[l % 3][1] + 0.03 * (uniform() - 0.5) + s.box.ly, s.box.ly);
+        p[1] = fmod(j * 0.8660254037844386 + shift[l % 3][1] + 0.03 * (uniform() - 0.5) + s.box.ly,
+                    s.box.ly);
         p[2] = 0.5 + l * 0.816496580927726 + 0.03 * uniform();
       }
     }
@@ -206,7 +208,8 @@ static void section_visible(gw_renderer *r)
     double t1 = time_render(r, &p, &s, 5, &st, NULL);
     double t2 = time_render(r, &q, &s, 3, &st2, NULL);
     char depth[32];
-    snprintf(depth, sizeof depth, depths[k] > 0 ? "%.0f" : "all (%.1f)", depths[k] > 0 ? depths[k] : s.box.ly);
+    snprintf(depth, sizeof depth, depths[k] > 0 ? "%.0f" : "all (%.1f)",
+             depths[k] > 0 ? depths[k] : s.box.ly);
     printf("| %zu | %s | %zu | %zu | %.3f | %.3f |\n", s.n, depth, st.n_kept, st.n_drawn, t1, t2);
     fflush(stdout);
   }
@@ -262,22 +265,26 @@ static void write_peers(const spheres *s, const double w[4], const char *pov, co
   }
   double cx = 0.5 * (w[0] + w[1]), cz = 0.5 * (w[2] + w[3]), ww = w[1] - w[0], wh = w[3] - w[2];
   FILE *a = fopen(pov, "w"), *b = fopen(dat, "w");
-  fprintf(a, "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\nbackground { color rgb <1,1,1> }\n"
-             "camera { orthographic location <%g,-10,%g> sky <0,0,1> up <0,0,%g> right <%g,0,0> "
-             "look_at <%g,0,%g> }\n"
-             "light_source { <%g,-1000,%g> color rgb 1 parallel point_at <%g,0,%g> }\n",
+  fprintf(a,
+          "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\nbackground { color rgb <1,1,1> }\n"
+          "camera { orthographic location <%g,-10,%g> sky <0,0,1> up <0,0,%g> right <%g,0,0> "
+          "look_at <%g,0,%g> }\n"
+          "light_source { <%g,-1000,%g> color rgb 1 parallel point_at <%g,0,%g> }\n",
           cx, cz, wh, ww, cx, cz, cx - 400, cz + 600, cx, cz);
-  fprintf(b, "BEGIN_SCENE\n  RESOLUTION 800 1600\nCAMERA\n  PROJECTION ORTHOGRAPHIC\n  ZOOM %g\n"
-             "  ASPECTRATIO 1.0\n  ANTIALIASING 0\n  RAYDEPTH 4\n  CENTER %g -10 %g\n"
-             "  VIEWDIR 0 1 0\n  UPDIR 0 0 1\nEND_CAMERA\nBACKGROUND 1 1 1\n"
-             "DIRECTIONAL_LIGHT DIRECTION 0.4 1 -0.6 COLOR 1 1 1\n",
+  fprintf(b,
+          "BEGIN_SCENE\n  RESOLUTION 800 1600\nCAMERA\n  PROJECTION ORTHOGRAPHIC\n  ZOOM %g\n"
+          "  ASPECTRATIO 1.0\n  ANTIALIASING 0\n  RAYDEPTH 4\n  CENTER %g -10 %g\n"
+          "  VIEWDIR 0 1 0\n  UPDIR 0 0 1\nEND_CAMERA\nBACKGROUND 1 1 1\n"
+          "DIRECTIONAL_LIGHT DIRECTION 0.4 1 -0.6 COLOR 1 1 1\n",
           1 / wh, cx, cz);
   for (int k = 0; k < 64; k++) {
-    fprintf(a, "#declare T%d = texture { pigment { color rgb <%.4f,%.4f,%.4f> } "
-               "finish { ambient 0.25 diffuse 0.7 specular 0.3 } }\n",
+    fprintf(a,
+            "#declare T%d = texture { pigment { color rgb <%.4f,%.4f,%.4f> } "
+            "finish { ambient 0.25 diffuse 0.7 specular 0.3 } }\n",
             k, bins[k][0], bins[k][1], bins[k][2]);
-    fprintf(b, "TEXDEF t%d AMBIENT 0.25 DIFFUSE 0.7 SPECULAR 0.0 OPACITY 1.0 PHONG PLASTIC 0.3 "
-               "PHONG_SIZE 40 COLOR %.4f %.4f %.4f TEXFUNC 0\n",
+    fprintf(b,
+            "TEXDEF t%d AMBIENT 0.25 DIFFUSE 0.7 SPECULAR 0.0 OPACITY 1.0 PHONG PLASTIC 0.3 "
+            "PHONG_SIZE 40 COLOR %.4f %.4f %.4f TEXFUNC 0\n",
             k, bins[k][0], bins[k][1], bins[k][2]);
   }
   for (size_t i = 0; i < s->n; i++) {
@@ -308,8 +315,9 @@ static void section_peers(gw_renderer *r, const char *tmp)
   printf("\n### against POV-Ray and Tachyon: same frame, 800 x 1600, orthographic side view\n\n");
   printf("Peers are whole processes (parse + build + trace + PNG); granwave is one panel in a "
          "warm renderer, then render + PNG write.\n\n");
-  printf("| scene | N | granwave plain | granwave plain + PNG | granwave aa 2 + AO | Tachyon plain | "
-         "Tachyon AO 16 | POV-Ray plain |\n|---|---|---|---|---|---|---|---|\n");
+  printf(
+      "| scene | N | granwave plain | granwave plain + PNG | granwave aa 2 + AO | Tachyon plain | "
+      "Tachyon AO 16 | POV-Ray plain |\n|---|---|---|---|---|---|---|---|\n");
   size_t ns[] = {1300, 1000000};
   int nn = quick ? 1 : 2;
   for (int kind = 0; kind < 2; kind++) {
@@ -333,10 +341,13 @@ static void section_peers(gw_renderer *r, const char *tmp)
       snprintf(pov, sizeof pov, "%s/scene.pov", tmp);
       snprintf(dat, sizeof dat, "%s/scene.dat", tmp);
       write_peers(&s, w, pov, dat);
-      snprintf(cmd, sizeof cmd, "tachyon %s -mediumshade -format PNG -o %s/t.png >/dev/null 2>&1", dat, tmp);
+      snprintf(cmd, sizeof cmd, "tachyon %s -mediumshade -format PNG -o %s/t.png >/dev/null 2>&1",
+               dat, tmp);
       double tt = run_cmd(cmd);
-      snprintf(cmd, sizeof cmd, "tachyon %s -auto_skylight 0.7 -skylight_samples 16 -format PNG "
-                                "-o %s/tao.png >/dev/null 2>&1", dat, tmp);
+      snprintf(cmd, sizeof cmd,
+               "tachyon %s -auto_skylight 0.7 -skylight_samples 16 -format PNG "
+               "-o %s/tao.png >/dev/null 2>&1",
+               dat, tmp);
       double tao = run_cmd(cmd);
       snprintf(cmd, sizeof cmd, "povray +I%s +O%s/p.png +W800 +H1600 -D +FN -A -GA >/dev/null 2>&1",
                pov, tmp);
@@ -417,10 +428,11 @@ static void section_strip(const char *tmp, const char *granwave)
   snprintf(png, sizeof png, "%s/fig5.png", tmp);
   write_anneal(traj);
   FILE *fp = fopen(scene, "w");
-  fprintf(fp, "[scene]\ninput = anneal.xyz\ncolor = z\nwidth = 200\nheight = 400\ncolumns = 9\n"
-              "tol = 0.005\ntitle = irreversible (a-c), reversible down (d-f), reversible up (g-i)\n");
+  fprintf(fp,
+          "[scene]\ninput = anneal.xyz\ncolor = z\nwidth = 200\nheight = 400\ncolumns = 9\n"
+          "tol = 0.005\ntitle = irreversible (a-c), reversible down (d-f), reversible up (g-i)\n");
   const char *br[9] = {"irreversible", "irreversible", "irreversible", "reversible", "reversible",
-                       "reversible", "reversible", "reversible", "reversible"};
+                       "reversible",   "reversible",   "reversible",   "reversible"};
   const char *rp[9] = {"up", "up", "up", "down", "down", "down", "up", "up", "up"};
   double a[9] = {0.3, 0.6, 0.9, 0.8, 0.5, 0.2, 0.15, 0.45, 0.75};
   for (int k = 0; k < 9; k++) {
@@ -447,7 +459,8 @@ static void section_strip(const char *tmp, const char *granwave)
     return;
   }
   printf("| step | s |\n|---|---|\n| context + shaders | %.3f |\n"
-         "| scene, selection, reading, 9 panels, layout | %.3f |\n| in-process total with PNG | %.3f |\n",
+         "| scene, selection, reading, 9 panels, layout | %.3f |\n| in-process total with PNG | "
+         "%.3f |\n",
          t_ctx, t_strip, t_all);
   gw_image_free(&img);
   gw_scene_free(&s);

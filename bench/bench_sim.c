@@ -68,10 +68,10 @@ int main(int argc, char **argv)
       double dt = (double)(clock() - c0) / CLOCKS_PER_SEC, Z;
       double phi = gw_sim_central_phi(s, &Z);
       double share = moves ? 1.0 / (double)moves : 0.0;
-      printf("%8zu %6.3g %7.2f %10.2f %12.2f %14.3f %8.0f %10.0f %9.3f %7.3f %7.3f %8.4f\n",
-             p.n, as[b], p.box.lx, shakes / dt, 1e3 * dt / shakes,
-             1e6 * dt / (shakes * (double)p.n), (double)rounds / shakes, (double)moves / shakes,
-             (double)lock * share, (double)slept * share, (double)idle * share, phi);
+      printf("%8zu %6.3g %7.2f %10.2f %12.2f %14.3f %8.0f %10.0f %9.3f %7.3f %7.3f %8.4f\n", p.n,
+             as[b], p.box.lx, shakes / dt, 1e3 * dt / shakes, 1e6 * dt / (shakes * (double)p.n),
+             (double)rounds / shakes, (double)moves / shakes, (double)lock * share,
+             (double)slept * share, (double)idle * share, phi);
       fflush(stdout);
       gw_sim_state_free(s);
     }

@@ -96,7 +96,8 @@ int main(int argc, char **argv)
   double mb = (double)bytes / 1e6;
   printf("extended XYZ, one frame of %zu spheres (%.1f MB), median of %d runs\n", n, mb, reps);
   printf("| step | median s | min s | max s | spheres/s | MB/s |\n|---|---|---|---|---|---|\n");
-  printf("| write | %.3f | %.3f | %.3f | %.3g | %.1f |\n", mw, tw[0], tw[reps - 1], n / mw, mb / mw);
+  printf("| write | %.3f | %.3f | %.3f | %.3g | %.1f |\n", mw, tw[0], tw[reps - 1], n / mw,
+         mb / mw);
   printf("| read | %.3f | %.3f | %.3f | %.3g | %.1f |\n", mr, tr[0], tr[reps - 1], n / mr, mb / mr);
   printf("| strtod alone (floor) | %.3f | %.3f | %.3f | %.3g | %.1f |\n", mc, tc[0], tc[reps - 1],
          n / mc, mb / mc);

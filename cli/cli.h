@@ -14,12 +14,12 @@ enum { GW_EXIT_OK = 0, GW_EXIT_RUNTIME = 1, GW_EXIT_USAGE = 2 };
 
 /* One long option of a subcommand; the parser fills value. */
 typedef struct gw_opt {
-  const char *name;   /* long name without the dashes ("amplitude") */
-  char short_name;    /* single-letter alias ('o'), 0 for none */
-  const char *metavar;/* argument name in help ("A"); NULL for a flag */
-  const char *def;    /* default shown in help; NULL for none */
-  const char *help;   /* one line */
-  const char *value;  /* out: the argument, "1" for a flag given, NULL if absent */
+  const char *name;    /* long name without the dashes ("amplitude") */
+  char short_name;     /* single-letter alias ('o'), 0 for none */
+  const char *metavar; /* argument name in help ("A"); NULL for a flag */
+  const char *def;     /* default shown in help; NULL for none */
+  const char *help;    /* one line */
+  const char *value;   /* out: the argument, "1" for a flag given, NULL if absent */
 } gw_opt;
 
 /* What a subcommand is, for its --help. */
@@ -35,8 +35,8 @@ typedef struct gw_cmd_info {
  * pos[0..*npos-1] (pos must hold argc entries).  Returns -1 to continue, or an exit status
  * to return at once: GW_EXIT_OK after printing --help, GW_EXIT_USAGE after printing a usage
  * error (an unknown option names the valid ones). */
-int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv,
-                 int *npos, char **pos);
+int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
+                 char **pos);
 
 /* Refuse (usage error, GW_EXIT_USAGE) an output path that is the same file as other, by device
  * and inode; -1 when they differ or either is NULL or "none".  what and other_what name them
@@ -66,8 +66,8 @@ int gw_cli_flag(gw_opt *opts, const char *name);
 int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double *out);
 
 /* As gw_cli_double for integers, with an inclusive range check. */
-int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo,
-                long long hi, long long *out);
+int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo, long long hi,
+                long long *out);
 
 /* Print "granwave CMD: message (see 'granwave CMD --help')", one line; returns GW_EXIT_USAGE. */
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
@@ -79,6 +79,7 @@ int gw_cli_fail(const gw_cmd_info *cmd, gw_status status);
 
 /* Add the frame-selection options (--frames, --shake, --amplitude, --branch, --ramp, --tol)
  * are listed in GW_CLI_SELECT_OPTS; fill s from them (usage error on bad text). */
+/* clang-format off */
 #define GW_CLI_SELECT_OPTS                                                                   \
   {"frames", 0, "I:J[:K]", NULL, "frame index range (0-based, J exclusive)", NULL},         \
   {"shake", 0, "LIST", NULL, "frames with these shake numbers (comma list)", NULL},         \
@@ -86,14 +87,17 @@ int gw_cli_fail(const gw_cmd_info *cmd, gw_status status);
   {"branch", 0, "NAME", NULL, "with --amplitude: irreversible or reversible", NULL},        \
   {"ramp", 0, "DIR", NULL, "with --amplitude: up or down", NULL},                           \
   {"tol", 0, "DA", "1e-6", "with --amplitude: largest accepted |A - A_frame|", NULL}
+/* clang-format on */
 
 /* Fill a selection from the GW_CLI_SELECT_OPTS options; returns -1 or GW_EXIT_USAGE. */
 int gw_cli_select(const gw_cmd_info *cmd, gw_opt *opts, gw_select *s);
 
 /* The read options (--format, --diameter) listed in GW_CLI_READ_OPTS. */
+/* clang-format off */
 #define GW_CLI_READ_OPTS                                                                     \
   {"format", 0, "FMT", "auto", "input format: auto, xyz or lammps", NULL},                  \
   {"diameter", 0, "D", NULL, "LAMMPS input: sphere diameter in file units", NULL}
+/* clang-format on */
 
 /* Fill read options from GW_CLI_READ_OPTS; returns -1 or GW_EXIT_USAGE. */
 int gw_cli_read_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_read_opts *ro);
@@ -150,10 +154,12 @@ struct cJSON *gw_cli_summary_begin(const char *command, const gw_cli_source *src
 gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
 
 /* The options of every streaming subcommand: input, output, reading, selection, quiet. */
+/* clang-format off */
 #define GW_CLI_STREAM_OPTS                                                                  \
   {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},          \
   {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL}, GW_CLI_READ_OPTS,  \
   GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress line", NULL}
+/* clang-format on */
 
 /* Subcommands (argv[0] is the subcommand name). */
 int gw_cmd_info_main(int argc, char **argv);

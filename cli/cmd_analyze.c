@@ -178,7 +178,10 @@ static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
     return GW_OK;
   }
   st = gw_ensemble_require_n(c->ens, f->n, index);
-  double x[BULK_NVAR] = {b.Z, b.top, b.phi, b.phiZ,
+  double x[BULK_NVAR] = {b.Z,
+                         b.top,
+                         b.phi,
+                         b.phiZ,
                          (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN,
                          b.phiZ / bulk_uniform_phiZ(&b, c->par.radius)};
   const char *tags[GW_ENS_TAGS] = {f->meta.branch, f->meta.ramp};
@@ -193,11 +196,23 @@ static gw_status bulk_write_ensemble(const gw_ensemble *e, size_t k, FILE *fp, d
   if (st != GW_OK) {
     return st;
   }
-  static const char *const head[] = {
-      "shake",      "A",         "branch",   "ramp",       "count",        "Z_mean",
-      "Z_stderr",   "top_mean",  "top_stderr", "phi_mean", "phi_stderr",   "phiZ_mean",
-      "phiZ_stderr", "product_norm", "product_norm_stderr", "product_uniform",
-      "product_uniform_stderr"};
+  static const char *const head[] = {"shake",
+                                     "A",
+                                     "branch",
+                                     "ramp",
+                                     "count",
+                                     "Z_mean",
+                                     "Z_stderr",
+                                     "top_mean",
+                                     "top_stderr",
+                                     "phi_mean",
+                                     "phi_stderr",
+                                     "phiZ_mean",
+                                     "phiZ_stderr",
+                                     "product_norm",
+                                     "product_norm_stderr",
+                                     "product_uniform",
+                                     "product_uniform_stderr"};
   gw_csv_header(fp, 17, head);
   for (size_t g = 0; g < e->ngroup; g++) {
     gw_csv_int(fp, e->key[g], 1);
@@ -264,8 +279,7 @@ static int bulk_options(gw_opt *opts, bulk_ctx *c, long long *late_k)
 }
 
 /* run the stream and write the ensemble and summary once it has succeeded */
-static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts,
-                          long long late_k)
+static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k)
 {
   const char *ens_path = gw_cli_str(opts, "ensemble");
   gw_afile af = {0}, ef = {0};
@@ -279,9 +293,8 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts,
   long nframes = 0;
   double late = NAN, lerr = NAN;
   if (st == GW_OK) {
-    static const char *const head[] = {"frame", "shake", "realization", "A",  "branch",
-                                       "ramp",  "n",     "Z",           "top", "h0",
-                                       "h1",    "phi",   "phiZ"};
+    static const char *const head[] = {"frame", "shake", "realization", "A",  "branch", "ramp", "n",
+                                       "Z",     "top",   "h0",          "h1", "phi",    "phiZ"};
     c->fp = af.fp;
     gw_csv_header(c->fp, 13, head);
     st = gw_cli_stream(src, "bulk", bulk_visit, c, &nframes);

@@ -43,8 +43,7 @@ static int fit_column(const gw_table *tab, const char *path, const char *name, i
 }
 
 /* pick the rows with finite values inside [tmin, tmax] */
-static gw_status fit_load(const char *path, gw_opt *opts, double tmin, double tmax,
-                          fit_data *d)
+static gw_status fit_load(const char *path, gw_opt *opts, double tmin, double tmax, fit_data *d)
 {
   gw_table *tab;
   gw_status st = gw_table_read(path, &tab);
@@ -132,9 +131,8 @@ static int fit_laws(gw_opt *opts, gw_law *laws, int *nlaw)
 }
 
 /* the fitted curves at the data times, one row per time */
-static gw_status fit_write_curve(const char *path, const fit_data *d, int nlaw,
-                                 const gw_law *laws, const gw_law_fit *fits,
-                                 const gw_status *sts)
+static gw_status fit_write_curve(const char *path, const fit_data *d, int nlaw, const gw_law *laws,
+                                 const gw_law_fit *fits, const gw_status *sts)
 {
   gw_afile af;
   gw_status st = gw_afile_open(path, &af);
@@ -186,8 +184,10 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
     }
   }
   if (nok == 0 && !allow) {
-    return gw_error(sts[0], "%s: no law could be fitted: %s (--allow-no-fit writes the "
-                    "JSON with converged=false)", gw_cli_str(opts, "in"), why[0]);
+    return gw_error(sts[0],
+                    "%s: no law could be fitted: %s (--allow-no-fit writes the "
+                    "JSON with converged=false)",
+                    gw_cli_str(opts, "in"), why[0]);
   }
   if (nok == 0) {
     fit_warn_none(opts, nlaw, why);
@@ -238,17 +238,19 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
 
 int gw_cmd_analyze_fit_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input CSV table (from analyze bulk)", NULL},
-                   {"out", 'o', "FILE", NULL, "output JSON ('-' for stdout)", NULL},
-                   {"x", 0, "COL", "shake", "time column", NULL},
-                   {"y", 0, "COL", "phi_mean", "packing-fraction column", NULL},
-                   {"sigma", 0, "COL", NULL, "column of 1-sigma errors (default: unweighted)", NULL},
-                   {"law", 0, "L", "both", "knight, kww or both", NULL},
-                   {"tmin", 0, "T", NULL, "use rows with t >= T", NULL},
-                   {"tmax", 0, "T", NULL, "use rows with t <= T", NULL},
-                   {"curve", 0, "FILE", NULL, "also write the fitted curves as CSV", NULL},
-                   {"allow-no-fit", 0, NULL, NULL, "no law converging is a result: write converged=false, exit 0", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      {"in", 'i', "FILE", NULL, "input CSV table (from analyze bulk)", NULL},
+      {"out", 'o', "FILE", NULL, "output JSON ('-' for stdout)", NULL},
+      {"x", 0, "COL", "shake", "time column", NULL},
+      {"y", 0, "COL", "phi_mean", "packing-fraction column", NULL},
+      {"sigma", 0, "COL", NULL, "column of 1-sigma errors (default: unweighted)", NULL},
+      {"law", 0, "L", "both", "knight, kww or both", NULL},
+      {"tmin", 0, "T", NULL, "use rows with t >= T", NULL},
+      {"tmax", 0, "T", NULL, "use rows with t <= T", NULL},
+      {"curve", 0, "FILE", NULL, "also write the fitted curves as CSV", NULL},
+      {"allow-no-fit", 0, NULL, NULL,
+       "no law converging is a result: write converged=false, exit 0", NULL},
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, nlaw, rc = gw_cli_parse(&fit_cmd, opts, argc, argv, &npos, pos);
   double tmin = -INFINITY, tmax = INFINITY;
@@ -332,8 +334,10 @@ static double front_at(const front_path *fp, double t)
  * (a bed can compact without a resolvable front; that is physics, not a failure) */
 static gw_status front_path_none(const char *path, size_t nrow, int allow, front_path *fp)
 {
-  snprintf(fp->why, sizeof fp->why, "%s holds no fitted front heights (analyze front "
-           "resolved no step in its %zu rows)", path, nrow);
+  snprintf(fp->why, sizeof fp->why,
+           "%s holds no fitted front heights (analyze front "
+           "resolved no step in its %zu rows)",
+           path, nrow);
   if (!allow) {
     return gw_error(GW_ERR_FORMAT, "%s; --allow-no-front records that as a result", fp->why);
   }
@@ -401,15 +405,16 @@ static gw_status sim_load(const char *path, sim_cols *s)
   const gw_table *t = s->tab;
   s->t = gw_table_col(t, "shake");
   s->Z = gw_table_col(t, "Z_mean") >= 0 ? gw_table_col(t, "Z_mean") : gw_table_col(t, "Z");
-  s->phi = gw_table_col(t, "phi_mean") >= 0 ? gw_table_col(t, "phi_mean")
-                                            : gw_table_col(t, "phi");
+  s->phi = gw_table_col(t, "phi_mean") >= 0 ? gw_table_col(t, "phi_mean") : gw_table_col(t, "phi");
   s->Ze = gw_table_col(t, "Z_stderr");
   s->phie = gw_table_col(t, "phi_stderr");
   s->prod = gw_table_col(t, "product_norm");
   s->prode = gw_table_col(t, "product_norm_stderr");
   if (s->t < 0 || s->Z < 0 || s->phi < 0 || t->nrow == 0) {
-    return gw_error(GW_ERR_FORMAT, "%s needs rows with shake, Z (or Z_mean) and phi (or "
-                    "phi_mean): a table from analyze bulk", path);
+    return gw_error(GW_ERR_FORMAT,
+                    "%s needs rows with shake, Z (or Z_mean) and phi (or "
+                    "phi_mean): a table from analyze bulk",
+                    path);
   }
   return GW_OK;
 }
@@ -421,8 +426,7 @@ static double sim_num(const sim_cols *s, size_t r, int c)
 }
 
 /* defaults of phi0, z00 and phimax from the simulation */
-static gw_status model_defaults(const sim_cols *s, gw_opt *opts, long long late,
-                                gw_wave_params *wp)
+static gw_status model_defaults(const sim_cols *s, gw_opt *opts, long long late, gw_wave_params *wp)
 {
   size_t n = s->tab->nrow, k = (size_t)late < n ? (size_t)late : n;
   if (!gw_cli_str(opts, "phi0")) {
@@ -450,12 +454,12 @@ typedef struct model_diff {
 
 /* one output row; with a simulation also its columns and the differences.  w is NULL
  * when there is no model (no front): its columns are left empty, the row keeps its shape */
-static void model_row(FILE *fp, double t, const gw_wave_state *w, const sim_cols *s,
-                      size_t r, double late_phiZ, model_diff *d)
+static void model_row(FILE *fp, double t, const gw_wave_state *w, const sim_cols *s, size_t r,
+                      double late_phiZ, model_diff *d)
 {
   gw_csv_num(fp, t, 1);
-  const double v[] = {w ? w->zmax : NAN, w ? w->z0 : NAN, w ? w->Z : NAN,
-                      w ? w->phi : NAN, w ? w->product : NAN};
+  const double v[] = {w ? w->zmax : NAN, w ? w->z0 : NAN, w ? w->Z : NAN, w ? w->phi : NAN,
+                      w ? w->product : NAN};
   for (int k = 0; k < 5; k++) {
     gw_csv_num(fp, v[k], 0);
   }
@@ -468,8 +472,8 @@ static void model_row(FILE *fp, double t, const gw_wave_state *w, const sim_cols
   if (s) {
     double Z = sim_num(s, r, s->Z), phi = sim_num(s, r, s->phi);
     double prod = s->prod >= 0 ? sim_num(s, r, s->prod) : phi * Z / late_phiZ;
-    const double u[] = {Z, sim_num(s, r, s->Ze), phi, sim_num(s, r, s->phie), prod,
-                        sim_num(s, r, s->prode)};
+    const double u[] = {Z,    sim_num(s, r, s->Ze),   phi, sim_num(s, r, s->phie),
+                        prod, sim_num(s, r, s->prode)};
     for (int k = 0; k < 6; k++) {
       gw_csv_num(fp, u[k], 0);
     }
@@ -503,8 +507,7 @@ static double sim_late_phiZ(const sim_cols *s, long long late)
 
 /* fit the constant front speed to the simulation's phi (weighted by its errors if all
  * rows have them) */
-static gw_status model_fit_speed(const sim_cols *s, const gw_wave_params *wp,
-                                 gw_wave_speed_fit *f)
+static gw_status model_fit_speed(const sim_cols *s, const gw_wave_params *wp, gw_wave_speed_fit *f)
 {
   size_t n = s->tab->nrow, m = 0;
   double *buf = malloc(3 * n * sizeof *buf);
@@ -527,9 +530,8 @@ static gw_status model_fit_speed(const sim_cols *s, const gw_wave_params *wp,
 }
 
 /* the model summary */
-static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp,
-                            const char *front, const model_diff *d, int with_sim,
-                            const gw_wave_speed_fit *sf)
+static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp, const char *front,
+                            const model_diff *d, int with_sim, const gw_wave_speed_fit *sf)
 {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "command", "analyze model");
@@ -579,10 +581,9 @@ static gw_status model_write(const char *out, const gw_wave_params *wp, const fr
   if (st != GW_OK) {
     return st;
   }
-  static const char *const head[] = {"shake",     "z_max",   "z0",          "Z",
-                                     "phi",       "product", "regime",      "Z_sim",
-                                     "Z_sim_err", "phi_sim", "phi_sim_err", "product_sim",
-                                     "product_sim_err"};
+  static const char *const head[] = {
+      "shake", "z_max",     "z0",      "Z",           "phi",         "product",        "regime",
+      "Z_sim", "Z_sim_err", "phi_sim", "phi_sim_err", "product_sim", "product_sim_err"};
   gw_csv_header(af.fp, s ? 13 : 7, head);
   d->dip_model = d->dip_sim = INFINITY;
   double late_phiZ = s ? sim_late_phiZ(s, late) : NAN;
@@ -630,8 +631,8 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
     return gw_cli_usage_error(&model_cmd, "--speed must be >= 0");
   }
   int sim = gw_cli_str(opts, "sim") != NULL;
-  if (!sim && (!gw_cli_str(opts, "phi0") || !gw_cli_str(opts, "phimax") ||
-               !gw_cli_str(opts, "z00"))) {
+  if (!sim &&
+      (!gw_cli_str(opts, "phi0") || !gw_cli_str(opts, "phimax") || !gw_cli_str(opts, "z00"))) {
     return gw_cli_usage_error(&model_cmd, "without --sim, give --phi0, --phimax and --z00");
   }
   if (!gw_cli_str(opts, "out")) {
@@ -644,29 +645,34 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
 static void model_warn_none(const front_path *fp, gw_opt *opts)
 {
   const char *json = gw_cli_str(opts, "json");
-  fprintf(stderr, "granwave analyze model: warning: %s; writing %s with the model columns "
-          "empty%s%s\n", fp->why, gw_cli_str(opts, "out"),
-          json ? " and \"front\": null to " : "", json ? json : "");
+  fprintf(stderr,
+          "granwave analyze model: warning: %s; writing %s with the model columns "
+          "empty%s%s\n",
+          fp->why, gw_cli_str(opts, "out"), json ? " and \"front\": null to " : "",
+          json ? json : "");
 }
 
 int gw_cmd_analyze_model_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL},
-                   {"sim", 0, "FILE", NULL, "simulation table from analyze bulk (--ensemble)", NULL},
-                   {"phi0", 0, "P", NULL, "initial packing fraction (default: first sim phi)", NULL},
-                   {"phimax", 0, "P", NULL, "consolidated packing fraction (default: late sim phi)", NULL},
-                   {"z00", 0, "H", NULL, "initial surface height z0(0) (default: 2 Z(0))", NULL},
-                   {"speed", 0, "V", NULL, "constant front speed, diameters per shake", NULL},
-                   {"front", 0, "FILE", NULL, "measured front table from analyze front", NULL},
-                   {"fit-speed", 0, NULL, NULL, "fit the constant front speed to the sim's phi(t)", NULL},
-                   {"late", 0, "K", "10", "phimax default: mean phi of the last K sim rows", NULL},
-                   {"t-end", 0, "T", "1000", "without --sim: last time of the grid", NULL},
-                   {"dt", 0, "T", "1", "without --sim: time step of the grid", NULL},
-                   {"zone-lo", 0, "F", "0.2", "lower zone plane, F * Z", NULL},
-                   {"zone-hi", 0, "F", "1.8", "upper zone plane, F * Z", NULL},
-                   {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
-                   {"allow-no-front", 0, NULL, NULL, "a --front table with no fitted height is a result: no model, \"front\": null, exit 0", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL},
+      {"sim", 0, "FILE", NULL, "simulation table from analyze bulk (--ensemble)", NULL},
+      {"phi0", 0, "P", NULL, "initial packing fraction (default: first sim phi)", NULL},
+      {"phimax", 0, "P", NULL, "consolidated packing fraction (default: late sim phi)", NULL},
+      {"z00", 0, "H", NULL, "initial surface height z0(0) (default: 2 Z(0))", NULL},
+      {"speed", 0, "V", NULL, "constant front speed, diameters per shake", NULL},
+      {"front", 0, "FILE", NULL, "measured front table from analyze front", NULL},
+      {"fit-speed", 0, NULL, NULL, "fit the constant front speed to the sim's phi(t)", NULL},
+      {"late", 0, "K", "10", "phimax default: mean phi of the last K sim rows", NULL},
+      {"t-end", 0, "T", "1000", "without --sim: last time of the grid", NULL},
+      {"dt", 0, "T", "1", "without --sim: time step of the grid", NULL},
+      {"zone-lo", 0, "F", "0.2", "lower zone plane, F * Z", NULL},
+      {"zone-hi", 0, "F", "1.8", "upper zone plane, F * Z", NULL},
+      {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+      {"allow-no-front", 0, NULL, NULL,
+       "a --front table with no fitted height is a result: no model, \"front\": null, exit 0",
+       NULL},
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&model_cmd, opts, argc, argv, &npos, pos);
   gw_wave_params wp = gw_wave_params_make(NAN, NAN, NAN);

@@ -46,7 +46,7 @@ typedef struct front_ctx {
   gw_ensemble *ens;  /* --ensemble: Z then one value per layer */
   double *z, *y, *s; /* layer centres, values and errors, nlayer each */
   size_t zcap;
-  double zmax;       /* --zmax, 0 for automatic */
+  double zmax; /* --zmax, 0 for automatic */
 } front_ctx;
 
 /* make room for n layers in the work arrays */
@@ -87,8 +87,7 @@ static gw_status front_fit(front_ctx *c, size_t nl, int weighted, front_row *row
 {
   row->surface = 2.0 * row->Z;
   row->speed = row->speed_err = NAN;
-  return gw_front_find(&c->par, nl, c->z, c->y, weighted ? c->s : NULL, row->surface,
-                       &row->fr);
+  return gw_front_find(&c->par, nl, c->z, c->y, weighted ? c->s : NULL, row->surface, &row->fr);
 }
 
 /* per-frame mode: profile, Z, fit, row */
@@ -110,8 +109,11 @@ static gw_status front_visit(const gw_frame *f, long index, void *ctx)
     c->z[k] = gw_profile_zlo(c->pr, k) + 0.5 * c->pp.dz;
     c->y[k] = c->pr->phi[k];
   }
-  front_row row = {.frame = index, .shake = gw_cli_frame_time(f, index),
-                   .realization = gw_cli_frame_realization(f), .count = 1, .Z = b.Z};
+  front_row row = {.frame = index,
+                   .shake = gw_cli_frame_time(f, index),
+                   .realization = gw_cli_frame_realization(f),
+                   .count = 1,
+                   .Z = b.Z};
   st = front_fit(c, c->pr->nlayer, 0, &row);
   return st == GW_OK ? front_push(c, &row) : st;
 }
@@ -171,8 +173,11 @@ static gw_status front_fit_groups(front_ctx *c)
       c->s[k] = c->s[k] > 0.0 ? c->s[k] : smin;
     }
     weighted = weighted && isfinite(smin);
-    front_row row = {.frame = -1, .shake = c->ens->key[g], .realization = -1,
-                     .count = c->ens->count[g], .Z = gw_ensemble_mean(c->ens, g, 0)};
+    front_row row = {.frame = -1,
+                     .shake = c->ens->key[g],
+                     .realization = -1,
+                     .count = c->ens->count[g],
+                     .Z = gw_ensemble_mean(c->ens, g, 0)};
     st = front_fit(c, nl, weighted, &row);
     if (st == GW_OK) {
       st = front_push(c, &row);
@@ -252,11 +257,11 @@ static void front_write_row(FILE *fp, const front_row *r)
 static gw_status front_write(const front_ctx *c, const char *out)
 {
   static const char *const head[] = {
-      "frame",   "shake",     "realization",   "count",     "Z",
-      "surface", "z_lo",      "z_hi",          "fit_ok",    "h",
-      "h_err",   "w",         "w_err",         "w_fixed",   "phi_below",
+      "frame",         "shake",     "realization",   "count",    "Z",
+      "surface",       "z_lo",      "z_hi",          "fit_ok",   "h",
+      "h_err",         "w",         "w_err",         "w_fixed",  "phi_below",
       "phi_below_err", "phi_above", "phi_above_err", "chi2_red", "h_mid",
-      "speed",   "speed_err", "note"};
+      "speed",         "speed_err", "note"};
   gw_afile af;
   gw_status st = gw_afile_open(out, &af);
   if (st != GW_OK) {
@@ -270,8 +275,8 @@ static gw_status front_write(const front_ctx *c, const char *out)
 }
 
 /* the JSON summary of a front run: its settings and how many fronts were found */
-static cJSON *front_summary(const front_ctx *c, const gw_cli_source *src, long nframes,
-                            int ens, double window)
+static cJSON *front_summary(const front_ctx *c, const gw_cli_source *src, long nframes, int ens,
+                            double window)
 {
   cJSON *o = gw_cli_summary_begin("analyze front", src, nframes);
   cJSON_AddBoolToObject(o, "ensemble", ens);
@@ -323,18 +328,19 @@ static int front_options(gw_opt *opts, front_ctx *c, double *window)
 
 int gw_cmd_analyze_front_main(int argc, char **argv)
 {
-  gw_opt opts[] = {GW_CLI_STREAM_OPTS,
-                   {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
-                   {"shape", 0, "S", "tanh", "smooth step: tanh or erf", NULL},
-                   {"base-skip", 0, "Z", "1", "leave out layers centred below Z", NULL},
-                   {"top-skip", 0, "D", "1.5", "leave out layers within D of the surface 2Z", NULL},
-                   {"smooth", 0, "L", "1", "smoothing length of the midpoint estimate", NULL},
-                   {"speed-window", 0, "T", "50", "speed: linear fit over shakes t +- T", NULL},
-                   {"min-signif", 0, "S", "5", "a front's step must exceed S times its error", NULL},
-                   {"ensemble", 0, NULL, NULL, "average profiles over realizations per shake", NULL},
-                   {"zmax", 0, "Z", NULL, "with --ensemble: top of the profile (default 1.5 top + 2)", NULL},
-                   {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      GW_CLI_STREAM_OPTS,
+      {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
+      {"shape", 0, "S", "tanh", "smooth step: tanh or erf", NULL},
+      {"base-skip", 0, "Z", "1", "leave out layers centred below Z", NULL},
+      {"top-skip", 0, "D", "1.5", "leave out layers within D of the surface 2Z", NULL},
+      {"smooth", 0, "L", "1", "smoothing length of the midpoint estimate", NULL},
+      {"speed-window", 0, "T", "50", "speed: linear fit over shakes t +- T", NULL},
+      {"min-signif", 0, "S", "5", "a front's step must exceed S times its error", NULL},
+      {"ensemble", 0, NULL, NULL, "average profiles over realizations per shake", NULL},
+      {"zmax", 0, "Z", NULL, "with --ensemble: top of the profile (default 1.5 top + 2)", NULL},
+      {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&front_cmd, opts, argc, argv, &npos, pos);
   front_ctx c = {0};

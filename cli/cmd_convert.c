@@ -53,7 +53,8 @@ int gw_cmd_convert_main(int argc, char **argv)
     return gw_cli_runtime_fail(&cmd);
   }
   if (strcmp(out, "-") != 0 && !src.quiet) {
-    fprintf(stderr, "granwave convert: wrote %ld frame%s to %s\n", written, written == 1 ? "" : "s", out);
+    fprintf(stderr, "granwave convert: wrote %ld frame%s to %s\n", written, written == 1 ? "" : "s",
+            out);
   }
   return GW_EXIT_OK;
 }

@@ -60,9 +60,9 @@ static const gw_cmd_info cmd = {
 static const struct {
   const char *name;
   int (*run)(int, char **);
-} commands[] = {{"sim", gw_cmd_sim_main},         {"analyze", gw_cmd_analyze_main},
-                {"plot", gw_cmd_plot_main},       {"render", gw_cmd_render_main},
-                {"info", gw_cmd_info_main},       {"convert", gw_cmd_convert_main}};
+} commands[] = {{"sim", gw_cmd_sim_main},   {"analyze", gw_cmd_analyze_main},
+                {"plot", gw_cmd_plot_main}, {"render", gw_cmd_render_main},
+                {"info", gw_cmd_info_main}, {"convert", gw_cmd_convert_main}};
 
 enum { MAX_VARS = 16, MAX_WORDS = 32, WORD = 768 };
 
@@ -72,8 +72,8 @@ typedef struct fig_ctx {
   int nall;
   const char *out, *samples;
   int quiet;
-  int effects; /* pass 2: write the scene copies */
-  fig_sample *s;        /* the sample and line being made, for messages */
+  int effects;   /* pass 2: write the scene copies */
+  fig_sample *s; /* the sample and line being made, for messages */
   const fig_tmpl *t;
   const fig_line *line;
   int nvar; /* the variables: out, samples, quiet, i, foreach's and for's, scene */
@@ -136,8 +136,10 @@ static const char *lookup(fig_ctx *c, const char *name)
     return bad(c, "unknown sample \"%.*s\" in ${%s}", (int)(dot - name), name, name), NULL;
   }
   const char *v = fig_param(s, key);
-  return v ? v : (bad(c, "unknown parameter ${%s} (not in %s/%s/params.ini)", name, c->samples,
-                      s->name), NULL);
+  return v ? v
+           : (bad(c, "unknown parameter ${%s} (not in %s/%s/params.ini)", name, c->samples,
+                  s->name),
+              NULL);
 }
 
 /* append n bytes of src to dst (size, m used); -1 when it does not fit */
@@ -217,7 +219,7 @@ static int subst(fig_ctx *c, const char *in, char *out, size_t size)
     char expr[256], val[2048];
     snprintf(expr, sizeof expr, "%.*s", (int)(end - start - 2), start + 2);
     const char *colon = strchr(expr, ':'), *v = val;
-    int rc = colon ? expand_map(c, expr, colon, val, sizeof val)
+    int rc = colon               ? expand_map(c, expr, colon, val, sizeof val)
              : strchr(expr, '+') ? expand_sum(c, expr, val, sizeof val)
                                  : ((v = lookup(c, expr)) ? 0 : -1);
     if (rc != 0) {
@@ -303,11 +305,10 @@ static int when(fig_ctx *c, const fig_line *l)
     return -1;
   }
   if (sscanf(text, "%lf %2[<>=!] %lf %n", &a, op, &b, &used) != 3 || text[used]) {
-    return bad(c, "when: expected NUMBER OP NUMBER (OP one of < <= > >= == !=), not \"%s\"",
-               text);
+    return bad(c, "when: expected NUMBER OP NUMBER (OP one of < <= > >= == !=), not \"%s\"", text);
   }
   static const char *const ops[] = {"<", "<=", ">", ">=", "==", "!="};
-  int truth[] = {a < b, a <= b, a > b, a >= b, a == b, a != b};
+  int truth[] = {a<b, a <= b, a> b, a >= b, a == b, a != b};
   for (int k = 0; k < 6; k++) {
     if (!strcmp(op, ops[k])) {
       return truth[k];
@@ -486,12 +487,17 @@ static int keep_stage(fig_ctx *c, fig_plan *all, int si, int ti, int item)
   }
   int rc = make_stage(c, si, ti, item, st);
   for (int k = 0; rc > 0 && k < all->n; k++) { /* they would share a stamp */
-    rc = strcmp(all->st[k]->name, st->name) ? 1 : bad_stage(c, st, "has the name of", "an "
-                                                             "earlier stage");
+    rc = strcmp(all->st[k]->name, st->name) ? 1
+                                            : bad_stage(c, st, "has the name of",
+                                                        "an "
+                                                        "earlier stage");
   }
   for (int j = 0; rc > 0 && j < st->nout; j++) {
-    rc = !producer(all, st->out[j]) ? 1 : bad_stage(c, st, "writes a file an earlier stage "
-                                                           "writes:", st->out[j]);
+    rc = !producer(all, st->out[j]) ? 1
+                                    : bad_stage(c, st,
+                                                "writes a file an earlier stage "
+                                                "writes:",
+                                                st->out[j]);
   }
   if (rc > 0) {
     all->st[all->n++] = st;
@@ -542,8 +548,7 @@ static int member(fig_ctx *c, const fig_stage *st, const char *name)
 static int pick(fig_ctx *c, const fig_plan *all, fig_plan *plan, fig_stage *st)
 {
   if (st->mark == 1) {
-    return bad_stage(c, st, "reads, through the stages before it, a file it writes:",
-                     st->out[0]);
+    return bad_stage(c, st, "reads, through the stages before it, a file it writes:", st->out[0]);
   }
   if (st->mark == 0) {
     st->mark = 1;
@@ -654,12 +659,13 @@ static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, 
 
 int gw_cmd_figure_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"out", 'o', "DIR", "out", "output root: figures go to DIR/NAME/", NULL},
-                   {"samples", 0, "DIR", "samples", "folder of the samples' stages.ini and params.ini", NULL},
-                   {"small", 0, NULL, NULL, "the CI sizes (N of a few hundred, fewer shakes)", NULL},
-                   {"force", 0, NULL, NULL, "run every stage even when it is up to date", NULL},
-                   {"quiet", 'q', NULL, NULL, "no progress lines (${quiet} is --quiet)", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      {"out", 'o', "DIR", "out", "output root: figures go to DIR/NAME/", NULL},
+      {"samples", 0, "DIR", "samples", "folder of the samples' stages.ini and params.ini", NULL},
+      {"small", 0, NULL, NULL, "the CI sizes (N of a few hundred, fewer shakes)", NULL},
+      {"force", 0, NULL, NULL, "run every stage even when it is up to date", NULL},
+      {"quiet", 'q', NULL, NULL, "no progress lines (${quiet} is --quiet)", NULL},
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
   if (rc >= 0) {
@@ -668,7 +674,8 @@ int gw_cmd_figure_main(int argc, char **argv)
   if (npos != 1) {
     return gw_cli_usage_error(&cmd, "give one figure NAME");
   }
-  fig_ctx c = {.out = gw_cli_str(opts, "out"), .samples = gw_cli_str(opts, "samples"),
+  fig_ctx c = {.out = gw_cli_str(opts, "out"),
+               .samples = gw_cli_str(opts, "samples"),
                .quiet = gw_cli_flag(opts, "quiet"),
                .all = calloc(FIG_MAX_SAMPLES, sizeof(fig_sample))};
   fig_plan all = {0}, plan = {.quiet = c.quiet, .force = gw_cli_flag(opts, "force")};

@@ -143,9 +143,8 @@ static int print_json(const summary *s, const char *path, gw_format fmt)
 
 int gw_cmd_info_main(int argc, char **argv)
 {
-  gw_opt opts[] = {GW_CLI_READ_OPTS,
-                   {"json", 0, NULL, NULL, "print the summary as JSON", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      GW_CLI_READ_OPTS, {"json", 0, NULL, NULL, "print the summary as JSON", NULL}, {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
   gw_read_opts ro;

@@ -57,7 +57,8 @@ static const gw_cmd_info order_cmd = {
 /* the field list and what it needs */
 static int plan_fields(const gw_cmd_info *cmd, const char *list, gw_order_plan *p)
 {
-  return gw_order_plan_add(p, list) == GW_OK ? -1 : gw_cli_usage_error(cmd, "%s", gw_error_message());
+  return gw_order_plan_add(p, list) == GW_OK ? -1
+                                             : gw_cli_usage_error(cmd, "%s", gw_error_message());
 }
 
 typedef struct order_ctx {
@@ -140,10 +141,10 @@ static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long 
 
 /* What a frame's summary holds: global Q_l and W_l, class fractions, the front. */
 typedef struct frame_summary {
-  size_t n;                  /* spheres counted (surface cells left out) */
+  size_t n; /* spheres counted (surface cells left out) */
   double Q[GW_LMAX + 1], W[GW_LMAX + 1];
   double frac[GW_NCLASS];
-  size_t nlayer;             /* layers, their mean spacing and the ordered front */
+  size_t nlayer; /* layers, their mean spacing and the ordered front */
   double spacing;
   gw_ordered_front of;
 } frame_summary;
@@ -175,8 +176,8 @@ static void summarise(const order_ctx *c, const gw_frame *f, const gw_order_fram
 }
 
 /* one summary row: global Q_l / W_l, class fractions, the front */
-static void write_summary(const order_ctx *c, const gw_frame *f, long index,
-                          const frame_summary *s, const gw_crystal_front *cf)
+static void write_summary(const order_ctx *c, const gw_frame *f, long index, const frame_summary *s,
+                          const gw_crystal_front *cf)
 {
   FILE *fp = c->summary;
   gw_cli_frame_cells(fp, f, index);
@@ -207,8 +208,8 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index,
 }
 
 /* the same summary as a JSON object in the per-frame array */
-static void summary_json(const order_ctx *c, const gw_frame *f, long index,
-                         const frame_summary *s, const gw_crystal_front *cf)
+static void summary_json(const order_ctx *c, const gw_frame *f, long index, const frame_summary *s,
+                         const gw_crystal_front *cf)
 {
   cJSON *o = gw_cli_frame_json(c->frames, f, index);
   cJSON_AddNumberToObject(o, "counted", (double)s->n);
@@ -338,11 +339,28 @@ static void order_headers(const order_ctx *c)
     fputc('\n', c->table);
   }
   if (c->layers) {
-    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
-                       gw_class_label(0), gw_class_label(1), gw_class_label(2),
-                       gw_class_label(3), gw_class_label(4), "crystalline", "z",
-                       "areal_density", "areal_rel", "solid", "psi_count", "psi6_local",
-                       "psi6_global", "psi4_local", "psi4_global"};
+    const char *h[] = {"frame",
+                       "shake",
+                       "realization",
+                       "layer",
+                       "z_lo",
+                       "z_hi",
+                       "count",
+                       gw_class_label(0),
+                       gw_class_label(1),
+                       gw_class_label(2),
+                       gw_class_label(3),
+                       gw_class_label(4),
+                       "crystalline",
+                       "z",
+                       "areal_density",
+                       "areal_rel",
+                       "solid",
+                       "psi_count",
+                       "psi6_local",
+                       "psi6_global",
+                       "psi4_local",
+                       "psi4_global"};
     gw_csv_header(c->layers, 22, h);
   }
   if (c->summary) {
@@ -357,11 +375,27 @@ static void order_headers(const order_ctx *c)
       gw_csv_str(c->summary, q, 0);
       gw_csv_str(c->summary, w, 0);
     }
-    const char *rest[] = {gw_class_label(0), gw_class_label(1), gw_class_label(2),
-                          gw_class_label(3), gw_class_label(4), "front_h", "front_h_err",
-                          "front_w", "front_w_err", "front_h_mid", "front_fit_ok", "front_why",
-                          "layers", "layer_spacing", "ordered_h", "ordered_h_err",
-                          "ordered_layers", "ordered_why", "A", "branch", "ramp"};
+    const char *rest[] = {gw_class_label(0),
+                          gw_class_label(1),
+                          gw_class_label(2),
+                          gw_class_label(3),
+                          gw_class_label(4),
+                          "front_h",
+                          "front_h_err",
+                          "front_w",
+                          "front_w_err",
+                          "front_h_mid",
+                          "front_fit_ok",
+                          "front_why",
+                          "layers",
+                          "layer_spacing",
+                          "ordered_h",
+                          "ordered_h_err",
+                          "ordered_layers",
+                          "ordered_why",
+                          "A",
+                          "branch",
+                          "ramp"};
     header_cells(c->summary, 21, rest, 0);
     fputc('\n', c->summary);
   }
@@ -411,11 +445,14 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"out", 'o', "FILE", NULL, "per-sphere order CSV ('-' for stdout)", NULL},
       {"fields", 'f', "LIST", "q4,q6", "comma list of fields (see below)", NULL},
       {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},
-      {"layers", 0, "FILE", NULL, "per-layer CSV: density, psi4/psi6, solid and class fractions", NULL},
+      {"layers", 0, "FILE", NULL, "per-layer CSV: density, psi4/psi6, solid and class fractions",
+       NULL},
       {"summary", 0, "FILE", NULL, "per-frame global Q_l, classes and fronts CSV", NULL},
-      {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds", NULL},
+      {"json", 0, "FILE", NULL, "JSON summary: parameters, the --summary values, front speeds",
+       NULL},
       GW_CLI_ORDER_FIELD_OPTS,
-      {"front-by", 0, "WHAT", "crystal", "ordered front: crystal (fcc+hcp) or solid fraction", NULL},
+      {"front-by", 0, "WHAT", "crystal", "ordered front: crystal (fcc+hcp) or solid fraction",
+       NULL},
       {"front-level", 0, "F", "0.5", "ordered front: a layer is ordered above fraction F", NULL},
       {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
       GW_CLI_READ_OPTS,
@@ -473,8 +510,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
     order_json(sum, &c.plan, gw_cli_str(opts, "fields"));
     cJSON_AddNumberToObject(sum, "speed_window", window);
     const front_keys fit = {"h", "h_err", "speed", "speed_err"};
-    const front_keys ordered = {"ordered_h", "ordered_h_err", "ordered_speed",
-                                "ordered_speed_err"};
+    const front_keys ordered = {"ordered_h", "ordered_h_err", "ordered_speed", "ordered_speed_err"};
     if (st == GW_OK)
       st = front_speeds_json(c.frames, window, &fit);
     if (st == GW_OK)

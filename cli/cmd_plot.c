@@ -26,8 +26,8 @@ static const gw_cmd_info cmd = {
 /* what one kind of figure draws */
 typedef struct plot_kind {
   const char *name, *alias;
-  const char *x, *y, *err;   /* preferred columns (ensemble table) */
-  const char *y_alt;         /* fallback y column (per-frame table), NULL for none */
+  const char *x, *y, *err; /* preferred columns (ensemble table) */
+  const char *y_alt;       /* fallback y column (per-frame table), NULL for none */
   const char *xlabel, *ylabel;
 } plot_kind;
 
@@ -63,8 +63,8 @@ static const plot_kind *find_kind(const char *name)
 }
 
 /* label of table i: from --labels, the table's A, or its file name */
-static void table_label(const char *labels, int i, const gw_table *t, const char *path,
-                        char *out, size_t size)
+static void table_label(const char *labels, int i, const gw_table *t, const char *path, char *out,
+                        size_t size)
 {
   const char *p = labels;
   for (int k = 0; p && k < i; k++) {
@@ -87,9 +87,8 @@ static void table_label(const char *labels, int i, const gw_table *t, const char
 }
 
 /* add a series from the rows of t on one branch and ramp (all rows when branch is NULL) */
-static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int ce,
-                            int cb, int cr, const char *branch, const char *ramp,
-                            const char *label)
+static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int ce, int cb, int cr,
+                            const char *branch, const char *ramp, const char *label)
 {
   if (ps->n == MAX_SERIES) {
     return gw_error(GW_ERR_ARG, "at most %d curves in one figure", MAX_SERIES);
@@ -101,8 +100,8 @@ static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int
   }
   size_t m = 0, n1 = t->nrow + 1, drawn = 0;
   for (size_t r = 0; r < t->nrow; r++) {
-    int other = branch && (strcmp(gw_table_str(t, r, cb), branch) ||
-                           strcmp(gw_table_str(t, r, cr), ramp));
+    int other =
+        branch && (strcmp(gw_table_str(t, r, cb), branch) || strcmp(gw_table_str(t, r, cr), ramp));
     if (other) {
       continue;
     }
@@ -116,8 +115,12 @@ static gw_status add_series(plot_set *ps, const gw_table *t, int cx, int cy, int
   // a curve with no finite point (e.g. a model without a front) keeps its legend entry,
   // which says why nothing is drawn instead of showing a line that is not there
   snprintf(ps->label[k], sizeof ps->label[k], "%s%s", label, drawn ? "" : " (no data)");
-  ps->s[k] = (gw_plot_series){.label = ps->label[k], .n = m, .x = b, .y = b + n1,
-                              .yerr = ce >= 0 ? b + 2 * n1 : NULL, .symbol_only = 0};
+  ps->s[k] = (gw_plot_series){.label = ps->label[k],
+                              .n = m,
+                              .x = b,
+                              .y = b + n1,
+                              .yerr = ce >= 0 ? b + 2 * n1 : NULL,
+                              .symbol_only = 0};
   ps->n++;
   return GW_OK;
 }
@@ -250,19 +253,21 @@ static int layout(const plot_kind *kd, gw_opt *opts, gw_plot_params *pp)
 
 int gw_cmd_plot_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"out", 'o', "FILE", NULL, "output PNG", NULL},
-                   {"labels", 0, "LIST", NULL, "comma list of curve labels, one per table", NULL},
-                   {"title", 0, "TEXT", NULL, "figure title", NULL},
-                   {"xlabel", 0, "TEXT", NULL, "x-axis label", NULL},
-                   {"ylabel", 0, "TEXT", NULL, "y-axis label", NULL},
-                   {"x", 0, "COL", NULL, "xy: x column", NULL},
-                   {"y", 0, "COL", NULL, "xy, anneal: y column (a comma list: one per table, the last repeats)", NULL},
-                   {"err", 0, "COL", NULL, "xy: column of 1-sigma errors (a list, as --y; empty: none)", NULL},
-                   {"logx", 0, NULL, NULL, "logarithmic t axis", NULL},
-                   {"legend", 0, "CORNER", "tr", "legend corner: tr, br, tl or bl", NULL},
-                   {"width", 0, "PX", "1200", "image width in pixels", NULL},
-                   {"height", 0, "PX", "900", "image height in pixels", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      {"out", 'o', "FILE", NULL, "output PNG", NULL},
+      {"labels", 0, "LIST", NULL, "comma list of curve labels, one per table", NULL},
+      {"title", 0, "TEXT", NULL, "figure title", NULL},
+      {"xlabel", 0, "TEXT", NULL, "x-axis label", NULL},
+      {"ylabel", 0, "TEXT", NULL, "y-axis label", NULL},
+      {"x", 0, "COL", NULL, "xy: x column", NULL},
+      {"y", 0, "COL", NULL, "xy, anneal: y column (a comma list: one per table, the last repeats)",
+       NULL},
+      {"err", 0, "COL", NULL, "xy: column of 1-sigma errors (a list, as --y; empty: none)", NULL},
+      {"logx", 0, NULL, NULL, "logarithmic t axis", NULL},
+      {"legend", 0, "CORNER", "tr", "legend corner: tr, br, tl or bl", NULL},
+      {"width", 0, "PX", "1200", "image width in pixels", NULL},
+      {"height", 0, "PX", "900", "image height in pixels", NULL},
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
   if (rc >= 0) {
@@ -270,8 +275,10 @@ int gw_cmd_plot_main(int argc, char **argv)
   }
   const plot_kind *kd = npos > 0 ? find_kind(pos[0]) : NULL;
   if (!kd) {
-    return gw_cli_usage_error(&cmd, npos ? "unknown figure kind \"%s\" (phi, height, product, "
-                                           "anneal, xy)" : "%smissing figure KIND",
+    return gw_cli_usage_error(&cmd,
+                              npos ? "unknown figure kind \"%s\" (phi, height, product, "
+                                     "anneal, xy)"
+                                   : "%smissing figure KIND",
                               npos ? pos[0] : "");
   }
   gw_plot_params pp;

@@ -64,6 +64,7 @@ static int parse_rgb(const char *text, float rgb[3])
 }
 
 /* the options that shape a panel and its order fields, shared by both subcommands' tables */
+/* clang-format off */
 #define RENDER_QUALITY_OPTS                                                                     \
   {"backend", 0, "NAME", "osmesa", "GL context: osmesa or egl (EGL surfaceless)", NULL},        \
   {"aa", 0, "N", NULL, "supersampling per axis, 1..4 [frame: 2; strip: from the scene]", NULL}, \
@@ -73,6 +74,7 @@ static int parse_rgb(const char *text, float rgb[3])
   {"stats", 0, NULL, NULL, "print spheres kept, in view, drawn and times per panel", NULL},     \
   {"quiet", 'q', NULL, NULL, "no message on success", NULL},                                   \
   GW_CLI_ORDER_FIELD_OPTS
+/* clang-format on */
 
 /* apply RENDER_QUALITY_OPTS; -1 to go on, else an exit status */
 static int quality(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s)
@@ -126,8 +128,8 @@ static gw_status add_order_fields(gw_scene *s, const gw_order_plan *opts)
     if (st != GW_OK) { /* bad data for the analysis, not a bad command line */
       char msg[1024];
       snprintf(msg, sizeof msg, "%s", gw_error_message());
-      st = gw_error(st == GW_ERR_ARG ? GW_ERR_RANGE : st, "computing colour field \"%s\": %s",
-                    name, msg);
+      st = gw_error(st == GW_ERR_ARG ? GW_ERR_RANGE : st, "computing colour field \"%s\": %s", name,
+                    msg);
       const gw_scene_panel *p = &s->panel[k];
       return gw_scene_at(s, p->field_line ? p->field_line : p->sec_line, st);
     }
@@ -170,15 +172,16 @@ static int run(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s, const char *ou
     fprintf(stderr, "%s\n", gw_renderer_describe(r));
     for (int k = 0; k < npanel; k++) {
       const gw_render_stats *x = &s->strip.panel[k].stats;
-      fprintf(stderr, "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
-                      "cull %.4f s  ao %.4f s  gl %.4f s\n",
+      fprintf(stderr,
+              "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
+              "cull %.4f s  ao %.4f s  gl %.4f s\n",
               s->panel[k].name, s->panel[k].frame_index, x->n_in, x->n_kept, x->n_in_view,
               x->n_drawn, x->t_cull, x->t_ao, x->t_gl);
     }
   }
   if (st == GW_OK && !gw_cli_flag(opts, "quiet")) {
-    fprintf(stderr, "granwave %s: wrote %d x %d %s (%d panel%s, %.2f s)\n", cmd->name, img.w,
-            img.h, out, npanel, npanel == 1 ? "" : "s", gw_clock() - t0);
+    fprintf(stderr, "granwave %s: wrote %d x %d %s (%d panel%s, %.2f s)\n", cmd->name, img.w, img.h,
+            out, npanel, npanel == 1 ? "" : "s", gw_clock() - t0);
   }
   gw_image_free(&img);
   gw_renderer_free(r);
@@ -210,7 +213,7 @@ static int strip_main(int argc, char **argv)
   }
   if (!strcmp(scene, "-")) { /* its paths are relative to its folder: it must be a file */
     return gw_cli_usage_error(&strip_cmd, "a scene is read from a file, not standard input "
-                              "(its input paths are relative to the scene's folder)");
+                                          "(its input paths are relative to the scene's folder)");
   }
   gw_scene s;
   gw_status st = gw_scene_load(scene, &s);
@@ -235,7 +238,8 @@ static int view_opts(const gw_cmd_info *c, gw_opt *opts, gw_render_params *p)
   if (gw_cli_double(c, opts, "azimuth", &p->azimuth) >= 0 ||
       gw_cli_double(c, opts, "elevation", &p->elevation) >= 0 ||
       gw_cli_double(c, opts, "distance", &p->distance) >= 0 ||
-      gw_cli_double(c, opts, "fov", &p->fov) >= 0 || gw_cli_double(c, opts, "zmax", &p->zmax) >= 0) {
+      gw_cli_double(c, opts, "fov", &p->fov) >= 0 ||
+      gw_cli_double(c, opts, "zmax", &p->zmax) >= 0) {
     return GW_EXIT_USAGE;
   }
   if ((v = gw_cli_str(opts, "slab"))) {
@@ -255,7 +259,8 @@ static int view_opts(const gw_cmd_info *c, gw_opt *opts, gw_render_params *p)
     p->cut_y = b;
   }
   if ((v = gw_cli_str(opts, "replicas"))) {
-    if (two_numbers(v, &a, &b) || a < 1 || b < 1 || a > 16 || b > 16 || a != (int)a || b != (int)b) {
+    if (two_numbers(v, &a, &b) || a < 1 || b < 1 || a > 16 || b > 16 || a != (int)a ||
+        b != (int)b) {
       return gw_cli_usage_error(c, "--replicas needs NX:NY, each 1..16, got \"%s\"", v);
     }
     p->replicas[0] = (int)a;
@@ -303,6 +308,7 @@ static int panel_opts(const gw_cmd_info *c, gw_opt *opts, gw_scene *s, const cha
 }
 
 /* the options of render frame, which render movie shares */
+/* clang-format off */
 #define FRAME_OPTS                                                                                \
   {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},               \
   GW_CLI_READ_OPTS,                                                                              \
@@ -325,6 +331,7 @@ static int panel_opts(const gw_cmd_info *c, gw_opt *opts, gw_scene *s, const cha
   {"colorbar", 0, NULL, NULL, "add a colour bar (or category legend)", NULL},                   \
   {"font", 0, "FILE", NULL, "TrueType font (default: DejaVu Sans)", NULL},                      \
   RENDER_QUALITY_OPTS
+/* clang-format on */
 
 /* a one-panel scene from the options of render frame (all: every frame selected by
  * default, for a movie); -1 to go on, else an exit status */
@@ -404,13 +411,13 @@ static const gw_cmd_info movie_cmd = {
 typedef struct movie_ctx {
   gw_opt *opts;
   gw_scene *s;
-  gw_order_plan plan;  /* the order options, for fields a frame lacks */
+  gw_order_plan plan; /* the order options, for fields a frame lacks */
   gw_renderer *r;
-  gw_movie *movie;     /* NULL for a PNG series */
+  gw_movie *movie; /* NULL for a PNG series */
   const char *out;
-  const char *label;   /* the label template */
-  gw_frame *copy;      /* the frame being drawn, with any order fields added */
-  long long n;         /* frames written */
+  const char *label; /* the label template */
+  gw_frame *copy;    /* the frame being drawn, with any order fields added */
+  long long n;       /* frames written */
 } movie_ctx;
 
 /* the label of frame f from template t ({shake}, {A}, {branch}, {ramp}, {frame}, {n}) */
@@ -463,7 +470,9 @@ static void movie_fix_view(gw_scene *s, const gw_frame *f)
   if (s->strip.params.zmax <= 0) {
     double top = 0;
     for (size_t i = 0; i < f->n; i++) {
-      top = f->pos[3 * i + 2] + s->strip.params.radius > top ? f->pos[3 * i + 2] + s->strip.params.radius : top;
+      top = f->pos[3 * i + 2] + s->strip.params.radius > top
+                ? f->pos[3 * i + 2] + s->strip.params.radius
+                : top;
     }
     s->strip.params.zmax = top > 0 ? top : 1;
   }
@@ -584,8 +593,10 @@ static int movie_main(int argc, char **argv)
   }
   const char *out = gw_cli_str(opts, "out");
   if (out && movie_target(out) != 0) {
-    return gw_cli_usage_error(&movie_cmd, "-o needs a name ending .mp4, .webm or .mkv, or a PNG "
-                              "series like frames/f%%05d.png, got \"%s\"", out);
+    return gw_cli_usage_error(&movie_cmd,
+                              "-o needs a name ending .mp4, .webm or .mkv, or a PNG "
+                              "series like frames/f%%05d.png, got \"%s\"",
+                              out);
   }
   long long fps = 10;
   if (gw_cli_long(&movie_cmd, opts, "fps", 1, 240, &fps) >= 0) {
@@ -609,14 +620,15 @@ static int movie_main(int argc, char **argv)
 
 static void render_usage(FILE *fp)
 {
-  fprintf(fp, "usage: granwave render frame|strip|movie [options]\n\n"
-              "Draw spheres headless (OSMesa or EGL surfaceless) into PNG files.\n\n"
-              "subcommands:\n"
-              "  frame      one frame of a trajectory, from options alone\n"
-              "  strip      the panels of an INI scene file, laid out with labels and a colour bar\n"
-              "  movie      the selected frames in sequence: MP4, WebM, lossless MKV or PNG series\n\n"
-              "Run 'granwave render SUBCOMMAND --help' for its options.\n"
-              "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
+  fprintf(fp,
+          "usage: granwave render frame|strip|movie [options]\n\n"
+          "Draw spheres headless (OSMesa or EGL surfaceless) into PNG files.\n\n"
+          "subcommands:\n"
+          "  frame      one frame of a trajectory, from options alone\n"
+          "  strip      the panels of an INI scene file, laid out with labels and a colour bar\n"
+          "  movie      the selected frames in sequence: MP4, WebM, lossless MKV or PNG series\n\n"
+          "Run 'granwave render SUBCOMMAND --help' for its options.\n"
+          "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
 }
 
 int gw_cmd_render_main(int argc, char **argv)
@@ -639,7 +651,9 @@ int gw_cmd_render_main(int argc, char **argv)
   if (!strcmp(sub, "movie")) {
     return movie_main(argc - 1, argv + 1);
   }
-  fprintf(stderr, "granwave render: unknown subcommand '%s' (valid: frame, strip, movie); "
-                  "see 'granwave render --help'\n", sub);
+  fprintf(stderr,
+          "granwave render: unknown subcommand '%s' (valid: frame, strip, movie); "
+          "see 'granwave render --help'\n",
+          sub);
   return GW_EXIT_USAGE;
 }

@@ -23,6 +23,7 @@ static void on_signal(int sig)
 }
 
 /* The algorithm knobs every subcommand takes (sim/README.md, "Parameters"). */
+/* clang-format off */
 #define SIM_KNOB_OPTS                                                                          \
   {"delta", 0, "D", "0.02", "recompression: largest move of a sphere per round", NULL},        \
   {"recompression", 0, "MODE", "cooperative", "cooperative or sequential (the control)", NULL}, \
@@ -43,6 +44,7 @@ static void on_signal(int sig)
   {"threads", 0, "T", NULL, "threads for an ensemble [default: all cores]", NULL},             \
   {"check", 0, NULL, NULL, "verify the invariants after every recompression", NULL},           \
   {"quiet", 'q', NULL, NULL, "no progress line or summary", NULL}
+/* clang-format on */
 
 /* Start a subcommand: c gets the default parameters, then the options are parsed. */
 static int sim_begin(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
@@ -113,7 +115,8 @@ static int parse_mc(sim_cli *c, gw_opt *o)
     return rc;
   }
   if (gw_cli_flag(o, "sweeps") && c->p.mc_rule != GW_MC_FIXED) {
-    return gw_cli_usage_error(cmd, "--sweeps belongs to --mc-rule fixed (the reach rule sets its own)");
+    return gw_cli_usage_error(cmd,
+                              "--sweeps belongs to --mc-rule fixed (the reach rule sets its own)");
   }
   c->p.n_sweeps = (int)sweeps;
   c->p.mc_max_sweeps = (int)cap;
@@ -145,7 +148,8 @@ static int parse_knobs(sim_cli *c, gw_opt *o)
   c->r0 = one >= 0 ? one : 0;
   c->count = one >= 0 ? 1 : count;
   if (one >= 0 && gw_cli_opt(o, "realizations")->value && one >= count) {
-    return gw_cli_usage_error(cmd, "--realization %lld is not below --realizations %lld", one, count);
+    return gw_cli_usage_error(cmd, "--realization %lld is not below --realizations %lld", one,
+                              count);
   }
   /* the cores of a node are shared by the ranks on it */
   int cores = gw_sim_default_threads() / gw_ranks_local_size();
@@ -305,13 +309,14 @@ static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
 
 static int cmd_deposit(int argc, char **argv)
 {
-  gw_opt opts[] = {{"n", 0, "N", NULL, "number of spheres", NULL},
-                   {"box", 0, "LXxLY", "10x10", "lateral box, periodic", NULL},
-                   {"out", 'o', "FILE", NULL, "output bed, extended XYZ ('-' for stdout)", NULL},
-                   {"mode", 0, "MODE", "cooperative", "cooperative or sequential deposition", NULL},
-                   {"gas-phi", 0, "PHI", "0.2", "packing fraction of the random-addition gas", NULL},
-                   SIM_KNOB_OPTS,
-                   {0}};
+  gw_opt opts[] = {
+      {"n", 0, "N", NULL, "number of spheres", NULL},
+      {"box", 0, "LXxLY", "10x10", "lateral box, periodic", NULL},
+      {"out", 'o', "FILE", NULL, "output bed, extended XYZ ('-' for stdout)", NULL},
+      {"mode", 0, "MODE", "cooperative", "cooperative or sequential deposition", NULL},
+      {"gas-phi", 0, "PHI", "0.2", "packing fraction of the random-addition gas", NULL},
+      SIM_KNOB_OPTS,
+      {0}};
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
   int npos, rc = sim_begin(&deposit_cmd, opts, argc, argv, &npos, pos, &c);
@@ -442,8 +447,10 @@ static int parse_bed_list(sim_cli *c, sim_sweep *sw)
     snprintf(b->name, sizeof b->name, "%.*s", (int)n, base);
     for (int k = 0; k + 1 < sw->nsets; k++) {
       if (!strcmp(sw->sets[k].name, b->name)) {
-        return gw_cli_usage_error(c->cmd, "--in: two beds named %s (the points are named after "
-                                          "their beds)", b->name);
+        return gw_cli_usage_error(c->cmd,
+                                  "--in: two beds named %s (the points are named after "
+                                  "their beds)",
+                                  b->name);
       }
     }
     if (!end) {
@@ -590,9 +597,10 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   } else {
     c->log = log ? log : (dlog = default_log(c->out));
   }
-  if (dlog && (gw_cli_check_output(c->cmd, "the default log", dlog, "input --in", c->in) >= 0 ||
-               gw_cli_check_output(c->cmd, "the default log", dlog, "output -o", c->out) >= 0 ||
-               gw_cli_check_output(c->cmd, "the default log", dlog, "--checkpoint", c->ckpt) >= 0)) {
+  if (dlog &&
+      (gw_cli_check_output(c->cmd, "the default log", dlog, "input --in", c->in) >= 0 ||
+       gw_cli_check_output(c->cmd, "the default log", dlog, "output -o", c->out) >= 0 ||
+       gw_cli_check_output(c->cmd, "the default log", dlog, "--checkpoint", c->ckpt) >= 0)) {
     free(dlog);
     return GW_EXIT_USAGE;
   }
@@ -613,6 +621,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   return rc;
 }
 
+/* clang-format off */
 #define RUN_OPTS                                                                               \
   {"in", 'i', "FILE", NULL, "input bed (extended XYZ; one frame, or one per realization)", NULL}, \
   {"out", 'o', "FILE", NULL, "output trajectory, extended XYZ", NULL},                         \
@@ -621,6 +630,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   {"checkpoint", 0, "FILE", NULL, "checkpoint here, atomically, and on SIGINT/SIGTERM (ensembles: FILE.rR each)", NULL}, \
   {"checkpoint-every", 0, "K", "0", "shakes between checkpoints (0: only on a signal)", NULL}, \
   {"resume", 0, "FILE", NULL, "continue the run saved in this checkpoint", NULL}
+/* clang-format on */
 
 static const gw_cmd_info shake_cmd = {
     "sim shake", "--in BED.xyz --amplitude A --shakes T [options] -o RUN.xyz",
@@ -631,7 +641,8 @@ static const gw_cmd_info shake_cmd = {
     "(expected 0), refused overlapping moves (expected 0), seconds."};
 
 static const gw_cmd_info sweep_shake_cmd = {
-    "sim sweep shake", "--in BED.xyz[,BED2.xyz...] --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
+    "sim sweep shake",
+    "--in BED.xyz[,BED2.xyz...] --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
     "A grid of constant-amplitude runs: every bed (its N and box) and amplitude times the\n"
     "realizations, each one task over the threads (and, under mpirun or srun, the ranks),\n"
     "largest first.",
@@ -644,12 +655,13 @@ static const gw_cmd_info sweep_shake_cmd = {
 static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
 {
   int sweep = cmd == &sweep_shake_cmd;
-  gw_opt opts[] = {RUN_OPTS,
-                   {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
-                   {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
-                   SIM_KNOB_OPTS,
-                   {"amplitudes", 0, "LIST", NULL, "the sweep's points: amplitudes (comma list)", NULL},
-                   {0}};
+  gw_opt opts[] = {
+      RUN_OPTS,
+      {"amplitude", 'A', "A", NULL, "shaking amplitude, diameters", NULL},
+      {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
+      SIM_KNOB_OPTS,
+      {"amplitudes", 0, "LIST", NULL, "the sweep's points: amplitudes (comma list)", NULL},
+      {0}};
   if (!sweep) { /* the sweep's option ends the table of plain shake */
     opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
   }
@@ -665,13 +677,15 @@ static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
   if (sweep && gw_cli_opt(opts, "amplitude")->value) {
     return gw_cli_usage_error(c.cmd, "a sweep takes --amplitudes LIST, not --amplitude");
   }
-  if (sweep && (rc = parse_points(&c, "amplitudes", gw_cli_str(opts, "amplitudes"), "A", &sw)) >= 0) {
+  if (sweep &&
+      (rc = parse_points(&c, "amplitudes", gw_cli_str(opts, "amplitudes"), "A", &sw)) >= 0) {
     free_sweep(&sw);
     return rc;
   }
   if ((!sweep && !gw_cli_opt(opts, "amplitude")->value) || !gw_cli_opt(opts, "shakes")->value) {
     free_sweep(&sw);
-    return gw_cli_usage_error(c.cmd, sweep ? "need --shakes T" : "need --amplitude A and --shakes T");
+    return gw_cli_usage_error(c.cmd,
+                              sweep ? "need --shakes T" : "need --amplitude A and --shakes T");
   }
   if ((!sweep && (rc = gw_cli_double(c.cmd, opts, "amplitude", &A)) >= 0) ||
       (rc = gw_cli_long(c.cmd, opts, "shakes", 0, GW_MAX_SHAKES, &T)) >= 0) {
@@ -728,7 +742,8 @@ static int check_at(const gw_cmd_info *cmd, const gw_run *run)
 }
 
 static const gw_cmd_info sweep_anneal_cmd = {
-    "sim sweep anneal", "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
+    "sim sweep anneal",
+    "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
     "A grid of annealed runs: every bed (its N and box) and ramp step times the realizations,\n"
     "each one task over the threads (and, under mpirun or srun, the ranks), largest first.",
     "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz; with\n"
@@ -757,7 +772,8 @@ static int anneal_main(const gw_cmd_info *cmd, int argc, char **argv)
   int sweep = cmd == &sweep_anneal_cmd;
   gw_opt opts[] = {RUN_OPTS,
                    {"ramp", 0, "LIST", "0.05,1.0,0.05,1.0", "ramp end points (comma list)", NULL},
-                   {"step", 0, "DA", "0.002", "amplitude change per shake (the ramps may imply at most 10^8 shakes)", NULL},
+                   {"step", 0, "DA", "0.002",
+                    "amplitude change per shake (the ramps may imply at most 10^8 shakes)", NULL},
                    {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
                    SIM_KNOB_OPTS,
                    {"steps", 0, "LIST", NULL, "the sweep's points: ramp steps (comma list)", NULL},
@@ -793,12 +809,13 @@ static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw)
   int rc;
   double ends[GW_MAX_RAMP_ENDS], step = 0;
   int nends = 0;
-  if ((rc = parse_list(c->cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >= 0 ||
+  if ((rc = parse_list(c->cmd, "ramp", gw_cli_str(opts, "ramp"), ends, GW_MAX_RAMP_ENDS, &nends)) >=
+          0 ||
       (!sw && (rc = gw_cli_double(c->cmd, opts, "step", &step)) >= 0)) {
     return rc;
   }
-  if (gw_cli_str(opts, "at") &&
-      (rc = parse_list(c->cmd, "at", gw_cli_str(opts, "at"), c->run.at, GW_MAX_AT, &c->run.nat)) >= 0) {
+  if (gw_cli_str(opts, "at") && (rc = parse_list(c->cmd, "at", gw_cli_str(opts, "at"), c->run.at,
+                                                 GW_MAX_AT, &c->run.nat)) >= 0) {
     return rc;
   }
   for (int k = 0; sw && k < sw->nvals; k++) {
@@ -850,8 +867,8 @@ int gw_cmd_sim_main(int argc, char **argv)
   static const struct {
     const char *name;
     int (*fn)(int, char **);
-  } subs[] = {{"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal},
-               {"sweep", cmd_sweep}};
+  } subs[] = {
+      {"deposit", cmd_deposit}, {"shake", cmd_shake}, {"anneal", cmd_anneal}, {"sweep", cmd_sweep}};
   for (size_t k = 0; k < sizeof subs / sizeof *subs; k++) {
     if (!strcmp(argv[1], subs[k].name)) {
       gw_ranks_init(NULL, NULL); /* under mpirun or srun: this process is one rank */
@@ -860,6 +877,7 @@ int gw_cmd_sim_main(int argc, char **argv)
       return rc;
     }
   }
-  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake, anneal or sweep)\n", argv[1]);
+  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake, anneal or sweep)\n",
+          argv[1]);
   return GW_EXIT_USAGE;
 }

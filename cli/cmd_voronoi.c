@@ -56,8 +56,8 @@ static void voronoi_frame_json(const voronoi_ctx *c, const gw_frame *f, long ind
   gw_cli_json_num(o, "cut_box_volume", v->lx * v->ly * v->ztop);
   gw_cli_json_num(o, "ztop", v->ztop);
   cJSON_AddNumberToObject(o, "surface_cells", (double)surface);
-  gw_cli_json_num(o, "phi_local_mean", (long)v->n > surface ? phi / (double)((long)v->n - surface)
-                                                           : NAN);
+  gw_cli_json_num(o, "phi_local_mean",
+                  (long)v->n > surface ? phi / (double)((long)v->n - surface) : NAN);
   cJSON *h = cJSON_AddArrayToObject(o, "halo_side_base_top");
   for (int k = 0; k < 3; k++)
     cJSON_AddItemToArray(h, cJSON_CreateNumber(v->halo[k]));
@@ -168,13 +168,13 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   c.cells = af[0].fp;
   c.layers = af[1].fp;
   if (st == GW_OK && c.cells) {
-    const char *h[] = {"frame", "shake", "realization", "index", "id", "x", "y", "z", "volume",
-                       "area", "phi_local", "faces", "surface"};
+    const char *h[] = {"frame", "shake",  "realization", "index",     "id",    "x",      "y",
+                       "z",     "volume", "area",        "phi_local", "faces", "surface"};
     gw_csv_header(c.cells, 13, h);
   }
   if (st == GW_OK && c.layers) {
-    const char *h[] = {"frame", "shake", "realization", "layer", "z_lo", "z_hi", "count",
-                       "phi_local"};
+    const char *h[] = {"frame", "shake", "realization", "layer",
+                       "z_lo",  "z_hi",  "count",       "phi_local"};
     gw_csv_header(c.layers, 8, h);
   }
   long nframes = 0;

@@ -22,27 +22,27 @@ typedef enum fig_what { FIG_ARG, FIG_IN, FIG_OUT } fig_what;
 
 /* One stage: a subcommand call and the files it reads and writes. */
 typedef struct fig_stage {
-  char name[96];                  /* shown in progress lines, "fig1-3: shake A = 0.05" */
-  char stamp[512];                /* stamp file path */
+  char name[96];                     /* shown in progress lines, "fig1-3: shake A = 0.05" */
+  char stamp[512];                   /* stamp file path */
   int (*run)(int argc, char **argv); /* subcommand entry point; NULL: skipped stage */
-  const char *skip_reason;        /* why run is NULL (printed) */
+  const char *skip_reason;           /* why run is NULL (printed) */
   int argc;
-  char *argv[FIG_MAX_ARGS + 1];   /* argv[0] is the subcommand name */
+  char *argv[FIG_MAX_ARGS + 1]; /* argv[0] is the subcommand name */
   int nin, nout;
-  char *in[FIG_MAX_FILES];        /* files read (their size and mtime go in the stamp) */
-  char *out[FIG_MAX_FILES];       /* files written (all must exist to skip) */
-  char text[FIG_TEXT];            /* storage for the strings above */
+  char *in[FIG_MAX_FILES];  /* files read (their size and mtime go in the stamp) */
+  char *out[FIG_MAX_FILES]; /* files written (all must exist to skip) */
+  char text[FIG_TEXT];      /* storage for the strings above */
   size_t used;
-  int sample, tmpl, item;         /* the template it was made from (cmd_figure.c) */
-  int mark;                       /* picking: 0 new, 1 visiting, 2 picked */
+  int sample, tmpl, item; /* the template it was made from (cmd_figure.c) */
+  int mark;               /* picking: 0 new, 1 visiting, 2 picked */
 } fig_stage;
 
 /* A pipeline: the stages in order and how to run them. */
 typedef struct fig_plan {
   int n;
   fig_stage *st[FIG_MAX_STAGES];
-  int quiet;  /* no progress lines of our own */
-  int force;  /* run every stage even when its stamp matches */
+  int quiet; /* no progress lines of our own */
+  int force; /* run every stage even when its stamp matches */
 } fig_plan;
 
 /* Append s (copied) to the stage's arguments, inputs or outputs; -1 when full (error set). */
@@ -60,8 +60,7 @@ int fig_mkdirs(const char *path);
 /* The scene file to render for trajectory traj: scene itself when its input = line points
  * at traj, else a copy in copydir (written when its text changed) that does.  use gets
  * the path; -1 on error (set). */
-int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use,
-                  size_t size);
+int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use, size_t size);
 
 /* ------------------------------------------------------------------ samples */
 

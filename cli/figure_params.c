@@ -41,7 +41,7 @@ static char *read_line(char *buf, int num, void *stream)
     buf[n] = '\0';
     r->str += n;
   }
-  r->max = num - 2; /* and a newline */
+  r->max = num - 2;    /* and a newline */
   r->line += !r->cont; /* a piece of an over-long line is not a new line */
   size_t len = strlen(buf);
   r->cont = len > 0 && buf[len - 1] != '\n' && len == (size_t)num - 1;
@@ -98,7 +98,7 @@ typedef struct stage_ctx {
   char err[300];
 } stage_ctx;
 
-static const char *const stage_keys[] = {"command", "arg+in", "in",     "out",
+static const char *const stage_keys[] = {"command", "arg+in", "in",      "out",
                                          "foreach", "when",   "figures", "scene"};
 
 static int on_stage_key(void *user, const char *section, const char *name, const char *value)
@@ -114,8 +114,10 @@ static int on_stage_key(void *user, const char *section, const char *name, const
     return 0;
   }
   if (k == sizeof stage_keys / sizeof stage_keys[0]) {
-    snprintf(c->err, sizeof c->err, "unknown key \"%s\" (valid: command, arg+in, in, out, "
-             "foreach, when, figures, scene)", name);
+    snprintf(c->err, sizeof c->err,
+             "unknown key \"%s\" (valid: command, arg+in, in, out, "
+             "foreach, when, figures, scene)",
+             name);
     return 0;
   }
   fig_tmpl *t = s->ntmpl ? &s->tmpl[s->ntmpl - 1] : NULL;

@@ -212,8 +212,7 @@ static int run_stage(const fig_plan *plan, fig_stage *s, int k)
   for (int j = 0; j < s->nout; j++) {
     struct stat sb;
     if (stat(s->out[j], &sb) != 0) {
-      gw_error(GW_ERR_IO, "%s: stage \"%s\" succeeded but did not write it", s->out[j],
-               s->name);
+      gw_error(GW_ERR_IO, "%s: stage \"%s\" succeeded but did not write it", s->out[j], s->name);
       return fail();
     }
   }

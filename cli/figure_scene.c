@@ -47,8 +47,8 @@ static int points_at(const char *scene, const char *want)
   }
   char path[1200], a[PATH_MAX + 8], b[PATH_MAX + 8];
   const char *slash = strrchr(scene, '/');
-  snprintf(path, sizeof path, "%.*s%s%s", slash ? (int)(slash - scene) : 0, scene,
-           slash ? "/" : "", si.input);
+  snprintf(path, sizeof path, "%.*s%s%s", slash ? (int)(slash - scene) : 0, scene, slash ? "/" : "",
+           si.input);
   return !resolve(path, a, sizeof a) && !resolve(want, b, sizeof b) && !strcmp(a, b);
 }
 
@@ -112,14 +112,15 @@ static int rewrite(const char *scene, const char *copy, const char *dir)
   if (!fp || strcmp(old, text)) {
     gw_afile af;
     rc = gw_afile_open(copy, &af) == GW_OK && fputs(text, af.fp) != EOF &&
-                 gw_afile_commit(&af) == GW_OK ? 0 : -1;
+                 gw_afile_commit(&af) == GW_OK
+             ? 0
+             : -1;
   }
   free(text);
   return rc;
 }
 
-int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use,
-                  size_t size)
+int fig_scene_for(const char *scene, const char *traj, const char *copydir, char *use, size_t size)
 {
   char dir[PATH_MAX];
   const char *slash = strrchr(traj, '/');

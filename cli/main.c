@@ -17,13 +17,18 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
-    {"info", gw_cmd_info_main, "summarise a trajectory: format, frames, N, box, shake and A ranges"},
-    {"convert", gw_cmd_convert_main, "convert LAMMPS dumps or extended XYZ to extended XYZ, selecting frames"},
+    {"info", gw_cmd_info_main,
+     "summarise a trajectory: format, frames, N, box, shake and A ranges"},
+    {"convert", gw_cmd_convert_main,
+     "convert LAMMPS dumps or extended XYZ to extended XYZ, selecting frames"},
     {"sim", gw_cmd_sim_main, "simulate: deposit a loose bed, shake it, anneal it"},
-    {"analyze", gw_cmd_analyze_main, "measure: layer profiles, bulk density, fronts, fits, the wave model"},
+    {"analyze", gw_cmd_analyze_main,
+     "measure: layer profiles, bulk density, fronts, fits, the wave model"},
     {"plot", gw_cmd_plot_main, "draw PNG figures of analysis tables"},
-    {"figure", gw_cmd_figure_main, "reproduce a figure of the paper end to end: sim, analyze, plot, render"},
-    {"render", gw_cmd_render_main, "draw PNG snapshots and Fig. 5-style strips headless (OSMesa or EGL)"},
+    {"figure", gw_cmd_figure_main,
+     "reproduce a figure of the paper end to end: sim, analyze, plot, render"},
+    {"render", gw_cmd_render_main,
+     "draw PNG snapshots and Fig. 5-style strips headless (OSMesa or EGL)"},
 };
 
 static void usage(FILE *fp)

@@ -104,10 +104,10 @@ static gw_opt *lookup(gw_opt *opts, const char *arg, const char **inline_value)
 }
 
 /* Options that name files a command reads, and files it writes, in every subcommand. */
-static const char *const input_opts[] = {"in", "scene", "resume", "sim", "front", "font",
-                                         "samples", NULL};
-static const char *const output_opts[] = {"out", "log", "json", "xyz-out", "layers", "summary",
-                                          "ensemble", "curve", "checkpoint", NULL};
+static const char *const input_opts[] = {"in",    "scene", "resume",  "sim",
+                                         "front", "font",  "samples", NULL};
+static const char *const output_opts[] = {"out",     "log",      "json",  "xyz-out",    "layers",
+                                          "summary", "ensemble", "curve", "checkpoint", NULL};
 
 static int listed(const char *const *names, const char *name)
 {
@@ -129,8 +129,10 @@ int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *pa
                         const char *other_what, const char *other)
 {
   if (path && other && strcmp(path, "none") && strcmp(other, "none") && gw_path_same(path, other)) {
-    return gw_cli_usage_error(cmd, "%s \"%s\" is the same file as %s \"%s\"; refusing to "
-                              "overwrite it", what, path, other_what, other);
+    return gw_cli_usage_error(cmd,
+                              "%s \"%s\" is the same file as %s \"%s\"; refusing to "
+                              "overwrite it",
+                              what, path, other_what, other);
   }
   return -1;
 }
@@ -139,7 +141,7 @@ int gw_cli_binary_output(const gw_cmd_info *cmd, const char *path)
 {
   if (path && !strcmp(path, "-") && isatty(STDOUT_FILENO)) {
     return gw_cli_usage_error(cmd, "refusing to write a PNG to a terminal: redirect standard "
-                              "output or give a file name");
+                                   "output or give a file name");
   }
   return -1;
 }
@@ -158,9 +160,10 @@ static int check_input(const gw_cmd_info *cmd, const char *what, const char *pat
                        const char *in_what, const char *in)
 {
   if (!strcmp(in, "-")) {
-    return is_stdin_file(path) ? gw_cli_usage_error(cmd, "%s \"%s\" is the file standard input "
-                                                    "comes from; refusing to overwrite it", what,
-                                                    path)
+    return is_stdin_file(path) ? gw_cli_usage_error(cmd,
+                                                    "%s \"%s\" is the file standard input "
+                                                    "comes from; refusing to overwrite it",
+                                                    what, path)
                                : -1;
   }
   return gw_cli_check_output(cmd, what, path, in_what, in);
@@ -194,8 +197,7 @@ static int check_paths(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
   return -1;
 }
 
-int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos,
-                 char **pos)
+int gw_cli_parse(const gw_cmd_info *cmd, gw_opt *opts, int argc, char **argv, int *npos, char **pos)
 {
   *npos = 0;
   int only_pos = 0;
@@ -246,8 +248,8 @@ int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double
   return -1;
 }
 
-int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo,
-                long long hi, long long *out)
+int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo, long long hi,
+                long long *out)
 {
   const char *v = gw_cli_str(opts, name);
   long long x;

@@ -53,7 +53,6 @@ int gw_cli_voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params 
   return -1;
 }
 
-
 /* --layer-cut auto|D or --dz D (slabs of 1 when neither is given) into lp */
 static int layer_cut_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_params *lp)
 {
@@ -94,7 +93,6 @@ int gw_cli_order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p)
     return rc;
   return gw_cli_voronoi_opts(cmd, opts, &p->vp);
 }
-
 
 /* open an optional output (path NULL: none) */
 gw_status gw_cli_open_opt(const char *path, gw_afile *af)

@@ -12,13 +12,16 @@
 #include "gw_order.h"
 
 /* The Voronoi options of both commands. */
+/* clang-format off */
 #define GW_CLI_VORONOI_OPTS                                                                       \
   {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
   {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
   {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
   {"threads", 0, "T", "0", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
+/* clang-format on */
 
 /* The options that shape the per-sphere order fields, with analyze order's defaults. */
+/* clang-format off */
 #define GW_CLI_ORDER_FIELD_OPTS                                                                    \
   {"neighbors", 'n', "MODE", "12nn", "12nn, cutoff:R, voronoi, voronoi-weighted", NULL},           \
   {"layer-cut", 0, "auto|D", "1", "layers: slabs D thick, or cut at the profile's minima", NULL},  \
@@ -27,11 +30,11 @@
   {"solid-threshold", 0, "D", "0.7", "a bond is solid when d6 exceeds D", NULL},                   \
   {"solid-bonds", 0, "K", "7", "a sphere is solid-like with >= K solid bonds", NULL},              \
   GW_CLI_VORONOI_OPTS
+/* clang-format on */
 
 /* The GW_CLI_ORDER_FIELD_OPTS into p (bonds, solid bonds, layers and psi cutoff, cells;
  * fields are added after); -1 when they are good, else the exit status. */
 int gw_cli_order_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_order_plan *p);
-
 
 /* The three leading cells of every row: frame index, shake (or index), realization. */
 void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);

@@ -185,8 +185,9 @@ gw_status gw_ranks_gather(FILE *mine, FILE *dst)
       rewind(mine);
       size_t got;
       while (st == GW_OK && (got = fread(buf, 1, CHUNK, mine)) > 0) {
-        st = fwrite(buf, 1, got, dst) == got ? GW_OK
-                                              : gw_error(GW_ERR_IO, "error writing the gathered output");
+        st = fwrite(buf, 1, got, dst) == got
+                 ? GW_OK
+                 : gw_error(GW_ERR_IO, "error writing the gathered output");
       }
     }
     for (int k = 1; k < size; k++) {

@@ -109,8 +109,10 @@ static int on_key(void *user, const char *section, const char *name, const char 
   }
   for (int k = 0; k < s->n; k++) {
     if (!strcmp(s->kv[k].key, name)) {
-      t->st = gw_error_at(GW_ERR_FORMAT, t->path, t->line, "key \"%s\" given twice in [%s] "
-                          "(first at line %ld)", name, s->name, s->kv[k].line);
+      t->st = gw_error_at(GW_ERR_FORMAT, t->path, t->line,
+                          "key \"%s\" given twice in [%s] "
+                          "(first at line %ld)",
+                          name, s->name, s->kv[k].line);
       return 0;
     }
   }
@@ -261,7 +263,8 @@ static void panel_list(const gw_scene *s, int k, char *buf, size_t len, size_t *
     const char *field = s->strip.panel[j].field;
     int dup = 0;
     for (int i = 0; i < j && k != 3; i++) {
-      dup |= k == 2 ? !strcmp(s->panel[i].input, p->input) : !strcmp(s->strip.panel[i].field, field);
+      dup |=
+          k == 2 ? !strcmp(s->panel[i].input, p->input) : !strcmp(s->strip.panel[i].field, field);
     }
     if (dup) {
       continue;
@@ -278,8 +281,8 @@ static void panel_list(const gw_scene *s, int k, char *buf, size_t len, size_t *
 
 int gw_scene_describe(const gw_scene *s, gw_png_text *text, int max, char *buf, size_t len)
 {
-  static const char *const keys[] = {"Software", "version", "input", "frames", "field",
-                                     "range", "view", "scene"};
+  static const char *const keys[] = {"Software", "version", "input", "frames",
+                                     "field",    "range",   "view",  "scene"};
   const gw_panel *p0 = &s->strip.panel[0];
   size_t at = 0;
   int n = max < 8 ? max : 8;

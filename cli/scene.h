@@ -12,24 +12,24 @@
 
 /* Where one panel's frame comes from, and the lines of its keys (0: not in a file). */
 typedef struct gw_scene_panel {
-  char name[GW_KEY_MAX];     /* section name ("panel irr-0.3") */
-  long sec_line;             /* line of the section header */
-  char *input;               /* trajectory path (resolved against the scene's folder) */
+  char name[GW_KEY_MAX]; /* section name ("panel irr-0.3") */
+  long sec_line;         /* line of the section header */
+  char *input;           /* trajectory path (resolved against the scene's folder) */
   long input_line;
-  gw_select sel;             /* exactly one frame: by index, shake or amplitude */
-  long sel_line;             /* line of the key that selects the frame */
-  long field_line;           /* line of the color key */
-  long frame_index;          /* out: the frame the selection resolved to */
-  gw_frame *frame;           /* out: that frame, read by gw_scene_read (owned here) */
+  gw_select sel;    /* exactly one frame: by index, shake or amplitude */
+  long sel_line;    /* line of the key that selects the frame */
+  long field_line;  /* line of the color key */
+  long frame_index; /* out: the frame the selection resolved to */
+  gw_frame *frame;  /* out: that frame, read by gw_scene_read (owned here) */
 } gw_scene_panel;
 
 /* A strip and the trajectories behind it. */
 typedef struct gw_scene {
-  char *path;                /* the scene file (NULL: built from command-line options) */
-  gw_strip strip;            /* what is drawn; strip.panel[k] draws panel[k]'s frame */
-  long size_line;            /* line of width/height */
+  char *path;     /* the scene file (NULL: built from command-line options) */
+  gw_strip strip; /* what is drawn; strip.panel[k] draws panel[k]'s frame */
+  long size_line; /* line of width/height */
   long font_line;
-  gw_read_opts read;         /* how to read the trajectories */
+  gw_read_opts read; /* how to read the trajectories */
   gw_backend backend;
   gw_scene_panel panel[GW_STRIP_MAX_PANELS];
 } gw_scene;

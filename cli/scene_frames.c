@@ -49,8 +49,7 @@ static gw_status resolve_input(gw_scene *s, int k)
   for (int m = 0; m < ns; m++) {
     gw_scene_panel *q = &s->panel[who[m]];
     if (st == GW_OK && n[m] != 1) {
-      st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", q->name, n[m],
-                    q->input);
+      st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", q->name, n[m], q->input);
       st = gw_scene_at(s, q->sel_line, st);
     }
     q->frame_index = n[m] == 1 ? idx[m][0] : -1;
@@ -140,11 +139,16 @@ gw_status gw_scene_render(gw_renderer *r, gw_scene *s, gw_image *out)
   int k = s->strip.fail_panel;
   const gw_scene_panel *p = k >= 0 ? &s->panel[k] : NULL;
   switch (s->strip.fail_part) {
-  case GW_STRIP_SIZE: return gw_scene_at(s, s->size_line, st);
-  case GW_STRIP_FONT: return gw_scene_at(s, s->font_line, st);
-  case GW_STRIP_FIELD: return p ? gw_scene_at(s, p->field_line ? p->field_line : p->sec_line, st) : st;
-  case GW_STRIP_DRAW: return p ? gw_scene_at(s, p->sec_line, st) : st;
-  case GW_STRIP_NOWHERE: break;
+    case GW_STRIP_SIZE:
+      return gw_scene_at(s, s->size_line, st);
+    case GW_STRIP_FONT:
+      return gw_scene_at(s, s->font_line, st);
+    case GW_STRIP_FIELD:
+      return p ? gw_scene_at(s, p->field_line ? p->field_line : p->sec_line, st) : st;
+    case GW_STRIP_DRAW:
+      return p ? gw_scene_at(s, p->sec_line, st) : st;
+    case GW_STRIP_NOWHERE:
+      break;
   }
   return st;
 }

@@ -17,8 +17,8 @@ typedef struct gw_scene_kv {
 /* one [section] in file order */
 typedef struct gw_scene_section {
   char name[GW_KEY_MAX];
-  long line;  /* line of the header */
-  int kind;   /* 0 [scene], 1 [panel ...] */
+  long line; /* line of the header */
+  int kind;  /* 0 [scene], 1 [panel ...] */
   int n, cap;
   gw_scene_kv *kv;
 } gw_scene_section;
@@ -27,9 +27,9 @@ typedef struct gw_scene_section {
 typedef struct gw_scene_text {
   const char *path;
   FILE *fp;
-  long line;          /* physical line being parsed */
-  int at_line_start;  /* the next fgets starts a new physical line */
-  int current;        /* section of the line being parsed, -1 before any */
+  long line;         /* physical line being parsed */
+  int at_line_start; /* the next fgets starts a new physical line */
+  int current;       /* section of the line being parsed, -1 before any */
   int nsec;
   gw_scene_section sec[GW_STRIP_MAX_PANELS + 1];
   long overflow_line; /* a section header past the limit */

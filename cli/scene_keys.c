@@ -17,22 +17,29 @@ enum { IN_SCENE = 1, IN_PANEL = 2, IN_BOTH = 3 };
 static const struct {
   const char *name;
   int where;
-} keys[] = {
-    {"input", IN_BOTH},      {"color", IN_BOTH},        {"colormap", IN_BOTH},
-    {"range", IN_BOTH},      {"view", IN_BOTH},         {"branch", IN_BOTH},
-    {"ramp", IN_BOTH},       {"tol", IN_BOTH},          {"frame", IN_PANEL},
-    {"shake", IN_PANEL},     {"amplitude", IN_PANEL},   {"label", IN_PANEL},
-    {"format", IN_SCENE},    {"diameter", IN_SCENE},    {"width", IN_SCENE},
-    {"height", IN_SCENE},    {"aa", IN_SCENE},          {"ao", IN_SCENE},
-    {"ao_strength", IN_SCENE}, {"ao_range", IN_SCENE},  {"outline", IN_SCENE},
-    {"outline_width", IN_SCENE}, {"outline_jump", IN_SCENE}, {"azimuth", IN_SCENE},
-    {"elevation", IN_SCENE}, {"distance", IN_SCENE},    {"fov", IN_SCENE},
-    {"zmax", IN_SCENE},      {"replicas", IN_SCENE},    {"slab", IN_SCENE},
-    {"cut", IN_SCENE},       {"background", IN_SCENE},  {"light", IN_SCENE},
-    {"ambient", IN_SCENE},   {"diffuse", IN_SCENE},     {"specular", IN_SCENE},
-    {"shininess", IN_SCENE}, {"cull", IN_SCENE},        {"colorbar", IN_SCENE},
-    {"colorbar_title", IN_SCENE}, {"title", IN_SCENE},  {"columns", IN_SCENE},
-    {"font", IN_SCENE},      {"font_size", IN_SCENE},   {"backend", IN_SCENE}};
+} keys[] = {{"input", IN_BOTH},         {"color", IN_BOTH},
+            {"colormap", IN_BOTH},      {"range", IN_BOTH},
+            {"view", IN_BOTH},          {"branch", IN_BOTH},
+            {"ramp", IN_BOTH},          {"tol", IN_BOTH},
+            {"frame", IN_PANEL},        {"shake", IN_PANEL},
+            {"amplitude", IN_PANEL},    {"label", IN_PANEL},
+            {"format", IN_SCENE},       {"diameter", IN_SCENE},
+            {"width", IN_SCENE},        {"height", IN_SCENE},
+            {"aa", IN_SCENE},           {"ao", IN_SCENE},
+            {"ao_strength", IN_SCENE},  {"ao_range", IN_SCENE},
+            {"outline", IN_SCENE},      {"outline_width", IN_SCENE},
+            {"outline_jump", IN_SCENE}, {"azimuth", IN_SCENE},
+            {"elevation", IN_SCENE},    {"distance", IN_SCENE},
+            {"fov", IN_SCENE},          {"zmax", IN_SCENE},
+            {"replicas", IN_SCENE},     {"slab", IN_SCENE},
+            {"cut", IN_SCENE},          {"background", IN_SCENE},
+            {"light", IN_SCENE},        {"ambient", IN_SCENE},
+            {"diffuse", IN_SCENE},      {"specular", IN_SCENE},
+            {"shininess", IN_SCENE},    {"cull", IN_SCENE},
+            {"colorbar", IN_SCENE},     {"colorbar_title", IN_SCENE},
+            {"title", IN_SCENE},        {"columns", IN_SCENE},
+            {"font", IN_SCENE},         {"font_size", IN_SCENE},
+            {"backend", IN_SCENE}};
 
 static int where_of(const gw_scene_section *s)
 {
@@ -91,12 +98,12 @@ static int numbers(const char *text, double *out, int n)
 
 static gw_status bad(const char *path, const gw_scene_kv *kv, const char *want)
 {
-  return gw_error_at(GW_ERR_FORMAT, path, kv->line, "%s = \"%s\": expected %s", kv->key,
-                     kv->value, want);
+  return gw_error_at(GW_ERR_FORMAT, path, kv->line, "%s = \"%s\": expected %s", kv->key, kv->value,
+                     want);
 }
 
-static gw_status get_numbers(const char *path, const gw_scene_kv *kv, double *out, int n,
-                             double lo, double hi, const char *want)
+static gw_status get_numbers(const char *path, const gw_scene_kv *kv, double *out, int n, double lo,
+                             double hi, const char *want)
 {
   if (!kv) {
     return GW_OK;
@@ -206,24 +213,37 @@ static gw_status apply_quality(const char *path, const gw_scene_section *sc, gw_
 {
   double d[3];
   gw_status st = get_int(path, find(sc, "aa"), &p->aa, 1, 4, "an integer 1..4");
-  if (st == GW_OK) st = get_bool(path, find(sc, "ao"), &p->ao);
-  if (st == GW_OK) st = get_numbers(path, find(sc, "ao_strength"), &p->ao_strength, 1, 0, 1, "a number in 0..1");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "ao_range"), &p->ao_range, 1, 1, 10, "a distance 1..10");
-  if (st == GW_OK) st = get_bool(path, find(sc, "outline"), &p->outline);
-  if (st == GW_OK) st = get_numbers(path, find(sc, "outline_width"), &p->outline_px, 1, 0, 20, "pixels 0..20");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "outline_jump"), &p->outline_jump, 1, 0, 100, "a depth jump >= 0");
-  if (st == GW_OK) st = get_rgb(path, find(sc, "background"), p->background);
+  if (st == GW_OK)
+    st = get_bool(path, find(sc, "ao"), &p->ao);
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "ao_strength"), &p->ao_strength, 1, 0, 1, "a number in 0..1");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "ao_range"), &p->ao_range, 1, 1, 10, "a distance 1..10");
+  if (st == GW_OK)
+    st = get_bool(path, find(sc, "outline"), &p->outline);
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "outline_width"), &p->outline_px, 1, 0, 20, "pixels 0..20");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "outline_jump"), &p->outline_jump, 1, 0, 100,
+                     "a depth jump >= 0");
+  if (st == GW_OK)
+    st = get_rgb(path, find(sc, "background"), p->background);
   if (st == GW_OK && find(sc, "light")) {
     st = get_numbers(path, find(sc, "light"), d, 3, -1e6, 1e6, "a direction x y z");
     for (int k = 0; k < 3; k++) {
       p->light[k] = (float)d[k];
     }
   }
-  if (st == GW_OK) st = get_numbers(path, find(sc, "ambient"), &p->ambient, 1, 0, 2, "a number 0..2");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "diffuse"), &p->diffuse, 1, 0, 2, "a number 0..2");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "specular"), &p->specular, 1, 0, 2, "a number 0..2");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "shininess"), &p->shininess, 1, 1, 1000, "a number 1..1000");
-  if (st == GW_OK) st = get_bool(path, find(sc, "cull"), &p->cull);
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "ambient"), &p->ambient, 1, 0, 2, "a number 0..2");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "diffuse"), &p->diffuse, 1, 0, 2, "a number 0..2");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "specular"), &p->specular, 1, 0, 2, "a number 0..2");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "shininess"), &p->shininess, 1, 1, 1000, "a number 1..1000");
+  if (st == GW_OK)
+    st = get_bool(path, find(sc, "cull"), &p->cull);
   return st;
 }
 
@@ -231,10 +251,14 @@ static gw_status apply_camera(const char *path, const gw_scene_section *sc, gw_r
 {
   double d[2];
   gw_status st = get_numbers(path, find(sc, "azimuth"), &p->azimuth, 1, -360, 360, "degrees");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "elevation"), &p->elevation, 1, -90, 90, "degrees -90..90");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "distance"), &p->distance, 1, 0, 1e9, "a distance >= 0");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "fov"), &p->fov, 1, 1, 170, "degrees 1..170");
-  if (st == GW_OK) st = get_numbers(path, find(sc, "zmax"), &p->zmax, 1, 0, 1e9, "a height >= 0");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "elevation"), &p->elevation, 1, -90, 90, "degrees -90..90");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "distance"), &p->distance, 1, 0, 1e9, "a distance >= 0");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "fov"), &p->fov, 1, 1, 170, "degrees 1..170");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "zmax"), &p->zmax, 1, 0, 1e9, "a height >= 0");
   if (st == GW_OK && find(sc, "replicas")) {
     st = get_numbers(path, find(sc, "replicas"), d, 2, 1, 16, "two counts 1..16 (x y)");
     if (st == GW_OK && (d[0] != floor(d[0]) || d[1] != floor(d[1]))) {
@@ -267,18 +291,27 @@ static gw_status apply_layout(const gw_scene_text *t, const gw_scene_section *sc
 {
   const char *path = t->path;
   const gw_scene_kv *kv;
-  gw_status st = get_int(path, find(sc, "width"), &s->strip.params.width, 1, 16384, "pixels 1..16384");
-  if (st == GW_OK) st = get_int(path, find(sc, "height"), &s->strip.params.height, 1, 16384, "pixels 1..16384");
+  gw_status st =
+      get_int(path, find(sc, "width"), &s->strip.params.width, 1, 16384, "pixels 1..16384");
+  if (st == GW_OK)
+    st = get_int(path, find(sc, "height"), &s->strip.params.height, 1, 16384, "pixels 1..16384");
   kv = find(sc, "width") ? find(sc, "width") : find(sc, "height");
   s->size_line = kv ? kv->line : 0;
-  if (st == GW_OK) st = get_bool(path, find(sc, "colorbar"), &s->strip.colorbar);
-  if (st == GW_OK) st = get_str(find(sc, "colorbar_title"), &s->strip.colorbar_title);
-  if (st == GW_OK) st = get_str(find(sc, "title"), &s->strip.title);
-  if (st == GW_OK) st = get_int(path, find(sc, "columns"), &s->strip.columns, 0, GW_STRIP_MAX_PANELS, "a count");
-  if (st == GW_OK) st = get_path(path, find(sc, "font"), &s->strip.font);
+  if (st == GW_OK)
+    st = get_bool(path, find(sc, "colorbar"), &s->strip.colorbar);
+  if (st == GW_OK)
+    st = get_str(find(sc, "colorbar_title"), &s->strip.colorbar_title);
+  if (st == GW_OK)
+    st = get_str(find(sc, "title"), &s->strip.title);
+  if (st == GW_OK)
+    st = get_int(path, find(sc, "columns"), &s->strip.columns, 0, GW_STRIP_MAX_PANELS, "a count");
+  if (st == GW_OK)
+    st = get_path(path, find(sc, "font"), &s->strip.font);
   s->font_line = find(sc, "font") ? find(sc, "font")->line : 0;
-  if (st == GW_OK) st = get_int(path, find(sc, "font_size"), &s->strip.font_px, 4, 200, "pixels 4..200");
-  if (st == GW_OK && (kv = find(sc, "backend")) && gw_backend_parse(kv->value, &s->backend) != GW_OK) {
+  if (st == GW_OK)
+    st = get_int(path, find(sc, "font_size"), &s->strip.font_px, 4, 200, "pixels 4..200");
+  if (st == GW_OK && (kv = find(sc, "backend")) &&
+      gw_backend_parse(kv->value, &s->backend) != GW_OK) {
     st = bad(path, kv, "osmesa or egl");
   }
   if (st == GW_OK && (kv = find(sc, "format"))) {
@@ -292,7 +325,9 @@ static gw_status apply_layout(const gw_scene_text *t, const gw_scene_section *sc
       st = bad(path, kv, "auto, xyz or lammps");
     }
   }
-  if (st == GW_OK) st = get_numbers(path, find(sc, "diameter"), &s->read.diameter, 1, 1e-300, 1e300, "a positive diameter");
+  if (st == GW_OK)
+    st = get_numbers(path, find(sc, "diameter"), &s->read.diameter, 1, 1e-300, 1e300,
+                     "a positive diameter");
   return st;
 }
 
@@ -317,14 +352,15 @@ static gw_status apply_select(const char *path, const gw_scene_section *ps,
                        ps->name);
   }
   p->sel_line = kv->line;
-  gw_status st = fr ? gw_select_parse_range(&p->sel, kv->value)
-                    : sh ? gw_select_parse_shakes(&p->sel, kv->value)
-                         : gw_select_parse_amps(&p->sel, kv->value);
+  gw_status st = fr   ? gw_select_parse_range(&p->sel, kv->value)
+                 : sh ? gw_select_parse_shakes(&p->sel, kv->value)
+                      : gw_select_parse_amps(&p->sel, kv->value);
   if (st != GW_OK || (sh && p->sel.nshake != 1) || (am && p->sel.namp != 1) ||
       (fr && p->sel.stop != p->sel.start + 1)) {
     return bad(path, kv, "one frame index, shake or amplitude");
   }
-  const gw_scene_kv *b = pick(ps, sc, "branch"), *r = pick(ps, sc, "ramp"), *tol = pick(ps, sc, "tol");
+  const gw_scene_kv *b = pick(ps, sc, "branch"), *r = pick(ps, sc, "ramp"),
+                    *tol = pick(ps, sc, "tol");
   if (b && strcmp(b->value, "irreversible") && strcmp(b->value, "reversible")) {
     return bad(path, b, "irreversible or reversible");
   }
@@ -350,19 +386,22 @@ static gw_status apply_panel(const gw_scene_text *t, const gw_scene_section *ps,
   p->sec_line = ps->line;
   const gw_scene_kv *kv = pick(ps, sc, "input");
   if (!kv) {
-    return gw_error_at(GW_ERR_FORMAT, path, ps->line, "[%s] has no input (set it here or in [scene])",
-                       ps->name);
+    return gw_error_at(GW_ERR_FORMAT, path, ps->line,
+                       "[%s] has no input (set it here or in [scene])", ps->name);
   }
   p->input_line = kv->line;
   gw_status st = get_path(path, kv, &p->input);
-  if (st == GW_OK) st = apply_select(path, ps, sc, p);
-  if (st == GW_OK) st = get_str(find(ps, "label"), &dp->label);
+  if (st == GW_OK)
+    st = apply_select(path, ps, sc, p);
+  if (st == GW_OK)
+    st = get_str(find(ps, "label"), &dp->label);
   if (st == GW_OK && (kv = pick(ps, sc, "color"))) {
     snprintf(dp->field, sizeof dp->field, "%s", kv->value);
     p->field_line = kv->line;
   }
   if (st == GW_OK && (kv = pick(ps, sc, "colormap"))) {
-    st = gw_cmap_parse(kv->value, &dp->cmap) == GW_OK ? GW_OK : bad(path, kv, "viridis or categorical");
+    st = gw_cmap_parse(kv->value, &dp->cmap) == GW_OK ? GW_OK
+                                                      : bad(path, kv, "viridis or categorical");
     dp->cmap_set = 1;
   }
   if (st == GW_OK && (kv = pick(ps, sc, "range")) && strcmp(kv->value, "auto") != 0) {
@@ -385,8 +424,10 @@ gw_status gw_scene_apply(const gw_scene_text *t, gw_scene *s)
     sc = t->sec[k].kind == 0 ? &t->sec[k] : sc;
   }
   gw_status st = apply_layout(t, sc, s);
-  if (st == GW_OK) st = apply_quality(t->path, sc, &s->strip.params);
-  if (st == GW_OK) st = apply_camera(t->path, sc, &s->strip.params);
+  if (st == GW_OK)
+    st = apply_quality(t->path, sc, &s->strip.params);
+  if (st == GW_OK)
+    st = apply_camera(t->path, sc, &s->strip.params);
   for (int k = 0; st == GW_OK && k < t->nsec; k++) {
     if (t->sec[k].kind == 1) {
       st = apply_panel(t, &t->sec[k], sc, s);

@@ -83,9 +83,8 @@ typedef struct part_run {
  * to checkpoint to ckpt (NULL: never; else the parts are kept on failure); with resume, from
  * that checkpoint, the parts cut back to the lengths it recorded.  The caller runs it,
  * closes the parts and frees pr->s. */
-static gw_status part_run_open(const sim_cli *c, long long r, const char *tpath,
-                               const char *lpath, const char *resume, const char *ckpt,
-                               part_run *pr)
+static gw_status part_run_open(const sim_cli *c, long long r, const char *tpath, const char *lpath,
+                               const char *resume, const char *ckpt, part_run *pr)
 {
   long tb = -1, lb = -1;
   int keep = ckpt != NULL;
@@ -177,8 +176,8 @@ static gw_status guarded(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
-gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
-                          gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log)
+gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx, gw_task_name_fn name,
+                           long long lo, long long n, FILE *traj, FILE *log)
 {
   if (n <= 0) {
     return GW_OK;
@@ -201,8 +200,7 @@ gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
       gw_sim_cli_stop = 0; /* set by the guard, not by a signal: this is no interruption */
       return gw_error(g.st, "%s: %s", task, g.why);
     }
-    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task,
-            g.why);
+    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task, g.why);
     gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
   }
   return st;
@@ -473,10 +471,12 @@ static gw_status run_ensemble_checkpointed(sim_cli *c)
   long long lo, n;
   my_block(c, &lo, &n);
   /* every rank's parts are complete before rank 0 joins them */
-  gw_status st = gw_sim_cli_all_ok(c, gw_sim_cli_tasks(c, gw_sim_cli_run_part, c, NULL, lo, n, NULL, NULL));
+  gw_status st =
+      gw_sim_cli_all_ok(c, gw_sim_cli_tasks(c, gw_sim_cli_run_part, c, NULL, lo, n, NULL, NULL));
   if (st != GW_OK && gw_sim_cli_stop && !c->others_failed) {
-    return gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s.rR (resume with --resume %s)",
-                    c->ckpt, c->ckpt);
+    return gw_error(GW_ERR_IO,
+                    "interrupted; checkpoints written to %s.rR (resume with --resume %s)", c->ckpt,
+                    c->ckpt);
   }
   if (gw_ranks_rank() > 0) {
     return st;

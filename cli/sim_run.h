@@ -10,21 +10,21 @@
 
 /* An input bed file of a sweep and its frames (one, or one per realization). */
 typedef struct sim_bedset {
-  char *path;            /* owned */
-  char name[64];         /* the file's name without folder and .xyz: its points' label */
+  char *path;    /* owned */
+  char name[64]; /* the file's name without folder and .xyz: its points' label */
   gw_frame **beds;
   long nbeds;
 } sim_bedset;
 
 /* A sweep's points: every bed file times the values of one parameter (sim sweep). */
 typedef struct sim_sweep {
-  const char *axis;      /* label of the swept parameter: "A" (amplitude), "step" */
+  const char *axis; /* label of the swept parameter: "A" (amplitude), "step" */
   int nvals;
-  double *vals;          /* nvals values */
-  gw_schedule *scheds;   /* the schedule of each value */
-  int nsets;             /* bed files (--in LIST: N and the box) */
+  double *vals;        /* nvals values */
+  gw_schedule *scheds; /* the schedule of each value */
+  int nsets;           /* bed files (--in LIST: N and the box) */
   sim_bedset *sets;
-  int logs;              /* write PREFIX_<point>.csv logs */
+  int logs; /* write PREFIX_<point>.csv logs */
 } sim_sweep;
 
 /* What a subcommand parsed. */
@@ -32,15 +32,15 @@ typedef struct sim_cli {
   const gw_cmd_info *cmd;
   gw_sim_params p;
   unsigned long long master;
-  long long r0, count;   /* realizations to run */
+  long long r0, count; /* realizations to run */
   int threads, quiet;
   const char *out, *log, *in, *ckpt, *resume;
   long long ckpt_every;
-  gw_run run;            /* template: schedule, every, at */
-  gw_frame **beds;       /* input frames (shake, anneal) */
+  gw_run run;      /* template: schedule, every, at */
+  gw_frame **beds; /* input frames (shake, anneal) */
   long nbeds;
-  int others_failed;     /* under MPI: the run failed on another rank, which said why */
-  const sim_sweep *sweep;/* sim sweep: the points (NULL: one run) */
+  int others_failed;      /* under MPI: the run failed on another rank, which said why */
+  const sim_sweep *sweep; /* sim sweep: the points (NULL: one run) */
 } sim_cli;
 
 /* Set by SIGINT/SIGTERM: runs stop after the shake under way (and checkpoint if asked). */
@@ -71,8 +71,8 @@ typedef void (*gw_task_name_fn)(void *ctx, long long k, char *buf, size_t size);
  * to traj and log (nullable) in task order.  A failed task is named (name NULL:
  * "realization K"); under MPI it ends the whole job: one line naming the rank and the
  * task, then MPI_Abort.  With a name, the first failure stops the other tasks. */
-gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx,
-                          gw_task_name_fn name, long long lo, long long n, FILE *traj, FILE *log);
+gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx, gw_task_name_fn name,
+                           long long lo, long long n, FILE *traj, FILE *log);
 
 /* Collective: st, or on a rank that did not fail itself while another did, an error with
  * c->others_failed set (the failing rank reported it). */

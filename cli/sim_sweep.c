@@ -19,9 +19,9 @@
 #include "sim_run.h"
 
 typedef struct point {
-  sim_cli c;       /* the run of this point: its beds, schedule, outputs and log */
+  sim_cli c; /* the run of this point: its beds, schedule, outputs and log */
   const sim_bedset *set;
-  char label[160]; /* "A0.2", "step0.002"; with several beds "bed1300_A0.2" */
+  char label[160];                 /* "A0.2", "step0.002"; with several beds "bed1300_A0.2" */
   char *out, *log, *ckpt, *resume; /* owned */
 } point;
 
@@ -176,7 +176,8 @@ static gw_status write_table(const sim_cli *c, const char *path, const point *pt
     return st;
   }
   fputs("point,protocol,bed,amplitude,step,shakes,n,lx,ly,realization0,realizations,seed,"
-        "trajectory,log\n", af.fp);
+        "trajectory,log\n",
+        af.fp);
   for (int k = 0; k < npoints(c->sweep); k++) {
     const gw_schedule *s = &pts[k].c.run.sched;
     const gw_frame *bed = pts[k].c.beds[0];
@@ -229,8 +230,8 @@ gw_status gw_sim_cli_sweep_check(const sim_cli *c)
     st = gw_sim_cli_check_resume(&pts[k].c, &found);
   }
   if (st == GW_OK && c->resume && !found) {
-    st = gw_error_at(GW_ERR_ARG, c->resume, 0, "no checkpoint of any point (%s_<point>.rR) to resume",
-                     c->resume);
+    st = gw_error_at(GW_ERR_ARG, c->resume, 0,
+                     "no checkpoint of any point (%s_<point>.rR) to resume", c->resume);
   }
   free_points(pts, np);
   free(prefix);
@@ -251,8 +252,10 @@ gw_status gw_sim_cli_sweep(sim_cli *c)
   if (st == GW_OK) {
     st = gw_sim_cli_tasks(c, sweep_task, &j, sweep_name, 0, j.nmine, NULL, NULL);
     if (st != GW_OK && gw_sim_cli_stop) {
-      st = c->ckpt ? gw_error(GW_ERR_IO, "interrupted; checkpoints written to %s_<point>.rR "
-                                         "(resume with --resume %s)", c->ckpt, c->ckpt)
+      st = c->ckpt ? gw_error(GW_ERR_IO,
+                              "interrupted; checkpoints written to %s_<point>.rR "
+                              "(resume with --resume %s)",
+                              c->ckpt, c->ckpt)
                    : gw_error(GW_ERR_IO, "interrupted (without --checkpoint: rerun the sweep)");
     }
     st = gw_sim_cli_all_ok(c, st); /* every part is written before rank 0 joins them */

@@ -86,8 +86,8 @@ gw_status gw_cli_spool_stdin(const char **path)
   int fd = mkstemp(spool_path);
   FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
   if (!fp) {
-    gw_status st = gw_error_at(GW_ERR_IO, spool_path, 0, "cannot hold standard input: %s",
-                               strerror(errno));
+    gw_status st =
+        gw_error_at(GW_ERR_IO, spool_path, 0, "cannot hold standard input: %s", strerror(errno));
     if (fd >= 0) {
       close(fd);
       unlink(spool_path);

@@ -157,8 +157,9 @@ gw_status gw_afile_open_part(const char *path, long resume_bytes, int keep, gw_a
   af->keep = keep;
   af->fp = open_at(name, resume_bytes);
   if (!af->fp) {
-    gw_status st = gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, name, 0, "cannot %s: %s",
-                               resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
+    gw_status st =
+        gw_error_at(resume_bytes < 0 ? GW_ERR_IO : GW_ERR_ARG, name, 0, "cannot %s: %s",
+                    resume_bytes < 0 ? "create" : "reopen for resuming", strerror(errno));
     af->keep = 1; /* what could not be opened is not ours to remove */
     gw_afile_abort(af);
     return st;
@@ -172,8 +173,11 @@ gw_status gw_afile_keep(gw_afile *af)
     return GW_OK;
   }
   int bad = af->fp == stdout ? fflush(af->fp) != 0 : fclose(af->fp) != 0;
-  gw_status st = bad ? gw_error_at(GW_ERR_IO, af->tmp ? af->tmp : af->path ? af->path : "-", 0,
-                                   "error writing")
+  gw_status st = bad ? gw_error_at(GW_ERR_IO,
+                                   af->tmp    ? af->tmp
+                                   : af->path ? af->path
+                                              : "-",
+                                   0, "error writing")
                      : GW_OK;
   free(af->tmp);
   free(af->path);

@@ -35,8 +35,7 @@ double gw_slab_volume(double zc, double r, double a, double b)
   return gw_cap_primitive(u2, r) - gw_cap_primitive(u1, r);
 }
 
-double gw_slab_phi(const double *pos, size_t n, double lx, double ly, double r, double a,
-                   double b)
+double gw_slab_phi(const double *pos, size_t n, double lx, double ly, double r, double a, double b)
 {
   double vol = 0.0;
   for (size_t i = 0; i < n; i++)

@@ -43,23 +43,23 @@ _Static_assert(sizeof(gw_slots) == 64, "one record is one cache line");
 
 struct gw_cells {
   gw_box box;
-  int mx, my, nz;     /* cells along x, y, z */
-  int nzmax;          /* most layers: the top one also holds everything above */
-  double hx, hy, hz;  /* cell edges, each >= the requested size */
+  int mx, my, nz;       /* cells along x, y, z */
+  int nzmax;            /* most layers: the top one also holds everything above */
+  double hx, hy, hz;    /* cell edges, each >= the requested size */
   double ihx, ihy, ihz; /* their inverses */
-  double hmax, rmax;  /* the longest edge; the largest query radius, half the box */
-  size_t n;           /* spheres filed */
-  size_t cap;         /* allocated spheres */
-  const double *pos;  /* n x 3, owned by the caller */
-  long *head;         /* mx x my x nz, first sphere of each cell or -1 */
-  long *next, *prev;  /* n, neighbours in the cell's list or -1 */
-  long *cell;         /* n, the cell each sphere is filed in */
+  double hmax, rmax;    /* the longest edge; the largest query radius, half the box */
+  size_t n;             /* spheres filed */
+  size_t cap;           /* allocated spheres */
+  const double *pos;    /* n x 3, owned by the caller */
+  long *head;           /* mx x my x nz, first sphere of each cell or -1 */
+  long *next, *prev;    /* n, neighbours in the cell's list or -1 */
+  long *cell;           /* n, the cell each sphere is filed in */
   /* the records of gw_cells_any_closer */
-  int slots_ok;       /* 1 while rec and slot mirror pos and the lists */
-  int snz;            /* layers with records (every filed sphere lies below) */
-  size_t rec_cap;     /* records allocated */
-  gw_slots *rec;      /* mx x my x snz */
-  signed char *slot;  /* cap, each sphere's slot in its cell's record, -1 if listed */
+  int slots_ok;      /* 1 while rec and slot mirror pos and the lists */
+  int snz;           /* layers with records (every filed sphere lies below) */
+  size_t rec_cap;    /* records allocated */
+  gw_slots *rec;     /* mx x my x snz */
+  signed char *slot; /* cap, each sphere's slot in its cell's record, -1 if listed */
 };
 
 size_t gw_grid_budget(size_t n)
@@ -75,8 +75,7 @@ static double axis_count(double l, double h, double cap)
   return !(m >= 1) ? 1 : (m > cap ? cap : m);
 }
 
-void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
-                     int *my)
+void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx, int *my)
 {
   double fx = axis_count(lx, h, cap), fy = axis_count(ly, h, cap);
   double b = budget < 1 ? 1 : (double)budget;
@@ -234,11 +233,14 @@ static gw_status reserve(gw_cells *c, size_t n)
   }
   size_t cap = n < 2 * c->cap ? 2 * c->cap : n;
   long *a = realloc(c->next, cap * sizeof *a);
-  if (a) c->next = a;
+  if (a)
+    c->next = a;
   long *b = a ? realloc(c->prev, cap * sizeof *b) : NULL;
-  if (b) c->prev = b;
+  if (b)
+    c->prev = b;
   long *d = b ? realloc(c->cell, cap * sizeof *d) : NULL;
-  if (d) c->cell = d;
+  if (d)
+    c->cell = d;
   if (!d) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a cell list of %zu spheres", n);
   }
@@ -265,7 +267,8 @@ gw_status gw_cells_build(gw_cells *c, size_t n, const double *pos)
 gw_status gw_cells_append(gw_cells *c, size_t n, const double *pos)
 {
   if (n < c->n) {
-    return gw_error(GW_ERR_ARG, "gw_cells_append: %zu spheres is fewer than the %zu filed", n, c->n);
+    return gw_error(GW_ERR_ARG, "gw_cells_append: %zu spheres is fewer than the %zu filed", n,
+                    c->n);
   }
   gw_status st = reserve(c, n);
   c->pos = pos;
@@ -488,11 +491,14 @@ static gw_status nb_reserve(gw_nblist *l, size_t need)
   }
   size_t cap = need < 2 * l->cap ? 2 * l->cap : (need > 32 ? need : 32);
   size_t *a = realloc(l->idx, cap * sizeof *a);
-  if (a) l->idx = a;
+  if (a)
+    l->idx = a;
   double *b = a ? realloc(l->d, cap * 3 * sizeof *b) : NULL;
-  if (b) l->d = b;
+  if (b)
+    l->d = b;
   double *e = b ? realloc(l->r2, cap * sizeof *e) : NULL;
-  if (e) l->r2 = e;
+  if (e)
+    l->r2 = e;
   if (!e) {
     return gw_error(GW_ERR_NOMEM, "out of memory for a neighbour list");
   }
@@ -587,8 +593,8 @@ static void layer_gaps(const gw_cells *c, double z, int z0, int z1, double *gap)
 }
 
 /* Scan one cell's list into out. */
-static gw_status scan_cell(const gw_cells *c, long j, const double q[3], double r2max,
-                           size_t skip, gw_nblist *out)
+static gw_status scan_cell(const gw_cells *c, long j, const double q[3], double r2max, size_t skip,
+                           gw_nblist *out)
 {
   for (; j >= 0; j = c->next[j]) {
     double d[3];
@@ -606,17 +612,16 @@ static gw_status scan_cell(const gw_cells *c, long j, const double q[3], double 
 /* What a query covers: columns x0 .. x0 + nxs - 1 (wrapped in xs), squared gaps to the
  * query point per column (gx), the radius and the pruning cut. */
 typedef struct span {
-  double q[3];          /* query point, wrapped into the box */
-  double r2max, r2cut;  /* radius squared; gaps above r2cut cannot hold a neighbour */
-  int x0, nxs, prune;   /* covered columns; prune 0: gaps not computed (very tall queries) */
-  size_t skip;          /* sphere left out */
-  int xs[1025];         /* wrapped columns */
-  double gx[1025];      /* squared column gaps */
+  double q[3];         /* query point, wrapped into the box */
+  double r2max, r2cut; /* radius squared; gaps above r2cut cannot hold a neighbour */
+  int x0, nxs, prune;  /* covered columns; prune 0: gaps not computed (very tall queries) */
+  size_t skip;         /* sphere left out */
+  int xs[1025];        /* wrapped columns */
+  double gx[1025];     /* squared column gaps */
 } span;
 
 /* One row of covered cells: those within reach, one by one. */
-static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g2,
-                           gw_nblist *out)
+static gw_status plain_row(const gw_cells *c, const span *sp, long row, double g2, gw_nblist *out)
 {
   for (int b = 0; b < sp->nxs; b++) {
     if (sp->prune && g2 + sp->gx[b] > sp->r2cut) {
@@ -640,13 +645,13 @@ typedef struct block {
 } block;
 
 /* Set up the block a query of radius r around p covers; *any = 0 if it covers no layer. */
-static gw_status block_setup(const gw_cells *c, const double p[3], double r, size_t skip,
-                             block *bk, int *any)
+static gw_status block_setup(const gw_cells *c, const double p[3], double r, size_t skip, block *bk,
+                             int *any)
 {
   *any = 0;
   if (!(r >= 0) || r > 0.5 * fmin(c->box.lx, c->box.ly)) {
-    return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r,
-                    c->box.lx, c->box.ly);
+    return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r, c->box.lx,
+                    c->box.ly);
   }
   span *sp = &bk->sp;
   memcpy(sp->q, p, sizeof sp->q);
@@ -719,7 +724,7 @@ static int cell_has_closer(const gw_cells *c, long j, const double q[3], double 
 
 /* gw_cells_any_closer through the lists alone: the reference the records must agree with. */
 static gw_status closer_by_lists(const gw_cells *c, const double p[3], double r, size_t skip,
-                                int *found)
+                                 int *found)
 {
   *found = 0;
   block bk;
@@ -761,9 +766,9 @@ static int floor_int(double t)
 /* The covered cells along a periodic axis: wrapped index, squared gap from x, and x
  * relative to the cell's lower corner (of the image the cell has there). */
 typedef struct cover {
-  int n;                        /* covered cells */
-  int w[GW_SPAN_MAX];           /* their wrapped indices times the axis' stride */
-  double g2[GW_SPAN_MAX];       /* squared gaps, 0 at the cell holding x, growing outward */
+  int n;                                /* covered cells */
+  int w[GW_SPAN_MAX];                   /* their wrapped indices times the axis' stride */
+  double g2[GW_SPAN_MAX];               /* squared gaps, 0 at the cell holding x, growing outward */
   _Alignas(16) float q[GW_SPAN_MAX][4]; /* x from each cell's corner, once per SSE lane */
 } cover;
 
@@ -792,12 +797,12 @@ static int cover_axis(double x, double r, double h, double ih, int m, int stride
 
 /* What a query through the records needs. */
 typedef struct rquery {
-  double q[3];      /* the point, wrapped as gw_box_wrap does */
-  double r2, rp2;   /* r^2; cells with squared gaps above rp2 are skipped */
-  float lo2;        /* float distances^2 below lo2 are closer than r, from hi2 on not */
+  double q[3];               /* the point, wrapped as gw_box_wrap does */
+  double r2, rp2;            /* r^2; cells with squared gaps above rp2 are skipped */
+  float lo2;                 /* float distances^2 below lo2 are closer than r, from hi2 on not */
   _Alignas(16) float hi2[4]; /* (in every lane) */
   size_t skip;
-  int z0, z1;       /* covered layers */
+  int z0, z1; /* covered layers */
   cover cx, cy;
 } rquery;
 
@@ -832,8 +837,8 @@ static int rquery_setup(const gw_cells *c, const double p[3], double r, size_t s
   /* float offsets (at most a cell) and float arithmetic err by a few 2^-24 (h + r)^2 in
    * the distance squared, the doubles they come from by 2^-52 of the coordinates */
   double hm = c->hmax;
-  double band = 32 * 0x1p-24 * (hm + r) * (hm + r) +
-                0x1p-44 * (r + 1) * (lx + ly + fabs(z) + r + hm + 1);
+  double band =
+      32 * 0x1p-24 * (hm + r) * (hm + r) + 0x1p-44 * (r + 1) * (lx + ly + fabs(z) + r + hm + 1);
   rq->lo2 = (float)(rq->r2 - band);
   lanes((float)(rq->r2 + band), rq->hi2);
   rq->skip = skip;
@@ -946,8 +951,8 @@ gw_status gw_cells_any_closer(gw_cells *c, const double p[3], double r, size_t s
 {
   *found = 0;
   if (!(r >= 0) || r > c->rmax) {
-    return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r,
-                    c->box.lx, c->box.ly);
+    return gw_error(GW_ERR_ARG, "neighbour radius %g exceeds half the box (%g x %g)", r, c->box.lx,
+                    c->box.ly);
   }
   rquery rq;
   if ((c->slots_ok || records_build(c)) && rquery_setup(c, p, r, skip, &rq)) {

@@ -68,8 +68,8 @@ size_t gw_error_escape(char *dst, size_t size, const char *src)
   return k;
 }
 
-__attribute__((format(printf, 3, 0)))
-static gw_status record(gw_status status, const char *prefix, const char *fmt, va_list ap)
+__attribute__((format(printf, 3, 0))) static gw_status record(gw_status status, const char *prefix,
+                                                              const char *fmt, va_list ap)
 {
   /* format aside first: an argument may be last_msg itself (re-issuing a message) */
   char raw[GW_MSG_MAX];
@@ -121,9 +121,15 @@ gw_status gw_error_prefix(gw_status status, const char *file, long line)
   return gw_error_at(status, file, line, "%s", msg);
 }
 
-const char *gw_error_message(void) { return last_msg; }
+const char *gw_error_message(void)
+{
+  return last_msg;
+}
 
-void gw_error_clear(void) { last_msg[0] = '\0'; }
+void gw_error_clear(void)
+{
+  last_msg[0] = '\0';
+}
 
 void gw_error_set_handler(gw_error_handler h, void *user)
 {
@@ -134,14 +140,22 @@ void gw_error_set_handler(gw_error_handler h, void *user)
 const char *gw_status_name(gw_status status)
 {
   switch (status) {
-  case GW_OK: return "ok";
-  case GW_END: return "end of input";
-  case GW_ERR_IO: return "i/o error";
-  case GW_ERR_FORMAT: return "format error";
-  case GW_ERR_NOMEM: return "out of memory";
-  case GW_ERR_ARG: return "invalid argument";
-  case GW_ERR_RANGE: return "no match";
-  case GW_ERR_NUMERIC: return "numerical failure";
+    case GW_OK:
+      return "ok";
+    case GW_END:
+      return "end of input";
+    case GW_ERR_IO:
+      return "i/o error";
+    case GW_ERR_FORMAT:
+      return "format error";
+    case GW_ERR_NOMEM:
+      return "out of memory";
+    case GW_ERR_ARG:
+      return "invalid argument";
+    case GW_ERR_RANGE:
+      return "no match";
+    case GW_ERR_NUMERIC:
+      return "numerical failure";
   }
   return "unknown status";
 }

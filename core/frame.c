@@ -56,10 +56,13 @@ static gw_status column_reserve(gw_column *c, size_t cap)
 {
   size_t w = (size_t)c->width;
   switch (c->type) {
-  case GW_COL_REAL: return grow((void **)&c->real, cap, w * sizeof(double));
-  case GW_COL_INT:
-  case GW_COL_BOOL: return grow((void **)&c->integer, cap, w * sizeof(long long));
-  case GW_COL_STR: return grow((void **)&c->str, cap, w * GW_STR_MAX);
+    case GW_COL_REAL:
+      return grow((void **)&c->real, cap, w * sizeof(double));
+    case GW_COL_INT:
+    case GW_COL_BOOL:
+      return grow((void **)&c->integer, cap, w * sizeof(long long));
+    case GW_COL_STR:
+      return grow((void **)&c->str, cap, w * GW_STR_MAX);
   }
   return gw_error(GW_ERR_ARG, "column '%s' has an unknown type", c->name);
 }

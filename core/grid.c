@@ -71,8 +71,8 @@ static inline uint32_t cell_index(const gw_grid *g, const double p[3])
 {
   int ix = gw_column_of(p[0], g->box.lx, g->hx, g->ihx, g->mx);
   int iy = gw_column_of(p[1], g->box.ly, g->hy, g->ihy, g->my);
-  return (uint32_t)(((size_t)grid_layer(g, p[2]) * (size_t)g->my + (size_t)iy) *
-                        (size_t)g->mx + (size_t)ix);
+  return (uint32_t)(((size_t)grid_layer(g, p[2]) * (size_t)g->my + (size_t)iy) * (size_t)g->mx +
+                    (size_t)ix);
 }
 
 /* Layers of side >= h over heights zlo .. zhi: as many as fit, or as many as the budget
@@ -258,8 +258,7 @@ static gw_status scan_run(const gw_grid *g, uint32_t t0, uint32_t t1, const doub
 /* One row of cells (layer iz, wrapped column iy): trim its out-of-reach ends, then scan
  * the rest as one contiguous run, or two where it wraps in x. */
 static gw_status scan_row(const gw_grid *g, const gw_gridspan *sp, size_t row, double g2,
-                          double r2cut, const double q[3], double r2max, int32_t self,
-                          gw_hits *s)
+                          double r2cut, const double q[3], double r2max, int32_t self, gw_hits *s)
 {
   int lo = 0, hi = sp->nx - 1;
   while (lo <= hi && g2 + sp->gx[lo] > r2cut)
@@ -279,8 +278,8 @@ static gw_status scan_row(const gw_grid *g, const gw_gridspan *sp, size_t row, d
 
 /* All spheres other than self within r of q (q wrapped into the box), into s (emptied
  * first); cells are skipped only when their gap exceeds r by more than rounding. */
-gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t self,
-                        gw_hits *s, gw_gridspan *sp)
+gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t self, gw_hits *s,
+                        gw_gridspan *sp)
 {
   s->n = s->found = 0;
   span_axis(q[0], r, g->hx, g->mx, &sp->x0, &sp->nx, sp->gx);
@@ -293,8 +292,8 @@ gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t s
       double g2 = gz + sp->gy[a];
       if (g2 > r2cut)
         continue;
-      size_t row = ((size_t)iz * (size_t)g->my + (size_t)wrap_col(sp->y0 + a, g->my)) *
-                   (size_t)g->mx;
+      size_t row =
+          ((size_t)iz * (size_t)g->my + (size_t)wrap_col(sp->y0 + a, g->my)) * (size_t)g->mx;
       gw_status st = scan_row(g, sp, row, g2, r2cut, q, r2max, self, s);
       if (st != GW_OK)
         return st;
@@ -314,8 +313,9 @@ static int forward_cells(const gw_grid *g, int ix, int iy, int iz, gw_cellnb nb[
         if (dz == 0 && (dy < 0 || (dy == 0 && dx < 0)))
           continue; /* the backward half: visited from the other cell */
         int jy = iy + dy, jx = ix + dx;
-        size_t b = ((size_t)(iz + dz) * (size_t)g->my + (size_t)wrap_col(jy, g->my)) *
-                       (size_t)g->mx + (size_t)wrap_col(jx, g->mx);
+        size_t b =
+            ((size_t)(iz + dz) * (size_t)g->my + (size_t)wrap_col(jy, g->my)) * (size_t)g->mx +
+            (size_t)wrap_col(jx, g->mx);
         if (g->cstart[b] == g->cstart[b + 1])
           continue;
         nb[n].b = b;

@@ -37,8 +37,7 @@ typedef enum gw_status {
 typedef void (*gw_error_handler)(gw_status status, const char *msg, void *user);
 
 /* Record an error (printf-style message) for this thread, call the handler, return status. */
-gw_status gw_error(gw_status status, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
+gw_status gw_error(gw_status status, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 /* Record an error located at file:line of some input (line 0 omits the line). */
 gw_status gw_error_at(gw_status status, const char *file, long line, const char *fmt, ...)
@@ -66,8 +65,8 @@ const char *gw_status_name(gw_status status);
 
 /* ------------------------------------------------------------ data model */
 
-#define GW_KEY_MAX 64  /* longest key or column name, including the NUL */
-#define GW_STR_MAX 32  /* longest per-sphere string value, including the NUL */
+#define GW_KEY_MAX 64 /* longest key or column name, including the NUL */
+#define GW_STR_MAX 32 /* longest per-sphere string value, including the NUL */
 #define GW_MAX_COLUMNS 48
 
 /* The simulation box: x in [0, lx), y in [0, ly) periodic; base at z = 0. */
@@ -95,16 +94,16 @@ typedef struct gw_kv {
 
 /* Frame metadata: typed fields for what granwave uses, the rest kept in order. */
 typedef struct gw_meta {
-  unsigned set;              /* GW_META_* bits of the fields below that are set */
-  long long shake;           /* shake count (time) */
-  double amplitude;          /* shaking amplitude A */
-  char branch[GW_KEY_MAX];   /* "irreversible" or "reversible" */
-  char ramp[GW_KEY_MAX];     /* "up" or "down" */
-  long long realization;     /* index in an ensemble */
-  unsigned long long seed;   /* seed of this realization */
-  int nextra;                /* number of other pairs */
-  int extra_cap;             /* allocated pairs */
-  gw_kv *extra;              /* nextra other pairs, in input order */
+  unsigned set;            /* GW_META_* bits of the fields below that are set */
+  long long shake;         /* shake count (time) */
+  double amplitude;        /* shaking amplitude A */
+  char branch[GW_KEY_MAX]; /* "irreversible" or "reversible" */
+  char ramp[GW_KEY_MAX];   /* "up" or "down" */
+  long long realization;   /* index in an ensemble */
+  unsigned long long seed; /* seed of this realization */
+  int nextra;              /* number of other pairs */
+  int extra_cap;           /* allocated pairs */
+  gw_kv *extra;            /* nextra other pairs, in input order */
 } gw_meta;
 
 /* Element type of a per-sphere column, as spelled in an extended XYZ Properties. */
@@ -119,22 +118,22 @@ typedef enum gw_coltype {
 typedef struct gw_column {
   char name[GW_KEY_MAX];
   gw_coltype type;
-  int width;            /* components per sphere */
-  double *real;         /* cap x width, type R */
-  long long *integer;   /* cap x width, types I and L (0 or 1) */
-  char *str;            /* cap x width x GW_STR_MAX bytes, type S */
+  int width;          /* components per sphere */
+  double *real;       /* cap x width, type R */
+  long long *integer; /* cap x width, types I and L (0 or 1) */
+  char *str;          /* cap x width x GW_STR_MAX bytes, type S */
 } gw_column;
 
 /* One configuration of the bed. */
 typedef struct gw_frame {
-  size_t n;       /* number of spheres */
-  size_t cap;     /* allocated spheres */
+  size_t n;   /* number of spheres */
+  size_t cap; /* allocated spheres */
   gw_box box;
-  double *pos;    /* n x 3, sphere centres */
-  long long *id;  /* n, sphere ids */
+  double *pos;   /* n x 3, sphere centres */
+  long long *id; /* n, sphere ids */
   gw_meta meta;
-  int ncol;                        /* number of extra columns */
-  gw_column col[GW_MAX_COLUMNS];   /* extra columns, in file order */
+  int ncol;                      /* number of extra columns */
+  gw_column col[GW_MAX_COLUMNS]; /* extra columns, in file order */
 } gw_frame;
 
 /* Allocate an empty frame (n = 0). Returns NULL on failure. */
@@ -216,8 +215,7 @@ double gw_slab_volume(double zc, double r, double a, double b);
 
 /* Packing fraction between z = a < b of n spheres of radius r at pos (n x 3) in a box of
  * lateral area lx ly: their slab volumes summed in index order over lx ly (b - a). */
-double gw_slab_phi(const double *pos, size_t n, double lx, double ly, double r, double a,
-                   double b);
+double gw_slab_phi(const double *pos, size_t n, double lx, double ly, double r, double a, double b);
 
 /* Mean centre height of n spheres at pos (n x 3), summed in index order; 0 for none. */
 double gw_mean_height(const double *pos, size_t n);
@@ -233,14 +231,14 @@ const char *gw_class_label(int k);
 
 typedef enum gw_format {
   GW_FORMAT_AUTO = 0,
-  GW_FORMAT_XYZ,    /* extended XYZ */
-  GW_FORMAT_LAMMPS  /* LAMMPS text dump */
+  GW_FORMAT_XYZ,   /* extended XYZ */
+  GW_FORMAT_LAMMPS /* LAMMPS text dump */
 } gw_format;
 
 /* Options for opening a trajectory for reading. */
 typedef struct gw_read_opts {
-  gw_format format;  /* GW_FORMAT_AUTO detects from the first line */
-  double diameter;   /* LAMMPS: sphere diameter in file units; 0 = from a column, else 1 */
+  gw_format format; /* GW_FORMAT_AUTO detects from the first line */
+  double diameter;  /* LAMMPS: sphere diameter in file units; 0 = from a column, else 1 */
 } gw_read_opts;
 
 typedef struct gw_reader gw_reader;
@@ -276,10 +274,10 @@ gw_status gw_xyz_write(FILE *fp, const gw_frame *f);
 
 /* A file written under a temporary name beside its target and renamed on commit. */
 typedef struct gw_afile {
-  FILE *fp;     /* write here */
-  char *path;   /* final name */
-  char *tmp;    /* temporary name, NULL for standard output */
-  int keep;     /* part mode: a failed or aborted file keeps its part (a checkpoint needs it) */
+  FILE *fp;   /* write here */
+  char *path; /* final name */
+  char *tmp;  /* temporary name, NULL for standard output */
+  int keep;   /* part mode: a failed or aborted file keeps its part (a checkpoint needs it) */
 } gw_afile;
 
 /* Open path for writing through a temporary file; "-" writes standard output, and an existing
@@ -316,15 +314,15 @@ gw_status gw_afile_keep(gw_afile *af);
 
 /* Which frames to take from a trajectory; empty parts select nothing of their kind. */
 typedef struct gw_select {
-  int by_index;                 /* use start:stop:step */
-  long start, stop, step;       /* stop < 0 means to the end */
-  int nshake;                   /* shakes to take exactly */
-  long long *shakes;            /* nshake values */
-  int namp;                     /* amplitudes to match (nearest frame) */
-  double *amps;                 /* namp values */
-  char branch[GW_KEY_MAX];      /* required branch for amplitude matches ("" any) */
-  char ramp[GW_KEY_MAX];        /* required ramp for amplitude matches ("" any) */
-  double tol;                   /* largest accepted |A - A_frame| */
+  int by_index;            /* use start:stop:step */
+  long start, stop, step;  /* stop < 0 means to the end */
+  int nshake;              /* shakes to take exactly */
+  long long *shakes;       /* nshake values */
+  int namp;                /* amplitudes to match (nearest frame) */
+  double *amps;            /* namp values */
+  char branch[GW_KEY_MAX]; /* required branch for amplitude matches ("" any) */
+  char ramp[GW_KEY_MAX];   /* required ramp for amplitude matches ("" any) */
+  double tol;              /* largest accepted |A - A_frame| */
 } gw_select;
 
 /* An empty selection (every frame), tolerance 1e-6. */
@@ -366,9 +364,9 @@ typedef struct gw_cells gw_cells;
 /* Neighbours found by a query: indices, minimum-image separations and distances squared. */
 typedef struct gw_nblist {
   size_t n, cap;
-  size_t *idx;   /* n */
-  double *d;     /* n x 3, neighbour minus query point (minimum image) */
-  double *r2;    /* n */
+  size_t *idx; /* n */
+  double *d;   /* n x 3, neighbour minus query point (minimum image) */
+  double *r2;  /* n */
 } gw_nblist;
 
 /* A cell list over spheres in box with cells of at least size h (x, y periodic, z open):
@@ -393,8 +391,7 @@ size_t gw_grid_budget(size_t n);
  * cap), and if these are more than budget together, fewer and wider ones: both axes shrink
  * alike (the thinner to 1 column at least) and the wider takes what the budget leaves.
  * In doubles: no box overflows an int. */
-void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx,
-                     int *my);
+void gw_grid_columns(double lx, double ly, double h, double cap, size_t budget, int *mx, int *my);
 
 /* floor(x / h) for 0 <= x < 2^20 h without the division where x * ih (ih = 1 / h) is not
  * within 1e-9 of a whole number: both err by under 3e-10 there, so they round alike;
@@ -441,8 +438,7 @@ gw_status gw_cells_query(const gw_cells *c, const double p[3], double r, size_t 
  * made at its first call after a build or an append (hence c is not const) and kept by
  * gw_cells_update: every change of pos must be followed by gw_cells_update or a build,
  * and two threads must not query one list at once. */
-gw_status gw_cells_any_closer(gw_cells *c, const double p[3], double r, size_t skip,
-                              int *found);
+gw_status gw_cells_any_closer(gw_cells *c, const double p[3], double r, size_t skip, int *found);
 
 /* Free a neighbour list's arrays. */
 void gw_nblist_free(gw_nblist *l);
@@ -480,9 +476,9 @@ typedef struct gw_hit {
 
 typedef struct gw_hits {
   gw_hit *h;
-  size_t n, cap;  /* held, room */
-  size_t keep;    /* 0: keep all, else the nearest keep */
-  size_t found;   /* within the radius, kept or not */
+  size_t n, cap; /* held, room */
+  size_t keep;   /* 0: keep all, else the nearest keep */
+  size_t found;  /* within the radius, kept or not */
 } gw_hits;
 
 /* What one query covers along the periodic axes: columns lo .. lo + cnt - 1 (unwrapped)
@@ -503,8 +499,8 @@ void gw_grid_cell(const gw_grid *g, const double p[3], int c[3]);
 
 /* The spheres within r of q (sphere self left out, -1: none) into s: all, in grid order,
  * or the s->keep nearest by (distance, index).  r <= min(lx, ly) / 2. */
-gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t self,
-                        gw_hits *s, gw_gridspan *sp);
+gw_status gw_grid_query(const gw_grid *g, const double q[3], double r, int32_t self, gw_hits *s,
+                        gw_gridspan *sp);
 
 /* qsort order of hits: distance, then the lower index. */
 int gw_hit_cmp(const void *a, const void *b);
@@ -529,8 +525,7 @@ typedef struct gw_cellnb {
 } gw_cellnb;
 
 /* Called for each non-empty cell a with its nnb non-empty forward neighbours nb. */
-typedef void (*gw_cellpair_fn)(void *ctx, const gw_grid *g, size_t a, const gw_cellnb *nb,
-                               int nnb);
+typedef void (*gw_cellpair_fn)(void *ctx, const gw_grid *g, size_t a, const gw_cellnb *nb, int nnb);
 
 /* Every pair of neighbouring cells once (the forward half of the 27-cell stencil, cells
  * in grid order): with cells of edge >= r and r < min(lx, ly) / 2 every pair of spheres
@@ -591,9 +586,9 @@ gw_status gw_rng_load(gw_rng *r, FILE *fp);
 /* A progress line on stderr, shown only when stderr is a terminal and not quiet. */
 typedef struct gw_progress {
   const char *label;
-  double total;     /* units of work expected, 0 if unknown */
+  double total; /* units of work expected, 0 if unknown */
   int enabled;
-  double t0, last;  /* start and last redraw, seconds */
+  double t0, last; /* start and last redraw, seconds */
 } gw_progress;
 
 /* Start a progress line; quiet or a non-terminal stderr disables it. */

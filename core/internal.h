@@ -14,9 +14,9 @@ typedef struct gw_lines {
   const char *path; /* for messages */
   char *buf;        /* cap bytes */
   size_t cap, len, pos;
-  long lineno;      /* number of the line last returned (1-based) */
+  long lineno; /* number of the line last returned (1-based) */
   int eof;
-  char *peeked;     /* a line returned by gw_lines_peek, not yet by gw_lines_next */
+  char *peeked; /* a line returned by gw_lines_peek, not yet by gw_lines_next */
   size_t peeked_len;
 } gw_lines;
 

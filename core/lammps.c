@@ -23,10 +23,10 @@ typedef struct dump_header {
   double lo[3], hi[3];
   int pbc[3];
   int ncols;
-  int role[MAX_ATOM_COLS];  /* C_* or an extra column index */
-  int axis[MAX_ATOM_COLS];  /* 0..2 for coordinate columns */
-  int scaled;               /* coordinates are fractions of the box */
-  int size_col;             /* C_RADIUS, C_DIAMETER or 0 */
+  int role[MAX_ATOM_COLS]; /* C_* or an extra column index */
+  int axis[MAX_ATOM_COLS]; /* 0..2 for coordinate columns */
+  int scaled;              /* coordinates are fractions of the box */
+  int size_col;            /* C_RADIUS, C_DIAMETER or 0 */
 } dump_header;
 
 static gw_status need_line(gw_lines *l, char **line, const char *what)
@@ -133,8 +133,9 @@ static gw_status assign_columns(gw_lines *l, char **name, int nc, dump_header *h
     style = have[s] == 7 ? s : -1;
   }
   if (style < 0) {
-    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
-                       "ITEM: ATOMS has no complete set of coordinates (x y z, xu yu zu, xs ys zs)");
+    return gw_error_at(
+        GW_ERR_FORMAT, l->path, l->lineno,
+        "ITEM: ATOMS has no complete set of coordinates (x y z, xu yu zu, xs ys zs)");
   }
   h->scaled = style >= 2;
   for (int c = 0; c < nc; c++) {
@@ -213,7 +214,8 @@ static gw_status read_items(gw_lines *l, dump_header *h, gw_frame *f, int *at_en
       char *name[MAX_ATOM_COLS + 1];
       h->ncols = gw_split(item + 5, name, MAX_ATOM_COLS + 1);
       if (h->ncols > MAX_ATOM_COLS) {
-        return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "more than %d atom columns", MAX_ATOM_COLS);
+        return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "more than %d atom columns",
+                           MAX_ATOM_COLS);
       }
       return assign_columns(l, name, h->ncols, h, f);
     } else if (!strncmp(item, "TIME", 4) || !strncmp(item, "UNITS", 5)) {
@@ -249,8 +251,8 @@ static int integer_role(const dump_header *h, const gw_frame *f, int c)
   return h->role[c] == C_ID || (h->role[c] >= 0 && f->col[h->role[c]].type == GW_COL_INT);
 }
 
-static gw_status parse_atom(gw_lines *l, char *line, const dump_header *h, gw_frame *f,
-                            size_t i, double *size)
+static gw_status parse_atom(gw_lines *l, char *line, const dump_header *h, gw_frame *f, size_t i,
+                            double *size)
 {
   char *s = line;
   for (int c = 0; c < h->ncols; c++) {
@@ -273,10 +275,12 @@ static gw_status parse_atom(gw_lines *l, char *line, const dump_header *h, gw_fr
       continue;
     }
     if (!gw_next_double(&s, &x)) {
-      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "bad or missing value in atom column %d", c + 1);
+      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
+                         "bad or missing value in atom column %d", c + 1);
     }
     if (!isfinite(x)) {
-      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "non-finite value in atom column %d", c + 1);
+      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "non-finite value in atom column %d",
+                         c + 1);
     }
     if (r == C_X) {
       f->pos[3 * i + (size_t)h->axis[c]] = x;
@@ -305,7 +309,8 @@ static gw_status check_size(gw_lines *l, double d, double *first)
   } else if (fabs(d - *first) > 1e-6 * *first) {
     return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
                        "polydisperse spheres (diameter %g here, %g before): granwave handles "
-                       "equal spheres only", d, *first);
+                       "equal spheres only",
+                       d, *first);
   }
   return GW_OK;
 }
@@ -319,7 +324,8 @@ static gw_status normalise(gw_lines *lines, gw_frame *f, const dump_header *h, d
     /* finite bounds may still span more than a double, or the diameter not fit the box */
     if (!(isfinite(len[k] / d) && len[k] / d > 0)) {
       return gw_error_at(GW_ERR_FORMAT, lines->path, lines->lineno,
-                         "a box %g long is not a finite number of sphere diameters (%g)", len[k], d);
+                         "a box %g long is not a finite number of sphere diameters (%g)", len[k],
+                         d);
     }
   }
   for (size_t i = 0; i < f->n; i++) {
@@ -333,7 +339,8 @@ static gw_status normalise(gw_lines *lines, gw_frame *f, const dump_header *h, d
       }
       if (!isfinite(x)) {
         return gw_error_at(GW_ERR_FORMAT, lines->path, lines->lineno,
-                           "atom %zu: coordinate %d is not finite in sphere diameters", i + 1, k + 1);
+                           "atom %zu: coordinate %d is not finite in sphere diameters", i + 1,
+                           k + 1);
       }
       p[k] = x;
     }
@@ -383,7 +390,8 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
     st = gw_lines_next(l, &line, &len);
     if (st == GW_OK && !line) {
       return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
-                         "truncated frame: NUMBER OF ATOMS says %lld, the file ends after %zu", h.n, i);
+                         "truncated frame: NUMBER OF ATOMS says %lld, the file ends after %zu", h.n,
+                         i);
     }
     if (st != GW_OK || !full) {
       if (st != GW_OK) {

@@ -43,4 +43,7 @@ char *gw_format_double(double x, char *buf, size_t size)
   return buf;
 }
 
-const char *gw_version(void) { return GW_VERSION_STRING; }
+const char *gw_version(void)
+{
+  return GW_VERSION_STRING;
+}

@@ -24,9 +24,12 @@ gw_read_opts gw_read_opts_default(void)
 const char *gw_format_name(gw_format fmt)
 {
   switch (fmt) {
-  case GW_FORMAT_XYZ: return "extxyz";
-  case GW_FORMAT_LAMMPS: return "lammps-dump";
-  case GW_FORMAT_AUTO: break;
+    case GW_FORMAT_XYZ:
+      return "extxyz";
+    case GW_FORMAT_LAMMPS:
+      return "lammps-dump";
+    case GW_FORMAT_AUTO:
+      break;
   }
   return "auto";
 }
@@ -103,13 +106,25 @@ static gw_status read_frame(gw_reader *r, gw_frame *f, int full)
   return st;
 }
 
-gw_status gw_reader_next(gw_reader *r, gw_frame *f) { return read_frame(r, f, 1); }
+gw_status gw_reader_next(gw_reader *r, gw_frame *f)
+{
+  return read_frame(r, f, 1);
+}
 
-gw_status gw_reader_skip(gw_reader *r, gw_frame *f) { return read_frame(r, f, 0); }
+gw_status gw_reader_skip(gw_reader *r, gw_frame *f)
+{
+  return read_frame(r, f, 0);
+}
 
-gw_format gw_reader_format(const gw_reader *r) { return r->format; }
+gw_format gw_reader_format(const gw_reader *r)
+{
+  return r->format;
+}
 
-long gw_reader_index(const gw_reader *r) { return r->index; }
+long gw_reader_index(const gw_reader *r)
+{
+  return r->index;
+}
 
 void gw_reader_close(gw_reader *r)
 {

@@ -48,13 +48,25 @@ void gw_rng_free(gw_rng *r)
   }
 }
 
-double gw_rng_uniform(gw_rng *r) { return gsl_rng_uniform(r->r); }
+double gw_rng_uniform(gw_rng *r)
+{
+  return gsl_rng_uniform(r->r);
+}
 
-double gw_rng_uniform_pos(gw_rng *r) { return gsl_rng_uniform_pos(r->r); }
+double gw_rng_uniform_pos(gw_rng *r)
+{
+  return gsl_rng_uniform_pos(r->r);
+}
 
-void *gw_rng_gsl(gw_rng *r) { return r->r; }
+void *gw_rng_gsl(gw_rng *r)
+{
+  return r->r;
+}
 
-const char *gw_rng_name(const gw_rng *r) { return gsl_rng_name(r->r); }
+const char *gw_rng_name(const gw_rng *r)
+{
+  return gsl_rng_name(r->r);
+}
 
 /* splitmix64's finaliser: consecutive inputs give unrelated outputs */
 static unsigned long long mix64(unsigned long long z)
@@ -86,8 +98,10 @@ gw_status gw_rng_save(const gw_rng *r, FILE *fp)
 
 static int hexval(int c)
 {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= '0' && c <= '9')
+    return c - '0';
+  if (c >= 'a' && c <= 'f')
+    return c - 'a' + 10;
   return -1;
 }
 

@@ -60,7 +60,8 @@ gw_status gw_select_parse_range(gw_select *s, const char *text)
     ok = ok && step > 0 && (stop < 0 || stop > start);
   }
   if (!ok) {
-    return gw_error(GW_ERR_ARG, "bad frame range \"%s\" (use I, I:J or I:J:K, 0-based, J > I)", text);
+    return gw_error(GW_ERR_ARG, "bad frame range \"%s\" (use I, I:J or I:J:K, 0-based, J > I)",
+                    text);
   }
   s->by_index = 1;
   s->start = start;
@@ -196,8 +197,8 @@ static int matches_branch(const gw_select *s, const frame_tag *t)
   return !s->ramp[0] || strcmp(s->ramp, t->ramp) == 0;
 }
 
-static gw_status pick_amplitude(const gw_select *s, const char *path, const frame_tag *t,
-                                long n, double a, char *mark)
+static gw_status pick_amplitude(const gw_select *s, const char *path, const frame_tag *t, long n,
+                                double a, char *mark)
 {
   long best = -1;
   for (long k = 0; k < n; k++) {
@@ -207,13 +208,15 @@ static gw_status pick_amplitude(const gw_select *s, const char *path, const fram
   }
   const char *b = s->branch[0] ? s->branch : "any", *r = s->ramp[0] ? s->ramp : "any";
   if (best < 0) {
-    return gw_error_at(GW_ERR_RANGE, path, 0, "no frame with an amplitude on branch %s, ramp %s", b, r);
+    return gw_error_at(GW_ERR_RANGE, path, 0, "no frame with an amplitude on branch %s, ramp %s", b,
+                       r);
   }
   if (fabs(t[best].a - a) > s->tol) {
     char near[32];
-    return gw_error_at(GW_ERR_RANGE, path, 0,
-                       "no frame within %g of A=%g on branch %s, ramp %s (nearest: A=%s, frame %ld)",
-                       s->tol, a, b, r, gw_format_double(t[best].a, near, sizeof near), best);
+    return gw_error_at(
+        GW_ERR_RANGE, path, 0,
+        "no frame within %g of A=%g on branch %s, ramp %s (nearest: A=%s, frame %ld)", s->tol, a, b,
+        r, gw_format_double(t[best].a, near, sizeof near), best);
   }
   mark[best] = 1;
   return GW_OK;
@@ -225,7 +228,8 @@ static gw_status mark_frames(const gw_select *s, const char *path, const frame_t
   if (s->by_index) {
     long stop = s->stop < 0 || s->stop > n ? n : s->stop;
     if (s->start >= n) {
-      return gw_error_at(GW_ERR_RANGE, path, 0, "frame %ld asked for, the file has %ld", s->start, n);
+      return gw_error_at(GW_ERR_RANGE, path, 0, "frame %ld asked for, the file has %ld", s->start,
+                         n);
     }
     for (long k = s->start; k < stop; k += s->step) {
       mark[k] = 1;

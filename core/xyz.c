@@ -106,7 +106,8 @@ static gw_status parse_lattice(gw_lines *l, const char *v, gw_box *box)
     if (fabs(m[off[k]]) > 1e-12 * scale) {
       return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
                          "Lattice is not orthorhombic (\"%s\"); granwave needs an "
-                         "axis-aligned box", v);
+                         "axis-aligned box",
+                         v);
     }
   }
   if (!(m[0] > 0 && m[4] > 0 && m[8] >= 0)) {
@@ -143,20 +144,21 @@ static gw_status parse_pbc(gw_lines *l, const char *v, gw_box *box)
     }
   }
   if (nt != 3) {
-    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "pbc needs three T/F flags, got \"%s\"", v);
+    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "pbc needs three T/F flags, got \"%s\"",
+                       v);
   }
   return GW_OK;
 }
 
-static gw_status add_prop(gw_lines *l, xyz_header *h, gw_frame *f, const char *name,
-                          char type, long width)
+static gw_status add_prop(gw_lines *l, xyz_header *h, gw_frame *f, const char *name, char type,
+                          long width)
 {
   if (h->nprop >= MAX_PROPS) {
     return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "more than %d Properties", MAX_PROPS);
   }
   if (!strchr("RISL", type) || width < 1 || width > 64) {
-    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
-                       "bad Properties entry %s:%c:%ld", name, type, width);
+    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "bad Properties entry %s:%c:%ld", name,
+                       type, width);
   }
   for (int k = 0; k < h->nprop; k++) {
     if (!strcmp(h->props[k].name, name)) {
@@ -320,7 +322,10 @@ static char *skip_ws(char *s)
   return s;
 }
 
-static int token_end(char c) { return c == '\0' || c == ' ' || c == '\t'; }
+static int token_end(char c)
+{
+  return c == '\0' || c == ' ' || c == '\t';
+}
 
 /* parse one component of property p for sphere i; returns 0 on a bad token */
 static int parse_value(char **s, const prop *p, gw_frame *f, size_t i, int c, int *nonfinite)
@@ -395,13 +400,13 @@ static gw_status parse_sphere(gw_lines *l, char *line, const xyz_header *h, gw_f
           return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "non-finite value in %s", p->name);
         }
         return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
-                           "bad or missing %s value (column %d of sphere %zu)", p->name, c + 1, i + 1);
+                           "bad or missing %s value (column %d of sphere %zu)", p->name, c + 1,
+                           i + 1);
       }
     }
   }
   if (*skip_ws(s)) {
-    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno,
-                       "more columns than Properties declares");
+    return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno, "more columns than Properties declares");
   }
   return GW_OK;
 }
@@ -560,14 +565,20 @@ static void write_column(FILE *fp, const gw_frame *f, int k, size_t i)
   for (int c = 0; c < col->width; c++) {
     size_t j = i * (size_t)col->width + (size_t)c;
     switch (col->type) {
-    case GW_COL_REAL: fprintf(fp, " %.17g", col->real[j]); break;
-    case GW_COL_INT: fprintf(fp, " %lld", col->integer[j]); break;
-    case GW_COL_BOOL: fputs(col->integer[j] ? " T" : " F", fp); break;
-    case GW_COL_STR: {
-      const char *v = gw_column_str(col, i, c);
-      fprintf(fp, " %s", *v ? v : "_");
-      break;
-    }
+      case GW_COL_REAL:
+        fprintf(fp, " %.17g", col->real[j]);
+        break;
+      case GW_COL_INT:
+        fprintf(fp, " %lld", col->integer[j]);
+        break;
+      case GW_COL_BOOL:
+        fputs(col->integer[j] ? " T" : " F", fp);
+        break;
+      case GW_COL_STR: {
+        const char *v = gw_column_str(col, i, c);
+        fprintf(fp, " %s", *v ? v : "_");
+        break;
+      }
     }
   }
 }

@@ -44,7 +44,8 @@ gw_status gw_bond_mode_parse(const char *text, gw_bond_params *par)
   } else {
     return gw_error(GW_ERR_ARG,
                     "unknown neighbour mode '%s' (want 12nn, cutoff:R, voronoi or "
-                    "voronoi-weighted)", text);
+                    "voronoi-weighted)",
+                    text);
   }
   gw_error_clear();
   return GW_OK;
@@ -53,17 +54,17 @@ gw_status gw_bond_mode_parse(const char *text, gw_bond_params *par)
 const char *gw_bond_mode_name(const gw_bond_params *par, char *buf, size_t size)
 {
   switch (par->mode) {
-  case GW_NB_NEAREST:
-    snprintf(buf, size, "%dnn", par->nnn);
-    break;
-  case GW_NB_CUTOFF:
-    snprintf(buf, size, "cutoff:%g", par->cutoff);
-    break;
-  case GW_NB_VORONOI:
-    snprintf(buf, size, "voronoi");
-    break;
-  default:
-    snprintf(buf, size, "voronoi-weighted");
+    case GW_NB_NEAREST:
+      snprintf(buf, size, "%dnn", par->nnn);
+      break;
+    case GW_NB_CUTOFF:
+      snprintf(buf, size, "cutoff:%g", par->cutoff);
+      break;
+    case GW_NB_VORONOI:
+      snprintf(buf, size, "voronoi");
+      break;
+    default:
+      snprintf(buf, size, "voronoi-weighted");
   }
   return buf;
 }
@@ -189,9 +190,9 @@ static gw_status near_one(const gw_bond_params *par, const gw_grid *g, uint32_t 
 /* Neighbour lists in grid order, as grid entries: rows of consecutive entries sit side by
  * side, so pairing them stays in cache, unlike rows in sphere order. */
 typedef struct ranked {
-  size_t *start;  /* n + 1 */
-  uint32_t *nb;   /* start[n], grid entries of the neighbours */
-  int32_t *rev;   /* start[n], position of the opposite bond in the neighbour's row, or -1 */
+  size_t *start; /* n + 1 */
+  uint32_t *nb;  /* start[n], grid entries of the neighbours */
+  int32_t *rev;  /* start[n], position of the opposite bond in the neighbour's row, or -1 */
   size_t cap;
 } ranked;
 
@@ -335,12 +336,11 @@ static gw_status near_store(const gw_grid *g, size_t n, const ranked *r, gw_bond
 
 /* Bonds by distance (nearest or cutoff), through a grid sorted by cells: neighbours in
  * grid order, paired there, then written out in sphere order. */
-static gw_status bonds_near(const gw_bond_params *par, const gw_frame *f, gw_bonds *b,
-                            size_t *cap)
+static gw_status bonds_near(const gw_bond_params *par, const gw_frame *f, gw_bonds *b, size_t *cap)
 {
   if (par->mode == GW_NB_CUTOFF && !(par->cutoff <= 0.5 * fmin(f->box.lx, f->box.ly)))
-    return gw_error(GW_ERR_ARG, "cutoff %g exceeds half the box (%g x %g)", par->cutoff,
-                    f->box.lx, f->box.ly);
+    return gw_error(GW_ERR_ARG, "cutoff %g exceeds half the box (%g x %g)", par->cutoff, f->box.lx,
+                    f->box.ly);
   gw_grid g = {0};
   gw_status st = gw_grid_build(&g, &f->box, f->n, f->pos, 1.0);
   if (st != GW_OK)

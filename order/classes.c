@@ -22,8 +22,8 @@ gw_solid_params gw_solid_params_default(void)
   return p;
 }
 
-gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_bonds *b,
-                         int *xi, int *solid)
+gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_bonds *b, int *xi,
+                         int *solid)
 {
   if (q6->l != 6 || q6->n != b->n)
     return gw_error(GW_ERR_ARG, "solid bonds need q_6 of the same %zu spheres", b->n);
@@ -46,15 +46,13 @@ const char *gw_class_name(gw_class c)
 void gw_class_reference(gw_class c, gw_nbmode mode, double ref[4])
 {
   // (q4, q6, w4, w6) of docs/ORDER.md, 'Reference shells'; ico's w4 is undefined, unused
-  static const double table[GW_NCLASS][4] = {
-      {0, 0, 0, 0},
-      {0.19094, 0.57452, -0.15932, -0.01316},
-      {0.09722, 0.48476, 0.13410, -0.01244},
-      {0.03637, 0.51069, 0.15932, 0.01316},
-      {0.0, 0.66332, 0.0, -0.16975}};
+  static const double table[GW_NCLASS][4] = {{0, 0, 0, 0},
+                                             {0.19094, 0.57452, -0.15932, -0.01316},
+                                             {0.09722, 0.48476, 0.13410, -0.01244},
+                                             {0.03637, 0.51069, 0.15932, 0.01316},
+                                             {0.0, 0.66332, 0.0, -0.16975}};
   static const double bcc_weighted[4] = {0.22403, 0.56694, -0.15932, 0.01316};
-  const double *r = (c == GW_CLASS_BCC && mode == GW_NB_VORONOI_WEIGHTED) ? bcc_weighted
-                                                                          : table[c];
+  const double *r = (c == GW_CLASS_BCC && mode == GW_NB_VORONOI_WEIGHTED) ? bcc_weighted : table[c];
   memcpy(ref, r, 4 * sizeof *ref);
 }
 
@@ -156,8 +154,8 @@ static gw_status crystal_front_run(size_t nlayer, const long *count, double *zc,
   return crystal_fit(m, zc, y, surface, out);
 }
 
-gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
-                                const double *frac, double surface, gw_crystal_front *out)
+gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count, const double *frac,
+                                double surface, gw_crystal_front *out)
 {
   double *zc = malloc(2 * (nlayer ? nlayer : 1) * sizeof *zc);
   if (!zc)
@@ -172,8 +170,7 @@ gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
   return st;
 }
 
-gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface,
-                                  gw_crystal_front *out)
+gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface, gw_crystal_front *out)
 {
   size_t nl = lo->nlayer;
   double *zc = malloc(2 * (nl ? nl : 1) * sizeof *zc);

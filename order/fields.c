@@ -15,7 +15,7 @@ int gw_order_field_parse(const char *s, gw_order_field *f)
   static const struct {
     const char *name;
     gw_order_kind kind;
-  } fixed[] = {{"class", GW_OF_CLASS}, {"solid", GW_OF_SOLID}, {"bonds", GW_OF_BONDS},
+  } fixed[] = {{"class", GW_OF_CLASS}, {"solid", GW_OF_SOLID},  {"bonds", GW_OF_BONDS},
                {"phi", GW_OF_PHI},     {"surface", GW_OF_SURF}, {"psi4", GW_OF_PSI},
                {"psi6", GW_OF_PSI}};
   snprintf(f->name, sizeof f->name, "%s", s);
@@ -56,7 +56,6 @@ void gw_order_plan_finish(gw_order_plan *p, int layers_or_summary)
     p->lmode |= (1u << 4) | (1u << 6);
   p->need_vor |= gw_bond_needs_voronoi(&p->bp) || p->lw != 0;
 }
-
 
 void gw_order_frame_release(gw_order_frame *o)
 {
@@ -159,18 +158,30 @@ gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_o
 double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i)
 {
   switch (fd->kind) {
-  case GW_OF_Q: return gw_qlm_ql(o->q[fd->l], i);
-  case GW_OF_W: return gw_qlm_wl(o->q[fd->l], i);
-  case GW_OF_QBAR: return gw_qlm_ql(o->qbar[fd->l], i);
-  case GW_OF_WBAR: return gw_qlm_wl(o->qbar[fd->l], i);
-  case GW_OF_QW: return gw_qlm_ql(o->qw[fd->l], i);
-  case GW_OF_WW: return gw_qlm_wl(o->qw[fd->l], i);
-  case GW_OF_CLASS: return o->cls[i];
-  case GW_OF_SOLID: return o->solid[i];
-  case GW_OF_BONDS: return o->xi[i];
-  case GW_OF_PHI: return o->vor->phi[i];
-  case GW_OF_SURF: return o->vor->surface[i];
-  case GW_OF_PSI: return fd->l == 4 ? o->lay->psi4[i] : o->lay->psi6[i];
+    case GW_OF_Q:
+      return gw_qlm_ql(o->q[fd->l], i);
+    case GW_OF_W:
+      return gw_qlm_wl(o->q[fd->l], i);
+    case GW_OF_QBAR:
+      return gw_qlm_ql(o->qbar[fd->l], i);
+    case GW_OF_WBAR:
+      return gw_qlm_wl(o->qbar[fd->l], i);
+    case GW_OF_QW:
+      return gw_qlm_ql(o->qw[fd->l], i);
+    case GW_OF_WW:
+      return gw_qlm_wl(o->qw[fd->l], i);
+    case GW_OF_CLASS:
+      return o->cls[i];
+    case GW_OF_SOLID:
+      return o->solid[i];
+    case GW_OF_BONDS:
+      return o->xi[i];
+    case GW_OF_PHI:
+      return o->vor->phi[i];
+    case GW_OF_SURF:
+      return o->vor->surface[i];
+    case GW_OF_PSI:
+      return fd->l == 4 ? o->lay->psi4[i] : o->lay->psi6[i];
   }
   return NAN;
 }
@@ -184,18 +195,40 @@ gw_status gw_order_plan_add(gw_order_plan *p, const char *list)
       return gw_error(GW_ERR_ARG, "more than %d fields", GW_ORDER_MAX_FIELDS);
     gw_order_field *f = &p->f[p->nf++];
     if (!gw_order_field_parse(tok, f))
-      return gw_error(GW_ERR_ARG, "unknown field '%s' (want q<l>, w<l>, q<l>bar, w<l>bar, "
-                                  "q<l>w, w<l>w with l = 2..12, class, solid, bonds, phi, "
-                                  "surface, psi4, psi6)", tok);
+      return gw_error(GW_ERR_ARG,
+                      "unknown field '%s' (want q<l>, w<l>, q<l>bar, w<l>bar, "
+                      "q<l>w, w<l>w with l = 2..12, class, solid, bonds, phi, "
+                      "surface, psi4, psi6)",
+                      tok);
     unsigned bit = 1u << f->l;
     switch (f->kind) {
-    case GW_OF_Q: case GW_OF_W: p->lmode |= bit; break;
-    case GW_OF_QBAR: case GW_OF_WBAR: p->lmode |= bit; p->lbar |= bit; break;
-    case GW_OF_QW: case GW_OF_WW: p->lw |= bit; break;
-    case GW_OF_CLASS: p->need_class = 1; break;
-    case GW_OF_SOLID: case GW_OF_BONDS: p->need_solid = 1; break;
-    case GW_OF_PHI: case GW_OF_SURF: p->need_vor = 1; break;
-    case GW_OF_PSI: p->need_layers = 1; break;
+      case GW_OF_Q:
+      case GW_OF_W:
+        p->lmode |= bit;
+        break;
+      case GW_OF_QBAR:
+      case GW_OF_WBAR:
+        p->lmode |= bit;
+        p->lbar |= bit;
+        break;
+      case GW_OF_QW:
+      case GW_OF_WW:
+        p->lw |= bit;
+        break;
+      case GW_OF_CLASS:
+        p->need_class = 1;
+        break;
+      case GW_OF_SOLID:
+      case GW_OF_BONDS:
+        p->need_solid = 1;
+        break;
+      case GW_OF_PHI:
+      case GW_OF_SURF:
+        p->need_vor = 1;
+        break;
+      case GW_OF_PSI:
+        p->need_layers = 1;
+        break;
     }
   }
   return p->nf == 0 ? gw_error(GW_ERR_ARG, "the field list is empty") : GW_OK;

@@ -55,19 +55,19 @@ typedef struct gw_vface {
 
 /* The cells of one frame. */
 typedef struct gw_voronoi {
-  size_t n;            /* spheres */
-  double lx, ly, ztop; /* the cut box [0, lx) x [0, ly) x [0, ztop] */
-  double halo[3];      /* image layer widths used: sides (widest slab), below the base,
+  size_t n;              /* spheres */
+  double lx, ly, ztop;   /* the cut box [0, lx) x [0, ly) x [0, ztop] */
+  double halo[3];        /* image layer widths used: sides (widest slab), below the base,
                           above the top */
-  int widenings;       /* times the halo had to be widened (most of any slab) */
-  double *pos;         /* n x 3, centres wrapped into the box (the faces refer to these) */
-  double *volume;      /* n, cell volumes */
-  double *area;        /* n, cell surface areas (base and top faces included) */
-  double *phi;         /* n, local packing fraction (pi/6) / volume */
-  int *surface;        /* n, 1 when the cell has a face (above the threshold) on the top */
-  int *nface;          /* n, faces towards spheres (not walls) at or above the threshold */
-  size_t *face_start;  /* n + 1, faces of sphere i are face[face_start[i] .. face_start[i+1]) */
-  gw_vface *face;      /* face_start[n] faces (NULL unless keep_faces) */
+  int widenings;         /* times the halo had to be widened (most of any slab) */
+  double *pos;           /* n x 3, centres wrapped into the box (the faces refer to these) */
+  double *volume;        /* n, cell volumes */
+  double *area;          /* n, cell surface areas (base and top faces included) */
+  double *phi;           /* n, local packing fraction (pi/6) / volume */
+  int *surface;          /* n, 1 when the cell has a face (above the threshold) on the top */
+  int *nface;            /* n, faces towards spheres (not walls) at or above the threshold */
+  size_t *face_start;    /* n + 1, faces of sphere i are face[face_start[i] .. face_start[i+1]) */
+  gw_vface *face;        /* face_start[n] faces (NULL unless keep_faces) */
   double face_threshold; /* the relative threshold used */
 } gw_voronoi;
 
@@ -76,8 +76,7 @@ typedef struct gw_voronoi {
 gw_voronoi_params gw_voronoi_params_default(void);
 
 /* Compute the cells of frame f; at least one sphere, all centres finite with z > 0. */
-gw_status gw_voronoi_compute(const gw_voronoi_params *par, const gw_frame *f,
-                             gw_voronoi **out);
+gw_status gw_voronoi_compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **out);
 
 /* Free cells. NULL is allowed. */
 void gw_voronoi_free(gw_voronoi *v);
@@ -146,9 +145,9 @@ void gw_bonds_free(gw_bonds *b);
 /* The complex vectors q_lm of one l for every sphere (m >= 0; q_l,-m = (-1)^m q*_lm). */
 typedef struct gw_qlm {
   int l;
-  size_t n;    /* spheres */
-  double *re;  /* n x (l + 1), real parts for m = 0..l (NaN for a sphere without bonds) */
-  double *im;  /* n x (l + 1), imaginary parts */
+  size_t n;           /* spheres */
+  double *re;         /* n x (l + 1), real parts for m = 0..l (NaN for a sphere without bonds) */
+  double *im;         /* n x (l + 1), imaginary parts */
   struct gw_w3j *w3j; /* Wigner 3j table of this l (private) */
 } gw_qlm;
 
@@ -196,8 +195,8 @@ typedef struct gw_solid_params {
 gw_solid_params gw_solid_params_default(void);
 
 /* Solid bonds xi[i] and solid-like flags solid[i] (both n, solid nullable) from q6. */
-gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_bonds *b,
-                         int *xi, int *solid);
+gw_status gw_solid_bonds(const gw_solid_params *par, const gw_qlm *q6, const gw_bonds *b, int *xi,
+                         int *solid);
 
 /* Name of a class ("disordered", "fcc", "hcp", "bcc", "ico"). */
 const char *gw_class_name(gw_class c);
@@ -226,8 +225,8 @@ typedef struct gw_crystal_front {
 
 /* Fit a smooth step (analyze's gw_front_find) to the crystalline (fcc + hcp + bcc)
  * fraction of nlayer layers of thickness dz below the surface height. */
-gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count,
-                                const double *frac, double surface, gw_crystal_front *out);
+gw_status gw_crystal_front_find(size_t nlayer, double dz, const long *count, const double *frac,
+                                double surface, gw_crystal_front *out);
 
 /* ------------------------------------------------------ layer-resolved order */
 
@@ -250,9 +249,9 @@ gw_layer_params gw_layer_params_default(void);
 
 /* Layers as their boundaries: layer k holds centre heights in [z[k], z[k + 1]). */
 typedef struct gw_layers {
-  size_t n;   /* layers */
-  double *z;  /* n + 1 boundaries, increasing */
-  double dz;  /* slab thickness, 0 for the automatic cut */
+  size_t n;  /* layers */
+  double *z; /* n + 1 boundaries, increasing */
+  double dz; /* slab thickness, 0 for the automatic cut */
 } gw_layers;
 
 /* Cut the n centre heights z (non-finite ones ignored) into layers reaching every one of
@@ -274,9 +273,9 @@ typedef enum gw_front_by {
 /* Layer-resolved order.  A zeroed struct means the defaults. */
 typedef struct gw_layer_order_params {
   gw_layer_params cut;
-  double cutoff;    /* lateral (x-y) neighbour cutoff of psi_n within a layer (default 1.4) */
-  gw_front_by by;   /* which fraction makes a layer ordered */
-  double level;     /* a layer is ordered when that fraction exceeds this (default 0.5) */
+  double cutoff;  /* lateral (x-y) neighbour cutoff of psi_n within a layer (default 1.4) */
+  gw_front_by by; /* which fraction makes a layer ordered */
+  double level;   /* a layer is ordered when that fraction exceeds this (default 0.5) */
 } gw_layer_order_params;
 
 /* Default layer-order parameters (automatic cut, cutoff 1.4, fcc + hcp above 0.5). */
@@ -284,43 +283,43 @@ gw_layer_order_params gw_layer_order_params_default(void);
 
 /* What one layer holds.  Means are over the counted spheres (skip[i] zero). */
 typedef struct gw_layer_stats {
-  double z_lo, z_hi;       /* boundaries */
-  double z;                /* height of the layer: the slab middle, or (automatic cut) the
+  double z_lo, z_hi;  /* boundaries */
+  double z;           /* height of the layer: the slab middle, or (automatic cut) the
                               mean centre height of its counted spheres */
-  long count;              /* counted centres */
-  double areal;            /* count / (lx ly) */
-  double areal_rel;        /* areal / (2 / sqrt 3), the close-packed (triangular) value */
-  long psi_count;          /* counted spheres with at least one in-layer neighbour */
-  double psi6_local;       /* mean |psi_6(i)| over those */
-  double psi6_global;      /* |mean psi_6(i)| over those */
+  long count;         /* counted centres */
+  double areal;       /* count / (lx ly) */
+  double areal_rel;   /* areal / (2 / sqrt 3), the close-packed (triangular) value */
+  long psi_count;     /* counted spheres with at least one in-layer neighbour */
+  double psi6_local;  /* mean |psi_6(i)| over those */
+  double psi6_global; /* |mean psi_6(i)| over those */
   double psi4_local, psi4_global;
-  double solid;            /* solid-like fraction (NaN without solid flags) */
-  double frac[GW_NCLASS];  /* class fractions (NaN without classes) */
+  double solid;           /* solid-like fraction (NaN without solid flags) */
+  double frac[GW_NCLASS]; /* class fractions (NaN without classes) */
 } gw_layer_stats;
 
 /* The ordered front: the top of the contiguous run of ordered layers from the base. */
 typedef struct gw_ordered_front {
-  double h;      /* where the ordered fraction falls through the level, interpolated
+  double h;     /* where the ordered fraction falls through the level, interpolated
                     linearly between the layer heights on either side; the top boundary of
                     the highest layer when every layer is ordered; NaN when the base layer
                     is not */
-  double h_err;  /* 1 sigma: the layer-resolution term (gap between those layer heights)
+  double h_err; /* 1 sigma: the layer-resolution term (gap between those layer heights)
                     / sqrt(12) and a binomial bootstrap of the layer fractions, in
                     quadrature */
-  int nordered;  /* layers in the run */
-  char why[96];  /* "" or why there is no front ("the base layer is not ordered", ...) */
+  int nordered; /* layers in the run */
+  char why[96]; /* "" or why there is no front ("the base layer is not ordered", ...) */
 } gw_ordered_front;
 
 /* The layer-resolved order of one frame. */
 typedef struct gw_layer_order {
-  gw_layers cut;          /* the layers (reaching every sphere) */
-  size_t nlayer;          /* layers in stats: up to the highest counted sphere */
-  gw_layer_stats *stats;  /* nlayer */
-  double spacing;         /* mean distance between the heights of consecutive non-empty
+  gw_layers cut;         /* the layers (reaching every sphere) */
+  size_t nlayer;         /* layers in stats: up to the highest counted sphere */
+  gw_layer_stats *stats; /* nlayer */
+  double spacing;        /* mean distance between the heights of consecutive non-empty
                              layers (NaN with fewer than two) */
-  size_t n;               /* spheres */
-  long *layer;            /* n, layer of each sphere (-1: none) */
-  double *psi6, *psi4;    /* n, |psi_n(i)| (0 without in-layer neighbours) */
+  size_t n;              /* spheres */
+  long *layer;           /* n, layer of each sphere (-1: none) */
+  double *psi6, *psi4;   /* n, |psi_n(i)| (0 without in-layer neighbours) */
   gw_ordered_front front;
 } gw_layer_order;
 
@@ -337,13 +336,25 @@ gw_status gw_layer_order_compute(const gw_layer_order_params *par, const gw_fram
 void gw_layer_order_free(gw_layer_order *lo);
 
 /* The crystalline front of gw_crystal_front_find fitted on these layers at their heights. */
-gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface,
-                                  gw_crystal_front *out);
+gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface, gw_crystal_front *out);
 
 /* ------------------------------------------------------- per-sphere fields */
 
 /* What a per-sphere order field is. */
-typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW, GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF, GW_OF_PSI } gw_order_kind;
+typedef enum gw_order_kind {
+  GW_OF_Q,
+  GW_OF_W,
+  GW_OF_QBAR,
+  GW_OF_WBAR,
+  GW_OF_QW,
+  GW_OF_WW,
+  GW_OF_CLASS,
+  GW_OF_SOLID,
+  GW_OF_BONDS,
+  GW_OF_PHI,
+  GW_OF_SURF,
+  GW_OF_PSI
+} gw_order_kind;
 
 /* One requested field: its kind, its l and its name. */
 typedef struct gw_order_field {
@@ -364,19 +375,19 @@ typedef struct gw_order_plan {
   gw_solid_params sp;
   unsigned lmode, lbar, lw; /* bit l: q_lm needed with the mode's bonds, averaged, weighted */
   int need_vor, need_solid, need_class;
-  int need_layers;             /* layer-resolved order (psi fields, layer tables) */
-  gw_layer_order_params lop;   /* its parameters (zeroed: the defaults) */
+  int need_layers;           /* layer-resolved order (psi fields, layer tables) */
+  gw_layer_order_params lop; /* its parameters (zeroed: the defaults) */
 } gw_order_plan;
 
 /* Per-frame working data. */
 typedef struct gw_order_frame {
   gw_voronoi *vor;
-  gw_bonds *b, *bw;                 /* the mode's bonds, the weighted Voronoi bonds */
-  gw_qlm *q[GW_LMAX + 1];           /* with the mode's bonds */
-  gw_qlm *qbar[GW_LMAX + 1];        /* averaged */
-  gw_qlm *qw[GW_LMAX + 1];          /* weighted */
-  int *xi, *solid, *cls;            /* n each */
-  gw_layer_order *lay;              /* layer-resolved order (plan's need_layers) */
+  gw_bonds *b, *bw;          /* the mode's bonds, the weighted Voronoi bonds */
+  gw_qlm *q[GW_LMAX + 1];    /* with the mode's bonds */
+  gw_qlm *qbar[GW_LMAX + 1]; /* averaged */
+  gw_qlm *qw[GW_LMAX + 1];   /* weighted */
+  int *xi, *solid, *cls;     /* n each */
+  gw_layer_order *lay;       /* layer-resolved order (plan's need_layers) */
 } gw_order_frame;
 
 /* Parse one field name ("q6", "w4bar", "q6w", "class", "phi", "psi6", ...) into f; 1 if

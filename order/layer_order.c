@@ -17,8 +17,8 @@
 
 gw_layer_order_params gw_layer_order_params_default(void)
 {
-  gw_layer_order_params p = {.cut = gw_layer_params_default(), .cutoff = 1.4,
-                             .by = GW_FRONT_CRYSTAL, .level = 0.5};
+  gw_layer_order_params p = {
+      .cut = gw_layer_params_default(), .cutoff = 1.4, .by = GW_FRONT_CRYSTAL, .level = 0.5};
   return p;
 }
 
@@ -32,8 +32,8 @@ static gw_status params_ready(const gw_layer_order_params *par, const gw_box *bo
   if (!(p->cutoff > 0.0) || !isfinite(p->cutoff))
     return gw_error(GW_ERR_ARG, "the lateral cutoff must be positive, got %g", p->cutoff);
   if (!(p->cutoff <= 0.5 * fmin(box->lx, box->ly)))
-    return gw_error(GW_ERR_ARG, "the lateral cutoff %g exceeds half the box side %g",
-                    p->cutoff, 0.5 * fmin(box->lx, box->ly));
+    return gw_error(GW_ERR_ARG, "the lateral cutoff %g exceeds half the box side %g", p->cutoff,
+                    0.5 * fmin(box->lx, box->ly));
   if (!(p->level > 0.0 && p->level < 1.0))
     return gw_error(GW_ERR_ARG, "the ordered level must be in (0, 1), got %g", p->level);
   if (p->by != GW_FRONT_CRYSTAL && p->by != GW_FRONT_SOLID)
@@ -189,9 +189,8 @@ static void layer_finish(gw_layer_stats *st, const layer_sums *su, double area, 
 }
 
 /* per-layer statistics of the counted spheres */
-static gw_status layer_stats(const gw_frame *f, const int *solid, const int *cls,
-                             const int *skip, const double *c, const long *nb,
-                             gw_layer_order *lo)
+static gw_status layer_stats(const gw_frame *f, const int *solid, const int *cls, const int *skip,
+                             const double *c, const long *nb, gw_layer_order *lo)
 {
   lo->nlayer = counted_layers(f, skip, lo);
   lo->stats = calloc(lo->nlayer ? lo->nlayer : 1, sizeof *lo->stats);
@@ -204,8 +203,8 @@ static gw_status layer_stats(const gw_frame *f, const int *solid, const int *cls
     lo->stats[k].z_lo = lo->cut.z[k];
     lo->stats[k].z_hi = lo->cut.z[k + 1];
     // a slab's middle as gw_crystal_front_find computes it, so slab fronts stay the same
-    lo->stats[k].z = lo->cut.dz > 0.0 ? (k + 0.5) * lo->cut.dz
-                                      : 0.5 * (lo->cut.z[k] + lo->cut.z[k + 1]);
+    lo->stats[k].z =
+        lo->cut.dz > 0.0 ? (k + 0.5) * lo->cut.dz : 0.5 * (lo->cut.z[k] + lo->cut.z[k + 1]);
   }
   for (size_t i = 0; i < f->n; i++) {
     long k = lo->layer[i];
@@ -302,7 +301,7 @@ static gw_status ordered_front(const gw_layer_order_params *p, int have, gw_laye
     return gw_error(GW_ERR_NOMEM, "out of memory for the ordered front");
   for (size_t k = 0; k < nl; k++) {
     const gw_layer_stats *s = &lo->stats[k];
-    y[k] = s->count == 0 ? NAN
+    y[k] = s->count == 0             ? NAN
            : p->by == GW_FRONT_SOLID ? s->solid
                                      : s->frac[GW_CLASS_FCC] + s->frac[GW_CLASS_HCP];
   }

@@ -33,8 +33,10 @@ static gw_status params_check(const gw_layer_params *p)
                     p->dz);
   if (!(p->bin > 0.0 && p->smooth > 0.0 && p->max_thick > 0.0) || !isfinite(p->bin) ||
       !isfinite(p->smooth) || !isfinite(p->max_thick))
-    return gw_error(GW_ERR_ARG, "layer cut: bin, smoothing and largest thickness must be "
-                                "positive, got %g, %g, %g", p->bin, p->smooth, p->max_thick);
+    return gw_error(GW_ERR_ARG,
+                    "layer cut: bin, smoothing and largest thickness must be "
+                    "positive, got %g, %g, %g",
+                    p->bin, p->smooth, p->max_thick);
   if (!(p->depth > 0.0 && p->depth <= 1.0))
     return gw_error(GW_ERR_ARG, "layer cut: minimum depth must be in (0, 1], got %g", p->depth);
   return GW_OK;
@@ -168,8 +170,8 @@ static size_t merge_shallow(size_t m, double *pv, double *mv, double *mc, double
 /* Boundaries lo, the cuts, hi, with stretches thicker than max_thick split evenly (a
  * profile with no clear layering, e.g. a loose top, still gets layers about a diameter
  * thick rather than one slab of everything). */
-static gw_status bounds_split(double lo, double hi, size_t nc, const double *cut,
-                              double max_thick, gw_layers *L)
+static gw_status bounds_split(double lo, double hi, size_t nc, const double *cut, double max_thick,
+                              gw_layers *L)
 {
   size_t nl = 0;
   for (size_t k = 0; k <= nc; k++) {
@@ -191,8 +193,8 @@ static gw_status bounds_split(double lo, double hi, size_t nc, const double *cut
 }
 
 /* the automatic cut between lo and hi at the deep minima of the smoothed profile */
-static gw_status cut_auto(const gw_layer_params *p, size_t n, const double *z, double lo,
-                          double hi, gw_layers *L)
+static gw_status cut_auto(const gw_layer_params *p, size_t n, const double *z, double lo, double hi,
+                          gw_layers *L)
 {
   profile pr = {0};
   gw_status st = profile_build(p, n, z, lo, hi, &pr);

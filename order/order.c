@@ -25,8 +25,8 @@
 /* The non-zero Wigner 3j symbols (l l l; m1 m2 m3) with m1 + m2 + m3 = 0. */
 struct gw_w3j {
   int n;
-  int (*m)[3];    /* n x 3 */
-  double *coef;   /* n */
+  int (*m)[3];  /* n x 3 */
+  double *coef; /* n */
 };
 
 static void w3j_free(struct gw_w3j *t)
@@ -105,7 +105,7 @@ static gw_qlm *qlm_alloc(int l, size_t n)
 
 /* Y_lm(dir) / e^{i m phi} (the Legendre part) and e^{i m phi} of one bond direction. */
 typedef struct ylm {
-  double *plm;                          /* gsl_sf_legendre_array_n(lmax) */
+  double *plm; /* gsl_sf_legendre_array_n(lmax) */
   double cm[GW_LMAX + 1], sm[GW_LMAX + 1];
   size_t index[GW_LMAX + 1][GW_LMAX + 1]; /* where (l, m) sits in plm */
 } ylm;
@@ -341,8 +341,7 @@ double gw_qlm_wl(const gw_qlm *q, size_t i)
 double gw_qlm_dot(const gw_qlm *q, size_t i, size_t j)
 {
   size_t w = (size_t)q->l + 1;
-  const double *ri = q->re + i * w, *ii = q->im + i * w, *rj = q->re + j * w,
-               *ij = q->im + j * w;
+  const double *ri = q->re + i * w, *ii = q->im + i * w, *rj = q->re + j * w, *ij = q->im + j * w;
   double s = ri[0] * rj[0] + ii[0] * ij[0];
   for (int m = 1; m <= q->l; m++)
     s += 2.0 * (ri[m] * rj[m] + ii[m] * ij[m]);

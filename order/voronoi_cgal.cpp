@@ -125,7 +125,7 @@ struct Slab {
 struct Geometry {
   size_t n;
   double lx, ly, ztop;
-  int axis;                       /* the slabs are cut across x (0), y (1) or z (2) */
+  int axis; /* the slabs are cut across x (0), y (1) or z (2) */
   Halo halo;
   const double *pos;              /* n x 3, wrapped, in spatial order */
   const size_t *orig;             /* n, the frame's index of each sphere in that order */
@@ -135,7 +135,10 @@ struct Geometry {
 };
 
 /* True when image code c is a centre owned by the slab being triangulated. */
-bool is_owned(const Geometry &g, uint64_t c) { return c >= g.own0 && c < g.own1; }
+bool is_owned(const Geometry &g, uint64_t c)
+{
+  return c >= g.own0 && c < g.own1;
+}
 
 /* True when (x, y, z) lies in the slab's layer: the box, and its planes, widened by h. */
 bool in_halo(const Geometry &g, const Halo &h, double x, double y, double z)
@@ -150,7 +153,10 @@ typedef std::vector<std::pair<Point, uint64_t>> Points;
 /* The pool layer of a halo h: kPool times as wide.  Its points are not inserted but looked up,
  * and inserted only when a circumsphere of an owned cell holds one. */
 const double kPool = 2.5; /* the pool layer is this much wider than the halo */
-Halo pool_of(const Halo &h) { return Halo{kPool * h.side, kPool * h.base, kPool * h.top}; }
+Halo pool_of(const Halo &h)
+{
+  return Halo{kPool * h.side, kPool * h.base, kPool * h.top};
+}
 
 /* Sort image (x, y, z) of code c: into pts when it lies in the layer of g.halo but not in
  * that of hold (nullptr: none), else into pool when that is given and it lies in the
@@ -388,9 +394,9 @@ const int kSlots = 24; /* faces held per cell before it falls back to edge circu
 
 /* Face accumulators of a slab's own spheres; a cell with more faces than kSlots overflows. */
 struct FaceSums {
-  std::vector<Slot> slot;     /* m x kSlots */
-  std::vector<int> count;     /* m, slots used; -1 once overflowed */
-  std::vector<double> vol;    /* m, cell volumes: pyramids on the faces, apex at the centre */
+  std::vector<Slot> slot;  /* m x kSlots */
+  std::vector<int> count;  /* m, slots used; -1 once overflowed */
+  std::vector<double> vol; /* m, cell volumes: pyramids on the faces, apex at the centre */
   void add(long i, uint64_t w, double a, double h)
   {
     int &c = count[(size_t)i];
@@ -592,8 +598,7 @@ void store_slab(const Geometry &g, const FaceSums &fs, const std::vector<std::ve
   for (size_t k = 0; k < m; k++) {
     const Slot *s = faces_of(fs, over, k, &c);
     CellSum &o = cs[g.slab.k0 + k];
-    o = CellSum{fs.vol[k], 0.0, faces ? faces->data() + faces->size() : nullptr, (uint32_t)c, 0,
-                0};
+    o = CellSum{fs.vol[k], 0.0, faces ? faces->data() + faces->size() : nullptr, (uint32_t)c, 0, 0};
     for (size_t a = 0; a < c; a++) {
       o.area += std::fabs(s[a].area);
     }
@@ -625,8 +630,8 @@ gw_voronoi *result_alloc(size_t n, size_t nf, bool keep)
   v->nface = (int *)malloc(n * sizeof(int));
   v->face_start = (size_t *)malloc((n + 1) * sizeof(size_t));
   v->face = keep ? (gw_vface *)malloc((nf ? nf : 1) * sizeof(gw_vface)) : nullptr;
-  if (!v->pos || !v->volume || !v->area || !v->phi || !v->surface || !v->nface ||
-      !v->face_start || (keep && !v->face)) {
+  if (!v->pos || !v->volume || !v->area || !v->phi || !v->surface || !v->nface || !v->face_start ||
+      (keep && !v->face)) {
     gw_voronoi_free(v);
     return nullptr;
   }
@@ -681,8 +686,7 @@ uint64_t spread3(uint64_t x)
 /* Sphere order slab by slab, and within a slab along a Morton curve of 2-diameter cells:
  * neighbours in space get nearby indices, so the per-sphere face sums stay in cache while
  * the cells are walked. */
-std::vector<size_t> spatial_order(const std::vector<double> &pos,
-                                  const std::vector<uint32_t> &slab)
+std::vector<size_t> spatial_order(const std::vector<double> &pos, const std::vector<uint32_t> &slab)
 {
   size_t n = pos.size() / 3;
   struct Key {
@@ -710,7 +714,7 @@ std::vector<size_t> spatial_order(const std::vector<double> &pos,
   return order;
 }
 
-const size_t kAutoSlab = 25000;  /* automatic slabs: one per this many spheres ... */
+const size_t kAutoSlab = 25000;   /* automatic slabs: one per this many spheres ... */
 const size_t kThreadSlab = 10000; /* with threads, slabs down to this many spheres */
 const size_t kAutoSlabsZ = 4;     /* ... up to this many height slabs (bench/bench_order) */
 const double kSlabWidth = 8.0;    /* ... or side slabs at least this many halos wide */
@@ -742,8 +746,8 @@ size_t slab_count(const gw_voronoi_params *par, size_t n, int axis, double exten
     return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
   }
   size_t most = axis == 2 ? kAutoSlabsZ : (size_t)(extent / (kSlabWidth * par->halo));
-  size_t ns = std::min(most, std::max(n / kAutoSlab, std::min((size_t)thread_count(par),
-                                                              n / kThreadSlab)));
+  size_t ns =
+      std::min(most, std::max(n / kAutoSlab, std::min((size_t)thread_count(par), n / kThreadSlab)));
   return std::max((size_t)1, ns);
 }
 
@@ -815,12 +819,10 @@ gw_status check_input(const gw_voronoi_params *par, const gw_frame *f, std::vect
     return gw_error(GW_ERR_ARG, "voronoi: threads must be >= 0, got %d", par->threads);
   }
   if (par->slab_axis < -1 || par->slab_axis > 2) {
-    return gw_error(GW_ERR_ARG, "voronoi: slab_axis must be -1, 0, 1 or 2, got %d",
-                    par->slab_axis);
+    return gw_error(GW_ERR_ARG, "voronoi: slab_axis must be -1, 0, 1 or 2, got %d", par->slab_axis);
   }
   if (par->slab_spheres < 0) {
-    return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld",
-                    par->slab_spheres);
+    return gw_error(GW_ERR_ARG, "voronoi: slab_spheres must be >= 0, got %ld", par->slab_spheres);
   }
   if (f->n < 1 || f->n > 0x7fffffffu) {
     return gw_error(GW_ERR_ARG, "voronoi: need between 1 and 2^31 - 1 spheres, got %zu", f->n);
@@ -862,8 +864,8 @@ double widen(double h, double need, double hmax)
  * looked up: while some circumsphere at an owned vertex holds pool points, they are
  * inserted (a few loose cells at the base and the top reach far; the bulk does not).  A
  * circumsphere that leaves the pool layer widens the halo, inserting the missing shell. */
-gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh,
-                int *widenings, Halo *need_out)
+gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh, int *widenings,
+                Halo *need_out)
 {
   // images are coded with shifts of at most 127 boxes; far beyond any sane need
   double hmax = 100.0 * std::fmin(g.lx, g.ly);
@@ -909,7 +911,10 @@ gw_status build(Geometry &g, DT &dt, std::vector<DT::Vertex_handle> &vh,
  * the few loose cells that reach far; and the halo must not depend on which slab a
  * thread ran before, since it decides which points are inserted, hence the
  * triangulation's cell order and the last bits of the sums. */
-Halo start_halo(double h) { return Halo{h, h, h}; }
+Halo start_halo(double h)
+{
+  return Halo{h, h, h};
+}
 
 /* The face sums of the slab's own cells; its triangulation is freed on return. */
 gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &over,
@@ -942,8 +947,8 @@ struct SlabRun {
 /* Triangulate slab s starting from the halo start, and store its cells in cs and faces
  * (disjoint per slab, so slabs may run at once).  *need gets what its cells needed. */
 gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo &start,
-                  std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
-                  SlabRun *run, Halo *need)
+                  std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces, SlabRun *run,
+                  Halo *need)
 {
   g.slab = (*g.slabs)[s];
   g.own0 = encode((long)g.slab.k0, 0, 0, 0);
@@ -969,9 +974,9 @@ struct SlabJob {
   std::vector<CellSum> *cs;
   std::vector<std::vector<gw_vface>> *faces;
   std::vector<SlabRun> *runs;
-  std::vector<gw_status> st;  /* per slab */
+  std::vector<gw_status> st; /* per slab */
   std::vector<std::string> why;
-  std::vector<Halo> need;     /* per worker: what its slabs so far needed */
+  std::vector<Halo> need; /* per worker: what its slabs so far needed */
 };
 
 void slab_item(void *ctx, size_t s, int worker)
@@ -994,9 +999,9 @@ void slab_item(void *ctx, size_t s, int worker)
 }
 
 /* Every slab: in order on this thread, or on par->threads threads at once. */
-gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
-                    const std::vector<Slab> &slabs, std::vector<CellSum> &cs,
-                    std::vector<std::vector<gw_vface>> &faces, std::vector<SlabRun> &runs)
+gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g, const std::vector<Slab> &slabs,
+                    std::vector<CellSum> &cs, std::vector<std::vector<gw_vface>> &faces,
+                    std::vector<SlabRun> &runs)
 {
   size_t nt = std::min((size_t)thread_count(par), slabs.size());
   if (nt <= 1) {
@@ -1010,8 +1015,14 @@ gw_status run_slabs(const gw_voronoi_params *par, const Geometry &g,
     }
     return GW_OK;
   }
-  SlabJob j{par, &g, &cs, &faces, &runs, std::vector<gw_status>(slabs.size(), GW_OK),
-            std::vector<std::string>(slabs.size()), std::vector<Halo>(nt, Halo{0.0, 0.0, 0.0})};
+  SlabJob j{par,
+            &g,
+            &cs,
+            &faces,
+            &runs,
+            std::vector<gw_status>(slabs.size(), GW_OK),
+            std::vector<std::string>(slabs.size()),
+            std::vector<Halo>(nt, Halo{0.0, 0.0, 0.0})};
   gw_pool_run((int)nt, slabs.size(), slab_item, &j);
   for (size_t s = 0; s < slabs.size(); s++) {
     if (j.st[s] != GW_OK) {
@@ -1032,13 +1043,12 @@ gw_status compute(const gw_voronoi_params *par, const gw_frame *f, gw_voronoi **
   double ztop = zmax + par->top_margin;
   int axis = slab_axis(par, f->box.lx, f->box.ly, ztop);
   double extent[3] = {f->box.lx, f->box.ly, ztop};
-  std::vector<double> bounds =
-      slab_bounds(slab_count(par, f->n, axis, extent[axis]), axis, pos);
+  std::vector<double> bounds = slab_bounds(slab_count(par, f->n, axis, extent[axis]), axis, pos);
   std::vector<uint32_t> slab_of(f->n);
   for (size_t i = 0; i < f->n; i++) {
-    slab_of[i] = (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(),
-                                             pos[3 * i + (size_t)axis]) -
-                            bounds.begin());
+    slab_of[i] =
+        (uint32_t)(std::upper_bound(bounds.begin(), bounds.end(), pos[3 * i + (size_t)axis]) -
+                   bounds.begin());
   }
   std::vector<size_t> orig = spatial_order(pos, slab_of);
   std::vector<uint32_t>().swap(slab_of);

@@ -99,13 +99,13 @@ static void fit_one(double dirs[NDIR][3], double z, double r, double range, cons
 /* the shared state of one AO computation, split over threads by drawn sphere */
 typedef struct ao_job {
   const gw_cells *cells;
-  const double *pos;  /* n x 3 */
+  const double *pos; /* n x 3 */
   gw_instance *inst;
   const size_t *keep;
   size_t nkeep;
   double range;
   double dirs[NDIR][3];
-  gw_status st[8];    /* per thread */
+  gw_status st[8]; /* per thread */
 } ao_job;
 
 static void ao_share(void *arg, int t, int nt)
@@ -134,8 +134,8 @@ static void ao_share(void *arg, int t, int nt)
   a->st[t] = st;
 }
 
-gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instance *inst,
-                        size_t n, const size_t *keep, size_t nkeep)
+gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instance *inst, size_t n,
+                        const size_t *keep, size_t nkeep)
 {
   if (!p->ao || nkeep == 0) {
     return GW_OK;
@@ -143,7 +143,8 @@ gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instanc
   double range = fmin(p->ao_range, 0.5 * fmin(box->lx, box->ly));
   double *pos = malloc(3 * n * sizeof *pos);
   gw_cells *cells = pos ? gw_cells_alloc_n(box, range, n) : NULL;
-  gw_status st = pos ? (cells ? GW_OK : GW_ERR_NOMEM) : gw_error(GW_ERR_NOMEM, "out of memory for AO");
+  gw_status st =
+      pos ? (cells ? GW_OK : GW_ERR_NOMEM) : gw_error(GW_ERR_NOMEM, "out of memory for AO");
   for (size_t i = 0; st == GW_OK && i < n; i++) {
     for (int j = 0; j < 3; j++) {
       pos[3 * i + j] = inst[i].c[j];
@@ -153,8 +154,8 @@ gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instanc
     st = gw_cells_build(cells, n, pos);
   }
   if (st == GW_OK) {
-    ao_job a = {.cells = cells, .pos = pos, .inst = inst, .keep = keep, .nkeep = nkeep,
-                .range = range};
+    ao_job a = {
+        .cells = cells, .pos = pos, .inst = inst, .keep = keep, .nkeep = nkeep, .range = range};
     fibonacci_dirs(a.dirs);
     int nt = gw_parallel_threads(nkeep * 8); /* each sphere is ~8 times a cull test's work */
     gw_parallel(nt, ao_share, &a);

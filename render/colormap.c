@@ -29,7 +29,7 @@ static const float okabe_ito[8][3] = {
 static const struct {
   const char *name;
   int colour; /* index into okabe_ito */
-} known[] = {{"fcc", 2}, {"hcp", 3}, {"bcc", 0}, {"ico", 6}, {"icosahedral", 6},
+} known[] = {{"fcc", 2},        {"hcp", 3},   {"bcc", 0},    {"ico", 6},  {"icosahedral", 6},
              {"disordered", 7}, {"other", 7}, {"liquid", 7}, {"solid", 4}};
 
 gw_status gw_cmap_parse(const char *name, gw_cmap *out)

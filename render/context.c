@@ -72,9 +72,17 @@ static gw_status load_for(gw_backend b)
 static gw_status open_osmesa(gw_renderer *r)
 {
   /* no forward-compatible flag: OSMesa has none (docs/RENDERING.md, 'The GL context') */
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
-                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, NULL);
   if (!ctx) {
     return gw_error(GW_ERR_IO, "OSMesa: cannot create a GL 3.3 core context");
@@ -96,15 +104,21 @@ static gw_status open_egl(gw_renderer *r)
   EGLDisplay dpy = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
   EGLint major, minor;
   if (dpy == EGL_NO_DISPLAY || !eglInitialize(dpy, &major, &minor)) {
-    return gw_error(GW_ERR_IO, "EGL: no surfaceless display (EGL_MESA_platform_surfaceless; "
-                               "error 0x%x)", (unsigned)eglGetError());
+    return gw_error(GW_ERR_IO,
+                    "EGL: no surfaceless display (EGL_MESA_platform_surfaceless; "
+                    "error 0x%x)",
+                    (unsigned)eglGetError());
   }
   r->egl_display = dpy;
   if (!eglBindAPI(EGL_OPENGL_API)) {
     return gw_error(GW_ERR_IO, "EGL: the display has no desktop OpenGL");
   }
-  const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                            EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+  const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                            3,
+                            EGL_CONTEXT_MINOR_VERSION,
+                            3,
+                            EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                            EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                             EGL_NONE};
   EGLContext ctx = eglCreateContext(dpy, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
   if (ctx == EGL_NO_CONTEXT) {
@@ -130,8 +144,7 @@ gw_status gw_context_open(gw_renderer *r, gw_backend b)
   if (!ver) {
     return gw_error(GW_ERR_IO, "%s: the context answers no GL_VERSION", gw_backend_name(b));
   }
-  snprintf(r->describe, sizeof r->describe, "%s: %s, %s", gw_backend_name(b), ver,
-           ren ? ren : "?");
+  snprintf(r->describe, sizeof r->describe, "%s: %s, %s", gw_backend_name(b), ver, ren ? ren : "?");
   return GW_OK;
 }
 

@@ -28,8 +28,8 @@
 #include "internal.h"
 
 gw_status gw_instances_build(const gw_render_params *p, const gw_box *box, size_t n,
-                             const double *pos, const float *rgb, gw_instance **inst,
-                             size_t **src, size_t *ninst)
+                             const double *pos, const float *rgb, gw_instance **inst, size_t **src,
+                             size_t *ninst)
 {
   int nx = p->replicas[0] > 0 ? p->replicas[0] : 1, ny = p->replicas[1] > 0 ? p->replicas[1] : 1;
   size_t cap = n * (size_t)nx * (size_t)ny;
@@ -83,8 +83,7 @@ static void eye_of(const gw_camera *cam, const gw_instance *t, double e[3])
 static int in_view(const gw_camera *cam, const double e[3], double r)
 {
   if (cam->ortho) {
-    return e[0] + r >= cam->x0 && e[0] - r <= cam->x1 && e[1] + r >= cam->y0 &&
-           e[1] - r <= cam->y1;
+    return e[0] + r >= cam->x0 && e[0] - r <= cam->x1 && e[1] + r >= cam->y0 && e[1] - r <= cam->y1;
   }
   double d = -e[2];
   if (d + r < cam->znear || d - r > cam->zfar || e[0] * e[0] + e[1] * e[1] + e[2] * e[2] <= r * r) {
@@ -200,8 +199,8 @@ typedef struct cull_job {
   const gw_instance *inst;
   const size_t *keep;
   size_t n;
-  double *e;             /* n x 3 eye positions */
-  unsigned char *show;   /* n flags: 1 = keep */
+  double *e;           /* n x 3 eye positions */
+  unsigned char *show; /* n flags: 1 = keep */
   double margin;
 } cull_job;
 
@@ -268,7 +267,7 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   g.ny = (int)ny;
   size_t points = (size_t)g.nx * g.ny;
   g.z = malloc(points * sizeof *g.z);
-  cull_job c = {&g, cam, inst, keep, nkeep, malloc(nkeep * 3 * sizeof(double)), malloc(nkeep),
+  cull_job c = {&g,    cam, inst, keep, nkeep, malloc(nkeep * 3 * sizeof(double)), malloc(nkeep),
                 margin};
   if (!g.z || !c.e || !c.show) {
     free(g.z);

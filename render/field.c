@@ -63,7 +63,8 @@ gw_status gw_field_resolve(const gw_frame *f, const char *name, gw_field *out)
     len += (size_t)snprintf(valid + len, sizeof valid - len, ", %s", f->col[k].name);
   }
   /* the frame lacks it: a mismatch of command and data, exit 1 in render frame and strip alike */
-  return gw_error(GW_ERR_RANGE, "unknown colour field \"%s\" (this frame has: %s; order fields "
+  return gw_error(GW_ERR_RANGE,
+                  "unknown colour field \"%s\" (this frame has: %s; order fields "
                   "such as q6, class or psi6 are added by granwave analyze order --xyz-out)",
                   name, valid);
 }

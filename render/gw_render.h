@@ -80,30 +80,30 @@ const char *gw_view_name(gw_view_kind v);
 
 /* Everything that decides one panel's picture apart from the spheres' colours. */
 typedef struct gw_render_params {
-  int width, height;     /* output pixels, > 0 */
-  int aa;                /* supersampling factor per axis, 1..4 (aa^2 samples per pixel) */
+  int width, height; /* output pixels, > 0 */
+  int aa;            /* supersampling factor per axis, 1..4 (aa^2 samples per pixel) */
   gw_view_kind view;
-  double azimuth;        /* perspective: degrees about z, 0 = camera on the -y side */
-  double elevation;      /* perspective: degrees above the x-y plane */
-  double distance;       /* perspective: camera distance from the target; 0 = fit the box */
-  double fov;            /* perspective: vertical field of view, degrees */
-  double zmax;           /* viewing height (top of the window in side view); 0 = from the spheres */
-  int replicas[2];       /* periodic images drawn along x and y (1 = just the box) */
-  int slab;              /* keep only spheres with slab_lo <= y <= slab_hi */
+  double azimuth;   /* perspective: degrees about z, 0 = camera on the -y side */
+  double elevation; /* perspective: degrees above the x-y plane */
+  double distance;  /* perspective: camera distance from the target; 0 = fit the box */
+  double fov;       /* perspective: vertical field of view, degrees */
+  double zmax;      /* viewing height (top of the window in side view); 0 = from the spheres */
+  int replicas[2];  /* periodic images drawn along x and y (1 = just the box) */
+  int slab;         /* keep only spheres with slab_lo <= y <= slab_hi */
   double slab_lo, slab_hi;
-  int cut;               /* cut-away: drop spheres with x > cut_x and y < cut_y */
+  int cut; /* cut-away: drop spheres with x > cut_x and y < cut_y */
   double cut_x, cut_y;
-  int ao;                /* ambient occlusion on (see ao.c for the method) */
-  double ao_strength;    /* 0..1, how much occlusion darkens */
-  double ao_range;       /* neighbours within this centre distance occlude (diameters) */
-  int outline;           /* depth-jump outlines on */
-  double outline_px;     /* outline width in output pixels */
-  double outline_jump;   /* smallest depth jump drawn as an edge (diameters) */
-  float background[3];   /* 0..1 */
-  float light[3];        /* direction towards the light in eye space (x right, y up, z to viewer) */
+  int ao;              /* ambient occlusion on (see ao.c for the method) */
+  double ao_strength;  /* 0..1, how much occlusion darkens */
+  double ao_range;     /* neighbours within this centre distance occlude (diameters) */
+  int outline;         /* depth-jump outlines on */
+  double outline_px;   /* outline width in output pixels */
+  double outline_jump; /* smallest depth jump drawn as an edge (diameters) */
+  float background[3]; /* 0..1 */
+  float light[3];      /* direction towards the light in eye space (x right, y up, z to viewer) */
   double ambient, diffuse, specular, shininess;
-  int cull;              /* skip spheres outside the view and hidden ones (opaque ortho views) */
-  double radius;         /* sphere radius in diameters (0.5) */
+  int cull;      /* skip spheres outside the view and hidden ones (opaque ortho views) */
+  double radius; /* sphere radius in diameters (0.5) */
 } gw_render_params;
 
 /* Defaults: 400 x 800, aa 2, side view, AO and outlines on, white background. */
@@ -111,12 +111,12 @@ void gw_render_params_default(gw_render_params *p);
 
 /* Counts and times of the last gw_render_spheres call. */
 typedef struct gw_render_stats {
-  size_t n_in;       /* spheres given */
-  size_t n_kept;     /* after replicas, slab and cut-away */
-  size_t n_in_view;  /* of those, inside the view volume */
-  size_t n_drawn;    /* of those, not hidden behind front layers (sent to GL) */
+  size_t n_in;                        /* spheres given */
+  size_t n_kept;                      /* after replicas, slab and cut-away */
+  size_t n_in_view;                   /* of those, inside the view volume */
+  size_t n_drawn;                     /* of those, not hidden behind front layers (sent to GL) */
   double t_cull, t_ao, t_gl, t_total; /* seconds */
-  double window[4];  /* orthographic views: eye-space x0, x1, y0, y1 of the picture */
+  double window[4]; /* orthographic views: eye-space x0, x1, y0, y1 of the picture */
 } gw_render_stats;
 
 typedef struct gw_renderer gw_renderer;
@@ -134,8 +134,8 @@ const char *gw_renderer_describe(const gw_renderer *r);
 const gw_render_stats *gw_renderer_stats(const gw_renderer *r);
 
 /* Draw n spheres (pos n x 3 in diameters, rgb n x 3 in 0..1) of box into out (allocated here). */
-gw_status gw_render_spheres(gw_renderer *r, const gw_render_params *p, const gw_box *box,
-                            size_t n, const double *pos, const float *rgb, gw_image *out);
+gw_status gw_render_spheres(gw_renderer *r, const gw_render_params *p, const gw_box *box, size_t n,
+                            const double *pos, const float *rgb, gw_image *out);
 
 /* ----------------------------------------------------------- colour fields */
 
@@ -147,9 +147,9 @@ typedef struct gw_categories {
 
 /* Where a field's values come from. */
 typedef enum gw_field_kind {
-  GW_FIELD_COORD = 0,  /* x, y or z (height), from the positions */
-  GW_FIELD_ID = 1,     /* sphere id */
-  GW_FIELD_COLUMN = 2  /* a per-sphere column of the frame (q6, class, psi6, ...) */
+  GW_FIELD_COORD = 0, /* x, y or z (height), from the positions */
+  GW_FIELD_ID = 1,    /* sphere id */
+  GW_FIELD_COLUMN = 2 /* a per-sphere column of the frame (q6, class, psi6, ...) */
 } gw_field_kind;
 
 /* How a field's values are named when they are categories. */
@@ -163,7 +163,7 @@ typedef enum gw_field_cats {
 /* A colour field resolved against a frame, once. */
 typedef struct gw_field {
   gw_field_kind kind;
-  int index;          /* COORD: the axis 0..2; COLUMN: the column of the frame */
+  int index; /* COORD: the axis 0..2; COLUMN: the column of the frame */
   gw_field_cats cats;
 } gw_field;
 
@@ -220,7 +220,7 @@ gw_status gw_text_draw(gw_image *img, gw_font *f, int px, int x, int y, const ch
 
 /* One tEXt chunk. */
 typedef struct gw_png_text {
-  const char *key;   /* 1..79 Latin-1 characters */
+  const char *key; /* 1..79 Latin-1 characters */
   const char *value;
 } gw_png_text;
 
@@ -240,15 +240,15 @@ gw_status gw_png_read(const char *path, gw_image *img, int nkeys, const char *co
  * frame belong to the caller. */
 typedef struct gw_panel {
   const gw_frame *frame;
-  char *label;               /* text under the panel (NULL or "" none) */
-  char field[GW_KEY_MAX];    /* colour field (gw_field_resolve) */
+  char *label;            /* text under the panel (NULL or "" none) */
+  char field[GW_KEY_MAX]; /* colour field (gw_field_resolve) */
   gw_cmap cmap;
-  int cmap_set;              /* colormap given; else categorical for category fields */
-  double range[2];           /* colour range, used when range_set */
+  int cmap_set;    /* colormap given; else categorical for category fields */
+  double range[2]; /* colour range, used when range_set */
   int range_set;
   gw_view_kind view;
-  double used_range[2];      /* out: the colour range drawn */
-  gw_render_stats stats;     /* out: culling counts and times of this panel */
+  double used_range[2];  /* out: the colour range drawn */
+  gw_render_stats stats; /* out: culling counts and times of this panel */
 } gw_panel;
 
 /* What a failed strip failed at, so a caller can point at the setting behind it. */
@@ -262,17 +262,17 @@ typedef enum gw_strip_part {
 
 /* A strip: shared settings and its panels, laid out in order. */
 typedef struct gw_strip {
-  gw_render_params params;   /* panel size, quality, view, lights */
-  char *font;                /* font path (NULL = DejaVu Sans) */
-  int font_px;               /* label size in pixels */
-  char *title;               /* title over the strip (NULL or "" none) */
-  int columns;               /* panels per row (0 = all in one row) */
-  int colorbar;              /* draw a colour bar (or a category legend) */
-  char *colorbar_title;      /* its title (NULL or "" = the field name) */
+  gw_render_params params; /* panel size, quality, view, lights */
+  char *font;              /* font path (NULL = DejaVu Sans) */
+  int font_px;             /* label size in pixels */
+  char *title;             /* title over the strip (NULL or "" none) */
+  int columns;             /* panels per row (0 = all in one row) */
+  int colorbar;            /* draw a colour bar (or a category legend) */
+  char *colorbar_title;    /* its title (NULL or "" = the field name) */
   int npanel;
   gw_panel panel[GW_STRIP_MAX_PANELS];
-  gw_strip_part fail_part;   /* out, on failure: what failed */
-  int fail_panel;            /* out, on failure: the panel at fault (-1: the strip) */
+  gw_strip_part fail_part; /* out, on failure: what failed */
+  int fail_panel;          /* out, on failure: the panel at fault (-1: the strip) */
 } gw_strip;
 
 /* Defaults: 300 x 600 panels, labels of 18 pixels, a colour bar, no panels. */

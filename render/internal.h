@@ -43,15 +43,15 @@ void gw_spheres_free(gw_renderer *r);
 
 /* One sphere as the GPU sees it: centre and radius, colour, visibility (ambient occlusion). */
 typedef struct gw_instance {
-  float c[3], r;    /* centre (world, diameters), radius */
-  float rgb[4];     /* colour (alpha unused) */
-  float vis[4];     /* visibility v(n) = vis[0] + vis[1..3] . n, n the world normal */
+  float c[3], r; /* centre (world, diameters), radius */
+  float rgb[4];  /* colour (alpha unused) */
+  float vis[4];  /* visibility v(n) = vis[0] + vis[1..3] . n, n the world normal */
 } gw_instance;
 
 /* Camera of one panel: world -> eye (x right, y up, looking down -z), projection. */
 typedef struct gw_camera {
-  double view[16];  /* column-major 4x4 */
-  double proj[16];  /* column-major 4x4 */
+  double view[16]; /* column-major 4x4 */
+  double proj[16]; /* column-major 4x4 */
   int ortho;
   double x0, x1, y0, y1; /* ortho: eye-space window; perspective: unused */
   double znear, zfar;    /* positive distances in front of the eye */
@@ -69,8 +69,8 @@ void gw_camera_eye(const gw_camera *cam, const double w[3], double e[3]);
 /* Build the instances of n spheres: wrap, replicas, slab and cut-away (cull.c).
  * src[k] is the input sphere of instance k. */
 gw_status gw_instances_build(const gw_render_params *p, const gw_box *box, size_t n,
-                             const double *pos, const float *rgb, gw_instance **inst,
-                             size_t **src, size_t *ninst);
+                             const double *pos, const float *rgb, gw_instance **inst, size_t **src,
+                             size_t *ninst);
 
 /* Keep the instances inside the view and not hidden (cull.c); writes kept indices into keep. */
 size_t gw_cull_view(const gw_camera *cam, const gw_render_params *p, const gw_instance *inst,
@@ -81,13 +81,12 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
                       size_t *keep, size_t nkeep);
 
 /* Per-instance visibility for ambient occlusion of the kept instances (ao.c). */
-gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instance *inst,
-                        size_t n, const size_t *keep, size_t nkeep);
+gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instance *inst, size_t n,
+                        const size_t *keep, size_t nkeep);
 
 /* Draw instances keep[0..nkeep) with camera cam into out (spheres.c). */
 gw_status gw_spheres_draw(gw_renderer *r, const gw_render_params *p, const gw_camera *cam,
-                          const gw_instance *inst, const size_t *keep, size_t nkeep,
-                          gw_image *out);
+                          const gw_instance *inst, const size_t *keep, size_t nkeep, gw_image *out);
 
 /* Threads worth using for work items of a CPU pass (1 when small) (parallel.c). */
 int gw_parallel_threads(size_t work);

@@ -8,12 +8,12 @@
 
 /* sizes of the page, derived from the font size */
 typedef struct page {
-  int px;           /* text size */
-  int margin, gap;  /* outer margin, space between panels */
+  int px;          /* text size */
+  int margin, gap; /* outer margin, space between panels */
   int cols, rows;
   int title_h, label_h;
-  int bar_w;        /* width of the colour-bar column (0 = none) */
-  float ink[3];     /* text colour: black on light backgrounds, white on dark */
+  int bar_w;    /* width of the colour-bar column (0 = none) */
+  float ink[3]; /* text colour: black on light backgrounds, white on dark */
 } page;
 
 /* true if every panel colours by the same field with the same map and range */
@@ -103,8 +103,8 @@ static gw_status centred(gw_image *img, const gw_strip_data *d, const page *pg, 
 }
 
 /* vertical colour bar from (x, y) of height h with ticks and labels on its right */
-static gw_status draw_bar(gw_image *img, const gw_strip *s, const gw_strip_data *d,
-                          const page *pg, int x, int y, int h)
+static gw_status draw_bar(gw_image *img, const gw_strip *s, const gw_strip_data *d, const page *pg,
+                          int x, int y, int h)
 {
   const gw_panel *p = &s->panel[0];
   int bw = pg->px;
@@ -122,7 +122,8 @@ static gw_status draw_bar(gw_image *img, const gw_strip *s, const gw_strip_data 
     char buf[32];
     tick_text(ticks[k], buf, sizeof buf);
     gw_image_fill(img, x + bw, ty, pg->px / 3, 1, pg->ink);
-    st = gw_text_draw(img, d->font, pg->px, x + bw + pg->px / 2, ty + pg->px * 7 / 20, buf, pg->ink);
+    st =
+        gw_text_draw(img, d->font, pg->px, x + bw + pg->px / 2, ty + pg->px * 7 / 20, buf, pg->ink);
   }
   return st;
 }
@@ -150,7 +151,8 @@ gw_status gw_strip_layout(const gw_strip *s, const gw_strip_data *d, gw_image *o
   gw_status st = plan(s, d, &pg);
   int pw = s->params.width, ph = s->params.height;
   int cell_h = ph + pg.label_h;
-  int W = 2 * pg.margin + pg.cols * pw + (pg.cols - 1) * pg.gap + (pg.bar_w ? pg.gap + pg.bar_w : 0);
+  int W =
+      2 * pg.margin + pg.cols * pw + (pg.cols - 1) * pg.gap + (pg.bar_w ? pg.gap + pg.bar_w : 0);
   int H = 2 * pg.margin + pg.title_h + pg.rows * cell_h + (pg.rows - 1) * pg.gap;
   if (st == GW_OK) {
     st = gw_image_alloc(out, W, H, s->params.background);
@@ -170,7 +172,7 @@ gw_status gw_strip_layout(const gw_strip *s, const gw_strip_data *d, gw_image *o
   if (st == GW_OK && pg.bar_w) {
     int x = pg.margin + pg.cols * pw + pg.cols * pg.gap, y = top + pg.px * 2;
     st = s->panel[0].cmap == GW_CMAP_CATEGORICAL ? draw_legend(out, s, d, &pg, x, y)
-                                                  : draw_bar(out, s, d, &pg, x, y, ph * 3 / 5);
+                                                 : draw_bar(out, s, d, &pg, x, y, ph * 3 / 5);
   }
   if (st != GW_OK) {
     gw_image_free(out);

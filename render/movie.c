@@ -145,9 +145,9 @@ static gw_status open_frames(gw_movie *m, const char *path)
   if (err < 0) {
     return av_fail(path, "frame buffer", err);
   }
-  m->sws = sws_getContext(cc->width, cc->height, AV_PIX_FMT_RGBA, cc->width, cc->height,
-                          cc->pix_fmt, SWS_POINT | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, NULL,
-                          NULL, NULL);
+  m->sws =
+      sws_getContext(cc->width, cc->height, AV_PIX_FMT_RGBA, cc->width, cc->height, cc->pix_fmt,
+                     SWS_POINT | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, NULL, NULL, NULL);
   return m->sws ? GW_OK : gw_error_at(GW_ERR_IO, path, 0, "no pixel format conversion");
 }
 

@@ -29,8 +29,8 @@ typedef struct png_band {
   int y0, y1, last;
   unsigned char *out; /* raw deflate data */
   size_t len;
-  uLong adler;        /* of the filtered bytes of this band */
-  size_t raw;         /* filtered bytes of this band */
+  uLong adler; /* of the filtered bytes of this band */
+  size_t raw;  /* filtered bytes of this band */
   int ok;
 } png_band;
 
@@ -137,15 +137,14 @@ static int put_header(FILE *fp, const gw_image *img, const gw_png_text *text, in
   unsigned char ihdr[13];
   put32(ihdr, (uint32_t)img->w);
   put32(ihdr + 4, (uint32_t)img->h);
-  ihdr[8] = 8;  /* bits per sample */
-  ihdr[9] = 2;  /* RGB */
+  ihdr[8] = 8;                        /* bits per sample */
+  ihdr[9] = 2;                        /* RGB */
   ihdr[10] = ihdr[11] = ihdr[12] = 0; /* deflate, adaptive filtering, no interlace */
   int ok = fwrite(sig, 1, 8, fp) == 8 && put_simple(fp, "IHDR", ihdr, sizeof ihdr);
   for (int k = 0; ok && k < ntext; k++) {
     size_t nk = strlen(text[k].key), nv = strlen(text[k].value);
-    const unsigned char *part[4] = {(const unsigned char *)text[k].key,
-                                    (const unsigned char *)"", (const unsigned char *)text[k].value,
-                                    NULL};
+    const unsigned char *part[4] = {(const unsigned char *)text[k].key, (const unsigned char *)"",
+                                    (const unsigned char *)text[k].value, NULL};
     size_t len[3] = {nk, 1, nv}; /* keyword, NUL separator, text */
     ok = put_chunk(fp, "tEXt", part, len);
   }
@@ -176,8 +175,8 @@ static int put_data(FILE *fp, const png_job *j, int nb)
   return put_chunk(fp, "IDAT", part, len);
 }
 
-static gw_status write_png(FILE *fp, const char *path, const gw_image *img,
-                           const gw_png_text *text, int ntext, int bands)
+static gw_status write_png(FILE *fp, const char *path, const gw_image *img, const gw_png_text *text,
+                           int ntext, int bands)
 {
   for (int k = 0; k < ntext; k++) {
     size_t nk = strlen(text[k].key);
@@ -204,7 +203,8 @@ static gw_status write_png(FILE *fp, const char *path, const gw_image *img,
   for (int k = 0; k < nb; k++) {
     ok = ok && j.band[k].ok;
   }
-  gw_status st = ok ? GW_OK : gw_error(GW_ERR_NOMEM, "%s: out of memory compressing the image", path);
+  gw_status st =
+      ok ? GW_OK : gw_error(GW_ERR_NOMEM, "%s: out of memory compressing the image", path);
   if (st == GW_OK && !(put_header(fp, img, text, ntext) && put_data(fp, &j, nb) &&
                        put_simple(fp, "IEND", NULL, 0))) {
     st = gw_error(GW_ERR_IO, "%s: cannot write the PNG", path);
@@ -278,7 +278,8 @@ static gw_status read_png(FILE *fp, const char *path, gw_image *img, int nkeys,
                           const char *const *keys, char **vals)
 {
   char msg[256] = "";
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, msg, on_png_error, on_png_warning);
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, msg, on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : NULL;
   png_bytep *volatile rows = NULL;
   if (!info) {

@@ -92,8 +92,8 @@ static gw_status check_params(const gw_render_params *p, const gw_box *box)
 }
 
 /* the world extent to frame: the (replicated) box, base to top of the spheres */
-static void extent(const gw_render_params *p, const gw_box *box, const gw_instance *inst,
-                   size_t n, double lo[3], double hi[3])
+static void extent(const gw_render_params *p, const gw_box *box, const gw_instance *inst, size_t n,
+                   double lo[3], double hi[3])
 {
   double r = p->radius, ztop = r, zlow = 0;
   for (size_t i = 0; i < n; i++) {
@@ -113,8 +113,8 @@ static void extent(const gw_render_params *p, const gw_box *box, const gw_instan
   }
 }
 
-gw_status gw_render_spheres(gw_renderer *r, const gw_render_params *p, const gw_box *box,
-                            size_t n, const double *pos, const float *rgb, gw_image *out)
+gw_status gw_render_spheres(gw_renderer *r, const gw_render_params *p, const gw_box *box, size_t n,
+                            const double *pos, const float *rgb, gw_image *out)
 {
   memset(out, 0, sizeof *out);
   gw_status st = check_params(p, box);

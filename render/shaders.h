@@ -102,16 +102,16 @@ static const char *const gw_sphere_fs =
     "  vec3 hv = normalize(u_light - rd);\n"
     "#endif\n"
     "  float spec = ndl > 0.0 ? pow(max(dot(n, hv), 0.0), u_mat.w) : 0.0;\n"
-    "  vec3 col = v_color * (u_mat.x * ao + u_mat.y * ndl * mix(1.0, ao, 0.3)) + u_mat.z * spec * ao;\n"
+    "  vec3 col = v_color * (u_mat.x * ao + u_mat.y * ndl * mix(1.0, ao, 0.3)) + u_mat.z * spec * "
+    "ao;\n"
     "  o_color = vec4(min(col, vec3(1.0)), 1.0);\n"
     "}\n";
 
 /* Full-screen triangle at the output size. */
-static const char *const gw_post_vs =
-    "void main() {\n"
-    "  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
-    "  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);\n"
-    "}\n";
+static const char *const gw_post_vs = "void main() {\n"
+                                      "  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);\n"
+                                      "  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);\n"
+                                      "}\n";
 
 /* Per output pixel: for each of its AA x AA samples, darken it if a sample
  * u_width away is farther by more than u_jump (so edges lie inside the nearer

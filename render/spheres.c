@@ -215,8 +215,8 @@ static gw_status sphere_program(gw_gl_objects *g, int ortho, int ao, GLuint *out
   unsigned *prog = &g->sphere_prog[2 * (ortho != 0) + (ao != 0)];
   if (!*prog) {
     char head[96];
-    snprintf(head, sizeof head, "#version 330 core\n#define ORTHO %d\n#define AO %d\n",
-             ortho != 0, ao != 0);
+    snprintf(head, sizeof head, "#version 330 core\n#define ORTHO %d\n#define AO %d\n", ortho != 0,
+             ao != 0);
     gw_status st = link(head, gw_sphere_vs, gw_sphere_fs, "sphere", prog);
     if (st != GW_OK) {
       return st;
@@ -275,7 +275,8 @@ static gw_status post_program(gw_gl_objects *g, int aa, int outline, GLuint *out
     char head[160];
     snprintf(head, sizeof head,
              "#version 330 core\n#extension GL_ARB_texture_gather : require\n"
-             "#define AA %d\n#define OUTLINE %d\n", aa, outline != 0);
+             "#define AA %d\n#define OUTLINE %d\n",
+             aa, outline != 0);
     gw_status st = link(head, gw_post_vs, gw_post_fs, "outline", prog);
     if (st != GW_OK) {
       return st;
@@ -331,8 +332,7 @@ static gw_status read_back(int w, int h, gw_image *img)
 }
 
 gw_status gw_spheres_draw(gw_renderer *r, const gw_render_params *p, const gw_camera *cam,
-                          const gw_instance *inst, const size_t *keep, size_t nkeep,
-                          gw_image *out)
+                          const gw_instance *inst, const size_t *keep, size_t nkeep, gw_image *out)
 {
   gw_gl_objects *g = &r->gl;
   gw_status st = ensure_targets(g, p->width, p->height, p->aa);

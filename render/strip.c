@@ -57,13 +57,14 @@ gw_status gw_strip_check(gw_strip *s)
   s->fail_part = GW_STRIP_NOWHERE;
   s->fail_panel = -1;
   if (s->params.width <= 0 || s->params.height <= 0) {
-    gw_status st = gw_error(GW_ERR_ARG, "panel size %d x %d is empty", s->params.width,
-                            s->params.height);
+    gw_status st =
+        gw_error(GW_ERR_ARG, "panel size %d x %d is empty", s->params.width, s->params.height);
     return failed(s, GW_STRIP_SIZE, -1, st);
   }
   long long px = (long long)s->npanel * s->params.width * s->params.height;
   if (px > GW_STRIP_MAX_PIXELS) {
-    gw_status st = gw_error(GW_ERR_ARG, "%d panels of %d x %d pixels make %.0f M pixels, more "
+    gw_status st = gw_error(GW_ERR_ARG,
+                            "%d panels of %d x %d pixels make %.0f M pixels, more "
                             "than a strip's limit of %lld M (one 16384 x 16384 panel)",
                             s->npanel, s->params.width, s->params.height, (double)px / 1048576.0,
                             GW_STRIP_MAX_PIXELS >> 20);

@@ -6,10 +6,10 @@
 
 /* The field values and pictures of a strip's panels. */
 typedef struct gw_strip_data {
-  gw_field field[GW_STRIP_MAX_PANELS];   /* each panel's field, resolved once */
-  double *vals[GW_STRIP_MAX_PANELS];     /* panel k's frame->n field values */
-  gw_image img[GW_STRIP_MAX_PANELS];     /* rendered panels */
-  gw_categories cats;                    /* names of categories, all panels */
+  gw_field field[GW_STRIP_MAX_PANELS]; /* each panel's field, resolved once */
+  double *vals[GW_STRIP_MAX_PANELS];   /* panel k's frame->n field values */
+  gw_image img[GW_STRIP_MAX_PANELS];   /* rendered panels */
+  gw_categories cats;                  /* names of categories, all panels */
   gw_font *font;
 } gw_strip_data;
 

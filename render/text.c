@@ -55,8 +55,9 @@ gw_status gw_font_open(const char *path, gw_font **out)
     snprintf(f->path, sizeof f->path, "%s", debian_dejavu);
   } else if (!fontconfig_dejavu(f->path, sizeof f->path)) {
     free(f);
-    return gw_error(GW_ERR_IO, "DejaVu Sans not found (not at %s, not known to fontconfig); "
-                               "install fonts-dejavu-core or give a font file",
+    return gw_error(GW_ERR_IO,
+                    "DejaVu Sans not found (not at %s, not known to fontconfig); "
+                    "install fonts-dejavu-core or give a font file",
                     debian_dejavu);
   }
   if (FT_Init_FreeType(&f->lib)) {

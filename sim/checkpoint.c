@@ -238,8 +238,7 @@ static gw_status read_spheres(cursor *c, const char *path, gw_sim_state *s)
       }
       t[k] = (int)sup[k];
     }
-    if (!(x[0] >= 0 && x[0] < s->box.lx && x[1] >= 0 && x[1] < s->box.ly &&
-          x[2] >= 0.5 - 1e-9)) {
+    if (!(x[0] >= 0 && x[0] < s->box.lx && x[1] >= 0 && x[1] < s->box.ly && x[2] >= 0.5 - 1e-9)) {
       return gw_error_at(GW_ERR_FORMAT, path, 0, "checkpoint: sphere %zu is outside the box", i);
     }
   }

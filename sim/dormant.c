@@ -29,22 +29,22 @@ typedef struct dent {
 } dent;
 
 typedef struct dcol {
-  dent *a;    /* binary min-heap on key */
+  dent *a; /* binary min-heap on key */
   int n, cap;
 } dcol;
 
 struct gw_sim_dgrid {
-  int mx, my;        /* columns along x and y: side >= reach, at most gw_grid_budget(n) */
-  gw_box box;        /* the box they cover */
-  double hx, hy;     /* their sides */
-  double ihx, ihy;   /* and inverses */
-  double reach;      /* how far an advance looks */
-  double delta;      /* the fall of one round */
-  double *hs;        /* per column: highest STABLE centre (0.5: the base) */
-  double *top;       /* per column: highest of hs over the 3 x 3 columns around */
-  dcol *col;         /* per column: its sleepers */
-  int *gen;          /* n: times each sphere fell asleep */
-  long long *nosleep;/* n: a round in which the sphere must not fall asleep */
+  int mx, my;         /* columns along x and y: side >= reach, at most gw_grid_budget(n) */
+  gw_box box;         /* the box they cover */
+  double hx, hy;      /* their sides */
+  double ihx, ihy;    /* and inverses */
+  double reach;       /* how far an advance looks */
+  double delta;       /* the fall of one round */
+  double *hs;         /* per column: highest STABLE centre (0.5: the base) */
+  double *top;        /* per column: highest of hs over the 3 x 3 columns around */
+  dcol *col;          /* per column: its sleepers */
+  int *gen;           /* n: times each sphere fell asleep */
+  long long *nosleep; /* n: a round in which the sphere must not fall asleep */
   size_t n, ncol;
 };
 
@@ -91,8 +91,7 @@ static void refresh_top(struct gw_sim_dgrid *g)
 
 /* The columns for n spheres: side >= reach; in a box too wide for the budget, wider ones
  * (a wider column's top is higher, so spheres only sleep less: the bytes do not change). */
-static gw_status dgrid_alloc(struct gw_sim_dgrid **out, const gw_box *box, double reach,
-                             size_t n)
+static gw_status dgrid_alloc(struct gw_sim_dgrid **out, const gw_box *box, double reach, size_t n)
 {
   int mx, my;
   gw_grid_columns(box->lx, box->ly, reach * (1 + 1e-9), 1e9, gw_grid_budget(n), &mx, &my);

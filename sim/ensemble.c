@@ -13,9 +13,9 @@ typedef struct job {
   long long r0, count;
   gw_realization_fn fn;
   void *ctx;
-  FILE **traj, **log;      /* count temporary streams each */
-  gw_status *status;       /* count results */
-  char **message;          /* count error messages (owned) */
+  FILE **traj, **log; /* count temporary streams each */
+  gw_status *status;  /* count results */
+  char **message;     /* count error messages (owned) */
 } job;
 
 /* Realization r0 + k into its own streams, on whichever worker of the pool. */

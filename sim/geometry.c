@@ -124,7 +124,8 @@ double gw_geom_path_hit(const gw_path *path, const double q[3])
   }
   double w[3] = {path->c[0] - q[0], path->c[1] - q[1], path->c[2] - q[2]};
   double K = dot3(w, w) + path->r * path->r - 1;
-  double phi = gw_geom_arc_entry(K, 2 * path->r * dot3(w, path->e1), 2 * path->r * dot3(w, path->e2));
+  double phi =
+      gw_geom_arc_entry(K, 2 * path->r * dot3(w, path->e1), 2 * path->r * dot3(w, path->e2));
   return phi * path->r;
 }
 
@@ -425,11 +426,11 @@ static double first_event(const gw_path *path, const double *q, int m, int mode,
 
 /* Where an advance stands between segments. */
 typedef struct adv_state {
-  double p[3];     /* current centre */
-  int forced;      /* mode imposed by the last event: -1 none, 0 fall, 1 roll on forced_act */
-  int forced_act;  /* the contact kept when a roll on two released one */
-  int ign;         /* a contact just left tangentially, not to be re-entered at s ~ 0 */
-  int zeros;       /* consecutive zero-length segments */
+  double p[3];    /* current centre */
+  int forced;     /* mode imposed by the last event: -1 none, 0 fall, 1 roll on forced_act */
+  int forced_act; /* the contact kept when a roll on two released one */
+  int ign;        /* a contact just left tangentially, not to be re-entered at s ~ 0 */
+  int zeros;      /* consecutive zero-length segments */
 } adv_state;
 
 /* Put a centre within eps_c of the base onto it (if that is clear); returns 1 if on the base. */

@@ -23,10 +23,10 @@ extern "C" {
 
 /* ---------------------------------------------------------------- geometry */
 
-#define GW_MAX_CONTACTS 24        /* contacts kept per sphere (hard spheres touch <= 12) */
-#define GW_ADVANCE_MAX_STEPS 64   /* cap on primitive segments in one advance */
-#define GW_OVERLAP_TOL 1e-10      /* a move may not bring centres closer than 1 - this */
-#define GW_VERLET_CAP 48          /* neighbours kept per moving sphere between list rebuilds */
+#define GW_MAX_CONTACTS 24      /* contacts kept per sphere (hard spheres touch <= 12) */
+#define GW_ADVANCE_MAX_STEPS 64 /* cap on primitive segments in one advance */
+#define GW_OVERLAP_TOL 1e-10    /* a move may not bring centres closer than 1 - this */
+#define GW_VERLET_CAP 48        /* neighbours kept per moving sphere between list rebuilds */
 
 /* What ends a motion primitive by itself. */
 enum { GW_END_NONE = 0, GW_END_EQUATOR = 1, GW_END_RELEASE = 2 };
@@ -35,20 +35,25 @@ enum { GW_END_NONE = 0, GW_END_EQUATOR = 1, GW_END_RELEASE = 2 };
 enum { GW_EV_BUDGET = 0, GW_EV_CONTACT, GW_EV_BASE, GW_EV_EQUATOR, GW_EV_RELEASE };
 
 /* Descent modes: free fall, rolling on one or two contacts, cannot descend, on the base. */
-enum { GW_MODE_FALL = 0, GW_MODE_ROLL1 = 1, GW_MODE_ROLL2 = 2, GW_MODE_BLOCKED = 3,
-       GW_MODE_BASE = 4 };
+enum {
+  GW_MODE_FALL = 0,
+  GW_MODE_ROLL1 = 1,
+  GW_MODE_ROLL2 = 2,
+  GW_MODE_BLOCKED = 3,
+  GW_MODE_BASE = 4
+};
 
 /* The path of a moving centre, parametrised by arc length s >= 0. */
 typedef struct gw_path {
-  int arc;        /* 0: straight line p0 + s dir; 1: circle c + r (cos e1 + sin e2)(s / r) */
-  double p0[3];   /* start point */
-  double dir[3];  /* line: unit direction */
-  double c[3];    /* arc: centre of the circle */
-  double e1[3];   /* arc: unit vector from c to p0 */
-  double e2[3];   /* arc: unit tangent at p0, the direction of motion */
-  double r;       /* arc: radius */
-  double smax;    /* arc length at which the primitive ends by itself (INFINITY for a fall) */
-  int end;        /* GW_END_* reason for smax */
+  int arc;       /* 0: straight line p0 + s dir; 1: circle c + r (cos e1 + sin e2)(s / r) */
+  double p0[3];  /* start point */
+  double dir[3]; /* line: unit direction */
+  double c[3];   /* arc: centre of the circle */
+  double e1[3];  /* arc: unit vector from c to p0 */
+  double e2[3];  /* arc: unit tangent at p0, the direction of motion */
+  double r;      /* arc: radius */
+  double smax;   /* arc length at which the primitive ends by itself (INFINITY for a fall) */
+  int end;       /* GW_END_* reason for smax */
 } gw_path;
 
 /* Result of gw_geom_advance. */
@@ -135,96 +140,96 @@ enum { GW_SUP_BASE = -1, GW_SUP_NONE = -2 };
 
 /* Read-only parameters of a simulation; gw_sim_params_default gives the documented defaults. */
 typedef struct gw_sim_params {
-  gw_box box;                 /* lateral box: lx, ly periodic (default 10 x 10) */
-  size_t n;                   /* spheres to deposit (default 1300, the seed's N) */
-  unsigned long long seed;    /* seed of this realization's generator (default 1) */
-  const char *rng_name;       /* GSL generator type (default "mt19937") */
+  gw_box box;              /* lateral box: lx, ly periodic (default 10 x 10) */
+  size_t n;                /* spheres to deposit (default 1300, the seed's N) */
+  unsigned long long seed; /* seed of this realization's generator (default 1) */
+  const char *rng_name;    /* GSL generator type (default "mt19937") */
   /* stage (b): Monte Carlo rearrangement in a field (sim/README.md, "Stage (b)") */
-  gw_mc_rule mc_rule;         /* how many sweeps and how large a step (GW_MC_REACH) */
-  int n_sweeps;               /* GW_MC_FIXED: sweeps per shake (1); trial step s = A / sqrt(n_sweeps) */
-  double mc_reach;            /* GW_MC_REACH: a sphere's free-flight lateral r.m.s. path per shake,
+  gw_mc_rule mc_rule; /* how many sweeps and how large a step (GW_MC_REACH) */
+  int n_sweeps;       /* GW_MC_FIXED: sweeps per shake (1); trial step s = A / sqrt(n_sweeps) */
+  double mc_reach;    /* GW_MC_REACH: a sphere's free-flight lateral r.m.s. path per shake,
                                * in units of A: sweeps run until it is reached (0.4, calibrated
                                * against the seed's claims, docs/CALIBRATION.md) */
-  double mc_accept;           /* GW_MC_REACH: acceptance the trial step adapts to, in (0, 1) (0.2;
+  double mc_accept;   /* GW_MC_REACH: acceptance the trial step adapts to, in (0, 1) (0.2;
                                * a cost knob: 0.2 and 0.5 give the same beds, 0.2 fewer trials) */
-  int mc_max_sweeps;          /* GW_MC_REACH: cap on sweeps per shake (100) */
-  double g_mc;                /* field: upward trial moves accepted with exp(-g_mc dz / A) (3) */
+  int mc_max_sweeps;  /* GW_MC_REACH: cap on sweeps per shake (100) */
+  double g_mc;        /* field: upward trial moves accepted with exp(-g_mc dz / A) (3) */
   /* stage (c): recompression */
-  gw_recomp_mode recomp;      /* cooperative (default) or sequential */
-  double delta;               /* largest arc length a sphere moves in one round (0.02) */
-  double eps_c;               /* centres within 1 + eps_c touch (1e-6; the first proposal was 1e-7,
+  gw_recomp_mode recomp; /* cooperative (default) or sequential */
+  double delta;          /* largest arc length a sphere moves in one round (0.02) */
+  double eps_c;          /* centres within 1 + eps_c touch (1e-6; the first proposal was 1e-7,
                                * too tight for tight crystal layers, see sim/README.md) */
-  double eps_lat;             /* contacts with n_z >= -eps_lat may support (0.1) */
-  double eps_f;               /* cone test accepts force components >= -eps_f (1e-12) */
-  int wedged;                 /* a sphere with no such triple but jammed under others may rest on
+  double eps_lat;        /* contacts with n_z >= -eps_lat may support (0.1) */
+  double eps_f;          /* cone test accepts force components >= -eps_f (1e-12) */
+  int wedged;            /* a sphere with no such triple but jammed under others may rest on
                                * any contacts whose cone holds gravity (1; 0 freezes it) */
-  long max_rounds;            /* cap on rounds of one recompression, frozen after (10000) */
-  double seg_max;             /* sequential mode: longest single advance (0.5) */
-  double skin;                /* Verlet skin of the cooperative rounds' neighbour lists (0.45; 0 off:
+  long max_rounds;       /* cap on rounds of one recompression, frozen after (10000) */
+  double seg_max;        /* sequential mode: longest single advance (0.5) */
+  double skin;           /* Verlet skin of the cooperative rounds' neighbour lists (0.45; 0 off:
                                * a speed knob only, results identical bit for bit) */
-  int lockstep;               /* with Verlet lists, repeat free falls of spheres whose whole
+  int lockstep;          /* with Verlet lists, repeat free falls of spheres whose whole
                                * neighbourhood falls in lockstep without searching, and keep
                                * the lists of spheres that only fell together (1; 0 off: a
                                * speed knob only, results identical bit for bit) */
   /* deposit */
-  double gas_phi;             /* packing fraction of the random-addition gas (0.20; tuned so the
+  double gas_phi;         /* packing fraction of the random-addition gas (0.20; tuned so the
                                * central phi is 0.54-0.55; the first proposal was 0.10) */
-  gw_recomp_mode deposit;     /* cooperative deposit (default) or sequential deposition */
-  int check;                  /* check the invariants after every recompression (0) */
+  gw_recomp_mode deposit; /* cooperative deposit (default) or sequential deposition */
+  int check;              /* check the invariants after every recompression (0) */
 } gw_sim_params;
 
 /* Diagnostics of one recompression. */
 typedef struct gw_recomp_stats {
-  long rounds;           /* rounds used */
-  long frozen;           /* spheres frozen at the round cap or when no progress (expected 0) */
-  long moves;            /* sphere advances performed */
-  long overlap_rejects;  /* advances refused because they would overlap (expected 0) */
-  long stuck_moves;      /* advances that ended in a degenerate loop */
-  long idle_moves;       /* advances of spheres that could not move (blocked, waiting) */
-  long lockstep_moves;   /* advances that repeated a free fall in lockstep without search */
-  long slept_moves;      /* of those, falls of sleeping spheres (not visited at all) */
+  long rounds;          /* rounds used */
+  long frozen;          /* spheres frozen at the round cap or when no progress (expected 0) */
+  long moves;           /* sphere advances performed */
+  long overlap_rejects; /* advances refused because they would overlap (expected 0) */
+  long stuck_moves;     /* advances that ended in a degenerate loop */
+  long idle_moves;      /* advances of spheres that could not move (blocked, waiting) */
+  long lockstep_moves;  /* advances that repeated a free fall in lockstep without search */
+  long slept_moves;     /* of those, falls of sleeping spheres (not visited at all) */
 } gw_recomp_stats;
 
 /* Mutable state of one realization. */
 typedef struct gw_sim_state {
-  size_t n;               /* spheres */
-  gw_box box;             /* the box (lx, ly used) */
-  double *pos;            /* n x 3, sphere centres; x, y wrapped into [0, lx) x [0, ly) */
-  long long *id;          /* n, sphere ids (kept from the input) */
-  int *sup;               /* n x 3, supports: sphere index, GW_SUP_BASE or GW_SUP_NONE */
-  unsigned char *mobile;  /* n, 1 while a sphere moves in a recompression */
-  unsigned char *in_s;    /* n, scratch: member of the candidate set of joint stabilisation */
-  int *order;             /* n, scratch: the visiting order of a Monte Carlo sweep */
-  int *ncont;             /* n, scratch: contacts found at the end of a round */
-  int *cont;              /* n x GW_MAX_CONTACTS, scratch: those contacts (sphere indices) */
-  long long *stamp;       /* n, scratch: round in which each sphere last moved */
-  int *vl;                /* n x GW_VERLET_CAP, scratch: Verlet neighbour lists of moving spheres */
-  int *nvl;               /* n, their lengths (-1: overflowed, search the cells) */
-  unsigned char *rigid;   /* n, scratch: fell purely every round since its list was built */
-  int *cand;              /* n, scratch: spheres that may pass the stability test this round */
+  size_t n;              /* spheres */
+  gw_box box;            /* the box (lx, ly used) */
+  double *pos;           /* n x 3, sphere centres; x, y wrapped into [0, lx) x [0, ly) */
+  long long *id;         /* n, sphere ids (kept from the input) */
+  int *sup;              /* n x 3, supports: sphere index, GW_SUP_BASE or GW_SUP_NONE */
+  unsigned char *mobile; /* n, 1 while a sphere moves in a recompression */
+  unsigned char *in_s;   /* n, scratch: member of the candidate set of joint stabilisation */
+  int *order;            /* n, scratch: the visiting order of a Monte Carlo sweep */
+  int *ncont;            /* n, scratch: contacts found at the end of a round */
+  int *cont;             /* n x GW_MAX_CONTACTS, scratch: those contacts (sphere indices) */
+  long long *stamp;      /* n, scratch: round in which each sphere last moved */
+  int *vl;               /* n x GW_VERLET_CAP, scratch: Verlet neighbour lists of moving spheres */
+  int *nvl;              /* n, their lengths (-1: overflowed, search the cells) */
+  unsigned char *rigid;  /* n, scratch: fell purely every round since its list was built */
+  int *cand;             /* n, scratch: spheres that may pass the stability test this round */
   struct gw_sim_vgrid *vgrid; /* scratch: the cells the Verlet lists are swept from */
-  unsigned char *fell;    /* n, scratch: 1 if its latest advance was a contact-free fall by delta */
-  unsigned char *asleep;  /* n, scratch: 1 while it falls in lockstep without being visited */
-  int *vat;               /* n, scratch: the Verlet build its list is from */
-  int vbuild;             /* Verlet builds so far */
+  unsigned char *fell;   /* n, scratch: 1 if its latest advance was a contact-free fall by delta */
+  unsigned char *asleep; /* n, scratch: 1 while it falls in lockstep without being visited */
+  int *vat;              /* n, scratch: the Verlet build its list is from */
+  int vbuild;            /* Verlet builds so far */
   struct gw_sim_dgrid *dgrid; /* scratch: where sleeping spheres wait, and the stable heights */
-  long long round;        /* rounds run so far, all recompressions together */
-  double *qbuf;           /* qcap x 3, scratch: neighbour centres as unwrapped images */
-  int *qidx;              /* qcap, scratch: their indices */
-  size_t qcap;            /* capacity of qbuf and qidx */
-  gw_cells *cells;        /* cell list over pos */
-  size_t filed;           /* spheres filed in the cells (all, except while depositing) */
-  int cells_stale;        /* 1 if spheres moved without being re-filed (rebuilt before use) */
-  double cell_h;          /* its cell size */
-  gw_nblist nb;           /* scratch neighbour list */
-  gw_rng *rng;            /* this realization's generator */
-  long long shake;        /* shakes done */
+  long long round;            /* rounds run so far, all recompressions together */
+  double *qbuf;               /* qcap x 3, scratch: neighbour centres as unwrapped images */
+  int *qidx;                  /* qcap, scratch: their indices */
+  size_t qcap;                /* capacity of qbuf and qidx */
+  gw_cells *cells;            /* cell list over pos */
+  size_t filed;               /* spheres filed in the cells (all, except while depositing) */
+  int cells_stale;            /* 1 if spheres moved without being re-filed (rebuilt before use) */
+  double cell_h;              /* its cell size */
+  gw_nblist nb;               /* scratch neighbour list */
+  gw_rng *rng;                /* this realization's generator */
+  long long shake;            /* shakes done */
   /* diagnostics of the last shake */
-  gw_mc_stats mc;         /* stage (b) of the last shake */
-  double rms_xy, rms_z;   /* r.m.s. displacement of a sphere over the whole last shake */
-  double *disp;           /* n x 3, scratch: unwrapped displacement of each sphere in stage (b) */
-  double *pos0;           /* n x 3, scratch: positions at the start of the shake */
-  gw_recomp_stats last;   /* the last recompression */
+  gw_mc_stats mc;       /* stage (b) of the last shake */
+  double rms_xy, rms_z; /* r.m.s. displacement of a sphere over the whole last shake */
+  double *disp;         /* n x 3, scratch: unwrapped displacement of each sphere in stage (b) */
+  double *pos0;         /* n x 3, scratch: positions at the start of the shake */
+  gw_recomp_stats last; /* the last recompression */
 } gw_sim_state;
 
 /* Fill p with the documented defaults. */
@@ -306,11 +311,11 @@ gw_status gw_sim_shake(const gw_sim_params *p, gw_sim_state *s, double A);
 
 /* An amplitude schedule: constant A for T shakes, or linear ramps through end points. */
 typedef struct gw_schedule {
-  int nends;                          /* 1: constant amplitude; >= 2: ramps between ends */
-  double ends[GW_MAX_RAMP_ENDS];      /* the constant, or the ramp end points */
-  double step;                        /* ramps: amplitude change per shake */
-  long long total;                    /* shakes in the whole schedule */
-  long long seg[GW_MAX_RAMP_ENDS];    /* ramps: shakes in ramp k (from ends[k] to ends[k+1]) */
+  int nends;                       /* 1: constant amplitude; >= 2: ramps between ends */
+  double ends[GW_MAX_RAMP_ENDS];   /* the constant, or the ramp end points */
+  double step;                     /* ramps: amplitude change per shake */
+  long long total;                 /* shakes in the whole schedule */
+  long long seg[GW_MAX_RAMP_ENDS]; /* ramps: shakes in ramp k (from ends[k] to ends[k+1]) */
 } gw_schedule;
 
 /* Constant amplitude A (finite, >= 0) for 0 <= shakes <= GW_MAX_SHAKES shakes. */
@@ -329,19 +334,19 @@ double gw_schedule_at(const gw_schedule *s, long long t, int *ramp, const char *
 
 /* A protocol run of one realization: what to write and when. */
 typedef struct gw_run {
-  gw_schedule sched;            /* amplitudes */
-  long long every;              /* a frame every k shakes and at shake 0 (0: none) */
-  int nat;                      /* amplitudes at which a frame is also written, once per ramp */
-  double at[GW_MAX_AT];         /* nat amplitudes */
-  long long realization;        /* recorded in frames and the log */
-  unsigned long long seed;      /* this realization's seed, recorded */
-  FILE *traj;                   /* frames go here (nullable) */
-  FILE *log;                    /* per-shake CSV rows go here (nullable) */
-  int log_header;               /* write the CSV header before the first row */
-  const char *checkpoint;       /* checkpoint path (NULL: none) */
-  long long checkpoint_every;   /* shakes between checkpoints (0: only when stopped) */
-  volatile sig_atomic_t *stop;  /* set asynchronously (a signal): checkpoint, return GW_END */
-  gw_progress *progress;        /* nullable */
+  gw_schedule sched;           /* amplitudes */
+  long long every;             /* a frame every k shakes and at shake 0 (0: none) */
+  int nat;                     /* amplitudes at which a frame is also written, once per ramp */
+  double at[GW_MAX_AT];        /* nat amplitudes */
+  long long realization;       /* recorded in frames and the log */
+  unsigned long long seed;     /* this realization's seed, recorded */
+  FILE *traj;                  /* frames go here (nullable) */
+  FILE *log;                   /* per-shake CSV rows go here (nullable) */
+  int log_header;              /* write the CSV header before the first row */
+  const char *checkpoint;      /* checkpoint path (NULL: none) */
+  long long checkpoint_every;  /* shakes between checkpoints (0: only when stopped) */
+  volatile sig_atomic_t *stop; /* set asynchronously (a signal): checkpoint, return GW_END */
+  gw_progress *progress;       /* nullable */
 } gw_run;
 
 /* The CSV header of the per-shake log (with its newline). */

@@ -63,8 +63,7 @@ gw_status gw_sim_recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
 
 /* Let sphere i fall and roll to rest among the spheres filed in s->cells (all at rest) and
  * record its supports; counted in st->frozen if it cannot rest on them. */
-gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
-                            gw_recomp_stats *st);
+gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i, gw_recomp_stats *st);
 
 /* Re-file every sphere if moves skipped the cell list (cooperative rounds with Verlet lists). */
 gw_status gw_sim_fresh_cells(gw_sim_state *s);

@@ -169,8 +169,8 @@ static void log_row(const gw_sim_state *s, const gw_run *r, long long t, double 
   fprintf(r->log, "%lld,%lld,%s,%s,%s,%.10f,%.10f,%.6f,%ld,%ld,%ld,%ld,", r->realization, t,
           gw_format_double(A, a, sizeof a), branch, dir, phi, Z, acc, s->last.rounds,
           gw_sim_count_arches(s), s->last.frozen, s->last.overlap_rejects);
-  fprintf(r->log, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f,%.6f\n", mc->sweeps, mc->step,
-          mc->reach, mc->rms_xy, mc->rms_z, s->rms_xy, s->rms_z, mc->seconds, secs);
+  fprintf(r->log, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6f,%.6f\n", mc->sweeps, mc->step, mc->reach,
+          mc->rms_xy, mc->rms_z, s->rms_xy, s->rms_z, mc->seconds, secs);
 }
 
 /* Flush outputs and write a checkpoint recording how far they got. */

@@ -30,15 +30,15 @@ typedef struct view {
 struct rounds {
   gw_sim_zkey *keys; /* the awake MOBILE spheres in ascending (height, index), round start */
   size_t m;
-  gw_sim_zkey *done;  /* visited this round and still awake, in visiting order */
+  gw_sim_zkey *done; /* visited this round and still awake, in visiting order */
   size_t nd;
-  gw_sim_zkey *late;  /* heap: sleepers woken to be visited later in this round */
+  gw_sim_zkey *late; /* heap: sleepers woken to be visited later in this round */
   size_t nl;
-  int *woke;   /* sleepers woken after their turn (this round's fall made): next round */
+  int *woke; /* sleepers woken after their turn (this round's fall made): next round */
   size_t nw;
-  gw_sim_zkey cur;    /* the sphere being visited */
-  int dorm;    /* 1: spheres in lockstep may sleep (sim/dormant.c) */
-  double warn; /* a mover that did not fall purely wakes sleepers this close to its start */
+  gw_sim_zkey cur; /* the sphere being visited */
+  int dorm;        /* 1: spheres in lockstep may sleep (sim/dormant.c) */
+  double warn;     /* a mover that did not fall purely wakes sleepers this close to its start */
   int near[GW_VERLET_CAP]; /* MOBILE spheres within warn of the visited sphere (gathered) */
   int nnear;
   /* blocked spheres whose surroundings stand still repeat their last outcome (still_blocked) */
@@ -476,8 +476,7 @@ static int still_blocked(const gw_sim_state *s, const rounds *R, size_t i)
 
 /* Sphere i repeats its last advance, which went nowhere (see still_blocked): its contacts
  * are its own ones again, shared as record_contacts would, and it is a candidate again. */
-static void repeat_blocked(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i,
-                           size_t *nc)
+static void repeat_blocked(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t i, size_t *nc)
 {
   s->ncont[i] = R->own[i]; /* drop what later movers appended */
   const int *c = s->cont + i * GW_MAX_CONTACTS;
@@ -529,8 +528,8 @@ static gw_status visit(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_
   R->blocked[i] = info.moved == 0 && info.overlap_rejects == 0 && !info.stuck;
   R->own[i] = s->ncont[i];
   /* a single free-fall segment of the full step, touching nothing at its end */
-  int pure = info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta &&
-             s->ncont[i] == 0;
+  int pure =
+      info.mode == GW_MODE_FALL && info.nsteps == 1 && info.moved == p->delta && s->ncont[i] == 0;
   s->fell[i] = (unsigned char)pure;
   s->rigid[i] &= (unsigned char)pure;
   st->idle_moves += info.moved == 0;
@@ -579,9 +578,9 @@ static gw_status stabilise(const gw_sim_params *p, gw_sim_state *s, const rounds
 
 /* One cooperative round: visit the awake MOBILE spheres (and the sleepers woken on the way)
  * lowest first, count the sleepers' falls (nmob - visits of them), then stabilise. */
-static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t nmob,
-                            int *B, prune_work *w, gw_recomp_stats *st, size_t *newly,
-                            double *moved, int verlet)
+static gw_status coop_round(const gw_sim_params *p, gw_sim_state *s, rounds *R, size_t nmob, int *B,
+                            prune_work *w, gw_recomp_stats *st, size_t *newly, double *moved,
+                            int verlet)
 {
   gw_status rc = GW_OK;
   size_t nc = 0, k = 0, visits = 0;
@@ -686,8 +685,8 @@ static gw_status rounds_alloc(rounds *R, size_t n)
   R->seen_at = calloc(n, sizeof *R->seen_at);
   R->blocked = calloc(n, 1);
   R->own = calloc(n, sizeof *R->own);
-  return R->keys && R->done && R->late && R->woke && R->moved_at && R->seen_at &&
-                 R->blocked && R->own
+  return R->keys && R->done && R->late && R->woke && R->moved_at && R->seen_at && R->blocked &&
+                 R->own
              ? GW_OK
              : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
 }
@@ -764,4 +763,3 @@ gw_status gw_sim_recompress(const gw_sim_params *p, gw_sim_state *s, gw_recomp_s
   s->last = *st;
   return rc;
 }
-

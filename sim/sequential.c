@@ -13,8 +13,8 @@
 #define GW_SETTLE_MAX 100000 /* advances of one sphere */
 
 /* Gather the neighbours within reach of a move of at most budget, then move. */
-static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v, size_t i,
-                                double budget, long long k, gw_advance *info)
+static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v,
+                                size_t i, double budget, long long k, gw_advance *info)
 {
   int m;
   gw_status st = gw_sim_gather_cells(s, v, s->pos + 3 * i, 1 + budget + 2 * p->eps_c, i, &m);
@@ -22,7 +22,8 @@ static gw_status advance_sphere(const gw_sim_params *p, gw_sim_state *s, const g
 }
 
 /* Record the contacts of sphere i (centres within 1 + eps_c) in s->cont. */
-static gw_status find_contacts(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v, size_t i)
+static gw_status find_contacts(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v,
+                               size_t i)
 {
   int m;
   gw_status st = gw_sim_gather_cells(s, v, s->pos + 3 * i, 1 + p->eps_c, i, &m);
@@ -60,8 +61,8 @@ static gw_status settle(const gw_sim_params *p, gw_sim_state *s, const gw_sim_vi
 
 /* Sequential mode: settle sphere i among the spheres of v (all STABLE) and keep it if it
  * rests on them or the base; otherwise it is frozen where it stopped (counted). */
-static gw_status settle_and_keep(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v, size_t i,
-                                 gw_recomp_stats *st)
+static gw_status settle_and_keep(const gw_sim_params *p, gw_sim_state *s, const gw_sim_view *v,
+                                 size_t i, gw_recomp_stats *st)
 {
   gw_status rc = settle(p, s, v, i, st);
   if (rc == GW_OK) {
@@ -112,8 +113,8 @@ gw_status gw_sim_recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
   double *cpos = malloc(3 * n * sizeof *cpos);
   int *cmap = malloc(n * sizeof *cmap);
   gw_cells *cc = gw_cells_alloc_n(&s->box, s->cell_h, s->n); /* as s->cells: the same order */
-  gw_status rc = keys && cpos && cmap && cc ? GW_OK
-                                           : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
+  gw_status rc =
+      keys && cpos && cmap && cc ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory in recompression");
   for (size_t i = 0; i < s->n && rc == GW_OK; i++) {
     if (!s->mobile[i]) {
       memcpy(cpos + 3 * k, s->pos + 3 * i, 3 * sizeof *cpos);
@@ -143,8 +144,7 @@ gw_status gw_sim_recompress_seq(const gw_sim_params *p, gw_sim_state *s, gw_reco
   return rc;
 }
 
-gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i,
-                           gw_recomp_stats *st)
+gw_status gw_sim_settle_one(const gw_sim_params *p, gw_sim_state *s, size_t i, gw_recomp_stats *st)
 {
   gw_sim_view all = {s->cells, NULL, 0};
   return settle_and_keep(p, s, &all, i, st);

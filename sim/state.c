@@ -41,7 +41,8 @@ gw_status gw_sim_params_check(const gw_sim_params *p)
 {
   if (!(p->box.lx >= 2.5 && p->box.ly >= 2.5)) {
     /* neighbour queries reach 1 + delta and must stay within half the box */
-    return gw_error(GW_ERR_ARG, "box %g x %g is too narrow: each side must be at least 2.5 diameters",
+    return gw_error(GW_ERR_ARG,
+                    "box %g x %g is too narrow: each side must be at least 2.5 diameters",
                     p->box.lx, p->box.ly);
   }
   if (!(p->delta > 0) || !(p->delta <= 0.2)) {
@@ -239,7 +240,8 @@ static gw_status read_supports(gw_sim_state *s, const gw_frame *f)
       long long v = f->col[k].integer[3 * i + c];
       long j = v >= 0 ? index_of_id(s, v) : (v == -1 ? GW_SUP_BASE : GW_SUP_NONE);
       if (v >= 0 && j < 0) {
-        return gw_error(GW_ERR_FORMAT, "sphere %lld is supported by unknown sphere id %lld", s->id[i], v);
+        return gw_error(GW_ERR_FORMAT, "sphere %lld is supported by unknown sphere id %lld",
+                        s->id[i], v);
       }
       s->sup[3 * i + c] = (int)j;
     }
@@ -422,9 +424,10 @@ gw_status gw_sim_check(const gw_sim_params *p, gw_sim_state *s, size_t n, double
                       s->id[i], s->id[s->nb.idx[0]], sqrt(s->nb.r2[0]), tol);
     }
     if (!rests(p, s, i)) {
-      return gw_error(GW_ERR_NUMERIC, "invariant: sphere %lld (z = %.12g) is not stable on its "
-                      "supports %d %d %d", s->id[i], x[2], s->sup[3 * i], s->sup[3 * i + 1],
-                      s->sup[3 * i + 2]);
+      return gw_error(GW_ERR_NUMERIC,
+                      "invariant: sphere %lld (z = %.12g) is not stable on its "
+                      "supports %d %d %d",
+                      s->id[i], x[2], s->sup[3 * i], s->sup[3 * i + 1], s->sup[3 * i + 2]);
     }
   }
   return GW_OK;

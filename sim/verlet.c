@@ -32,12 +32,12 @@
  * gw_grid_budget(n) cells, so memory follows the spheres, not the box), with the flags
  * the sweep reads beside it. */
 struct gw_sim_vgrid {
-  gw_grid g;           /* the spheres in cell order, their centres copied */
-  unsigned char *mob;  /* per entry: needs a list (MOBILE and awake) */
-  unsigned char *fix;  /* per entry: rigid (the pair needs no new measurement) */
+  gw_grid g;                   /* the spheres in cell order, their centres copied */
+  unsigned char *mob;          /* per entry: needs a list (MOBILE and awake) */
+  unsigned char *fix;          /* per entry: rigid (the pair needs no new measurement) */
   unsigned char *cmob, *cfree; /* per cell: holds a MOBILE sphere, holds a non-rigid one */
-  size_t n, ccap;      /* room for entries and cells */
-  double r;            /* the list radius of the last build */
+  size_t n, ccap;              /* room for entries and cells */
+  double r;                    /* the list radius of the last build */
 };
 
 void gw_sim_verlet_free(struct gw_sim_vgrid *g)
@@ -71,7 +71,8 @@ static gw_status vgrid_flags(struct gw_sim_vgrid *v, const gw_sim_state *s)
   const gw_grid *g = &v->g;
   if (s->n > v->n) {
     unsigned char *a = realloc(v->mob, s->n);
-    if (a) v->mob = a;
+    if (a)
+      v->mob = a;
     unsigned char *b = a ? realloc(v->fix, s->n) : NULL;
     if (!b) {
       return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", s->n);
@@ -81,7 +82,8 @@ static gw_status vgrid_flags(struct gw_sim_vgrid *v, const gw_sim_state *s)
   }
   if (g->ncell > v->ccap) {
     unsigned char *a = realloc(v->cmob, g->ncell);
-    if (a) v->cmob = a;
+    if (a)
+      v->cmob = a;
     unsigned char *b = a ? realloc(v->cfree, g->ncell) : NULL;
     if (!b) {
       return gw_error(GW_ERR_NOMEM, "out of memory for %zu Verlet cells", g->ncell);
@@ -122,8 +124,8 @@ typedef struct sweep_ctx {
 } sweep_ctx;
 
 /* All pairs between cell a and cell b (b shifted by sx lx, sy ly); same: a == b. */
-static void pairs_of(const sweep_ctx *c, const gw_grid *g, size_t a, size_t b, double sx,
-                     double sy, int same)
+static void pairs_of(const sweep_ctx *c, const gw_grid *g, size_t a, size_t b, double sx, double sy,
+                     int same)
 {
   const struct gw_sim_vgrid *v = c->v;
   for (uint32_t u = g->cstart[a]; u < g->cstart[a + 1]; u++) {
@@ -234,12 +236,11 @@ static void query_one(const struct gw_sim_vgrid *v, gw_sim_state *s, int i)
       int dlo = gyz + gxlo <= cut ? -1 : 0, dhi = gyz + gxhi <= cut ? 1 : 0;
       int a = cx + dlo < 0 ? 0 : dlo, b = cx + dhi >= g->mx ? 0 : dhi; /* the unshifted run */
       if (dlo < a) { /* the cell left of column 0: the last one, one box to the left */
-        n = scan_slots(g, x, i, (int)row[g->mx - 1], (int)row[g->mx], -s->box.lx, sy, r2, found,
-                       n, ROOM);
+        n = scan_slots(g, x, i, (int)row[g->mx - 1], (int)row[g->mx], -s->box.lx, sy, r2, found, n,
+                       ROOM);
       }
       if (n >= 0) {
-        n = scan_slots(g, x, i, (int)row[cx + a], (int)row[cx + b + 1], 0, sy, r2, found, n,
-                       ROOM);
+        n = scan_slots(g, x, i, (int)row[cx + a], (int)row[cx + b + 1], 0, sy, r2, found, n, ROOM);
       }
       if (n >= 0 && dhi > b) { /* the cell right of the last column: column 0, shifted */
         n = scan_slots(g, x, i, (int)row[0], (int)row[1], s->box.lx, sy, r2, found, n, ROOM);
@@ -260,8 +261,8 @@ static void query_one(const struct gw_sim_vgrid *v, gw_sim_state *s, int i)
 static void keep_rigid(gw_sim_state *s, int keep)
 {
   for (size_t i = 0; i < s->n; i++) {
-    s->rigid[i] = (unsigned char)(keep && s->rigid[i] && s->mobile[i] &&
-                                  (s->asleep[i] || s->nvl[i] >= 0));
+    s->rigid[i] =
+        (unsigned char)(keep && s->rigid[i] && s->mobile[i] && (s->asleep[i] || s->nvl[i] >= 0));
   }
   for (size_t i = 0; i < s->n; i++) {
     if (s->asleep[i]) {

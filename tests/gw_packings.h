@@ -40,8 +40,7 @@ static inline gw_frame *gw_pack_fcc(int nlayer)
 
 /* Centres uniform in [0, lx) x [0, ly) x [zlo, zhi) (overlaps allowed: an ideal gas),
  * appended to f. */
-static inline void gw_pack_gas_add(gw_frame *f, gsl_rng *rng, size_t n, double zlo,
-                                   double zhi)
+static inline void gw_pack_gas_add(gw_frame *f, gsl_rng *rng, size_t n, double zlo, double zhi)
 {
   size_t i0 = f->n;
   gw_frame_resize(f, i0 + n);
@@ -54,8 +53,8 @@ static inline void gw_pack_gas_add(gw_frame *f, gsl_rng *rng, size_t n, double z
 
 /* A planted front at height h: centre number density giving packing fraction phid below
  * h and phil from h to H (centres from 0.5 up), in an lx x ly box. */
-static inline gw_frame *gw_pack_front(gsl_rng *rng, double lx, double ly, double h,
-                                      double H, double phid, double phil)
+static inline gw_frame *gw_pack_front(gsl_rng *rng, double lx, double ly, double h, double H,
+                                      double phid, double phil)
 {
   gw_frame *f = gw_frame_alloc();
   f->box.lx = lx;

@@ -16,13 +16,13 @@
 #include "gw_core.h"
 
 /* cmocka 1.1 compares floats only: a double comparison that reports both values. */
-#define assert_near(a, b, tol)                                                           \
-  do {                                                                                   \
-    double a_ = (a), b_ = (b);                                                           \
-    if (!(fabs(a_ - b_) <= (tol))) {                                                     \
-      print_error("%s = %.17g, expected %.17g (tol %g)\n", #a, a_, b_, (double)(tol));   \
-      fail();                                                                            \
-    }                                                                                    \
+#define assert_near(a, b, tol)                                                                     \
+  do {                                                                                             \
+    double a_ = (a), b_ = (b);                                                                     \
+    if (!(fabs(a_ - b_) <= (tol))) {                                                               \
+      print_error("%s = %.17g, expected %.17g (tol %g)\n", #a, a_, b_, (double)(tol));             \
+      fail();                                                                                      \
+    }                                                                                              \
   } while (0)
 
 /* Path of a file under tests/data (GW_TEST_DATA, set by ctest). */

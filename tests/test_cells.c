@@ -22,7 +22,6 @@
 
 #define TOL 1e-12
 
-
 /* ------------------------------------------------------------ test's own RNG */
 
 static uint64_t g_rng;
@@ -35,11 +34,20 @@ static uint64_t next_u64(void)
   return z ^ (z >> 31);
 }
 
-static double uni(void) { return (double)(next_u64() >> 11) * 0x1.0p-53; } /* [0, 1) */
+static double uni(void)
+{
+  return (double)(next_u64() >> 11) * 0x1.0p-53;
+} /* [0, 1) */
 
-static double uni_in(double a, double b) { return a + (b - a) * uni(); }
+static double uni_in(double a, double b)
+{
+  return a + (b - a) * uni();
+}
 
-static size_t below(size_t n) { return (size_t)(next_u64() % n); }
+static size_t below(size_t n)
+{
+  return (size_t)(next_u64() % n);
+}
 
 /* ------------------------------------------------------------ configurations */
 
@@ -51,14 +59,14 @@ typedef struct config {
 
 /* tiny boxes (mx or my of 1 or 2, i.e. fewer than 3 cells across) and ordinary ones */
 static const config CONFIGS[] = {
-    {10.0, 8.0, 1.0, 400, 6.0},   /* 10 x 8 cells */
-    {3.5, 2.2, 1.0, 120, 4.0},    /* 3 x 2 */
-    {1.7, 5.0, 1.0, 80, 5.0},     /* 1 x 5 */
-    {2.0, 2.0, 1.0, 60, 4.0},     /* 2 x 2 */
-    {0.9, 0.9, 1.0, 30, 3.0},     /* box smaller than one cell: 1 x 1 */
-    {2.9, 1.3, 1.0, 60, 3.0},     /* 2 x 1 */
-    {25.0, 3.0, 1.2, 300, 4.0},   /* 20 x 2 */
-    {6.0, 6.0, 0.7, 300, 5.0},    /* 8 x 8 with small cells */
+    {10.0, 8.0, 1.0, 400, 6.0}, /* 10 x 8 cells */
+    {3.5, 2.2, 1.0, 120, 4.0},  /* 3 x 2 */
+    {1.7, 5.0, 1.0, 80, 5.0},   /* 1 x 5 */
+    {2.0, 2.0, 1.0, 60, 4.0},   /* 2 x 2 */
+    {0.9, 0.9, 1.0, 30, 3.0},   /* box smaller than one cell: 1 x 1 */
+    {2.9, 1.3, 1.0, 60, 3.0},   /* 2 x 1 */
+    {25.0, 3.0, 1.2, 300, 4.0}, /* 20 x 2 */
+    {6.0, 6.0, 0.7, 300, 5.0},  /* 8 x 8 with small cells */
 };
 
 /* a random position, often on or past the periodic edges, sometimes below 0 or high up */
@@ -68,23 +76,51 @@ static void random_pos(const config *cf, double p[3])
   for (int k = 0; k < 2; k++) {
     double l = L[k];
     switch (below(14)) {
-    case 0: p[k] = 0.0; break;
-    case 1: p[k] = l - 1e-15; break;
-    case 2: p[k] = l * (1.0 - DBL_EPSILON); break;
-    case 3: p[k] = nextafter(l, 0.0); break;
-    case 4: p[k] = -1e-17; break;          /* wraps to l - 1e-17, which rounds to l */
-    case 5: p[k] = l; break;               /* exactly l is the image of 0 */
-    case 6: p[k] = uni_in(-l, 0.0); break; /* negative */
-    case 7: p[k] = uni_in(l, 3.0 * l); break; /* beyond l */
-    case 8: p[k] = -2.0 * l + uni() * 1e-3; break;
-    default: p[k] = uni_in(0.0, l); break;
+      case 0:
+        p[k] = 0.0;
+        break;
+      case 1:
+        p[k] = l - 1e-15;
+        break;
+      case 2:
+        p[k] = l * (1.0 - DBL_EPSILON);
+        break;
+      case 3:
+        p[k] = nextafter(l, 0.0);
+        break;
+      case 4:
+        p[k] = -1e-17;
+        break; /* wraps to l - 1e-17, which rounds to l */
+      case 5:
+        p[k] = l;
+        break; /* exactly l is the image of 0 */
+      case 6:
+        p[k] = uni_in(-l, 0.0);
+        break; /* negative */
+      case 7:
+        p[k] = uni_in(l, 3.0 * l);
+        break; /* beyond l */
+      case 8:
+        p[k] = -2.0 * l + uni() * 1e-3;
+        break;
+      default:
+        p[k] = uni_in(0.0, l);
+        break;
     }
   }
   switch (below(12)) {
-  case 0: p[2] = uni_in(-3.0, 0.0); break;     /* below the base */
-  case 1: p[2] = uni_in(20.0, 60.0); break;    /* high above */
-  case 2: p[2] = 0.0; break;
-  default: p[2] = uni_in(0.0, cf->ztop); break;
+    case 0:
+      p[2] = uni_in(-3.0, 0.0);
+      break; /* below the base */
+    case 1:
+      p[2] = uni_in(20.0, 60.0);
+      break; /* high above */
+    case 2:
+      p[2] = 0.0;
+      break;
+    default:
+      p[2] = uni_in(0.0, cf->ztop);
+      break;
   }
 }
 
@@ -109,8 +145,8 @@ typedef struct stats {
 /* The answer gw_cells_any_closer must give bit for bit (the Monte Carlo trajectory rests on
  * it): the point wrapped by gw_box_wrap, each sphere's minimum image as the lists measure it
  * (nearbyint only past half the box; squares summed z, x, y), strictly below r^2. */
-static int closer_exact(const gw_box *box, size_t n, const double *pos, const double p[3],
-                        double r, size_t skip)
+static int closer_exact(const gw_box *box, size_t n, const double *pos, const double p[3], double r,
+                        size_t skip)
 {
   double q[3] = {p[0], p[1], p[2]};
   gw_box_wrap(box, q);
@@ -219,8 +255,8 @@ static void check_query(gw_cells *c, const gw_box *box, size_t n, const double *
     got[ng++] = got[k];
   }
   if (ng != nw) {
-    print_error("query p = (%.17g %.17g %.17g) r = %g box %g x %g: cells %zu, brute force %zu\n", p[0],
-                p[1], p[2], r, box->lx, box->ly, ng, nw);
+    print_error("query p = (%.17g %.17g %.17g) r = %g box %g x %g: cells %zu, brute force %zu\n",
+                p[0], p[1], p[2], r, box->lx, box->ly, ng, nw);
   }
   assert_int_equal(ng, nw);
   for (size_t k = 0; k < nw; k++) {
@@ -305,14 +341,21 @@ static void run_config(const config *cf, uint64_t seed, stats *s)
       size_t i = below(n);
       double *p = pos + 3 * i;
       switch (below(4)) {
-      case 0:
-        for (int k = 0; k < 3; k++) {
-          p[k] += uni_in(-0.3, 0.3);
-        }
-        break;
-      case 1: random_pos(cf, p); break;
-      case 2: p[0] = below(2) ? 0.0 : cf->lx - 1e-15; p[2] = uni_in(-1.0, 1.0); break;
-      default: p[2] = below(2) ? uni_in(-5.0, 0.0) : uni_in(50.0, 90.0); break;
+        case 0:
+          for (int k = 0; k < 3; k++) {
+            p[k] += uni_in(-0.3, 0.3);
+          }
+          break;
+        case 1:
+          random_pos(cf, p);
+          break;
+        case 2:
+          p[0] = below(2) ? 0.0 : cf->lx - 1e-15;
+          p[2] = uni_in(-1.0, 1.0);
+          break;
+        default:
+          p[2] = below(2) ? uni_in(-5.0, 0.0) : uni_in(50.0, 90.0);
+          break;
       }
       assert_int_equal(gw_cells_update(c, i), GW_OK);
     }
@@ -443,11 +486,11 @@ static void touching_queries(gw_cells *c, const gw_box *box, size_t n, const dou
                             {lx, ly, 2.5},
                             {lx - 0.5, nextafter(ly, 0.0), 0.5},
                             {-0.5, -0.5, 1.0},
-                            {0.0, 0.0, 39.0},   /* exactly 1 below the high sphere */
-                            {0.0, 0.0, 39.01},  /* inside it */
+                            {0.0, 0.0, 39.0},  /* exactly 1 below the high sphere */
+                            {0.0, 0.0, 39.01}, /* inside it */
                             {lx + 1e-12, 0.5, 40.5},
-                            {0.5, 0.5, 25.0},   /* nothing near */
-                            {0.5, 0.5, -3.0}};  /* below the base */
+                            {0.5, 0.5, 25.0},  /* nothing near */
+                            {0.5, 0.5, -3.0}}; /* below the base */
   for (size_t e = 0; e < sizeof edge / sizeof edge[0]; e++) {
     check_closer(c, box, n, pos, edge[e], 1.0, SIZE_MAX);
     check_closer(c, box, n, pos, edge[e], 0.999, SIZE_MAX);
@@ -502,11 +545,11 @@ static void test_corner_by_hand(void **state)
   gw_box box = {4.0, 4.0, 4.0, {1, 1, 0}};
   gw_cells *c = gw_cells_alloc(&box, 1.0);
   assert_non_null(c);
-  double pos[] = {0.25, 0.25, 0.5,  /* 0 */
-                  3.75, 0.25, 0.5,  /* 1: across x */
-                  0.25, 3.75, 0.5,  /* 2: across y */
-                  3.75, 3.75, 0.5,  /* 3: across both */
-                  2.0, 2.0, 0.5,    /* 4: far */
+  double pos[] = {0.25, 0.25, 0.5,   /* 0 */
+                  3.75, 0.25, 0.5,   /* 1: across x */
+                  0.25, 3.75, 0.5,   /* 2: across y */
+                  3.75, 3.75, 0.5,   /* 3: across both */
+                  2.0,  2.0,  0.5,   /* 4: far */
                   0.25, 0.25, -0.5}; /* 5: below the base */
   assert_int_equal(gw_cells_build(c, 6, pos), GW_OK);
   gw_nblist nb = {0};
@@ -632,10 +675,8 @@ static void test_incremental_from_empty(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_corner_by_hand),
-      cmocka_unit_test(test_brute_force),
-      cmocka_unit_test(test_incremental_from_empty),
-      cmocka_unit_test(test_errors),
+      cmocka_unit_test(test_corner_by_hand),         cmocka_unit_test(test_brute_force),
+      cmocka_unit_test(test_incremental_from_empty), cmocka_unit_test(test_errors),
       cmocka_unit_test(test_any_closer_beds),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

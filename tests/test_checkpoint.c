@@ -64,8 +64,8 @@ static void expect_load(const char *name, const char *text, size_t len, gw_statu
   snprintf(where, sizeof where, "%s:", path);
   if (st != want || (want != GW_OK && (strncmp(gw_error_message(), where, strlen(where)) != 0 ||
                                        !strstr(gw_error_message(), words)))) {
-    fail_msg("%s: status %d, message \"%s\"; expected %d and \"%s\"", name, st,
-             gw_error_message(), want, words);
+    fail_msg("%s: status %d, message \"%s\"; expected %d and \"%s\"", name, st, gw_error_message(),
+             want, words);
   }
   remove(path);
 }

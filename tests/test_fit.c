@@ -20,8 +20,8 @@ static void make_times(double *t)
 }
 
 /* noisy data from a law */
-static void make_data(gsl_rng *rng, gw_law law, const double *p, const double *t,
-                      double sigma, double *y)
+static void make_data(gsl_rng *rng, gw_law law, const double *p, const double *t, double sigma,
+                      double *y)
 {
   for (int i = 0; i < NPT; i++)
     y[i] = gw_law_eval(law, p, t[i]) + gsl_ran_gaussian(rng, sigma);
@@ -46,8 +46,7 @@ static void test_laws_recover_parameters(void **state)
         sig[i] = sigma;
       gw_law_fit fit;
       // alternate weighted and unweighted fits: both scale by chi2/dof
-      assert_int_equal(gw_law_fit_run((gw_law)law, NPT, t, y, k % 2 ? sig : NULL, &fit),
-                       GW_OK);
+      assert_int_equal(gw_law_fit_run((gw_law)law, NPT, t, y, k % 2 ? sig : NULL, &fit), GW_OK);
       assert_int_equal(fit.dof, NPT - 4);
       assert_true(fit.chi2_red > (k % 2 ? 0.6 : 0.6 * sigma * sigma));
       for (int j = 0; j < GW_LAW_NP; j++) {

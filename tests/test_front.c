@@ -23,8 +23,7 @@ static void test_step_fit_recovers_parameters(void **state)
     for (int i = 0; i < N; i++) {
       x[i] = 1.0 + 0.25 * i;
       sig[i] = 0.01;
-      y[i] = gw_step_eval(par.shape, x[i], 7.3, 1.2, 0.62, 0.55) +
-             gsl_ran_gaussian(rng, sig[i]);
+      y[i] = gw_step_eval(par.shape, x[i], 7.3, 1.2, 0.62, 0.55) + gsl_ran_gaussian(rng, sig[i]);
     }
     gw_step_fit fit;
     assert_int_equal(gw_step_fit_run(&par, N, x, y, sig, &fit), GW_OK);
@@ -88,8 +87,8 @@ static void test_planted_front_coverage(void **state)
       midclose += fr.mid_ok && fabs(fr.h_mid - h) < 1.0;
     }
     double c1 = (double)cover / ok, c2 = (double)cover2 / ok;
-    print_message("dz %g: %d/%d fits, 1-sigma coverage %.3f, 2-sigma %.3f\n", dzs[d], ok,
-                  trials, c1, c2);
+    print_message("dz %g: %d/%d fits, 1-sigma coverage %.3f, 2-sigma %.3f\n", dzs[d], ok, trials,
+                  c1, c2);
     assert_true(ok >= trials - 3);
     assert_true(c1 > 0.58 && c1 < 0.78);
     assert_true(c2 > 0.88 && c2 < 0.99);

@@ -21,7 +21,6 @@
 
 #define TOL 1e-12
 
-
 static char g_path[4096];
 
 /* path of a dump under tests/data/lammps */
@@ -285,7 +284,8 @@ static void test_unwrapped_outside_box(void **state)
   check_box(f, 10.0, 5.0, 10.0, 1, 1, 0);
   check_timestep(f, "1000");
   for (size_t i = 0; i < 5; i++) {
-    check_pos(f, i, wrap(u1[i][0] - lo[0], len[0]), wrap(u1[i][1] - lo[1], len[1]), u1[i][2] - lo[2]);
+    check_pos(f, i, wrap(u1[i][0] - lo[0], len[0]), wrap(u1[i][1] - lo[1], len[1]),
+              u1[i][2] - lo[2]);
   }
   /* by hand: x, y wrap into the box; z (not periodic) is only translated */
   check_pos(f, 0, 3.0, 1.0, 1.0);
@@ -299,7 +299,8 @@ static void test_unwrapped_outside_box(void **state)
   check_ids(f, ids, 5);
   check_timestep(f, "2000");
   for (size_t i = 0; i < 5; i++) {
-    check_pos(f, i, wrap(u2[i][0] - lo[0], len[0]), wrap(u2[i][1] - lo[1], len[1]), u2[i][2] - lo[2]);
+    check_pos(f, i, wrap(u2[i][0] - lo[0], len[0]), wrap(u2[i][1] - lo[1], len[1]),
+              u2[i][2] - lo[2]);
   }
   check_pos(f, 0, 0.0, 0.0, 1.5);
   check_pos(f, 1, 9.5, 4.5, 2.0);
@@ -323,7 +324,8 @@ static void test_scaled_unwrapped(void **state)
   /* lo = (-5, 0, 0), hi = (5, 8, 4), pp pp pp; columns xsu ysu zsu id */
   const double len[3] = {10.0, 8.0, 4.0};
   const double s1[4][3] = {{0.25, 0.5, 0.5}, {1.25, -0.5, 1.5}, {-0.75, 2.125, -0.25}, {0, 0, 0}};
-  const double s2[4][3] = {{0.5, 0.25, 0.25}, {-0.5, 0.75, 0.75}, {2.0, -1.0, 2.0}, {0.125, 0.375, -1.5}};
+  const double s2[4][3] = {
+      {0.5, 0.25, 0.25}, {-0.5, 0.75, 0.75}, {2.0, -1.0, 2.0}, {0.125, 0.375, -1.5}};
   const long long ids[] = {1, 2, 3, 4};
   for (int pass = 0; pass < 2; pass++) {
     double d = pass == 0 ? 1.0 : 2.0;
@@ -396,8 +398,8 @@ static void expect_format_error(const char *name, int good_frames, long line, co
   snprintf(prefix, sizeof prefix, "%s:%ld: ", g_path, line);
   if (st != GW_ERR_FORMAT || strncmp(msg, prefix, strlen(prefix)) != 0 ||
       (what && !strstr(msg, what))) {
-    print_error("%s: status %d, message \"%s\", expected prefix \"%s\" and \"%s\"\n", name, st,
-                msg, prefix, what ? what : "");
+    print_error("%s: status %d, message \"%s\", expected prefix \"%s\" and \"%s\"\n", name, st, msg,
+                prefix, what ? what : "");
   }
   assert_int_equal(st, GW_ERR_FORMAT);
   assert_true(strncmp(msg, prefix, strlen(prefix)) == 0);
@@ -495,7 +497,8 @@ static void test_bad_long_column_names(void **state)
   name[70] = '\0';
   int len = snprintf(text, sizeof text,
                      "ITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp fm\n0 4\n0 4\n0 9\n"
-                     "ITEM: ATOMS x y z %s1 %s2\n1 1 1 1 1\n", name, name);
+                     "ITEM: ATOMS x y z %s1 %s2\n1 1 1 1 1\n",
+                     name, name);
   const char *dir = getenv("TMPDIR");
   char path[4200];
   snprintf(path, sizeof path, "%s/gw_test_longname.dump", dir && *dir ? dir : "/tmp");
@@ -560,7 +563,8 @@ static void test_wrap_edge_after_scaling(void **state)
   double dx = fmin(fabs(f->pos[0] - 0.0), fabs(f->pos[0] - f->box.lx));
   assert_near(dx, 0.0, TOL);
   /* regression: wrapping before dividing by d let x / d round up onto lx */
-  if (!(f->pos[0] >= 0.0 && f->pos[0] < f->box.lx) || !(f->pos[4] >= 0.0 && f->pos[4] < f->box.ly)) {
+  if (!(f->pos[0] >= 0.0 && f->pos[0] < f->box.lx) ||
+      !(f->pos[4] >= 0.0 && f->pos[4] < f->box.ly)) {
     print_error("pos x = %.17g, lx = %.17g; pos y = %.17g, ly = %.17g\n", f->pos[0], f->box.lx,
                 f->pos[4], f->box.ly);
   }

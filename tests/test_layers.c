@@ -166,7 +166,8 @@ static void test_random_layer(void **state)
   const gw_layer_stats *s = &lo->stats[0];
   want /= (double)used;
   print_message("random layer: |<psi6>| = %.4f, <|psi6|> = %.4f (independent phases %.4f), "
-                "%ld of %zu with neighbours\n", s->psi6_global, s->psi6_local, want, used, n);
+                "%ld of %zu with neighbours\n",
+                s->psi6_global, s->psi6_local, want, used, n);
   assert_int_equal(s->psi_count, used);
   assert_true(s->psi6_global < 0.1);
   assert_true(s->psi4_global < 0.1);
@@ -261,8 +262,8 @@ static void test_planted_front(void **state)
       order_of(f, &lp, &o);
       const gw_ordered_front *fr = &o.lay->front;
       print_message("planted crystal to h = %.3f (%s, %s): front %.3f +- %.3f over %d layers%s%s\n",
-                    h, by ? "solid" : "fcc+hcp", auto_cut ? "auto" : "slabs 1", fr->h,
-                    fr->h_err, fr->nordered, *fr->why ? ": " : "", fr->why);
+                    h, by ? "solid" : "fcc+hcp", auto_cut ? "auto" : "slabs 1", fr->h, fr->h_err,
+                    fr->nordered, *fr->why ? ": " : "", fr->why);
       assert_true(fabs(fr->h - h) < GW_CP_SPACING);
       assert_true(fr->h_err > 0.0 && fr->h_err < GW_CP_SPACING);
       assert_string_equal(fr->why, "");

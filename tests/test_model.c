@@ -215,9 +215,9 @@ static void test_fit_speed(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_limits),          cmocka_unit_test(test_zone_edges),
-      cmocka_unit_test(test_eq8),             cmocka_unit_test(test_equal_densities),
-      cmocka_unit_test(test_product_table),   cmocka_unit_test(test_bad_parameters),
+      cmocka_unit_test(test_limits),        cmocka_unit_test(test_zone_edges),
+      cmocka_unit_test(test_eq8),           cmocka_unit_test(test_equal_densities),
+      cmocka_unit_test(test_product_table), cmocka_unit_test(test_bad_parameters),
       cmocka_unit_test(test_fit_speed),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

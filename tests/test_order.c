@@ -469,8 +469,8 @@ static void test_crystal_front(void **state)
   assert_near(frac[4 * GW_NCLASS + GW_CLASS_FCC], 1.0, 1e-12);
   gw_crystal_front cf;
   assert_int_equal(gw_crystal_front_find(nl, 1.0, count, frac, surface, &cf), GW_OK);
-  print_message("crystal front: h = %.3f +- %.3f (w = %.3f), midpoint %.3f, planted %.3f\n",
-                cf.h, cf.h_err, cf.w, cf.h_mid, ztop_cryst);
+  print_message("crystal front: h = %.3f +- %.3f (w = %.3f), midpoint %.3f, planted %.3f\n", cf.h,
+                cf.h_err, cf.w, cf.h_mid, ztop_cryst);
   assert_true(cf.fit_ok);
   assert_true(fabs(cf.h - ztop_cryst) < 1.0);
   assert_true(cf.h_err > 0.0 && cf.h_err < 1.0);
@@ -745,8 +745,8 @@ static gw_frame *edge_bed(gsl_rng *rng, size_t n)
   f->box.lx = 8.0;
   f->box.ly = 7.0;
   gw_lat_rsa(f, rng, n, 0.5, 12.0);
-  double edge[5][2] = {{0.0, 3.3}, {nextafter(8.0, 0.0), 1.1}, {0.0, 0.0}, {-0.25, 5.0},
-                       {8.3, 6.9}};
+  double edge[5][2] = {
+      {0.0, 3.3}, {nextafter(8.0, 0.0), 1.1}, {0.0, 0.0}, {-0.25, 5.0}, {8.3, 6.9}};
   for (int k = 0; k < 5; k++) {
     f->pos[3 * (size_t)k] = edge[k][0];
     f->pos[3 * (size_t)k + 1] = edge[k][1];
@@ -823,11 +823,12 @@ static void test_fast_paths_brute(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_reference_table),   cmocka_unit_test(test_rotation_invariance),
-      cmocka_unit_test(test_cubic_magnitudes),  cmocka_unit_test(test_lattices_all_modes),
-      cmocka_unit_test(test_bcc_minkowski),     cmocka_unit_test(test_bond_defaults),     cmocka_unit_test(test_noisy_fcc),
-      cmocka_unit_test(test_solid_and_classes), cmocka_unit_test(test_crystal_front),
-      cmocka_unit_test(test_global_and_errors), cmocka_unit_test(test_fast_paths_brute),
+      cmocka_unit_test(test_reference_table),  cmocka_unit_test(test_rotation_invariance),
+      cmocka_unit_test(test_cubic_magnitudes), cmocka_unit_test(test_lattices_all_modes),
+      cmocka_unit_test(test_bcc_minkowski),    cmocka_unit_test(test_bond_defaults),
+      cmocka_unit_test(test_noisy_fcc),        cmocka_unit_test(test_solid_and_classes),
+      cmocka_unit_test(test_crystal_front),    cmocka_unit_test(test_global_and_errors),
+      cmocka_unit_test(test_fast_paths_brute),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

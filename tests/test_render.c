@@ -191,7 +191,8 @@ static void test_intersecting_spheres_exact_depth(void **state)
   }
   assert_true(checked > 0.9 * img.w * img.h);
   /* the farther sphere A still wins part of the overlap: depth is per pixel, not per sphere */
-  print_message("overlap pixels showing the farther sphere: %ld of %ld checked\n", of_a_in_overlap, checked);
+  print_message("overlap pixels showing the farther sphere: %ld of %ld checked\n", of_a_in_overlap,
+                checked);
   assert_true(of_a_in_overlap > 50);
   gw_image_free(&img);
   gw_renderer_free(r);
@@ -225,8 +226,8 @@ static void check_cull_keeps_pixels(gw_renderer *r, gw_render_params *p, const g
   gw_render_stats s = *gw_renderer_stats(r);
   p->cull = 0;
   assert_int_equal(gw_render_spheres(r, p, box, n, pos, rgb, &off), GW_OK);
-  print_message("view %s aa %d: drew %zu of %zu spheres\n", gw_view_name(p->view), p->aa,
-                s.n_drawn, s.n_kept);
+  print_message("view %s aa %d: drew %zu of %zu spheres\n", gw_view_name(p->view), p->aa, s.n_drawn,
+                s.n_kept);
   assert_true(s.n_drawn < s.n_kept);
   assert_int_equal(on.w, off.w);
   assert_memory_equal(on.px, off.px, (size_t)on.w * on.h * 4); /* not one pixel differs */
@@ -384,7 +385,10 @@ static void test_strip_threads_same_pixels(void **state)
     assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
     assert_int_equal(gw_scene_read(&s), GW_OK);
     assert_true(s.strip.npanel >= 2);
-    assert_int_equal(gw_strip_render_threads(r, &s.strip, &img[k], k == 0 ? 1 : k == 1 ? 2 : 0),
+    assert_int_equal(gw_strip_render_threads(r, &s.strip, &img[k],
+                                             k == 0   ? 1
+                                             : k == 1 ? 2
+                                                      : 0),
                      GW_OK);
     gw_scene_free(&s);
   }

@@ -368,7 +368,8 @@ static void test_bad_scenes(void **state)
   bad_scene(r, dir, text, 3, "unknown key \"colour_map\"");
   snprintf(text, sizeof text, "[scene]\ninput = /nonexistent/run.xyz\n%s", panel);
   bad_scene(r, dir, text, 2, "cannot open trajectory");
-  snprintf(text, sizeof text, "[scene]\ninput = %s\n[panel]\nbranch = reversible\namplitude = 0.95\n", xyz);
+  snprintf(text, sizeof text,
+           "[scene]\ninput = %s\n[panel]\nbranch = reversible\namplitude = 0.95\n", xyz);
   bad_scene(r, dir, text, 5, "no frame within 0.01 of A=0.95");
   snprintf(text, sizeof text, "[scene]\ninput = %s\ncolor = q_eight\n%s", xyz, panel);
   bad_scene(r, dir, text, 3, "unknown colour field \"q_eight\"");
@@ -376,7 +377,8 @@ static void test_bad_scenes(void **state)
   bad_scene(r, dir, text, 3, "not a readable font");
   snprintf(text, sizeof text, "[scene]\ninput = %s\nwidth = 0\n%s", xyz, panel);
   bad_scene(r, dir, text, 3, "width = \"0\"");
-  snprintf(text, sizeof text, "[scene]\ninput = %s\n\n[panel]\nframe = 0\nthis is not a key\n", xyz);
+  snprintf(text, sizeof text, "[scene]\ninput = %s\n\n[panel]\nframe = 0\nthis is not a key\n",
+           xyz);
   bad_scene(r, dir, text, 6, "not a \"key = value\" line");
   snprintf(text, sizeof text, "[scene]\ninput = %s\n[panel]\nlabel = no frame\n", xyz);
   bad_scene(r, dir, text, 3, "exactly one of frame, shake or amplitude");

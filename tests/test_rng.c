@@ -32,7 +32,10 @@ static gw_rng *make(const char *name, unsigned long long seed)
 }
 
 /* the generator's raw output, not just doubles: bitwise comparison */
-static unsigned long raw(gw_rng *r) { return gsl_rng_get((const gsl_rng *)gw_rng_gsl(r)); }
+static unsigned long raw(gw_rng *r)
+{
+  return gsl_rng_get((const gsl_rng *)gw_rng_gsl(r));
+}
 
 /* save into a memory buffer (a tmpfile: portable C11) and return the text */
 static char *save_text(const gw_rng *r)
@@ -328,14 +331,10 @@ static void test_save_reproducible(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_named_generators),
-      cmocka_unit_test(test_matches_gsl),
-      cmocka_unit_test(test_unknown_name),
-      cmocka_unit_test(test_same_seed_same_stream),
-      cmocka_unit_test(test_derive_seed),
-      cmocka_unit_test(test_save_load_roundtrip),
-      cmocka_unit_test(test_load_wrong_type),
-      cmocka_unit_test(test_load_corrupted),
+      cmocka_unit_test(test_named_generators),  cmocka_unit_test(test_matches_gsl),
+      cmocka_unit_test(test_unknown_name),      cmocka_unit_test(test_same_seed_same_stream),
+      cmocka_unit_test(test_derive_seed),       cmocka_unit_test(test_save_load_roundtrip),
+      cmocka_unit_test(test_load_wrong_type),   cmocka_unit_test(test_load_corrupted),
       cmocka_unit_test(test_save_reproducible),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -27,18 +27,18 @@ typedef struct tag {
 } tag;
 
 static const tag FRAMES[] = {
-    {"0", "-", "-", "-"},                        /* 0: the start, no amplitude */
-    {"100", "0.1", "irreversible", "up"},        /* 1 */
-    {"200", "0.2", "irreversible", "up"},        /* 2 */
-    {"300", "0.29", "irreversible", "up"},       /* 3 */
-    {"400", "0.4", "irreversible", "up"},        /* 4 */
-    {"500", "0.29", "irreversible", "down"},     /* 5 */
-    {"600", "0.2", "irreversible", "down"},      /* 6 */
-    {"700", "0.29", "reversible", "up"},         /* 7 */
-    {"800", "0.3", "reversible", "down"},        /* 8 */
-    {"800", "0.5", "reversible", "down"},        /* 9: the same shake twice */
-    {"-", "-", "-", "-"},                        /* 10: no metadata at all */
-    {"1200", "0.2900004", "reversible", "up"},   /* 11: just above frame 7's A */
+    {"0", "-", "-", "-"},                      /* 0: the start, no amplitude */
+    {"100", "0.1", "irreversible", "up"},      /* 1 */
+    {"200", "0.2", "irreversible", "up"},      /* 2 */
+    {"300", "0.29", "irreversible", "up"},     /* 3 */
+    {"400", "0.4", "irreversible", "up"},      /* 4 */
+    {"500", "0.29", "irreversible", "down"},   /* 5 */
+    {"600", "0.2", "irreversible", "down"},    /* 6 */
+    {"700", "0.29", "reversible", "up"},       /* 7 */
+    {"800", "0.3", "reversible", "down"},      /* 8 */
+    {"800", "0.5", "reversible", "down"},      /* 9: the same shake twice */
+    {"-", "-", "-", "-"},                      /* 10: no metadata at all */
+    {"1200", "0.2900004", "reversible", "up"}, /* 11: just above frame 7's A */
 };
 #define NFRAMES ((long)(sizeof FRAMES / sizeof FRAMES[0]))
 #define NLONG 100 /* frames of long.xyz: more than the scanner's first allocation */
@@ -51,10 +51,14 @@ static void write_frame(FILE *fp, long k, const tag *t)
 {
   fprintf(fp, "3\nLattice=\"10 0 0 0 8.660254 0 0 0 40\" Properties=species:S:1:pos:R:3:id:I:1 "
               "pbc=\"T T F\"");
-  if (t && strcmp(t->shake, "-")) fprintf(fp, " shake=%s", t->shake);
-  if (t && strcmp(t->a, "-")) fprintf(fp, " A=%s", t->a);
-  if (t && strcmp(t->branch, "-")) fprintf(fp, " branch=%s", t->branch);
-  if (t && strcmp(t->ramp, "-")) fprintf(fp, " ramp=%s", t->ramp);
+  if (t && strcmp(t->shake, "-"))
+    fprintf(fp, " shake=%s", t->shake);
+  if (t && strcmp(t->a, "-"))
+    fprintf(fp, " A=%s", t->a);
+  if (t && strcmp(t->branch, "-"))
+    fprintf(fp, " branch=%s", t->branch);
+  if (t && strcmp(t->ramp, "-"))
+    fprintf(fp, " ramp=%s", t->ramp);
   fprintf(fp, " frame=%ld\n", k);
   for (int i = 0; i < 3; i++) {
     fprintf(fp, "X %g %g %g %d\n", 1.0 + i, 2.0 + 0.5 * i, 0.5 + 0.01 * (double)k, i);
@@ -136,7 +140,8 @@ static void expect_range_error(const gw_select *s, const char *path, const char 
   gw_error_clear();
   gw_status st = gw_select_resolve(s, path, NULL, &idx, &n);
   const char *msg = gw_error_message();
-  if (st != GW_ERR_RANGE || (needle && !strstr(msg, needle)) || (needle2 && !strstr(msg, needle2))) {
+  if (st != GW_ERR_RANGE || (needle && !strstr(msg, needle)) ||
+      (needle2 && !strstr(msg, needle2))) {
     print_error("status %d, message \"%s\"\n", st, msg);
   }
   assert_int_equal(st, GW_ERR_RANGE);
@@ -389,12 +394,12 @@ static void amp_case(const char *amps, const char *branch, const char *ramp, dou
 static void test_resolve_amplitude(void **state)
 {
   (void)state;
-  const long f3[] = {3}, f5[] = {5}, f7[] = {7}, f4[] = {4}, f6[] = {6}, f11[] = {11},
-             f8[] = {8}, f9[] = {9}, f134[] = {1, 3, 4};
+  const long f3[] = {3}, f5[] = {5}, f7[] = {7}, f4[] = {4}, f6[] = {6}, f11[] = {11}, f8[] = {8},
+             f9[] = {9}, f134[] = {1, 3, 4};
   amp_case("0.29", "irreversible", "up", 0, f3, 1);
   amp_case("0.29", "irreversible", "down", 0, f5, 1);
   amp_case("0.29", "reversible", "up", 0, f7, 1);
-  amp_case("0.4", "", "", 0, f4, 1);           /* any branch, any ramp */
+  amp_case("0.4", "", "", 0, f4, 1); /* any branch, any ramp */
   amp_case("0.2", "irreversible", "down", 0, f6, 1);
   amp_case("0.2900003", "reversible", "up", 0, f11, 1); /* 1e-7 from 11, 3e-7 from 7 */
   amp_case("0.2900001", "reversible", "up", 0, f7, 1);  /* 1e-7 from 7, 3e-7 from 11 */
@@ -555,16 +560,11 @@ static void test_resolve_many(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_parse_range),
-      cmocka_unit_test(test_parse_shakes),
-      cmocka_unit_test(test_parse_amps),
-      cmocka_unit_test(test_resolve_all),
-      cmocka_unit_test(test_resolve_index),
-      cmocka_unit_test(test_resolve_shakes),
-      cmocka_unit_test(test_resolve_amplitude),
-      cmocka_unit_test(test_resolve_amplitude_errors),
-      cmocka_unit_test(test_resolve_union),
-      cmocka_unit_test(test_resolve_lammps_and_missing),
+      cmocka_unit_test(test_parse_range),       cmocka_unit_test(test_parse_shakes),
+      cmocka_unit_test(test_parse_amps),        cmocka_unit_test(test_resolve_all),
+      cmocka_unit_test(test_resolve_index),     cmocka_unit_test(test_resolve_shakes),
+      cmocka_unit_test(test_resolve_amplitude), cmocka_unit_test(test_resolve_amplitude_errors),
+      cmocka_unit_test(test_resolve_union),     cmocka_unit_test(test_resolve_lammps_and_missing),
       cmocka_unit_test(test_resolve_many),
   };
   return cmocka_run_group_tests(tests, setup, teardown);

@@ -134,8 +134,8 @@ static void verlet_lists_change_nothing(size_t n, double l, unsigned long long s
 static void test_verlet_lists_change_nothing(void **st)
 {
   (void)st;
-  verlet_lists_change_nothing(300, 6, 13);  /* the sweep runs up to skin 0.45 */
-  verlet_lists_change_nothing(120, 4, 17);  /* too narrow for the sweep: queries only */
+  verlet_lists_change_nothing(300, 6, 13);            /* the sweep runs up to skin 0.45 */
+  verlet_lists_change_nothing(120, 4, 17);            /* too narrow for the sweep: queries only */
   verlet_lists_change_nothing(140, 3 * 1.470002, 23); /* three times the default list radius */
   verlet_lists_change_nothing(900, 9, 19);
 }

@@ -236,7 +236,8 @@ static int roll2_forces_ok(const roll2_ctx *c, const double x[3])
   double a = nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2];
   double b = nj[0] * nk[0] + nj[1] * nk[1] + nj[2] * nk[2];
   double d = nk[0] * nk[0] + nk[1] * nk[1] + nk[2] * nk[2];
-  double det = a * d - b * b, fj = (d * nj[2] - b * nk[2]) / det, fk = (a * nk[2] - b * nj[2]) / det;
+  double det = a * d - b * b, fj = (d * nj[2] - b * nk[2]) / det,
+         fk = (a * nk[2] - b * nj[2]) / det;
   return fj >= 0 && fk >= 0;
 }
 

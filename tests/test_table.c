@@ -70,7 +70,8 @@ static void test_csv_digits(void **state)
   gw_csv_num_digits(fp, -2.5e-300, 3, 0);
   gw_csv_num_digits(fp, 0.29, 17, 0);
   fclose(fp);
-  assert_string_equal(buf, "0.70710678118655,0.7071067811865476,0.7071067811865476,0.1,,-2.5e-300,0.29");
+  assert_string_equal(buf,
+                      "0.70710678118655,0.7071067811865476,0.7071067811865476,0.1,,-2.5e-300,0.29");
   free(buf);
 }
 

@@ -31,7 +31,10 @@ static gw_voronoi *cells_slabs(const gw_frame *f, long slab)
   return v;
 }
 
-static gw_voronoi *cells_of(const gw_frame *f) { return cells_slabs(f, -1); }
+static gw_voronoi *cells_of(const gw_frame *f)
+{
+  return cells_slabs(f, -1);
+}
 
 static double volume_sum(const gw_voronoi *v)
 {
@@ -58,7 +61,8 @@ static void check_stack(const char *seq, long slab)
   gw_voronoi *v = cells_slabs(f, slab);
   assert_volume_conserved(v, 1e-9);
   size_t ninterior = 0;
-  double rel = 0.0; // largest relative error of an interior volume (14 digits of --digits are signal)
+  double rel =
+      0.0; // largest relative error of an interior volume (14 digits of --digits are signal)
   for (size_t i = 0; i < f->n; i++) {
     int layer = (int)(i / 100);
     if (layer == nlayer - 1)
@@ -430,12 +434,12 @@ static void test_columns_threads(void **state)
   gw_voronoi_free(au);
 #ifdef GW_HAVE_VORO
   double *ref = malloc(n * sizeof *ref), rel = 0.0;
-  assert_int_equal(gw_test_voro_volumes(n, cols->pos, cols->lx, cols->ly, cols->ztop, ref),
-                   (int)n);
+  assert_int_equal(gw_test_voro_volumes(n, cols->pos, cols->lx, cols->ly, cols->ztop, ref), (int)n);
   for (size_t i = 0; i < n; i++)
     rel = fmax(rel, fabs(ref[i] - cols->volume[i]) / ref[i]);
   print_message("voro++ against CGAL columns, base at z = 0.5: largest relative volume "
-                "difference %.3g\n", rel);
+                "difference %.3g\n",
+                rel);
   assert_true(rel < 1e-12);
   free(ref);
 #endif

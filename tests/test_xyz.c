@@ -164,13 +164,15 @@ static void test_header_is_ase_and_ovito_style(void **state)
   write_frames(tmp("h.xyz"), &f, 1);
   size_t len;
   char *t = gw_test_slurp(tmp("h.xyz"), &len);
-  assert_non_null(strstr(t, "2\nLattice=\"10 0 0 0 8.660254037844386 0 0 0 40\" "
-                            "Properties=species:S:1:pos:R:3:id:I:1:q6:R:1:vel:R:3:class:S:1:"
-                            "surface:L:1:nsup:I:1 pbc=\"T T F\" shake=120 A=0.30000000000000004 "
-                            "branch=irreversible ramp=up realization=3 seed=18446744073709551615 "
-                            "comment=\"a \\\"quoted\\\" value with spaces\" flag=T program=granwave\n"));
+  assert_non_null(
+      strstr(t, "2\nLattice=\"10 0 0 0 8.660254037844386 0 0 0 40\" "
+                "Properties=species:S:1:pos:R:3:id:I:1:q6:R:1:vel:R:3:class:S:1:"
+                "surface:L:1:nsup:I:1 pbc=\"T T F\" shake=120 A=0.30000000000000004 "
+                "branch=irreversible ramp=up realization=3 seed=18446744073709551615 "
+                "comment=\"a \\\"quoted\\\" value with spaces\" flag=T program=granwave\n"));
   /* 17 significant digits for positions */
-  assert_non_null(strstr(t, "\nX 0.10000000000000001 0.33333333333333331 4.9406564584124654e-324 14 "));
+  assert_non_null(
+      strstr(t, "\nX 0.10000000000000001 0.33333333333333331 4.9406564584124654e-324 14 "));
   free(t);
   gw_frame_free(f);
 }
@@ -219,8 +221,8 @@ static void test_foreign_files_parse(void **state)
 }
 
 /* a bad file: the reader must fail with status and a message naming file:line */
-static void expect_bad(const char *name, const char *text, size_t len, gw_status want,
-                       long line, const char *words)
+static void expect_bad(const char *name, const char *text, size_t len, gw_status want, long line,
+                       const char *words)
 {
   gw_test_write(tmp(name), text, len);
   gw_reader *r = NULL;
@@ -245,7 +247,8 @@ static void expect_bad(const char *name, const char *text, size_t len, gw_status
 }
 
 #define HDR "Lattice=\"10 0 0 0 10 0 0 0 10\" Properties=species:S:1:pos:R:3\n"
-#define BAD(name, text, want, line, words) expect_bad(name, text, sizeof(text) - 1, want, line, words)
+#define BAD(name, text, want, line, words)                                                         \
+  expect_bad(name, text, sizeof(text) - 1, want, line, words)
 
 static void test_bad_input_fails_cleanly(void **state)
 {
@@ -264,17 +267,21 @@ static void test_bad_input_fails_cleanly(void **state)
   BAD("nolattice.xyz", "1\nProperties=species:S:1:pos:R:3\nX 1 1 1\n", GW_ERR_FORMAT, 2, "Lattice");
   BAD("tilted.xyz", "1\nLattice=\"10 0 0 1 10 0 0 0 10\" Properties=species:S:1:pos:R:3\nX 1 1 1\n",
       GW_ERR_FORMAT, 2, "orthorhombic");
-  BAD("noprops.xyz", "1\nLattice=\"10 0 0 0 10 0 0 0 10\"\nX 1 1 1\n", GW_ERR_FORMAT, 2, "Properties");
+  BAD("noprops.xyz", "1\nLattice=\"10 0 0 0 10 0 0 0 10\"\nX 1 1 1\n", GW_ERR_FORMAT, 2,
+      "Properties");
   BAD("nopos.xyz", "1\nLattice=\"10 0 0 0 10 0 0 0 10\" Properties=species:S:1\nX\n", GW_ERR_FORMAT,
       2, "pos");
   BAD("quote.xyz", "1\nLattice=\"10 0 0 0 10 0 0 0 10 Properties=species:S:1:pos:R:3\nX 1 1 1\n",
       GW_ERR_FORMAT, 2, "quote");
-  BAD("badA.xyz", "1\n" "Lattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3 A=big\nX 1 1 1\n",
+  BAD("badA.xyz",
+      "1\n"
+      "Lattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3 A=big\nX 1 1 1\n",
       GW_ERR_FORMAT, 2, "A=big");
   BAD("negative.xyz", "-1\n" HDR, GW_ERR_FORMAT, 1, "sphere count");
   /* a header claiming 10^12 spheres fails on the data, after no huge allocation */
   BAD("huge.xyz", "1000000000000\n" HDR "X 1 1 1\nX 2 2 2\n", GW_ERR_FORMAT, 4, "1000000000000");
-  const char garbage[] = "\x7f" "ELF\x02\x01\x01\0\0\0\x03\x00>\x00\x01\x00\x00\x00\xff\xfe";
+  const char garbage[] = "\x7f"
+                         "ELF\x02\x01\x01\0\0\0\x03\x00>\x00\x01\x00\x00\x00\xff\xfe";
   expect_bad("garbage.bin", garbage, sizeof garbage - 1, GW_ERR_FORMAT, 1, "NUL byte");
   /* random bytes without NULs still fail, as a bad count */
   char noise[5000];
@@ -295,7 +302,8 @@ static void test_bad_values_and_repeats(void **state)
 {
   (void)state;
   /* a column name of 64 characters: was "file:2: file:2: " and nothing else */
-  BAD("longname.xyz", "1\n" LAT "Properties=pos:R:3:"
+  BAD("longname.xyz",
+      "1\n" LAT "Properties=pos:R:3:"
       "cccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccc:R:1\n1 1 1 1\n",
       GW_ERR_FORMAT, 2, "bad column 'cccc");
   /* integers out of range were clamped to 2^63 - 1 */
@@ -314,8 +322,8 @@ static void test_bad_values_and_repeats(void **state)
       "Properties names q twice");
   BAD("twolat.xyz", "1\n" LAT "Properties=pos:R:3 lattice=\"9 0 0 0 9 0 0 0 9\"\n1 1 1\n",
       GW_ERR_FORMAT, 2, "header key lattice given twice");
-  BAD("twoprops.xyz", "1\n" LAT "Properties=pos:R:3 Properties=pos:R:3\n1 1 1\n", GW_ERR_FORMAT,
-      2, "header key Properties given twice");
+  BAD("twoprops.xyz", "1\n" LAT "Properties=pos:R:3 Properties=pos:R:3\n1 1 1\n", GW_ERR_FORMAT, 2,
+      "header key Properties given twice");
   BAD("twopbc.xyz", "1\n" LAT "Properties=pos:R:3 pbc=\"T T F\" pbc=\"T T T\"\n1 1 1\n",
       GW_ERR_FORMAT, 2, "header key pbc given twice");
   BAD("twoA.xyz", "1\n" LAT "Properties=pos:R:3 A=0.1 A=0.2\n1 1 1\n", GW_ERR_FORMAT, 2,
@@ -325,8 +333,10 @@ static void test_bad_values_and_repeats(void **state)
   /* control bytes of a quoted line are escaped, never printed raw */
   BAD("esc.xyz", "\x1b[2J\x1b]0;x\x07\r\f\n", GW_ERR_FORMAT, 1,
       "got \"\\x1b[2J\\x1b]0;x\\a\\r\\f\"");
-  BAD("c1.xyz", "\xc2\x9b" "31m\xff\xc3\xa9\n", GW_ERR_FORMAT, 1,
-      "got \"\\xc2\\x9b31m\\xff\xc3\xa9\"");
+  BAD("c1.xyz",
+      "\xc2\x9b"
+      "31m\xff\xc3\xa9\n",
+      GW_ERR_FORMAT, 1, "got \"\\xc2\\x9b31m\\xff\xc3\xa9\"");
 }
 
 static void test_binary_without_newlines_is_bounded(void **state)

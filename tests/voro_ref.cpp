@@ -6,11 +6,11 @@
 
 #include <voro++.hh>
 
-extern "C" int gw_test_voro_volumes(size_t n, const double *pos, double lx, double ly,
-                                    double ztop, double *vol);
+extern "C" int gw_test_voro_volumes(size_t n, const double *pos, double lx, double ly, double ztop,
+                                    double *vol);
 
-extern "C" int gw_test_voro_volumes(size_t n, const double *pos, double lx, double ly,
-                                    double ztop, double *vol)
+extern "C" int gw_test_voro_volumes(size_t n, const double *pos, double lx, double ly, double ztop,
+                                    double *vol)
 {
   // about five particles per block, as voro++'s documentation advises
   double per = std::cbrt(5.0 * lx * ly * ztop / (double)n);

@@ -16,7 +16,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
  * fuzz run must not mistake a full disk for a clean input). */
 static char gw_fuzz_path[4096];
 
-static inline void gw_fuzz_cleanup(void) { remove(gw_fuzz_path); }
+static inline void gw_fuzz_cleanup(void)
+{
+  remove(gw_fuzz_path);
+}
 
 static inline const char *gw_fuzz_file(const uint8_t *data, size_t size, const char *suffix)
 {
