@@ -110,9 +110,11 @@ for P in 1 2 3; do
   ls "$d" | grep -q -e '\.part$' -e '^ck\.r' && bad "P = $P: the resume left parts or checkpoints"
 done
 
-# a signal (SIGTERM to mpirun, which passes it to the ranks; a background job of a script
-# ignores SIGINT) checkpoints every rank's realizations, one line says so, and a resume on
-# other ranks is byte-identical
+# a signal to the ranks (SIGTERM, as a batch system's scancel sends every task) checkpoints
+# every rank's realizations, and a resume on other ranks is byte-identical.  The one
+# "interrupted" line is not required: mpirun aborts the job when the first rank exits
+# non-zero and may drop that rank's last output (Open MPI's I/O forwarding); at most one
+# line, and never one per rank.
 I="--in $T/bed.xyz --amplitude 0.4 --shakes 300 --every 5 --seed 9 --realizations 3 -q"
 expect 0 "$G" sim shake $I -o "$T/iref.xyz"
 "$MPIRUN" --oversubscribe -n 2 "$G" sim shake $I -o "$T/int.xyz" --checkpoint "$T/ick" \
@@ -125,13 +127,14 @@ for i in $(seq 1 1200); do
 done
 [ -f "$T/int.xyz.r2.part" ] || bad "interrupt: the ranks did not start within 60 s"
 sleep 0.5
-kill -TERM $pid 2>/dev/null
+pkill -TERM -P $pid 2>/dev/null
 if wait $pid; then
   bad "the interrupted job finished first: resume after a signal not tested (make it longer)"
 else
-  [ "$(own_lines)" = 1 ] || { bad "interrupt: $(own_lines) lines"; cat "$T/err.txt"; }
-  grep -q 'interrupted; checkpoints written' "$T/err.txt" || bad "interrupt: no checkpoint line"
-  [ -f "$T/ick.r0" ] || bad "interrupt: no checkpoint of realization 0"
+  [ "$(own_lines)" -le 1 ] || { bad "interrupt: $(own_lines) lines"; cat "$T/err.txt"; }
+  for r in 0 1 2; do
+    [ -f "$T/ick.r$r" ] || bad "interrupt: no checkpoint of realization $r"
+  done
   expect 0 mpi 3 "$G" sim shake $I -o "$T/int.xyz" --resume "$T/ick"
   cmp -s "$T/iref.xyz" "$T/int.xyz" || bad "resumed after a signal: trajectory differs"
   same_log "$T/iref.csv" "$T/int.csv" || bad "resumed after a signal: log differs"
