@@ -921,6 +921,9 @@ gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &
                      int *widenings, Halo *need)
 {
   DT dt;
+  // the infinite vertex is never a sphere: without a code of its own, touches_owned would
+  // read uninitialised memory on the hull's cells (and widen the halo when it looked owned)
+  dt.infinite_vertex()->info() = UINT64_MAX;
   std::vector<DT::Vertex_handle> vh;
   gw_status st = build(g, dt, vh, widenings, need);
   if (st == GW_OK) {
