@@ -416,8 +416,9 @@ typedef struct movie_ctx {
   gw_movie *movie; /* NULL for a PNG series */
   const char *out;
   const char *label; /* the label template */
-  gw_frame *copy;    /* the frame being drawn, with any order fields added */
-  long long n;       /* frames written */
+  int fps;
+  gw_frame *copy; /* the frame being drawn, with any order fields added */
+  long long n;    /* frames written */
 } movie_ctx;
 
 /* the label of frame f from template t ({shake}, {A}, {branch}, {ramp}, {frame}, {n}) */
@@ -458,26 +459,6 @@ static void movie_label(const char *t, const gw_frame *f, long index, long long 
   buf[k] = '\0';
 }
 
-/* the first frame fixes the colour range and the viewing height for the rest */
-static void movie_fix_view(gw_scene *s, const gw_frame *f)
-{
-  gw_panel *p = &s->strip.panel[0];
-  if (!p->range_set) {
-    p->range[0] = p->used_range[0];
-    p->range[1] = p->used_range[1];
-    p->range_set = p->range[1] > p->range[0];
-  }
-  if (s->strip.params.zmax <= 0) {
-    double top = 0;
-    for (size_t i = 0; i < f->n; i++) {
-      top = f->pos[3 * i + 2] + s->strip.params.radius > top
-                ? f->pos[3 * i + 2] + s->strip.params.radius
-                : top;
-    }
-    s->strip.params.zmax = top > 0 ? top : 1;
-  }
-}
-
 /* file n of a PNG series named like frames/f%05d.png (checked by movie_target) */
 static void series_path(const char *pattern, long long n, char *buf, size_t size)
 {
@@ -504,17 +485,18 @@ static gw_status movie_frame(const gw_frame *f, long index, void *arg)
   free(p->label);
   p->label = label[0] ? strdup(label) : NULL;
   p->frame = c->copy;
-  if (st == GW_OK && c->n == 0) {
-    movie_fix_view(s, c->copy);
+  if (c->n == 0) { /* the first frame's viewing height, and below its range, for all */
+    s->strip.params.zmax = gw_strip_view_height(&s->strip);
   }
   gw_image img = {0};
   st = st == GW_OK ? gw_strip_render(c->r, &s->strip, &img) : st;
-  if (st == GW_OK && c->n == 0) {
-    movie_fix_view(s, c->copy); /* the range drawn, now that it is known */
+  if (st == GW_OK && c->n == 0 && !p->range_set) {
+    p->range[0] = p->used_range[0];
+    p->range[1] = p->used_range[1];
+    p->range_set = p->range[1] > p->range[0];
   }
   if (st == GW_OK && gw_movie_format_known(c->out) && !c->movie) {
-    st = gw_movie_open(c->out, img.w, img.h, (int)strtol(gw_cli_str(c->opts, "fps"), NULL, 10),
-                       &c->movie);
+    st = gw_movie_open(c->out, img.w, img.h, c->fps, &c->movie);
   }
   if (st == GW_OK && c->movie) {
     st = gw_movie_add(c->movie, &img);
@@ -602,7 +584,7 @@ static int movie_main(int argc, char **argv)
   if (gw_cli_long(&movie_cmd, opts, "fps", 1, 240, &fps) >= 0) {
     return GW_EXIT_USAGE;
   }
-  movie_ctx c = {.opts = opts, .out = out, .label = gw_cli_str(opts, "label")};
+  movie_ctx c = {.opts = opts, .out = out, .label = gw_cli_str(opts, "label"), .fps = (int)fps};
   gw_scene s;
   gw_scene_init(&s);
   c.s = &s;

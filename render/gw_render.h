@@ -288,6 +288,10 @@ gw_panel *gw_strip_add_panel(gw_strip *s);
 /* Check the panel size and the pixel limit (before any frame is read). */
 gw_status gw_strip_check(gw_strip *s);
 
+/* The viewing height all panels share: params.zmax when set, else the top of the highest
+ * sphere of any panel's frame. */
+double gw_strip_view_height(const gw_strip *s);
+
 /* Render every panel of s with r and lay them out into out (labels, title, colour bar).
  * Panels colouring by the same field share one range, and all share one viewing height. */
 gw_status gw_strip_render(gw_renderer *r, gw_strip *s, gw_image *out);

@@ -121,8 +121,7 @@ static void ranges(gw_strip *s, gw_strip_data *d)
   }
 }
 
-/* one viewing height for every panel, unless the strip sets zmax */
-static double common_zmax(const gw_strip *s)
+double gw_strip_view_height(const gw_strip *s)
 {
   if (s->params.zmax > 0) {
     return s->params.zmax;
@@ -252,7 +251,7 @@ gw_status gw_strip_render_threads(gw_renderer *r, gw_strip *s, gw_image *out, in
   if (st == GW_OK) {
     ranges(s, d);
     gw_render_params base = s->params;
-    base.zmax = common_zmax(s);
+    base.zmax = gw_strip_view_height(s);
     st = draw_panels(r, s, d, &base, threads);
   }
   if (st == GW_OK) {
