@@ -9,17 +9,7 @@ G="$1"
 SRC="$2"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-fail=0
-say() { printf '%s\n' "$*"; }
-bad() { say "FAIL: $*"; fail=1; }
-
-# expect STATUS CMD...: run, compare the exit status
-expect() {
-  want=$1; shift
-  "$@" >"$T/out.txt" 2>"$T/err.txt"
-  got=$?
-  [ "$got" = "$want" ] || { bad "exit $got (want $want): $*"; tail -20 "$T/err.txt"; }
-}
+. "$(dirname "$0")/../lib/harness.sh"
 
 # malformed NAME LINE MESSAGE: samples/NAME/stages.ini is stdin; running it exits 1 with
 # the one line "granwave figure: FILE:LINE: MESSAGE..." and writes nothing
@@ -31,10 +21,10 @@ malformed() {
   cat >"$d/demo/stages.ini"
   expect 1 "$G" figure demo --samples "$d" -o "$T/x"
   want="granwave figure: $d/demo/stages.ini:$2: $3"
-  [ "$(wc -l <"$T/err.txt")" = 1 ] || { bad "$1: not one line:"; cat "$T/err.txt"; }
-  case "$(cat "$T/err.txt")" in
+  [ "$(wc -l <"$T/stderr")" = 1 ] || { bad "$1: not one line:"; cat "$T/stderr"; }
+  case "$(cat "$T/stderr")" in
     "$want"*) ;;
-    *) bad "$1: got \"$(cat "$T/err.txt")\", want \"$want...\"" ;;
+    *) bad "$1: got \"$(cat "$T/stderr")\", want \"$want...\"" ;;
   esac
   [ ! -e "$T/x" ] || { bad "$1: wrote $T/x"; rm -rf "$T/x"; }
 }
@@ -127,7 +117,7 @@ when    = ${k} > 0
 command = info ${out}/demo/none.xyz
 X
 expect 0 "$G" figure demo --small --samples "$S" -o "$O"
-cp "$T/err.txt" "$T/first.txt"
+cp "$T/stderr" "$T/first.txt"
 [ "$(grep -c ': running$' "$T/first.txt")" = 4 ] || { bad "first run: not 4 stages"; cat "$T/first.txt"; }
 grep -q "granwave convert --in=$O/demo/bed.xyz --frames=0:1 -o $O/demo/first.xyz\$" "$T/first.txt" ||
   bad "\${k}:\${k+1} is not 0:1"
@@ -139,8 +129,8 @@ grep -q 'never' "$T/first.txt" && bad "a stage whose when = is false ran"
 # a second run: every stage up to date, the outputs untouched
 ls -l --time-style=full-iso "$O/demo" >"$T/ls1.txt"
 expect 0 "$G" figure demo --small --samples "$S" -o "$O"
-grep -q ': running$' "$T/err.txt" && { bad "second run re-ran:"; grep ': running$' "$T/err.txt"; }
-[ "$(grep -c ': up to date$' "$T/err.txt")" = 4 ] || bad "second run: not 4 stages up to date"
+grep -q ': running$' "$T/stderr" && { bad "second run re-ran:"; grep ': running$' "$T/stderr"; }
+[ "$(grep -c ': up to date$' "$T/stderr")" = 4 ] || bad "second run: not 4 stages up to date"
 ls -l --time-style=full-iso "$O/demo" >"$T/ls2.txt"
 cmp -s "$T/ls1.txt" "$T/ls2.txt" || bad "second run changed outputs"
 
@@ -148,14 +138,14 @@ cmp -s "$T/ls1.txt" "$T/ls2.txt" || bad "second run changed outputs"
 sleep 1
 touch "$O/demo/bed.xyz"
 expect 0 "$G" figure demo --small --samples "$S" -o "$O"
-grep -q 'demo: bed: up to date' "$T/err.txt" || bad "the touched bed's stage re-ran"
+grep -q 'demo: bed: up to date' "$T/stderr" || bad "the touched bed's stage re-ran"
 for s in 'first frames' 'summary bed' 'summary first'; do
-  grep -q "demo: $s: running" "$T/err.txt" || bad "touched bed did not re-run [$s]"
+  grep -q "demo: $s: running" "$T/stderr" || bad "touched bed did not re-run [$s]"
 done
 
 # --quiet: ${quiet} reaches the commands, and no progress lines
 expect 0 "$G" figure demo --small --quiet --samples "$S" -o "$O"
-[ ! -s "$T/err.txt" ] || { bad "--quiet printed:"; cat "$T/err.txt"; }
+[ ! -s "$T/stderr" ] || { bad "--quiet printed:"; cat "$T/stderr"; }
 grep -q '^arg --quiet$' "$O/demo/.stamps/demo--bed.stamp" || bad "\${quiet} is not --quiet"
 
 # a key of params.ini that no stage uses is taken for a typo: exit 2, FILE:LINE, nothing run
@@ -163,8 +153,8 @@ cp -r "$S" "$T/syn2"
 printf 'kk = 1\n' >>"$T/syn2/demo/params.ini"
 expect 2 "$G" figure demo --small --samples "$T/syn2" -o "$T/x"
 grep -q "^granwave figure: $T/syn2/demo/params.ini:9: unknown key \"kk\" (valid: dump, k, names)\$" \
-  "$T/err.txt" || { bad "no FILE:LINE for an unused key:"; cat "$T/err.txt"; }
+  "$T/stderr" || { bad "no FILE:LINE for an unused key:"; cat "$T/stderr"; }
 [ ! -e "$T/x" ] || bad "an unused key wrote $T/x"
 
-say "stages: $n_bad malformed files rejected, the synthetic sample ran"
-exit $fail
+echo "stages: $n_bad malformed files rejected, the synthetic sample ran"
+finish figure_stages
