@@ -65,30 +65,32 @@ static gw_status vgrid_fill(struct gw_sim_vgrid *v, const gw_sim_state *s, doubl
   return gw_grid_build(&v->g, &s->box, s->n, s->pos, cell_side(r));
 }
 
+/* Two flag arrays grown together to n bytes; 0 on failure (what was grown is kept). */
+static int grow_pair(unsigned char **a, unsigned char **b, size_t n)
+{
+  unsigned char *x = realloc(*a, n);
+  if (x)
+    *a = x;
+  unsigned char *y = x ? realloc(*b, n) : NULL;
+  if (y)
+    *b = y;
+  return y != NULL;
+}
+
 /* The flags of the entries and cells, from the state's (after keep_rigid). */
 static gw_status vgrid_flags(struct gw_sim_vgrid *v, const gw_sim_state *s)
 {
   const gw_grid *g = &v->g;
   if (s->n > v->n) {
-    unsigned char *a = realloc(v->mob, s->n);
-    if (a)
-      v->mob = a;
-    unsigned char *b = a ? realloc(v->fix, s->n) : NULL;
-    if (!b) {
+    if (!grow_pair(&v->mob, &v->fix, s->n)) {
       return gw_error(GW_ERR_NOMEM, "out of memory for Verlet cells of %zu spheres", s->n);
     }
-    v->fix = b;
     v->n = s->n;
   }
   if (g->ncell > v->ccap) {
-    unsigned char *a = realloc(v->cmob, g->ncell);
-    if (a)
-      v->cmob = a;
-    unsigned char *b = a ? realloc(v->cfree, g->ncell) : NULL;
-    if (!b) {
+    if (!grow_pair(&v->cmob, &v->cfree, g->ncell)) {
       return gw_error(GW_ERR_NOMEM, "out of memory for %zu Verlet cells", g->ncell);
     }
-    v->cfree = b;
     v->ccap = g->ncell;
   }
   for (size_t c = 0; c < g->ncell; c++) {
