@@ -1,7 +1,8 @@
 /* cli/cmd_sim.c -- granwave sim deposit|shake|anneal: initial packings and shaking protocols.
  *
  * The options are parsed here; how shake and anneal run and write their outputs (part
- * files, checkpoints, ensembles) is in sim_run.c.  Deposits write through gw_afile.
+ * files, checkpoints, ensembles) is in sim_run.c.  Deposits write through gw_afile; a
+ * realization, deposited or run, is sim/run.c (the Python module calls the same).
  */
 #include <errno.h>
 #include <math.h>
@@ -254,54 +255,23 @@ static const gw_cmd_info deposit_cmd = {
     "whatever the box (every grid is bounded by N); a deposit whose estimated memory, times\n"
     "the realizations run at once, exceeds the machine's is refused up front (exit 2)."};
 
-/* Write the bed of one deposit as a frame with its metadata. */
-static gw_status write_bed(const gw_sim_state *s, long long r, unsigned long long seed,
-                           const char *mode, FILE *fp)
-{
-  gw_frame *f = gw_frame_alloc();
-  gw_status st = f ? gw_sim_to_frame(s, f) : GW_ERR_NOMEM;
-  if (st == GW_OK) {
-    char v[32];
-    double Z, phi = gw_sim_central_phi(s, &Z);
-    f->meta.shake = 0;
-    f->meta.realization = r;
-    f->meta.seed = seed;
-    f->meta.set = GW_META_SHAKE | GW_META_REALIZATION | GW_META_SEED;
-    f->box.pbc[0] = f->box.pbc[1] = 1;
-    st = gw_meta_set(&f->meta, "deposit", mode);
-    snprintf(v, sizeof v, "%.6f", phi);
-    if (st == GW_OK) {
-      st = gw_meta_set(&f->meta, "phi_central", v);
-    }
-    if (st == GW_OK) {
-      st = gw_xyz_write(fp, f);
-    }
-  }
-  gw_frame_free(f);
-  return st;
-}
-
+/* Realization r of the deposit (sim/run.c), reported on stderr unless quiet. */
 static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
 {
   (void)log;
   const sim_cli *c = ctx;
-  gw_sim_params p = c->p;
-  p.seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
+  gw_sim_job job = gw_sim_cli_job(c);
+  gw_sim_params p;
   gw_sim_state *s = NULL;
   double t0 = gw_clock();
-  gw_status st = gw_sim_deposit(&p, &s);
-  if (st != GW_OK) {
-    return st;
-  }
-  const char *mode = p.deposit == GW_RECOMP_SEQUENTIAL ? "sequential" : "cooperative";
-  st = write_bed(s, r, p.seed, mode, traj);
+  gw_status st = gw_sim_run_deposit(&job, r, traj, &p, c->quiet ? NULL : &s);
   if (st == GW_OK && !c->quiet) {
     double Z, phi = gw_sim_central_phi(s, &Z);
     fprintf(stderr,
             "granwave sim deposit: realization %lld (%s, seed %llu): N = %zu, central phi = %.4f, "
             "Z = %.3f, arches %ld, rounds %ld, frozen %ld, %.2f s\n",
-            r, mode, p.seed, s->n, phi, Z, gw_sim_count_arches(s), s->last.rounds, s->last.frozen,
-            gw_clock() - t0);
+            r, gw_sim_deposit_mode_name(&p), p.seed, s->n, phi, Z, gw_sim_count_arches(s),
+            s->last.rounds, s->last.frozen, gw_clock() - t0);
   }
   gw_sim_state_free(s);
   return st;
@@ -723,24 +693,6 @@ static const gw_cmd_info anneal_cmd = {
     "reversible), ramp (up or down), realization and seed.  --at writes a frame at the\n"
     "shake of each ramp nearest each listed amplitude."};
 
-/* Every --at amplitude must lie on the ramps (within half a step of their range). */
-static int check_at(const gw_cmd_info *cmd, const gw_run *run)
-{
-  const gw_schedule *s = &run->sched;
-  double lo = s->ends[0], hi = s->ends[0];
-  for (int k = 1; k < s->nends; k++) {
-    lo = fmin(lo, s->ends[k]);
-    hi = fmax(hi, s->ends[k]);
-  }
-  for (int a = 0; a < run->nat; a++) {
-    if (run->at[a] < lo - 0.5 * s->step || run->at[a] > hi + 0.5 * s->step) {
-      return gw_cli_usage_error(cmd, "--at %g lies outside the ramps' range [%g, %g]", run->at[a],
-                                lo, hi);
-    }
-  }
-  return -1;
-}
-
 static const gw_cmd_info sweep_anneal_cmd = {
     "sim sweep anneal",
     "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
@@ -759,9 +711,10 @@ static int anneal_schedule(const sim_cli *c, const double *ends, int nends, doub
   if (st != GW_OK) {
     return gw_cli_fail(c->cmd, st);
   }
-  gw_run run = c->run;
-  run.sched = *sched;
-  return check_at(c->cmd, &run);
+  if (gw_schedule_check_at(sched, c->run.at, c->run.nat) != GW_OK) {
+    return gw_cli_usage_error(c->cmd, "%s", gw_error_message());
+  }
+  return -1;
 }
 
 static int anneal_points(sim_cli *c, gw_opt *opts, sim_sweep *sw);

@@ -14,7 +14,8 @@
  * on its threads: without checkpoints into temporary streams that rank 0 gathers in rank
  * order, with checkpoints into the same part files (on a file system all ranks share),
  * which rank 0 joins when every rank is done.  Either way the bytes are those of one
- * process.  The sweeps of sim_sweep.c are built of the same pieces.
+ * process.  The sweeps of sim_sweep.c are built of the same pieces.  What one realization
+ * does (from its bed, into its streams or part files) is sim/run.c, shared with Python.
  */
 #include <errno.h>
 #include <pthread.h>
@@ -28,109 +29,39 @@
 
 volatile sig_atomic_t gw_sim_cli_stop = 0;
 
-/* The input frame of realization r: its own if the input has one per realization. */
-static const gw_frame *bed_of(const sim_cli *c, long long r)
+gw_sim_job gw_sim_cli_job(const sim_cli *c)
 {
-  return c->nbeds > 1 ? c->beds[r] : c->beds[0];
+  gw_sim_job j = {.p = c->p,
+                  .master = c->master,
+                  .run = c->run,
+                  .beds = (const gw_frame *const *)c->beds,
+                  .nbeds = c->nbeds};
+  j.run.checkpoint_every = c->ckpt_every;
+  j.run.stop = &gw_sim_cli_stop;
+  return j;
 }
 
-/* The state of realization r at the start of its run (from the input bed). */
-static gw_status start_state(const sim_cli *c, long long r, gw_sim_params *p, gw_sim_state **s,
-                             gw_run *run)
-{
-  *p = c->p;
-  p->seed = gw_rng_derive_seed(c->master, (unsigned long long)r);
-  const gw_frame *f = bed_of(c, r);
-  p->box.lx = f->box.lx;
-  p->box.ly = f->box.ly;
-  gw_status st = gw_sim_from_frame(p, f, s);
-  *run = c->run;
-  run->realization = r;
-  run->seed = p->seed;
-  return st;
-}
-
+/* A gw_realization_fn (ctx: the sim_cli): realization r of its job (sim/run.c). */
 static gw_status shake_one(long long r, FILE *traj, FILE *log, void *ctx)
 {
-  const sim_cli *c = ctx;
-  gw_sim_params p;
-  gw_sim_state *s = NULL;
-  gw_run run;
-  gw_status st = start_state(c, r, &p, &s, &run);
-  if (st == GW_OK) {
-    run.traj = traj;
-    run.log = log;
-    run.log_header = 0;
-    run.stop = &gw_sim_cli_stop;
-    st = gw_sim_run(&p, s, &run);
-    if (st == GW_END) {
-      st = gw_error(GW_ERR_IO, "interrupted");
-    }
-  }
-  gw_sim_state_free(s);
-  return st;
-}
-
-/* One realization running into part files. */
-typedef struct part_run {
-  gw_sim_params p;
-  gw_sim_state *s;
-  gw_run run;
-  gw_afile traj, log; /* the part files (log.fp NULL: none) */
-} part_run;
-
-/* Set up realization r to write into the part files of tpath and lpath (NULL: no log) and
- * to checkpoint to ckpt (NULL: never; else the parts are kept on failure); with resume, from
- * that checkpoint, the parts cut back to the lengths it recorded.  The caller runs it,
- * closes the parts and frees pr->s. */
-static gw_status part_run_open(const sim_cli *c, long long r, const char *tpath, const char *lpath,
-                               const char *resume, const char *ckpt, part_run *pr)
-{
-  long tb = -1, lb = -1;
-  int keep = ckpt != NULL;
-  pr->s = NULL;
-  memset(&pr->traj, 0, sizeof pr->traj);
-  memset(&pr->log, 0, sizeof pr->log);
-  gw_status st = start_state(c, r, &pr->p, &pr->s, &pr->run);
-  if (st == GW_OK && resume) {
-    st = gw_sim_checkpoint_load(resume, &pr->p, pr->s, &pr->run, &tb, &lb);
-  }
-  st = st == GW_OK ? gw_afile_open_part(tpath, tb, keep, &pr->traj) : st;
-  if (st == GW_OK && lpath) {
-    st = gw_afile_open_part(lpath, resume ? lb : -1, keep, &pr->log);
-  }
-  pr->run.traj = pr->traj.fp;
-  pr->run.log = pr->log.fp;
-  pr->run.checkpoint = ckpt;
-  pr->run.checkpoint_every = c->ckpt_every;
-  pr->run.stop = &gw_sim_cli_stop;
-  return st;
+  gw_sim_job job = gw_sim_cli_job(ctx);
+  return gw_sim_run_task(r, traj, log, &job);
 }
 
 /* A single realization with part files, checkpoints and resume. */
 static gw_status run_single(sim_cli *c)
 {
-  part_run pr;
-  gw_status st = part_run_open(c, c->r0, c->out, c->log, c->resume, c->ckpt, &pr);
-  if (st == GW_OK) {
-    pr.run.log_header = 1;
-    gw_progress prog;
-    gw_progress_begin(&prog, c->cmd->name, (double)pr.run.sched.total, c->quiet);
-    pr.run.progress = &prog;
-    st = gw_sim_run(&pr.p, pr.s, &pr.run);
-    gw_progress_end(&prog);
-  }
-  int ok = st == GW_OK;
-  gw_status s1 = gw_afile_finish(&pr.traj, ok);
-  gw_status s2 = gw_afile_finish(&pr.log, ok && s1 == GW_OK);
+  gw_sim_job job = gw_sim_cli_job(c);
+  gw_progress prog;
+  long long shake = 0;
+  gw_progress_begin(&prog, c->cmd->name, (double)job.run.sched.total, c->quiet);
+  gw_status st = gw_sim_run_single(&job, c->r0, c->out, c->log, c->resume, c->ckpt, &prog, &shake);
+  gw_progress_end(&prog);
   if (st == GW_END) {
-    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", pr.s->shake,
+    st = gw_error(GW_ERR_IO, "interrupted at shake %lld%s%s", shake,
                   c->ckpt ? "; checkpoint written to " : "; no checkpoint (use --checkpoint)",
                   c->ckpt ? c->ckpt : "");
-  } else if (st == GW_OK) {
-    st = s1 != GW_OK ? s1 : s2;
   }
-  gw_sim_state_free(pr.s);
   return st;
 }
 
@@ -304,14 +235,15 @@ gw_status gw_sim_cli_run_part(long long r, FILE *traj_unused, FILE *log_unused, 
   char *tpath = realization_path(c->out, r, "");
   char *lpath = c->log ? realization_path(c->log, r, "") : NULL;
   char *ck = c->ckpt ? realization_path(c->ckpt, r, "") : NULL;
-  part_run pr;
+  gw_sim_parts pr;
   memset(&pr, 0, sizeof pr);
   gw_status st = GW_OK;
   if (!tpath || (c->ckpt && !ck) || (c->log && !lpath)) {
     st = gw_error(GW_ERR_NOMEM, "out of memory");
   } else {
     int resume = ck && c->resume && access(ck, F_OK) == 0;
-    st = part_run_open(c, r, tpath, lpath, resume ? ck : NULL, ck, &pr);
+    gw_sim_job job = gw_sim_cli_job(c);
+    st = gw_sim_parts_open(&job, r, tpath, lpath, resume ? ck : NULL, ck, &pr);
   }
   if (st == GW_OK) {
     pr.run.log_header = 0; /* the joined log gets the header once */
@@ -439,11 +371,12 @@ gw_status gw_sim_cli_check_resume(const sim_cli *c, int *found)
   for (long long r = c->r0; r < c->r0 + c->count && st == GW_OK; r++) {
     char *ck = realization_path(c->resume, r, "");
     if (ck && access(ck, F_OK) == 0) {
+      gw_sim_job job = gw_sim_cli_job(c);
       gw_sim_params p;
       gw_sim_state *s = NULL;
       gw_run run;
       long tb, lb;
-      st = start_state(c, r, &p, &s, &run);
+      st = gw_sim_run_start(&job, r, &p, &s, &run);
       st = st == GW_OK ? gw_sim_checkpoint_load(ck, &p, s, &run, &tb, &lb) : st;
       gw_sim_state_free(s);
       *found = 1;

@@ -46,6 +46,10 @@ typedef struct sim_cli {
 /* Set by SIGINT/SIGTERM: runs stop after the shake under way (and checkpoint if asked). */
 extern volatile sig_atomic_t gw_sim_cli_stop;
 
+/* The job of c (sim/run.c): its parameters, master seed, run template and beds, stopped by
+ * gw_sim_cli_stop and checkpointing every c->ckpt_every shakes. */
+gw_sim_job gw_sim_cli_job(const sim_cli *c);
+
 /* Run the realizations c asks for from its beds and write the outputs: one realization
  * through part files (with checkpoints and resume), an ensemble through temporary streams,
  * or, with checkpoints, an ensemble through part files and a checkpoint per realization.

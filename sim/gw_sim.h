@@ -326,6 +326,10 @@ gw_status gw_schedule_constant(gw_schedule *s, double A, long long shakes);
  * first shake of a ramp is one step from its start. */
 gw_status gw_schedule_ramps(gw_schedule *s, const double *ends, int nends, double step);
 
+/* Every amplitude of at (nat) lies on the ramps, within half a step of their range (the
+ * frames `--at` asks for); GW_ERR_ARG names the first that does not. */
+gw_status gw_schedule_check_at(const gw_schedule *s, const double *at, int nat);
+
 /* Amplitude of shake t (1-based; t = 0 gives the start), its ramp index (-1 for constant),
  * branch ("irreversible" on a first ramp going up, else "reversible"; "" constant) and
  * direction ("up", "down"; "" constant). */
@@ -375,6 +379,67 @@ gw_status gw_sim_checkpoint_save(const char *path, const gw_sim_params *p, const
  * not a checkpoint of this format. */
 gw_status gw_sim_checkpoint_load(const char *path, const gw_sim_params *p, gw_sim_state *s,
                                  const gw_run *r, long *traj_bytes, long *log_bytes);
+
+/* ------------------------------------------------------ runs of a job (run.c) */
+
+/* What runs the realizations of a deposit, shake or anneal: `granwave sim` and the Python
+ * module fill one in and call the functions below, so they write the same bytes. */
+typedef struct gw_sim_job {
+  gw_sim_params p;             /* parameters; seed (and box, from the bed) set per realization */
+  unsigned long long master;   /* realization r runs on gw_rng_derive_seed(master, r) */
+  gw_run run;                  /* template: schedule, every, at, checkpoint_every, stop */
+  const gw_frame *const *beds; /* shake, anneal: input beds, one or one per realization */
+  long nbeds;
+} gw_sim_job;
+
+/* The deposit mode's name in a bed's header: "cooperative" or "sequential". */
+const char *gw_sim_deposit_mode_name(const gw_sim_params *p);
+
+/* Write a deposited bed as a frame: shake 0, realization r, p->seed, deposit=MODE and
+ * phi_central (6 decimals) in its header. */
+gw_status gw_sim_write_bed(const gw_sim_state *s, const gw_sim_params *p, long long r, FILE *fp);
+
+/* Deposit realization r of j and write its bed to traj; p gets its parameters, and *out
+ * (nullable: freed) the state, for a report. */
+gw_status gw_sim_run_deposit(const gw_sim_job *j, long long r, FILE *traj, gw_sim_params *p,
+                             gw_sim_state **out);
+
+/* gw_sim_run_deposit as a gw_realization_fn (job: the gw_sim_job; log unused); refused as
+ * "interrupted" once j->run.stop is set. */
+gw_status gw_sim_run_deposit_task(long long r, FILE *traj, FILE *log, void *job);
+
+/* The state of realization r of j at the start of its run (from its input bed), with its
+ * parameters p and run (the template with realization and seed). */
+gw_status gw_sim_run_start(const gw_sim_job *j, long long r, gw_sim_params *p, gw_sim_state **s,
+                           gw_run *run);
+
+/* A gw_realization_fn (job: the gw_sim_job): realization r from the start, its frames to traj
+ * and its log rows (no header) to log; "interrupted" (GW_ERR_IO) if stopped. */
+gw_status gw_sim_run_task(long long r, FILE *traj, FILE *log, void *job);
+
+/* One realization running into part files. */
+typedef struct gw_sim_parts {
+  gw_sim_params p;
+  gw_sim_state *s;
+  gw_run run;
+  gw_afile traj, log; /* the part files (log.fp NULL: none) */
+} gw_sim_parts;
+
+/* Set up realization r of j to write into the part files of tpath and lpath (NULL: no log)
+ * and to checkpoint to ckpt (NULL: never; else the parts are kept on failure); with resume,
+ * from that checkpoint, the parts cut back to the lengths it recorded.  The caller runs
+ * pr->run, closes the parts and frees pr->s. */
+gw_status gw_sim_parts_open(const gw_sim_job *j, long long r, const char *tpath, const char *lpath,
+                            const char *resume, const char *ckpt, gw_sim_parts *pr);
+
+/* Realization r of j into out and log (NULL: none, else with its header) through part files
+ * renamed when done, checkpointing to ckpt (NULL: never) and resumed from resume (NULL: from
+ * the start); prog (nullable) is updated every shake.  GW_END if stopped through j->run.stop
+ * (the checkpoint and parts kept when ckpt is set, else nothing left); *shake gets the shakes
+ * done. */
+gw_status gw_sim_run_single(const gw_sim_job *j, long long r, const char *out, const char *log,
+                            const char *resume, const char *ckpt, gw_progress *prog,
+                            long long *shake);
 
 /* -------------------------------------------------------------- ensembles */
 

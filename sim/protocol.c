@@ -59,6 +59,21 @@ gw_status gw_schedule_ramps(gw_schedule *s, const double *ends, int nends, doubl
   return GW_OK;
 }
 
+gw_status gw_schedule_check_at(const gw_schedule *s, const double *at, int nat)
+{
+  double lo = s->ends[0], hi = s->ends[0];
+  for (int k = 1; k < s->nends; k++) {
+    lo = fmin(lo, s->ends[k]);
+    hi = fmax(hi, s->ends[k]);
+  }
+  for (int a = 0; a < nat; a++) {
+    if (at[a] < lo - 0.5 * s->step || at[a] > hi + 0.5 * s->step) {
+      return gw_error(GW_ERR_ARG, "--at %g lies outside the ramps' range [%g, %g]", at[a], lo, hi);
+    }
+  }
+  return GW_OK;
+}
+
 /* Round to 1e-9 so printed amplitudes read as 0.072, not 0.07200000000000001. */
 static double tidy(double a)
 {
