@@ -17,7 +17,7 @@ Python3_add_library(gw_python MODULE WITH_SOABI ${CMAKE_CURRENT_BINARY_DIR}/_gw.
 set_target_properties(gw_python PROPERTIES OUTPUT_NAME _gw LIBRARY_OUTPUT_DIRECTORY ${gw_py_out})
 # cffi's generated code is not ours to keep warning-free
 target_compile_options(gw_python PRIVATE -w)
-target_link_libraries(gw_python PRIVATE gw_render gw_order gw_analyze gw_core)
+target_link_libraries(gw_python PRIVATE gw_sim gw_render gw_order gw_analyze gw_core)
 
 # the pure-Python part, copied at build time so edits show without reconfiguring
 add_custom_target(gw_python_files ALL

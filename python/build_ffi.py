@@ -140,6 +140,46 @@ typedef struct gw_png_text { const char *key; const char *value; ...; } gw_png_t
 gw_status gw_png_write(const char *path, const gw_image *img, const gw_png_text *text, int ntext);
 gw_status gw_png_read(const char *path, gw_image *img, int nkeys, const char *const *keys,
                       char **vals);
+
+/* sim */
+typedef int... sig_atomic_t;
+typedef enum gw_recomp_mode { GW_RECOMP_COOPERATIVE = 0, GW_RECOMP_SEQUENTIAL = 1 } gw_recomp_mode;
+typedef enum gw_mc_rule { GW_MC_REACH = 0, GW_MC_FIXED = 1 } gw_mc_rule;
+typedef struct gw_sim_params {
+  gw_box box; size_t n; unsigned long long seed; const char *rng_name; gw_mc_rule mc_rule;
+  int n_sweeps; double mc_reach, mc_accept; int mc_max_sweeps; double g_mc;
+  gw_recomp_mode recomp; double delta, eps_c, eps_lat, eps_f; int wedged; long max_rounds;
+  double seg_max, skin; int lockstep; double gas_phi; gw_recomp_mode deposit; int check; ...;
+} gw_sim_params;
+void gw_sim_params_default(gw_sim_params *p);
+gw_status gw_sim_params_check(const gw_sim_params *p);
+gw_status gw_sim_memory_check(size_t n, long long copies);
+#define GW_MAX_RAMP_ENDS ...
+#define GW_MAX_AT ...
+typedef struct gw_schedule { int nends; double ends[]; double step; long long total; ...; } gw_schedule;
+gw_status gw_schedule_constant(gw_schedule *s, double A, long long shakes);
+gw_status gw_schedule_ramps(gw_schedule *s, const double *ends, int nends, double step);
+gw_status gw_schedule_check_at(const gw_schedule *s, const double *at, int nat);
+typedef struct gw_run {
+  gw_schedule sched; long long every; int nat; double at[]; long long checkpoint_every;
+  sig_atomic_t *stop; ...;
+} gw_run;
+typedef struct gw_sim_job {
+  gw_sim_params p; unsigned long long master; gw_run run; const gw_frame *const *beds;
+  long nbeds; ...;
+} gw_sim_job;
+typedef gw_status (*gw_realization_fn)(long long r, FILE *traj, FILE *log, void *ctx);
+gw_status gw_sim_ensemble(long long r0, long long count, int nthreads, gw_realization_fn fn,
+                          void *ctx, FILE *traj, FILE *log);
+int gw_sim_default_threads(void);
+const char *gw_sim_log_header(void);
+gw_status gw_sim_run_deposit_task(long long r, FILE *traj, FILE *log, void *job);
+gw_status gw_sim_run_task(long long r, FILE *traj, FILE *log, void *job);
+typedef struct gw_progress gw_progress;
+gw_status gw_sim_run_single(const gw_sim_job *j, long long r, const char *out, const char *log,
+                            const char *resume, const char *ckpt, gw_progress *prog,
+                            long long *shake);
+int fputs(const char *s, FILE *fp);
 """
 
 SOURCE = r"""
@@ -147,6 +187,7 @@ SOURCE = r"""
 #include "gw_analyze.h"
 #include "gw_order.h"
 #include "gw_render.h"
+#include "gw_sim.h"
 """
 
 

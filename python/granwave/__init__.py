@@ -6,10 +6,16 @@ the `granwave` program underneath (the same code, so the same numbers).
         print(frame.shake, granwave.bulk(frame)["phi"])
         q = granwave.order(frame, fields="q6,class")     # numpy arrays by field name
 
+    bed = granwave.deposit(300, box=(5, 5), seed=3)       # the simulator, as `granwave sim`
+    run = granwave.anneal(bed, ramp=(0.05, 0.3), step=0.05, out="run.xyz")
+
 Frames hold their arrays in C memory; `Frame.positions` and the columns are numpy views of
 it, valid while the frame lives.  Errors raise GranwaveError with the C library's message
-(file:line: what is wrong).  Long computations release the GIL.
+(file:line: what is wrong).  Long computations release the GIL (cffi releases it around
+every call into C); deposit, shake and anneal stop after the shake under way on Ctrl-C.
 """
+import os
+import tempfile
 import threading
 
 import numpy as np
@@ -18,7 +24,7 @@ from ._gw import ffi, lib
 
 __all__ = ["GranwaveError", "Frame", "Trajectory", "open", "read", "write_xyz", "profile",
            "bulk", "voronoi", "order", "add_order_fields", "class_names", "render", "write_png",
-           "read_png", "version"]
+           "read_png", "deposit", "shake", "anneal", "version"]
 
 
 class GranwaveError(Exception):
@@ -405,3 +411,309 @@ def read_png(path):
         return _array(img.px, np.uint8, (img.h, img.w, 4)).copy()
     finally:
         lib.gw_image_free(img)
+
+
+# ------------------------------------------------------------------ the simulator
+#
+# deposit, shake and anneal take the options of `granwave sim deposit|shake|anneal` under
+# the same names (dashes as underscores) with the same defaults, and call the C functions
+# the command line calls (sim/run.c): the same seeds give the same bytes.
+
+
+def _box(box):
+    if isinstance(box, str):
+        lx, sep, ly = box.lower().partition("x")
+        try:
+            return float(lx), float(ly)
+        except ValueError:
+            raise GranwaveError("box wants LXxLY (e.g. 10x8.660254), not '%s'" % box) from None
+    lx, ly = box
+    return float(lx), float(ly)
+
+
+def _enum(name, value, table):
+    if value not in table:
+        raise GranwaveError("%s must be %s, not '%s'" % (name, " or ".join(table), value))
+    return table[value]
+
+
+_MODES = {"cooperative": 0, "sequential": 1}
+_RULES = {"reach": 0, "fixed": 1}
+
+
+def _job(delta, recompression, mc_rule, mc_reach, mc_accept, mc_max_sweeps, sweeps, field, eps_c,
+         eps_lat, no_wedged, max_rounds, rng, seed, check):
+    """A gw_sim_job holding the knobs every subcommand takes, checked as the CLI checks them;
+    returns (job, what it points at)."""
+    job = ffi.new("gw_sim_job *")
+    p = job.p
+    lib.gw_sim_params_default(ffi.addressof(job, "p"))
+    p.delta, p.mc_reach, p.mc_accept, p.g_mc = delta, mc_reach, mc_accept, field
+    p.eps_c, p.eps_lat = eps_c, eps_lat
+    p.recomp = _enum("recompression", recompression, _MODES)
+    p.mc_rule = _enum("mc_rule", mc_rule, _RULES)
+    if sweeps is not None and mc_rule != "fixed":
+        raise GranwaveError("sweeps belongs to mc_rule='fixed' (the reach rule sets its own)")
+    if not 1 <= int(sweeps or 1) <= 1000:
+        raise GranwaveError("sweeps must be in [1, 1000], got %s" % sweeps)
+    if not 1 <= int(max_rounds) <= 100000000:
+        raise GranwaveError("max_rounds must be in [1, 100000000], got %s" % max_rounds)
+    if not 0 <= int(seed) <= 0x7FFFFFFFFFFFFFFF:
+        raise GranwaveError("seed must be in [0, 2^63 - 1], got %s" % seed)
+    if not (0 <= field <= 1e6):
+        raise GranwaveError("field must be in [0, 1e+06], got %g" % field)
+    p.n_sweeps, p.mc_max_sweeps, p.max_rounds = int(sweeps or 1), int(mc_max_sweeps), int(max_rounds)
+    name = ffi.new("char[]", rng.encode())
+    p.rng_name = name
+    p.wedged, p.check = int(not no_wedged), int(bool(check))
+    job.master = int(seed)
+    return job, [name]
+
+
+def _realizations(realizations, realization):
+    """(r0, count) as --realizations R and --realization R give them."""
+    if not 1 <= int(realizations) <= 100000:
+        raise GranwaveError("realizations must be in [1, 100000], got %s" % realizations)
+    if realization is None:
+        return 0, int(realizations)
+    if not 0 <= int(realization) <= 100000:
+        raise GranwaveError("realization must be in [0, 100000], got %s" % realization)
+    if realizations != 1 and realization >= realizations:
+        raise GranwaveError("realization %d is not below realizations %d" % (realization, realizations))
+    return int(realization), 1
+
+
+def _threads(threads):
+    return int(threads) if threads else int(lib.gw_sim_default_threads())
+
+
+def _interruptible(call):
+    """Run call() (C work with the GIL released) on a worker thread, so that Ctrl-C reaches
+    the main thread: it sets the run's stop flag, the C loop stops after the shake under way
+    (checkpointing when asked), and KeyboardInterrupt is raised once it has."""
+    stop = ffi.new("sig_atomic_t *")
+    box = {}
+
+    def work():
+        try:
+            box["value"] = call(stop)
+        except BaseException as e:  # re-raised on the caller's thread
+            box["error"] = e
+
+    t = threading.Thread(target=work, name="granwave-sim", daemon=True)
+    t.start()
+    interrupted = False
+    while t.is_alive():
+        try:
+            t.join(0.1)
+        except KeyboardInterrupt:
+            stop[0] = 1
+            interrupted = True
+    if interrupted:
+        raise KeyboardInterrupt("granwave: stopped after the shake under way")
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
+
+
+def _ensemble(job, fn, r0, count, threads, out, log):
+    """Realizations r0 .. r0 + count - 1 of the C task fn on threads, written atomically to
+    out and log (nullable, with the header), as `granwave sim` writes an ensemble."""
+    af = ffi.new("gw_afile *")
+    lf = ffi.new("gw_afile *")
+    _check(lib.gw_afile_open(str(out).encode(), af))
+    if log is not None:
+        st = lib.gw_afile_open(str(log).encode(), lf)
+        if st < 0:
+            lib.gw_afile_finish(af, 0)
+            _check(st)
+        lib.fputs(lib.gw_sim_log_header(), lf.fp)
+    st = lib.gw_sim_ensemble(r0, count, threads, fn, job, af.fp, lf.fp if log is not None else ffi.NULL)
+    ok = st >= 0
+    if not ok:  # the message is this thread's: read it before anything else reports
+        msg = ffi.string(lib.gw_error_message()).decode("utf-8", "replace")
+    s1 = lib.gw_afile_finish(af, ok)
+    s2 = lib.gw_afile_finish(lf, ok and s1 >= 0) if log is not None else 0
+    if not ok:
+        lib.gw_error_clear()
+        raise GranwaveError(msg)
+    _check(s1)
+    _check(s2)
+
+
+def _default_log(out):
+    """The CLI's default log: OUT with .xyz replaced by .csv (none for '-')."""
+    out = str(out)
+    if out == "-" or (os.path.exists(out) and not os.path.isfile(out)):
+        return None
+    return (out[:-4] if len(out) > 4 and out.endswith(".xyz") else out) + ".csv"
+
+
+def _result(out, tmp):
+    """The frames written: a lazy Trajectory over out, or read back from the temporary file."""
+    if tmp is None:
+        return open(out)
+    try:
+        return read(out, index=None)
+    finally:
+        tmp.cleanup()
+
+
+def _outputs(out, log):
+    """(out path, log path or None, temporary folder or None) as the CLI's -o and --log."""
+    tmp = None
+    if out is None:
+        tmp = tempfile.TemporaryDirectory(prefix="granwave-")
+        out = os.path.join(tmp.name, "run.xyz")
+        log = None if log is None or log == "none" else log
+    elif log == "none":
+        log = None
+    elif log is None:
+        log = _default_log(out)
+    return str(out), (str(log) if log is not None else None), tmp
+
+
+def deposit(n, box=(10.0, 10.0), out=None, mode="cooperative", gas_phi=0.2, delta=0.02,
+            recompression="cooperative", mc_rule="reach", mc_reach=0.4, mc_accept=0.2,
+            mc_max_sweeps=100, sweeps=None, field=3.0, eps_c=1e-6, eps_lat=0.1, no_wedged=False,
+            max_rounds=10000, rng="mt19937", seed=1, realizations=1, realization=None,
+            threads=None, check=False):
+    """Initial loose packings of n spheres, as `granwave sim deposit`: random sequential
+    addition into a gas of packing fraction gas_phi, then one cooperative recompression (or
+    mode="sequential").  Writes out (extended XYZ, atomically) when given and returns the
+    beds: a lazy Trajectory over out, else a list of Frames (one per realization; with one
+    realization, that Frame).  Same options, defaults and seeds as the command line."""
+    if not 1 <= int(n) <= 100000000:
+        raise GranwaveError("n must be in [1, 100000000], got %s" % n)
+    job, keep = _job(delta, recompression, mc_rule, mc_reach, mc_accept, mc_max_sweeps, sweeps,
+                     field, eps_c, eps_lat, no_wedged, max_rounds, rng, seed, check)
+    job.p.box.lx, job.p.box.ly = _box(box)
+    job.p.n, job.p.gas_phi = int(n), gas_phi
+    job.p.deposit = _enum("mode", mode, _MODES)
+    r0, count = _realizations(realizations, realization)
+    nthreads = _threads(threads)
+    _check(lib.gw_sim_params_check(ffi.addressof(job, "p")))
+    _check(lib.gw_sim_memory_check(job.p.n, min(count, nthreads)))
+    path, _, tmp = _outputs(out, "none")
+
+    def call(stop):
+        job.run.stop = stop
+        _ensemble(job, ffi.addressof(lib, "gw_sim_run_deposit_task"), r0, count, nthreads, path, None)
+
+    try:
+        _interruptible(call)
+    except BaseException:
+        if tmp is not None:
+            tmp.cleanup()
+        raise
+    beds = _result(path, tmp)
+    return beds[0] if tmp is not None and count == 1 else beds
+
+
+def _beds(bed):
+    """Input beds: a path (every frame), a Frame, or a list of Frames."""
+    if isinstance(bed, Frame):
+        return [bed]
+    if isinstance(bed, (str, os.PathLike)):
+        return read(bed, index=None) or read(bed)  # read() names an empty file
+    beds = list(bed)
+    if not beds:
+        raise GranwaveError("no input beds")
+    return beds
+
+
+def _protocol(bed, sched, out, every, log, checkpoint, checkpoint_every, resume, at, knobs,
+              realizations, realization, threads):
+    """Run shake or anneal: the schedule sched (a gw_schedule) from the beds."""
+    job, keep = _job(**knobs)
+    beds = _beds(bed)
+    r0, count = _realizations(realizations, realization)
+    if len(beds) > 1 and r0 + count > len(beds):
+        raise GranwaveError("the input has %d beds but realization %d needs one of its own"
+                            % (len(beds), r0 + count - 1))
+    if not 0 <= int(every) <= 1 << 40 or not 0 <= int(checkpoint_every) <= 1 << 40:
+        raise GranwaveError("every and checkpoint_every must be in [0, 2^40]")
+    job.run.sched = sched
+    job.run.every, job.run.checkpoint_every = int(every), int(checkpoint_every)
+    at = list(at or [])
+    if len(at) > lib.GW_MAX_AT:
+        raise GranwaveError("at: more than %d values" % lib.GW_MAX_AT)
+    job.run.nat = len(at)
+    job.run.at[0:len(at)] = [float(a) for a in at]
+    _check(lib.gw_schedule_check_at(ffi.addressof(job.run, "sched"), job.run.at, job.run.nat))
+    _check(lib.gw_sim_params_check(ffi.addressof(job, "p")))
+    frames = ffi.new("gw_frame *[]", [b._f for b in beds])
+    job.beds, job.nbeds = frames, len(beds)
+    nthreads = _threads(threads)
+    checkpoint, resume = [os.fspath(x) if x is not None else None for x in (checkpoint, resume)]
+    if resume is not None and checkpoint is None:
+        checkpoint = resume  # a resumed run keeps checkpointing where it came from
+    if (checkpoint is not None or resume is not None) and count > 1:
+        raise GranwaveError("checkpointed ensembles: use `granwave sim` (one realization here)")
+    if (checkpoint is not None or resume is not None) and out is None:
+        raise GranwaveError("checkpoints need a file output (out=...)")
+    path, logpath, tmp = _outputs(out, log)
+    for b in beds:
+        _check(lib.gw_sim_memory_check(len(b), min(count, nthreads)))
+
+    def call(stop):
+        job.run.stop = stop
+        if count > 1:
+            return _ensemble(job, ffi.addressof(lib, "gw_sim_run_task"), r0, count, nthreads,
+                             path, logpath)
+        enc = [x.encode() if x is not None else ffi.NULL for x in (logpath, resume, checkpoint)]
+        shakes = ffi.new("long long *")
+        st = lib.gw_sim_run_single(job, r0, path.encode(), *enc, ffi.NULL, shakes)
+        if st == lib.GW_END:  # only through the stop flag: _interruptible raises
+            return None
+        _check(st)
+
+    try:
+        _interruptible(call)
+    except BaseException:
+        if tmp is not None:
+            tmp.cleanup()
+        raise
+    return _result(path, tmp)
+
+
+def shake(bed, amplitude, shakes, out=None, every=1, log=None, checkpoint=None,
+          checkpoint_every=0, resume=None, delta=0.02, recompression="cooperative",
+          mc_rule="reach", mc_reach=0.4, mc_accept=0.2, mc_max_sweeps=100, sweeps=None,
+          field=3.0, eps_c=1e-6, eps_lat=0.1, no_wedged=False, max_rounds=10000, rng="mt19937",
+          seed=1, realizations=1, realization=None, threads=None, check=False):
+    """Shake a bed (a path, a Frame, or one Frame per realization) `shakes` times at constant
+    amplitude, as `granwave sim shake`.  Writes out and its log (default: out with .csv;
+    log="none" for none; the seconds columns are wall time) and returns a lazy Trajectory
+    over out, or without out a list of the Frames.  checkpoint / checkpoint_every / resume
+    as on the command line (one realization)."""
+    sched = ffi.new("gw_schedule *")
+    _check(lib.gw_schedule_constant(sched, float(amplitude), int(shakes)))
+    knobs = dict(delta=delta, recompression=recompression, mc_rule=mc_rule, mc_reach=mc_reach,
+                 mc_accept=mc_accept, mc_max_sweeps=mc_max_sweeps, sweeps=sweeps, field=field,
+                 eps_c=eps_c, eps_lat=eps_lat, no_wedged=no_wedged, max_rounds=max_rounds,
+                 rng=rng, seed=seed, check=check)
+    return _protocol(bed, sched[0], out, every, log, checkpoint, checkpoint_every, resume, None,
+                     knobs, realizations, realization, threads)
+
+
+def anneal(bed, ramp=(0.05, 1.0, 0.05, 1.0), step=0.002, at=None, out=None, every=1, log=None,
+           checkpoint=None, checkpoint_every=0, resume=None, delta=0.02,
+           recompression="cooperative", mc_rule="reach", mc_reach=0.4, mc_accept=0.2,
+           mc_max_sweeps=100, sweeps=None, field=3.0, eps_c=1e-6, eps_lat=0.1, no_wedged=False,
+           max_rounds=10000, rng="mt19937", seed=1, realizations=1, realization=None,
+           threads=None, check=False):
+    """Annealed shaking, as `granwave sim anneal`: the amplitude moves linearly through the
+    ramp's end points by step per shake (frames carry shake, A, branch, ramp); at lists
+    amplitudes at which frames are also written.  Outputs and return value as shake()."""
+    ends = [float(a) for a in ramp]
+    if len(ends) > lib.GW_MAX_RAMP_ENDS:
+        raise GranwaveError("ramp: more than %d values" % lib.GW_MAX_RAMP_ENDS)
+    sched = ffi.new("gw_schedule *")
+    _check(lib.gw_schedule_ramps(sched, ffi.new("double[]", ends or [0.0]), len(ends), float(step)))
+    knobs = dict(delta=delta, recompression=recompression, mc_rule=mc_rule, mc_reach=mc_reach,
+                 mc_accept=mc_accept, mc_max_sweeps=mc_max_sweeps, sweeps=sweeps, field=field,
+                 eps_c=eps_c, eps_lat=eps_lat, no_wedged=no_wedged, max_rounds=max_rounds,
+                 rng=rng, seed=seed, check=check)
+    return _protocol(bed, sched[0], out, every, log, checkpoint, checkpoint_every, resume, at,
+                     knobs, realizations, realization, threads)
