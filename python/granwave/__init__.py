@@ -585,6 +585,7 @@ def deposit(n, box=(10.0, 10.0), out=None, mode="cooperative", gas_phi=0.2, delt
     realization, that Frame).  Same options, defaults and seeds as the command line."""
     if not 1 <= int(n) <= 100000000:
         raise GranwaveError("n must be in [1, 100000000], got %s" % n)
+    # keep: the C strings job points at, alive through the run
     job, keep = _job(delta, recompression, mc_rule, mc_reach, mc_accept, mc_max_sweeps, sweeps,
                      field, eps_c, eps_lat, no_wedged, max_rounds, rng, seed, check)
     job.p.box.lx, job.p.box.ly = _box(box)
@@ -625,7 +626,7 @@ def _beds(bed):
 def _protocol(bed, sched, out, every, log, checkpoint, checkpoint_every, resume, at, knobs,
               realizations, realization, threads):
     """Run shake or anneal: the schedule sched (a gw_schedule) from the beds."""
-    job, keep = _job(**knobs)
+    job, keep = _job(**knobs)  # keep: the C strings job points at, alive through the run
     beds = _beds(bed)
     r0, count = _realizations(realizations, realization)
     if len(beds) > 1 and r0 + count > len(beds):

@@ -167,23 +167,26 @@ def test_bad_parameters_raise_with_the_c_message(beds, tmp_path):
     assert sorted(os.listdir(tmp_path)) == []
 
 
-def test_the_gil_is_released(beds):
-    ticks = []
+def test_the_gil_is_released(beds, tmp_path):
+    # OUT.part exists only while the C run is under way (made and renamed inside it): a
+    # Python thread that sees it ran while the C code did, which it could not under the GIL
+    part = tmp_path / "run.xyz.part"
+    seen = []
     done = threading.Event()
 
-    def count():
-        while not done.is_set():
-            ticks.append(1)
-            time.sleep(0.001)
+    def watch():
+        while not done.is_set() and not seen:
+            if part.exists():
+                seen.append(1)
 
-    t = threading.Thread(target=count)
+    t = threading.Thread(target=watch)
     t.start()
     try:
-        granwave.shake(beds / "bed.xyz", 0.4, 8)
+        granwave.shake(beds / "bed.xyz", 0.4, 20, out=tmp_path / "run.xyz")
     finally:
         done.set()
         t.join()
-    assert len(ticks) > 5  # the other thread ran while the shakes did
+    assert seen and not part.exists()
 
 
 def test_ctrl_c_checkpoints_and_resumes(beds, tmp_path):
