@@ -687,7 +687,8 @@ def shake(bed, amplitude, shakes, out=None, every=1, log=None, checkpoint=None,
     amplitude, as `granwave sim shake`.  Writes out and its log (default: out with .csv;
     log="none" for none; the seconds columns are wall time) and returns a lazy Trajectory
     over out, or without out a list of the Frames.  checkpoint / checkpoint_every / resume
-    as on the command line (one realization)."""
+    as on the command line (one realization); realizations run on threads (None or 0: all
+    cores)."""
     sched = ffi.new("gw_schedule *")
     _check(lib.gw_schedule_constant(sched, float(amplitude), int(shakes)))
     knobs = dict(delta=delta, recompression=recompression, mc_rule=mc_rule, mc_reach=mc_reach,
