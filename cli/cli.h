@@ -69,6 +69,37 @@ int gw_cli_double(const gw_cmd_info *cmd, gw_opt *opts, const char *name, double
 int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long long lo, long long hi,
                 long long *out);
 
+/* ------------------------------------------------ the grammar every command shares */
+
+/* Print "granwave CMD: message" on stderr, one line: the one prefix of every message
+ * (cmd NULL: "granwave: message").  Control bytes are escaped. */
+void gw_cli_say(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* The summary line of a command that wrote files, unless quiet: "granwave CMD: wrote WHAT
+ * in S s", WHAT from fmt ("run.xyz (201 frames) and run.csv"), S since t0 (gw_clock()). */
+void gw_cli_wrote(const gw_cmd_info *cmd, int quiet, double t0, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+/* gw_cli_wrote for the outputs opts gives among names (NULL-terminated option names), in
+ * that order, "a (DETAIL), b and c": DETAIL from fmt follows the first; quiet is --quiet. */
+void gw_cli_wrote_outputs(const gw_cmd_info *cmd, gw_opt *opts, const char *const *names, double t0,
+                          const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+/* A path as messages name it: "standard output" for "-". */
+const char *gw_cli_shown(const char *path);
+
+/* The one input of a command: --in FILE or one positional FILE ("-": standard input) into
+ * *in; -1 to go on, else a usage error. */
+int gw_cli_input(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos, const char **in);
+
+/* --threads T into *threads: 0 (the default) means all cores; -1 to go on, else a usage
+ * error.  Every command with --threads lists it as GW_CLI_THREADS_OPT("what runs"). */
+int gw_cli_threads(const gw_cmd_info *cmd, gw_opt *opts, long long *threads);
+#define GW_CLI_THREADS_OPT(what)                                                                   \
+  {                                                                                                \
+    "threads", 0, "T", "0", what " on T threads (0: all cores)", NULL                              \
+  }
+
 /* Print "granwave CMD: message (see 'granwave CMD --help')", one line; returns GW_EXIT_USAGE. */
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
@@ -158,7 +189,7 @@ gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
 #define GW_CLI_STREAM_OPTS                                                                  \
   {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},          \
   {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL}, GW_CLI_READ_OPTS,  \
-  GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress line", NULL}
+  GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL}
 /* clang-format on */
 
 /* Subcommands (argv[0] is the subcommand name). */

@@ -12,8 +12,8 @@
 
 #include <cjson/cJSON.h>
 
-#include "cli.h"
 #include "gw_analyze.h"
+#include "order_cli.h"
 
 int gw_cmd_analyze_front_main(int argc, char **argv); /* cmd_analyze_front.c */
 int gw_cmd_analyze_fit_main(int argc, char **argv);
@@ -39,7 +39,26 @@ typedef struct profile_ctx {
   gw_profile *pr;
   FILE *fp;
   size_t max_layers; /* most layers of any frame */
+  cJSON *frames;     /* per-frame JSON summaries, NULL without --json */
 } profile_ctx;
+
+/* the frame's measured profile for the JSON summary: layers, densest layer, mean phi */
+static void profile_frame_json(const profile_ctx *c, const gw_frame *f, long index)
+{
+  cJSON *o = gw_cli_frame_json(c->frames, f, index);
+  double max = NAN, sum = 0.0, zmax = NAN;
+  for (size_t k = 0; k < c->pr->nlayer; k++) {
+    sum += c->pr->phi[k];
+    if (!(c->pr->phi[k] <= max)) {
+      max = c->pr->phi[k];
+      zmax = 0.5 * (gw_profile_zlo(c->pr, k) + gw_profile_zlo(c->pr, k + 1));
+    }
+  }
+  cJSON_AddNumberToObject(o, "layers", (double)c->pr->nlayer);
+  gw_cli_json_num(o, "phi_max", max);
+  gw_cli_json_num(o, "z_phi_max", zmax);
+  gw_cli_json_num(o, "phi_mean", c->pr->nlayer ? sum / (double)c->pr->nlayer : NAN);
+}
 
 static gw_status profile_visit(const gw_frame *f, long index, void *ctx)
 {
@@ -56,6 +75,9 @@ static gw_status profile_visit(const gw_frame *f, long index, void *ctx)
     gw_csv_num(c->fp, c->pr->phi[k], 0);
     gw_csv_int(c->fp, c->pr->count[k], 0);
     fputc('\n', c->fp);
+  }
+  if (st == GW_OK && c->frames) {
+    profile_frame_json(c, f, index);
   }
   return st;
 }
@@ -82,8 +104,9 @@ static int profile_main(int argc, char **argv)
   if ((rc = gw_cli_source_open(&profile_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
-  profile_ctx c = {0};
+  profile_ctx c = {.frames = gw_cli_str(opts, "json") ? cJSON_CreateArray() : NULL};
   gw_afile af = {0};
+  double t0 = gw_clock();
   gw_status st = gw_profile_alloc(&pp, &c.pr);
   if (st == GW_OK) {
     st = gw_afile_open(out, &af);
@@ -94,19 +117,30 @@ static int profile_main(int argc, char **argv)
                                        "z_hi",  "z_mid", "phi",         "count"};
     c.fp = af.fp;
     gw_csv_header(c.fp, 9, head);
-    st = gw_cli_stream(&src, "profile", profile_visit, &c, &nframes);
+    st = gw_cli_stream(&src, "granwave analyze profile", profile_visit, &c, &nframes);
   }
   if (st == GW_OK) {
     cJSON *o = gw_cli_summary_begin("analyze profile", &src, nframes);
     cJSON_AddNumberToObject(o, "dz", pp.dz);
     cJSON_AddNumberToObject(o, "zbase", pp.zbase);
     cJSON_AddNumberToObject(o, "layers_max", (double)c.max_layers);
+    if (c.frames) {
+      cJSON_AddItemToObject(o, "per_frame", c.frames);
+      c.frames = NULL;
+    }
     st = gw_cli_summary_finish(opts, o);
   }
+  cJSON_Delete(c.frames);
   st = st == GW_OK ? gw_afile_commit(&af) : (gw_afile_abort(&af), st);
   gw_profile_free(c.pr);
   free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&profile_cmd);
+  if (st != GW_OK) {
+    return gw_cli_runtime_fail(&profile_cmd);
+  }
+  static const char *const written[] = {"out", "json", NULL};
+  gw_cli_wrote_outputs(&profile_cmd, opts, written, t0, "%ld frame%s, up to %zu layers", nframes,
+                       nframes == 1 ? "" : "s", c.max_layers);
+  return GW_EXIT_OK;
 }
 
 /* ---------------------------------------------------------------------- bulk */
@@ -137,7 +171,31 @@ typedef struct bulk_ctx {
   gw_ensemble *ens; /* NULL without --ensemble */
   size_t n;         /* spheres of the first frame */
   gw_box box;
+  cJSON *frames; /* per-frame measures for the JSON summary, NULL without --json */
+  double sum[4]; /* sums over frames of Z, top, phi, phiZ, for their means */
 } bulk_ctx;
+
+/* the frame's measures for the JSON summary */
+static void bulk_frame_json(bulk_ctx *c, const gw_frame *f, long index, const gw_bulk *b)
+{
+  const double v[] = {b->Z, b->top, b->phi, b->phiZ};
+  for (int k = 0; k < 4; k++) {
+    c->sum[k] += v[k];
+  }
+  if (!c->frames) {
+    return;
+  }
+  cJSON *o = gw_cli_frame_json(c->frames, f, index);
+  if (f->meta.set & GW_META_A) {
+    cJSON_AddNumberToObject(o, "A", f->meta.amplitude);
+  }
+  gw_cli_json_num(o, "Z", b->Z);
+  gw_cli_json_num(o, "top", b->top);
+  gw_cli_json_num(o, "h0", b->h0);
+  gw_cli_json_num(o, "h1", b->h1);
+  gw_cli_json_num(o, "phi", b->phi);
+  gw_cli_json_num(o, "phiZ", b->phiZ);
+}
 
 static void bulk_write_row(FILE *fp, const gw_frame *f, long index, const gw_bulk *b)
 {
@@ -174,6 +232,7 @@ static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
     c->box = f->box;
   }
   bulk_write_row(c->fp, f, index, &b);
+  bulk_frame_json(c, f, index, &b);
   if (!c->ens) {
     return GW_OK;
   }
@@ -239,8 +298,8 @@ static gw_status bulk_write_ensemble(const gw_ensemble *e, size_t k, FILE *fp, d
 }
 
 /* the JSON summary of a bulk run */
-static cJSON *bulk_summary(const bulk_ctx *c, const gw_cli_source *src, long nframes,
-                           long long late_k, double late, double lerr)
+static cJSON *bulk_summary(bulk_ctx *c, const gw_cli_source *src, long nframes, long long late_k,
+                           double late, double lerr)
 {
   cJSON *o = gw_cli_summary_begin("analyze bulk", src, nframes);
   cJSON_AddNumberToObject(o, "n", (double)c->n);
@@ -255,6 +314,15 @@ static cJSON *bulk_summary(const bulk_ctx *c, const gw_cli_source *src, long nfr
     cJSON_AddNumberToObject(o, "late_window", (double)late_k);
     gw_cli_json_num(o, "phiZ_late", late);
     gw_cli_json_num(o, "phiZ_late_stderr", lerr);
+  }
+  cJSON *mean = cJSON_AddObjectToObject(o, "mean"); /* over the frames */
+  static const char *const names[] = {"Z", "top", "phi", "phiZ"};
+  for (int k = 0; k < 4; k++) {
+    gw_cli_json_num(mean, names[k], nframes ? c->sum[k] / (double)nframes : NAN);
+  }
+  if (c->frames) {
+    cJSON_AddItemToObject(o, "per_frame", c->frames);
+    c->frames = NULL;
   }
   return o;
 }
@@ -279,7 +347,8 @@ static int bulk_options(gw_opt *opts, bulk_ctx *c, long long *late_k)
 }
 
 /* run the stream and write the ensemble and summary once it has succeeded */
-static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k)
+static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k,
+                          long *nframes_out)
 {
   const char *ens_path = gw_cli_str(opts, "ensemble");
   gw_afile af = {0}, ef = {0};
@@ -297,7 +366,7 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
                                        "Z",     "top",   "h0",          "h1", "phi",    "phiZ"};
     c->fp = af.fp;
     gw_csv_header(c->fp, 13, head);
-    st = gw_cli_stream(src, "bulk", bulk_visit, c, &nframes);
+    st = gw_cli_stream(src, "granwave analyze bulk", bulk_visit, c, &nframes);
   }
   if (st == GW_OK && c->ens) {
     st = bulk_write_ensemble(c->ens, (size_t)late_k, ef.fp, &late, &lerr);
@@ -305,6 +374,7 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
   if (st == GW_OK) {
     st = gw_cli_summary_finish(opts, bulk_summary(c, src, nframes, late_k, late, lerr));
   }
+  *nframes_out = nframes;
   if (st == GW_OK && c->ens) {
     st = gw_afile_commit(&ef);
   }
@@ -333,10 +403,20 @@ static int bulk_main(int argc, char **argv)
       (rc = gw_cli_source_open(&bulk_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
-  gw_status st = bulk_run(&c, &src, opts, late_k);
+  double t0 = gw_clock();
+  long nframes = 0;
+  c.frames = gw_cli_str(opts, "json") ? cJSON_CreateArray() : NULL;
+  gw_status st = bulk_run(&c, &src, opts, late_k, &nframes);
   gw_ensemble_free(c.ens);
+  cJSON_Delete(c.frames);
   free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&bulk_cmd);
+  if (st != GW_OK) {
+    return gw_cli_runtime_fail(&bulk_cmd);
+  }
+  static const char *const written[] = {"out", "ensemble", "json", NULL};
+  gw_cli_wrote_outputs(&bulk_cmd, opts, written, t0, "%ld frame%s, N = %zu", nframes,
+                       nframes == 1 ? "" : "s", c.n);
+  return GW_EXIT_OK;
 }
 
 /* ------------------------------------------------------------------ dispatch */
@@ -384,10 +464,11 @@ int gw_cmd_analyze_main(int argc, char **argv)
       return subs[k].run(argc - 1, argv + 1);
     }
   }
-  fprintf(stderr, "granwave analyze: unknown subcommand '%s' (valid:", argv[1]);
-  for (int k = 0; k < NSUBS; k++) {
-    fprintf(stderr, " %s", subs[k].name);
+  char valid[256] = "";
+  for (int k = 0, m = 0; k < NSUBS && m < (int)sizeof valid; k++) {
+    m += snprintf(valid + m, sizeof valid - (size_t)m, " %s", subs[k].name);
   }
-  fprintf(stderr, "); see 'granwave analyze --help'\n");
+  gw_cli_say("analyze", "unknown subcommand '%s' (valid:%s); see 'granwave analyze --help'",
+             argv[1], valid);
   return GW_EXIT_USAGE;
 }

@@ -12,7 +12,7 @@
 /* ----------------------------------------------------------------------- fit */
 
 static const gw_cmd_info fit_cmd = {
-    "analyze fit", "[options] --in TABLE.csv -o fit.json",
+    "analyze fit", "[options] --in TABLE.csv (or TABLE.csv) -o fit.json",
     "Fit compaction laws to phi(t) from a table: the inverse-logarithmic law of Knight et\n"
     "al. (1995), phi_f - dphi / (1 + B ln(1 + t/tau)), and the stretched exponential\n"
     "phi_inf - (phi_inf - phi_0) exp(-(t/tau)^beta), with 1-sigma errors (covariance\n"
@@ -158,11 +158,12 @@ static gw_status fit_write_curve(const char *path, const fit_data *d, int nlaw, 
 /* one warning line for a table no law fits (--allow-no-fit): every law's reason */
 static void fit_warn_none(gw_opt *opts, int nlaw, char why[][512])
 {
-  fprintf(stderr, "granwave analyze fit: warning: %s: no law converged (", gw_cli_str(opts, "in"));
-  for (int k = 0; k < nlaw; k++) {
-    fprintf(stderr, "%s%s", k ? "; " : "", why[k]);
+  char all[1200] = "";
+  for (int k = 0, m = 0; k < nlaw && m < (int)sizeof all; k++) {
+    m += snprintf(all + m, sizeof all - (size_t)m, "%s%s", k ? "; " : "", why[k]);
   }
-  fprintf(stderr, "); writing converged=false to %s\n", gw_cli_str(opts, "out"));
+  gw_cli_say(fit_cmd.name, "warning: %s: no law converged (%s); writing converged=false to %s",
+             gw_cli_str(opts, "in"), all, gw_cli_shown(gw_cli_str(opts, "out")));
 }
 
 /* fit every law, report each, and write the JSON (and curves) */
@@ -180,7 +181,7 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
   // with --allow-no-fit a table no law fits is one warning line, not a line per law
   for (int k = 0; k < nlaw && !(allow && nok == 0); k++) {
     if (sts[k] != GW_OK) {
-      fprintf(stderr, "granwave analyze fit: %s\n", why[k]);
+      gw_cli_say(fit_cmd.name, "%s", why[k]);
     }
   }
   if (nok == 0 && !allow) {
@@ -250,9 +251,14 @@ int gw_cmd_analyze_fit_main(int argc, char **argv)
       {"curve", 0, "FILE", NULL, "also write the fitted curves as CSV", NULL},
       {"allow-no-fit", 0, NULL, NULL,
        "no law converging is a result: write converged=false, exit 0", NULL},
+      {"quiet", 'q', NULL, NULL, "no summary line", NULL},
       {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, nlaw, rc = gw_cli_parse(&fit_cmd, opts, argc, argv, &npos, pos);
+  const char *in = NULL;
+  if (rc < 0 && (rc = gw_cli_input(&fit_cmd, opts, npos, pos, &in)) < 0) {
+    gw_cli_opt(opts, "in")->value = in; /* a positional TABLE is --in TABLE */
+  }
   double tmin = -INFINITY, tmax = INFINITY;
   gw_law laws[2];
   if (rc >= 0 || (rc = gw_cli_double(&fit_cmd, opts, "tmin", &tmin)) >= 0 ||
@@ -260,16 +266,23 @@ int gw_cmd_analyze_fit_main(int argc, char **argv)
       (rc = fit_laws(opts, laws, &nlaw)) >= 0) {
     return rc;
   }
-  if (!gw_cli_str(opts, "in") || !gw_cli_str(opts, "out") || npos > 0) {
-    return gw_cli_usage_error(&fit_cmd, "need --in TABLE and -o OUT (and no other arguments)");
+  if (!gw_cli_str(opts, "out")) {
+    return gw_cli_usage_error(&fit_cmd, "missing -o OUT");
   }
   fit_data d = {0};
-  gw_status st = fit_load(gw_cli_str(opts, "in"), opts, tmin, tmax, &d);
+  double t0 = gw_clock();
+  gw_status st = fit_load(in, opts, tmin, tmax, &d);
   if (st == GW_OK) {
     st = fit_run(&d, opts, nlaw, laws);
   }
   free(d.t);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&fit_cmd);
+  if (st != GW_OK) {
+    return gw_cli_runtime_fail(&fit_cmd);
+  }
+  static const char *const written[] = {"out", "curve", NULL};
+  gw_cli_wrote_outputs(&fit_cmd, opts, written, t0, "%zu point%s, %d law%s", d.n,
+                       d.n == 1 ? "" : "s", nlaw, nlaw == 1 ? "" : "s");
+  return GW_EXIT_OK;
 }
 
 /* --------------------------------------------------------------------- model */
@@ -645,11 +658,9 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
 static void model_warn_none(const front_path *fp, gw_opt *opts)
 {
   const char *json = gw_cli_str(opts, "json");
-  fprintf(stderr,
-          "granwave analyze model: warning: %s; writing %s with the model columns "
-          "empty%s%s\n",
-          fp->why, gw_cli_str(opts, "out"), json ? " and \"front\": null to " : "",
-          json ? json : "");
+  gw_cli_say(model_cmd.name, "warning: %s; writing %s with the model columns empty%s%s", fp->why,
+             gw_cli_shown(gw_cli_str(opts, "out")), json ? " and \"front\": null to " : "",
+             json ? gw_cli_shown(json) : "");
 }
 
 int gw_cmd_analyze_model_main(int argc, char **argv)
@@ -672,6 +683,7 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
       {"allow-no-front", 0, NULL, NULL,
        "a --front table with no fitted height is a result: no model, \"front\": null, exit 0",
        NULL},
+      {"quiet", 'q', NULL, NULL, "no summary line", NULL},
       {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&model_cmd, opts, argc, argv, &npos, pos);
@@ -704,6 +716,7 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
     fp.speed = sf.v;
   }
   model_diff d = {0};
+  double t0 = gw_clock();
   if (st == GW_OK) {
     st = model_write(gw_cli_str(opts, "out"), &wp, &fp, sim ? &s : NULL, t_end, dt, late, &d);
   }
@@ -713,7 +726,14 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
     st = gw_cli_write_json(json, o);
     cJSON_Delete(o);
   }
+  size_t rows = s.tab ? s.tab->nrow : (size_t)floor(t_end / dt + 1e-9) + 1;
   gw_table_free(s.tab);
   free(fp.t);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&model_cmd);
+  if (st != GW_OK) {
+    return gw_cli_runtime_fail(&model_cmd);
+  }
+  static const char *const written[] = {"out", "json", NULL};
+  gw_cli_wrote_outputs(&model_cmd, opts, written, t0, "%zu row%s%s", rows, rows == 1 ? "" : "s",
+                       fp.none ? ", no front" : "");
+  return GW_EXIT_OK;
 }

@@ -274,7 +274,30 @@ static gw_status front_write(const front_ctx *c, const char *out)
   return gw_afile_commit(&af);
 }
 
-/* the JSON summary of a front run: its settings and how many fronts were found */
+/* a row's measures for the JSON summary: null where the fit or the estimate failed */
+static void front_row_json(cJSON *rows, const front_row *r)
+{
+  const gw_front *f = &r->fr;
+  int ok = f->fit_ok;
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "frame", (double)r->frame);
+  cJSON_AddNumberToObject(o, "shake", (double)r->shake);
+  cJSON_AddNumberToObject(o, "realization", (double)r->realization);
+  gw_cli_json_num(o, "Z", r->Z);
+  gw_cli_json_num(o, "surface", r->surface);
+  cJSON_AddBoolToObject(o, "fit_ok", ok);
+  gw_cli_json_num(o, "h", ok ? f->fit.h : NAN);
+  gw_cli_json_num(o, "h_err", ok ? f->fit.h_err : NAN);
+  gw_cli_json_num(o, "w", ok ? f->fit.w : NAN);
+  gw_cli_json_num(o, "phi_below", ok ? f->fit.lo : NAN);
+  gw_cli_json_num(o, "phi_above", ok ? f->fit.hi : NAN);
+  gw_cli_json_num(o, "h_mid", f->mid_ok ? f->h_mid : NAN);
+  gw_cli_json_num(o, "speed", r->speed);
+  gw_cli_json_num(o, "speed_err", r->speed_err);
+  cJSON_AddItemToArray(rows, o);
+}
+
+/* the JSON summary of a front run: its settings, how many fronts were found and each */
 static cJSON *front_summary(const front_ctx *c, const gw_cli_source *src, long nframes, int ens,
                             double window)
 {
@@ -292,6 +315,10 @@ static cJSON *front_summary(const front_ctx *c, const gw_cli_source *src, long n
   }
   cJSON_AddNumberToObject(o, "rows", (double)c->nrow);
   cJSON_AddNumberToObject(o, "fronts_fitted", (double)fitted);
+  cJSON *rows = cJSON_AddArrayToObject(o, "per_row");
+  for (size_t i = 0; i < c->nrow; i++) {
+    front_row_json(rows, &c->rows[i]);
+  }
   return o;
 }
 
@@ -352,9 +379,11 @@ int gw_cmd_analyze_front_main(int argc, char **argv)
   }
   int ens = gw_cli_flag(opts, "ensemble");
   long nframes = 0;
+  double t0 = gw_clock();
   gw_status st = gw_profile_alloc(&c.pp, &c.pr);
   if (st == GW_OK) {
-    st = gw_cli_stream(&src, "front", ens ? front_visit_ensemble : front_visit, &c, &nframes);
+    st = gw_cli_stream(&src, "granwave analyze front", ens ? front_visit_ensemble : front_visit, &c,
+                       &nframes);
   }
   if (st == GW_OK && ens) {
     st = front_fit_groups(&c);
@@ -362,16 +391,26 @@ int gw_cmd_analyze_front_main(int argc, char **argv)
   if (st == GW_OK) {
     st = front_speeds(&c, window);
   }
-  if (st == GW_OK) {
+  if (st == GW_OK && gw_cli_str(opts, "json")) {
     st = gw_cli_summary_finish(opts, front_summary(&c, &src, nframes, ens, window));
   }
   if (st == GW_OK) {
     st = front_write(&c, gw_cli_str(opts, "out"));
+  }
+  size_t fitted = 0;
+  for (size_t i = 0; i < c.nrow; i++) {
+    fitted += (size_t)c.rows[i].fr.fit_ok;
   }
   gw_profile_free(c.pr);
   gw_ensemble_free(c.ens);
   free(c.rows);
   free(c.z);
   free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&front_cmd);
+  if (st != GW_OK) {
+    return gw_cli_runtime_fail(&front_cmd);
+  }
+  static const char *const written[] = {"out", "json", NULL};
+  gw_cli_wrote_outputs(&front_cmd, opts, written, t0, "%zu row%s, %zu front%s fitted", c.nrow,
+                       c.nrow == 1 ? "" : "s", fitted, fitted == 1 ? "" : "s");
+  return GW_EXIT_OK;
 }

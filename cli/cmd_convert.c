@@ -26,7 +26,7 @@ int gw_cmd_convert_main(int argc, char **argv)
                    {"out", 'o', "FILE", NULL, "output extended XYZ file ('-' for stdout)", NULL},
                    GW_CLI_READ_OPTS,
                    GW_CLI_SELECT_OPTS,
-                   {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+                   {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL},
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
@@ -43,6 +43,7 @@ int gw_cmd_convert_main(int argc, char **argv)
   }
   gw_afile af;
   long written = 0;
+  double t0 = gw_clock();
   gw_status st = gw_afile_open(out, &af);
   if (st == GW_OK) {
     st = gw_cli_stream(&src, "convert", write_frame, af.fp, &written);
@@ -52,9 +53,7 @@ int gw_cmd_convert_main(int argc, char **argv)
   if (st != GW_OK) {
     return gw_cli_runtime_fail(&cmd);
   }
-  if (strcmp(out, "-") != 0 && !src.quiet) {
-    fprintf(stderr, "granwave convert: wrote %ld frame%s to %s\n", written, written == 1 ? "" : "s",
-            out);
-  }
+  gw_cli_wrote(&cmd, src.quiet, t0, "%s (%ld frame%s)", gw_cli_shown(out), written,
+               written == 1 ? "" : "s");
   return GW_EXIT_OK;
 }

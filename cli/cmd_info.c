@@ -8,7 +8,7 @@
 #include "cli.h"
 
 static const gw_cmd_info cmd = {
-    "info", "[options] FILE",
+    "info", "[options] FILE (or --in FILE; '-' reads standard input)",
     "Read a trajectory (extended XYZ or LAMMPS dump) frame by frame and summarise it:\n"
     "format, frame count, sphere counts, box, shake and amplitude ranges, branches.",
     "Every frame is parsed, so a clean exit also means the file is well formed."};
@@ -143,19 +143,20 @@ static int print_json(const summary *s, const char *path, gw_format fmt)
 
 int gw_cmd_info_main(int argc, char **argv)
 {
-  gw_opt opts[] = {
-      GW_CLI_READ_OPTS, {"json", 0, NULL, NULL, "print the summary as JSON", NULL}, {0}};
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+                   GW_CLI_READ_OPTS,
+                   {"json", 0, NULL, NULL, "print the summary as JSON", NULL},
+                   {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
   gw_read_opts ro;
-  if (rc >= 0 || (rc = gw_cli_read_opts(&cmd, opts, &ro)) >= 0) {
+  const char *in = NULL;
+  if (rc >= 0 || (rc = gw_cli_read_opts(&cmd, opts, &ro)) >= 0 ||
+      (rc = gw_cli_input(&cmd, opts, npos, pos, &in)) >= 0) {
     return rc;
   }
-  if (npos != 1) {
-    return gw_cli_usage_error(&cmd, "expected one FILE, got %d", npos);
-  }
   gw_reader *r;
-  gw_status st = gw_reader_open(pos[0], &ro, &r);
+  gw_status st = gw_reader_open(in, &ro, &r);
   if (st != GW_OK) {
     return gw_cli_fail(&cmd, st);
   }
@@ -172,8 +173,8 @@ int gw_cmd_info_main(int argc, char **argv)
     return gw_cli_fail(&cmd, f ? st : GW_ERR_NOMEM);
   }
   if (gw_cli_flag(opts, "json")) {
-    return print_json(&s, pos[0], fmt);
+    return print_json(&s, in, fmt);
   }
-  print_text(&s, pos[0], fmt);
+  print_text(&s, in, fmt);
   return GW_EXIT_OK;
 }

@@ -457,7 +457,7 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       {"speed-window", 0, "T", "50", "--json front speed: linear fit over shakes t +- T", NULL},
       GW_CLI_READ_OPTS,
       GW_CLI_SELECT_OPTS,
-      {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+      {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL},
       {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&order_cmd, opts, argc, argv, &npos, pos);
@@ -499,9 +499,10 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
   if (st == GW_OK && c.xyz && !c.copy)
     st = gw_error(GW_ERR_NOMEM, "out of memory for a frame");
   long nframes = 0;
+  double t0 = gw_clock();
   if (st == GW_OK) {
     order_headers(&c);
-    st = gw_cli_stream(&src, "order", order_visit, &c, &nframes);
+    st = gw_cli_stream(&src, "granwave analyze order", order_visit, &c, &nframes);
   }
   gw_frame_free(c.copy);
   st = gw_cli_close_all(st, 4, af);
@@ -522,5 +523,10 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
       cJSON_Delete(sum);
   }
   free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&order_cmd);
+  if (st != GW_OK)
+    return gw_cli_runtime_fail(&order_cmd);
+  static const char *const written[] = {"out", "xyz-out", "layers", "summary", "json", NULL};
+  gw_cli_wrote_outputs(&order_cmd, opts, written, t0, "%ld frame%s", nframes,
+                       nframes == 1 ? "" : "s");
+  return GW_EXIT_OK;
 }

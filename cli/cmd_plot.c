@@ -267,6 +267,7 @@ int gw_cmd_plot_main(int argc, char **argv)
       {"legend", 0, "CORNER", "tr", "legend corner: tr, br, tl or bl", NULL},
       {"width", 0, "PX", "1200", "image width in pixels", NULL},
       {"height", 0, "PX", "900", "image height in pixels", NULL},
+      {"quiet", 'q', NULL, NULL, "no summary line", NULL},
       {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&cmd, opts, argc, argv, &npos, pos);
@@ -295,6 +296,7 @@ int gw_cmd_plot_main(int argc, char **argv)
     return gw_cli_usage_error(&cmd, "plot xy needs --x COL and --y COL");
   }
   plot_set ps = {0};
+  double t0 = gw_clock();
   gw_status st = build_series(kd, opts, npos - 1, pos + 1, &ps);
   if (st == GW_OK) {
     st = gw_plot_png(gw_cli_str(opts, "out"), &pp, ps.n, ps.s);
@@ -303,8 +305,9 @@ int gw_cmd_plot_main(int argc, char **argv)
     free(ps.buf[k]);
   }
   if (st != GW_OK) {
-    fprintf(stderr, "granwave plot: %s\n", gw_error_message());
-    return GW_EXIT_RUNTIME;
+    return gw_cli_runtime_fail(&cmd);
   }
+  gw_cli_wrote(&cmd, gw_cli_flag(opts, "quiet"), t0, "%s (%s, %d curve%s)",
+               gw_cli_shown(gw_cli_str(opts, "out")), pos[0], ps.n, ps.n == 1 ? "" : "s");
   return GW_EXIT_OK;
 }

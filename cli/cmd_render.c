@@ -72,7 +72,7 @@ static int parse_rgb(const char *text, float rgb[3])
   {"no-outline", 0, NULL, NULL, "turn depth-jump outlines off", NULL},                           \
   {"no-cull", 0, NULL, NULL, "draw every sphere (for checking culling)", NULL},                  \
   {"stats", 0, NULL, NULL, "print spheres kept, in view, drawn and times per panel", NULL},     \
-  {"quiet", 'q', NULL, NULL, "no message on success", NULL},                                   \
+  {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL},                             \
   GW_CLI_ORDER_FIELD_OPTS
 /* clang-format on */
 
@@ -169,19 +169,19 @@ static int run(const gw_cmd_info *cmd, gw_opt *opts, gw_scene *s, const char *ou
   rc = st == GW_OK ? GW_EXIT_OK : gw_cli_fail(cmd, st);
   int npanel = s->strip.npanel;
   if (st == GW_OK && gw_cli_flag(opts, "stats")) {
-    fprintf(stderr, "%s\n", gw_renderer_describe(r));
+    gw_cli_say(cmd->name, "%s", gw_renderer_describe(r));
     for (int k = 0; k < npanel; k++) {
       const gw_render_stats *x = &s->strip.panel[k].stats;
-      fprintf(stderr,
-              "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
-              "cull %.4f s  ao %.4f s  gl %.4f s\n",
-              s->panel[k].name, s->panel[k].frame_index, x->n_in, x->n_kept, x->n_in_view,
-              x->n_drawn, x->t_cull, x->t_ao, x->t_gl);
+      gw_cli_say(cmd->name,
+                 "%-20s frame %-5ld N %-8zu kept %-8zu in view %-8zu drawn %-8zu "
+                 "cull %.4f s  ao %.4f s  gl %.4f s",
+                 s->panel[k].name, s->panel[k].frame_index, x->n_in, x->n_kept, x->n_in_view,
+                 x->n_drawn, x->t_cull, x->t_ao, x->t_gl);
     }
   }
-  if (st == GW_OK && !gw_cli_flag(opts, "quiet")) {
-    fprintf(stderr, "granwave %s: wrote %d x %d %s (%d panel%s, %.2f s)\n", cmd->name, img.w, img.h,
-            out, npanel, npanel == 1 ? "" : "s", gw_clock() - t0);
+  if (st == GW_OK) {
+    gw_cli_wrote(cmd, gw_cli_flag(opts, "quiet"), t0, "%s (%d x %d, %d panel%s)", gw_cli_shown(out),
+                 img.w, img.h, npanel, npanel == 1 ? "" : "s");
   }
   gw_image_free(&img);
   gw_renderer_free(r);
@@ -543,7 +543,7 @@ static int movie_run(movie_ctx *c, const char *in)
   st = st == GW_OK ? gw_renderer_alloc(s->backend, &c->r) : st;
   long nframes = 0;
   double t0 = gw_clock();
-  st = st == GW_OK ? gw_cli_stream(&src, "render movie", movie_frame, c, &nframes) : st;
+  st = st == GW_OK ? gw_cli_stream(&src, "granwave render movie", movie_frame, c, &nframes) : st;
   gw_status sc = gw_movie_close(c->movie, st == GW_OK);
   st = st != GW_OK ? st : sc;
   s->strip.panel[0].frame = NULL;
@@ -553,10 +553,7 @@ static int movie_run(movie_ctx *c, const char *in)
   if (st != GW_OK) {
     return gw_cli_fail(&movie_cmd, st);
   }
-  if (!src.quiet) {
-    fprintf(stderr, "granwave render movie: wrote %lld frames to %s (%.1f s)\n", c->n, c->out,
-            gw_clock() - t0);
-  }
+  gw_cli_wrote(&movie_cmd, src.quiet, t0, "%s (%lld frame%s)", c->out, c->n, c->n == 1 ? "" : "s");
   return GW_EXIT_OK;
 }
 
@@ -633,9 +630,9 @@ int gw_cmd_render_main(int argc, char **argv)
   if (!strcmp(sub, "movie")) {
     return movie_main(argc - 1, argv + 1);
   }
-  fprintf(stderr,
-          "granwave render: unknown subcommand '%s' (valid: frame, strip, movie); "
-          "see 'granwave render --help'\n",
-          sub);
+  gw_cli_say("render",
+             "unknown subcommand '%s' (valid: frame, strip, movie); see 'granwave "
+             "render --help'",
+             sub);
   return GW_EXIT_USAGE;
 }

@@ -41,7 +41,7 @@ static void on_signal(int sig)
   {"seed", 0, "S", "1", "master seed; realization r uses a seed derived from it", NULL},      \
   {"realizations", 0, "R", "1", "independent realizations (threads share them)", NULL},        \
   {"realization", 0, "R", NULL, "run only realization R (same result as in an ensemble)", NULL}, \
-  {"threads", 0, "T", NULL, "threads for an ensemble [default: all cores]", NULL},             \
+  GW_CLI_THREADS_OPT("an ensemble's realizations"),                                           \
   {"check", 0, NULL, NULL, "verify the invariants after every recompression", NULL},           \
   {"quiet", 'q', NULL, NULL, "no progress line or summary", NULL}
 /* clang-format on */
@@ -136,7 +136,7 @@ static int parse_knobs(sim_cli *c, gw_opt *o)
       (rc = gw_cli_long(cmd, o, "seed", 0, 0x7fffffffffffffffLL, &seed)) >= 0 ||
       (rc = gw_cli_long(cmd, o, "realizations", 1, 100000, &count)) >= 0 ||
       (rc = gw_cli_long(cmd, o, "realization", 0, 100000, &one)) >= 0 ||
-      (rc = gw_cli_long(cmd, o, "threads", 1, 4096, &threads)) >= 0 ||
+      (rc = gw_cli_threads(cmd, o, &threads)) >= 0 ||
       (rc = parse_mode(cmd, gw_cli_str(o, "recompression"), &c->p.recomp)) >= 0) {
     return rc;
   }
@@ -222,7 +222,7 @@ static int agree_to_start(const sim_cli *c, gw_status st)
     return -1;
   }
   if (who == gw_ranks_rank() && who > 0) {
-    fprintf(stderr, "granwave %s: rank %d: %s\n", c->cmd->name, who, gw_error_message());
+    gw_cli_say(c->cmd->name, "rank %d: %s", who, gw_error_message());
   } else if (who == gw_ranks_rank()) {
     gw_cli_fail(c->cmd, st);
   }
@@ -346,7 +346,13 @@ static int cmd_deposit(int argc, char **argv)
     return gw_cli_usage_error(c.cmd, "missing -o OUT");
   }
   gw_ranks_speak();
-  return run_status(&c, gw_sim_cli_ensemble(&c, deposit_one));
+  double t0 = gw_clock();
+  rc = run_status(&c, gw_sim_cli_ensemble(&c, deposit_one));
+  if (rc == GW_EXIT_OK && gw_ranks_rank() == 0) {
+    gw_cli_wrote(c.cmd, c.quiet, t0, "%s (%lld realization%s, N = %zu)", gw_cli_shown(c.out),
+                 c.count, c.count == 1 ? "" : "s", c.p.n);
+  }
+  return rc;
 }
 
 /* ------------------------------------------------------------ shake, anneal */
@@ -465,8 +471,12 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
 {
   int rc;
   long long every = 0, ck = 0;
-  if (npos > 0) {
-    return gw_cli_usage_error(c->cmd, "unexpected argument '%s'", pos[0]);
+  if ((rc = gw_cli_input(c->cmd, o, npos, pos, &c->in)) >= 0) {
+    return rc;
+  }
+  if (!strcmp(c->in, "-") && gw_ranks_size() > 1) {
+    return gw_cli_usage_error(c->cmd, "under MPI standard input reaches rank 0 only: give the "
+                                      "bed as a file");
   }
   if ((rc = gw_cli_long(c->cmd, o, "every", 0, 1LL << 40, &every)) >= 0 ||
       (rc = gw_cli_long(c->cmd, o, "checkpoint-every", 0, 1LL << 40, &ck)) >= 0 ||
@@ -475,15 +485,14 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   }
   c->run.every = every;
   c->ckpt_every = ck;
-  c->in = gw_cli_str(o, "in");
   c->out = gw_cli_str(o, "out");
   c->ckpt = gw_cli_str(o, "checkpoint");
   c->resume = gw_cli_str(o, "resume");
   if (c->resume && !c->ckpt) {
     c->ckpt = c->resume; /* a resumed run keeps checkpointing where it came from */
   }
-  if (!c->in || !c->out) {
-    return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
+  if (!c->out) {
+    return gw_cli_usage_error(c->cmd, "missing -o OUT");
   }
   if (c->sweep && (!strcmp(c->out, "-") || gw_path_is_special(c->out))) {
     return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX, not to '%s'",
@@ -582,6 +591,27 @@ static gw_status load_sweep_beds(sim_cli *c)
   return st;
 }
 
+/* The summary line of a finished shake, anneal or sweep, once (rank 0). */
+static void run_summary(const sim_cli *c, double t0)
+{
+  const sim_sweep *sw = c->sweep;
+  char what[128];
+  snprintf(what, sizeof what, "%lld realization%s%s, %lld shakes", c->count,
+           c->count == 1 ? "" : "s", sw ? " each" : "", (long long)c->run.sched.total);
+  if (gw_ranks_rank() > 0) {
+    return;
+  }
+  if (sw) {
+    size_t n = strlen(c->out);
+    n = n > 4 && !strcmp(c->out + n - 4, ".xyz") ? n - 4 : n;
+    gw_cli_wrote(c->cmd, c->quiet, t0, "%d points (%.*s_*.xyz, .csv and %.*s.csv; %s)",
+                 sw->nvals * sw->nsets, (int)n, c->out, (int)n, c->out, what);
+  } else {
+    gw_cli_wrote(c->cmd, c->quiet, t0, "%s (%s, %zu spheres)%s%s", gw_cli_shown(c->out), what,
+                 c->beds[0]->n, c->log ? " and " : "", c->log ? gw_cli_shown(c->log) : "");
+  }
+}
+
 /* Read the bed, then run; returns the exit status. */
 static int run_protocol(sim_cli *c, gw_opt *o)
 {
@@ -612,7 +642,11 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   if (rc < 0) {
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
+    double t0 = gw_clock();
     rc = run_status(c, gw_sim_cli_run(c));
+    if (rc == GW_EXIT_OK) {
+      run_summary(c, t0);
+    }
   }
   if (!c->sweep) {
     free_beds(c);
@@ -877,7 +911,9 @@ int gw_cmd_sim_main(int argc, char **argv)
       return rc;
     }
   }
-  fprintf(stderr, "granwave sim: unknown subcommand '%s' (deposit, shake, anneal or sweep)\n",
-          argv[1]);
+  gw_cli_say("sim",
+             "unknown subcommand '%s' (valid: deposit shake anneal sweep); see 'granwave "
+             "sim --help'",
+             argv[1]);
   return GW_EXIT_USAGE;
 }

@@ -135,7 +135,7 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
                    GW_CLI_VORONOI_OPTS,
                    GW_CLI_READ_OPTS,
                    GW_CLI_SELECT_OPTS,
-                   {"quiet", 'q', NULL, NULL, "no progress line", NULL},
+                   {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL},
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&voronoi_cmd, opts, argc, argv, &npos, pos);
@@ -178,9 +178,10 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
     gw_csv_header(c.layers, 8, h);
   }
   long nframes = 0;
+  double t0 = gw_clock();
   c.frames = cJSON_CreateArray();
   if (st == GW_OK)
-    st = gw_cli_stream(&src, "voronoi", voronoi_visit, &c, &nframes);
+    st = gw_cli_stream(&src, "granwave analyze voronoi", voronoi_visit, &c, &nframes);
   st = gw_cli_close_all(st, 2, af);
   cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
   gw_cli_voronoi_json(sum, &c.par);
@@ -192,5 +193,10 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   else
     cJSON_Delete(sum);
   free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&voronoi_cmd);
+  if (st != GW_OK)
+    return gw_cli_runtime_fail(&voronoi_cmd);
+  static const char *const written[] = {"out", "layers", "json", NULL};
+  gw_cli_wrote_outputs(&voronoi_cmd, opts, written, t0, "%ld frame%s", nframes,
+                       nframes == 1 ? "" : "s");
+  return GW_EXIT_OK;
 }

@@ -63,10 +63,10 @@ int main(int argc, char **argv)
       return commands[k].run(argc - 1, argv + 1);
     }
   }
-  fprintf(stderr, "granwave: unknown command '%s' (valid:", name);
-  for (size_t k = 0; k < sizeof commands / sizeof commands[0]; k++) {
-    fprintf(stderr, " %s", commands[k].name);
+  char valid[256] = "";
+  for (size_t k = 0, m = 0; k < sizeof commands / sizeof commands[0] && m < sizeof valid; k++) {
+    m += (size_t)snprintf(valid + m, sizeof valid - m, " %s", commands[k].name);
   }
-  fprintf(stderr, "); see 'granwave --help'\n");
+  gw_cli_say(NULL, "unknown command '%s' (valid:%s); see 'granwave --help'", name, valid);
   return GW_EXIT_USAGE;
 }

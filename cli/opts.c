@@ -55,15 +55,94 @@ void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts)
   }
 }
 
+/* the one place a message is printed: its prefix, and no raw control byte on a terminal */
+static void say(const char *cmd, const char *fmt, va_list ap)
+{
+  char raw[4096], shown[8192];
+  vsnprintf(raw, sizeof raw, fmt, ap);
+  gw_error_escape(shown, sizeof shown, raw); /* escaping twice changes nothing */
+  fprintf(stderr, "granwave%s%s: %s\n", cmd ? " " : "", cmd ? cmd : "", shown);
+}
+
+void gw_cli_say(const char *cmd, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  say(cmd, fmt, ap);
+  va_end(ap);
+}
+
+void gw_cli_wrote(const gw_cmd_info *cmd, int quiet, double t0, const char *fmt, ...)
+{
+  if (quiet) {
+    return;
+  }
+  char what[3072];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(what, sizeof what, fmt, ap);
+  va_end(ap);
+  gw_cli_say(cmd->name, "wrote %s in %.1f s", what, gw_clock() - t0);
+}
+
+void gw_cli_wrote_outputs(const gw_cmd_info *cmd, gw_opt *opts, const char *const *names, double t0,
+                          const char *fmt, ...)
+{
+  char detail[1024], list[3072] = "";
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  int n = 0, given = 0;
+  for (const char *const *p = names; *p; p++) {
+    const char *v = gw_cli_str(opts, *p);
+    given += v && strcmp(v, "none");
+  }
+  size_t m = 0;
+  for (const char *const *p = names; *p && m < sizeof list; p++) {
+    const char *v = gw_cli_str(opts, *p);
+    if (!v || !strcmp(v, "none")) {
+      continue;
+    }
+    n++;
+    m += (size_t)snprintf(list + m, sizeof list - m, "%s%s%s%s%s",
+                          n == 1 ? "" : (n == given ? " and " : ", "), gw_cli_shown(v),
+                          n == 1 && detail[0] ? " (" : "", n == 1 ? detail : "",
+                          n == 1 && detail[0] ? ")" : "");
+  }
+  gw_cli_wrote(cmd, gw_cli_flag(opts, "quiet"), t0, "%s", list);
+}
+
+const char *gw_cli_shown(const char *path)
+{
+  return path && !strcmp(path, "-") ? "standard output" : path;
+}
+
+int gw_cli_input(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos, const char **in)
+{
+  const char *v = gw_cli_str(opts, "in");
+  if ((v && npos > 0) || (!v && npos != 1)) {
+    return gw_cli_usage_error(cmd, "give exactly one input (--in FILE or FILE; '-' reads "
+                                   "standard input)");
+  }
+  *in = v ? v : pos[0];
+  return -1;
+}
+
+int gw_cli_threads(const gw_cmd_info *cmd, gw_opt *opts, long long *threads)
+{
+  *threads = 0;
+  return gw_cli_long(cmd, opts, "threads", 0, 4096, threads);
+}
+
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
 {
-  char raw[2048], shown[8192];
+  char raw[2048];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(raw, sizeof raw, fmt, ap);
   va_end(ap);
-  gw_error_escape(shown, sizeof shown, raw); /* it quotes the command line: no raw ESC */
-  fprintf(stderr, "granwave %s: %s (see 'granwave %s --help')\n", cmd->name, shown, cmd->name);
+  gw_cli_say(cmd->name, "%s (see 'granwave %s --help')", raw, cmd->name);
   return GW_EXIT_USAGE;
 }
 
@@ -268,7 +347,7 @@ int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long lon
 
 int gw_cli_fail(const gw_cmd_info *cmd, gw_status status)
 {
-  fprintf(stderr, "granwave %s: %s\n", cmd->name, gw_error_message());
+  gw_cli_say(cmd->name, "%s", gw_error_message());
   return status == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
 }
 

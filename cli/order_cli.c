@@ -44,7 +44,7 @@ int gw_cli_voronoi_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_voronoi_params 
   if (gw_cli_double(cmd, opts, "halo", &par->halo) >= 0 ||
       gw_cli_double(cmd, opts, "top-margin", &par->top_margin) >= 0 ||
       gw_cli_double(cmd, opts, "face-threshold", &par->face_threshold) >= 0 ||
-      gw_cli_long(cmd, opts, "threads", 0, 1024, &threads) >= 0)
+      gw_cli_threads(cmd, opts, &threads) >= 0)
     return GW_EXIT_USAGE;
   par->threads = (int)threads;
   if (!(par->halo > 0.0) || !(par->top_margin > 0.0) || !(par->face_threshold >= 0.0))

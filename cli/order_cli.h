@@ -17,7 +17,7 @@
   {"halo", 0, "W", "2", "starting image-layer width (widened as the cells need)", NULL},   \
   {"top-margin", 0, "D", "0.5", "top cut plane this far above the highest centre", NULL},  \
   {"face-threshold", 0, "F", "1e-8", "faces below F x cell surface are no neighbours", NULL}, \
-  {"threads", 0, "T", "0", "cells: slabs of a large bed on T threads at once (0: all cores)", NULL}
+  GW_CLI_THREADS_OPT("cells: slabs of a large bed")
 /* clang-format on */
 
 /* The options that shape the per-sphere order fields, with analyze order's defaults. */

@@ -115,7 +115,9 @@ static gw_status run_single(sim_cli *c)
   if (st == GW_OK) {
     pr.run.log_header = 1;
     gw_progress prog;
-    gw_progress_begin(&prog, c->cmd->name, (double)pr.run.sched.total, c->quiet);
+    char label[96];
+    snprintf(label, sizeof label, "granwave %s", c->cmd->name);
+    gw_progress_begin(&prog, label, (double)pr.run.sched.total, c->quiet);
     pr.run.progress = &prog;
     st = gw_sim_run(&pr.p, pr.s, &pr.run);
     gw_progress_end(&prog);
@@ -200,7 +202,7 @@ gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx, gw
       gw_sim_cli_stop = 0; /* set by the guard, not by a signal: this is no interruption */
       return gw_error(g.st, "%s: %s", task, g.why);
     }
-    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task, g.why);
+    gw_cli_say(c->cmd->name, "rank %d: %s: %s", gw_ranks_rank(), task, g.why);
     gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
   }
   return st;

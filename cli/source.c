@@ -13,7 +13,7 @@
 /* A data error is the input's fault, not the command line's: exit 1, not 2. */
 int gw_cli_runtime_fail(const gw_cmd_info *cmd)
 {
-  fprintf(stderr, "granwave %s: %s\n", cmd->name, gw_error_message());
+  gw_cli_say(cmd->name, "%s", gw_error_message());
   return GW_EXIT_RUNTIME;
 }
 
@@ -116,14 +116,9 @@ int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
                        gw_cli_source *src)
 {
   memset(src, 0, sizeof *src);
-  const char *in = gw_cli_str(opts, "in");
-  if ((in && npos > 0) || (!in && npos != 1)) {
-    return gw_cli_usage_error(cmd, "give exactly one input trajectory (--in FILE or FILE)");
-  }
-  src->in = in ? in : pos[0];
   src->quiet = gw_cli_flag(opts, "quiet");
-  int rc = gw_cli_read_opts(cmd, opts, &src->ro);
-  if (rc >= 0) {
+  int rc = gw_cli_input(cmd, opts, npos, pos, &src->in);
+  if (rc >= 0 || (rc = gw_cli_read_opts(cmd, opts, &src->ro)) >= 0) {
     return rc;
   }
   gw_select sel;
