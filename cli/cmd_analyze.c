@@ -452,7 +452,7 @@ static void analyze_usage(FILE *fp)
 int gw_cmd_analyze_main(int argc, char **argv)
 {
   if (argc < 2) {
-    analyze_usage(stderr);
+    gw_cli_say("analyze", "missing subcommand; see 'granwave analyze --help'");
     return GW_EXIT_USAGE;
   }
   if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")) {

@@ -585,13 +585,12 @@ static int pick_figure(fig_ctx *c, const fig_plan *all, fig_plan *plan, const ch
 /* print where the figures (and movies) are */
 static void report(const fig_plan *plan)
 {
-  fprintf(stderr, "granwave figure: outputs:\n");
   for (int k = 0; k < plan->n; k++) {
     const fig_stage *s = plan->st[k];
     for (int j = 0; j < s->nout; j++) {
       const char *dot = strrchr(s->out[j], '.');
       if (dot && (!strcmp(dot, ".png") || !strcmp(dot, ".mp4")) && s->run) {
-        fprintf(stderr, "  %s\n", s->out[j]);
+        gw_cli_say("figure", "output: %s", s->out[j]);
       }
     }
   }
@@ -610,14 +609,16 @@ static void names(const fig_ctx *c, char *buf, size_t size)
 /* the header line: what runs, from which parameters, where */
 static void header(const fig_ctx *c, const char *name, int small)
 {
-  fprintf(stderr, "granwave figure: %s%s, parameters from", name, small ? " (small)" : "");
-  for (int k = 0, first = 1; k < c->nall; k++) {
+  char from[4096] = "";
+  for (int k = 0, m = 0, first = 1; k < c->nall && m < (int)sizeof from; k++) {
     if (c->all[k].params.n) {
-      fprintf(stderr, "%s %s", first ? "" : ",", c->all[k].params.source);
+      m += snprintf(from + m, sizeof from - (size_t)m, "%s %s", first ? "" : ",",
+                    c->all[k].params.source);
       first = 0;
     }
   }
-  fprintf(stderr, "; outputs in %s/\n", c->out);
+  gw_cli_say("figure", "%s%s, parameters from%s; outputs in %s/", name, small ? " (small)" : "",
+             from, c->out);
 }
 
 /* load, make and pick; returns an exit status (-1: go on and run plan) */
@@ -638,7 +639,7 @@ static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, 
     }
   }
   if (make_all(c, all) != 0) {
-    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    gw_cli_say("figure", "%s", gw_error_message());
     return GW_EXIT_RUNTIME;
   }
   for (int k = 0; k < c->nall; k++) {
@@ -648,7 +649,7 @@ static int prepare(fig_ctx *c, fig_plan *all, fig_plan *plan, const char *name, 
     }
   }
   if (pick_figure(c, all, plan, name) != 0) {
-    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    gw_cli_say("figure", "%s", gw_error_message());
     return GW_EXIT_RUNTIME;
   }
   if (!c->quiet) {
@@ -680,7 +681,7 @@ int gw_cmd_figure_main(int argc, char **argv)
                .all = calloc(FIG_MAX_SAMPLES, sizeof(fig_sample))};
   fig_plan all = {0}, plan = {.quiet = c.quiet, .force = gw_cli_flag(opts, "force")};
   if (!c.all) {
-    fprintf(stderr, "granwave figure: out of memory\n");
+    gw_cli_say("figure", "out of memory");
     return GW_EXIT_RUNTIME;
   }
   rc = prepare(&c, &all, &plan, pos[0], gw_cli_flag(opts, "small"));

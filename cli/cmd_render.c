@@ -613,7 +613,8 @@ static void render_usage(FILE *fp)
 int gw_cmd_render_main(int argc, char **argv)
 {
   if (argc < 2) {
-    render_usage(stderr);
+    gw_cli_say("render", "missing subcommand (valid: frame, strip, movie); see 'granwave render "
+                         "--help'");
     return GW_EXIT_USAGE;
   }
   const char *sub = argv[1];

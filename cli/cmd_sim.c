@@ -297,11 +297,11 @@ static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
   st = write_bed(s, r, p.seed, mode, traj);
   if (st == GW_OK && !c->quiet) {
     double Z, phi = gw_sim_central_phi(s, &Z);
-    fprintf(stderr,
-            "granwave sim deposit: realization %lld (%s, seed %llu): N = %zu, central phi = %.4f, "
-            "Z = %.3f, arches %ld, rounds %ld, frozen %ld, %.2f s\n",
-            r, mode, p.seed, s->n, phi, Z, gw_sim_count_arches(s), s->last.rounds, s->last.frozen,
-            gw_clock() - t0);
+    gw_cli_say(c->cmd->name,
+               "realization %lld (%s, seed %llu): N = %zu, central phi = %.4f, Z = %.3f, arches "
+               "%ld, rounds %ld, frozen %ld, %.2f s",
+               r, mode, p.seed, s->n, phi, Z, gw_sim_count_arches(s), s->last.rounds,
+               s->last.frozen, gw_clock() - t0);
   }
   gw_sim_state_free(s);
   return st;
@@ -875,11 +875,17 @@ static int cmd_sweep(int argc, char **argv)
     return anneal_main(&sweep_anneal_cmd, argc - 1, argv + 1);
   }
   int help = argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"));
+  if (!help) {
+    gw_cli_say("sim sweep", "%s%s%s (valid: shake anneal); see 'granwave sim sweep --help'",
+               argc < 2 ? "missing subcommand" : "unknown subcommand '", argc < 2 ? "" : argv[1],
+               argc < 2 ? "" : "'");
+    return GW_EXIT_USAGE;
+  }
   fputs("usage: granwave sim sweep shake|anneal [options]\n\n"
         "  shake    a list of amplitudes (--amplitudes) times the realizations\n"
         "  anneal   a list of ramp steps (--steps) times the realizations\n",
-        help ? stdout : stderr);
-  return help ? GW_EXIT_OK : GW_EXIT_USAGE;
+        stdout);
+  return GW_EXIT_OK;
 }
 
 /* ------------------------------------------------------------------ dispatch */
@@ -894,9 +900,14 @@ int gw_cmd_sim_main(int argc, char **argv)
       "  sweep     a grid of shake or anneal runs (amplitudes, ramp steps) x realizations\n\n"
       "Each subcommand takes --help.  The algorithm is a reconstruction of Barker & Mehta's\n"
       "(see sim/README.md); every choice the seed leaves open is an option.\n";
-  if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
-    fputs(usage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? GW_EXIT_USAGE : GW_EXIT_OK;
+  if (argc < 2) {
+    gw_cli_say("sim", "missing subcommand (valid: deposit shake anneal sweep); see 'granwave sim "
+                      "--help'");
+    return GW_EXIT_USAGE;
+  }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+    fputs(usage, stdout);
+    return GW_EXIT_OK;
   }
   static const struct {
     const char *name;

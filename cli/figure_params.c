@@ -166,7 +166,7 @@ static int load_stages(fig_sample *s, const char *name, const char *path, const 
                 line < 0   ? "cannot open"
                 : c.err[0] ? c.err
                            : "not an INI line (key = value or [stage])");
-    fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+    gw_cli_say("figure", "%s", gw_error_message());
     return -1;
   }
   return 0;
@@ -269,7 +269,7 @@ int fig_params_load(fig_sample *s, const char *samples, int small)
   param_ctx c = {.p = p, .want = small ? "small" : "full"};
   const char *text = builtin(s->name, "params.ini");
   if (text && parse(NULL, text, on_param, &c.r) != 0) {
-    fprintf(stderr, "granwave figure: built-in %s/params.ini: cannot parse\n", s->name);
+    gw_cli_say("figure", "built-in %s/params.ini: cannot parse", s->name);
     return GW_EXIT_RUNTIME;
   }
   snprintf(p->file, sizeof p->file, "%s/%s/params.ini", samples, s->name);
@@ -283,10 +283,10 @@ int fig_params_load(fig_sample *s, const char *samples, int small)
     snprintf(c.err, sizeof c.err, "line too long (at most %d characters)", c.r.max);
   }
   if (line != 0) {
-    fprintf(stderr, "granwave figure: %s:%d: %s\n", p->file, line < 0 ? 0 : line,
-            line < 0   ? "cannot open"
-            : c.err[0] ? c.err
-                       : "not an INI line (key = value)");
+    gw_cli_say("figure", "%s:%d: %s", p->file, line < 0 ? 0 : line,
+               line < 0   ? "cannot open"
+               : c.err[0] ? c.err
+                          : "not an INI line (key = value)");
     return GW_EXIT_USAGE;
   }
   snprintf(p->source, sizeof p->source, "%s [%s]", p->file, c.want);
@@ -298,15 +298,15 @@ int fig_params_unused(const fig_sample *s)
   const fig_params *p = &s->params;
   for (int k = 0; k < p->n; k++) {
     if (p->line[k] && !p->used[k]) {
-      fprintf(stderr, "granwave figure: %s:%d: unknown key \"%s\" (valid:", p->file, p->line[k],
-              p->key[k]);
-      for (int j = 0, first = 1; j < p->n; j++) {
+      char valid[2048] = "";
+      for (int j = 0, m = 0, first = 1; j < p->n && m < (int)sizeof valid; j++) {
         if (p->used[j]) {
-          fprintf(stderr, "%s %s", first ? "" : ",", p->key[j]);
+          m += snprintf(valid + m, sizeof valid - (size_t)m, "%s %s", first ? "" : ",", p->key[j]);
           first = 0;
         }
       }
-      fprintf(stderr, ")\n");
+      gw_cli_say("figure", "%s:%d: unknown key \"%s\" (valid:%s)", p->file, p->line[k], p->key[k],
+                 valid);
       return GW_EXIT_USAGE;
     }
   }

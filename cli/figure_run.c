@@ -148,18 +148,19 @@ static double now_s(void)
 /* the command line of s as one line, for the progress output */
 static void print_argv(const fig_stage *s)
 {
-  fprintf(stderr, "    granwave");
-  for (int k = 0; k < s->argc; k++) {
+  char line[8192] = "";
+  for (int k = 0, m = 0; k < s->argc && m < (int)sizeof line; k++) {
     const char *a = s->argv[k];
-    fprintf(stderr, strpbrk(a, " \t'\"()*?$;&|<>") ? " '%s'" : " %s", a);
+    m += snprintf(line + m, sizeof line - (size_t)m,
+                  strpbrk(a, " \t'\"()*?$;&|<>") ? " '%s'" : " %s", a);
   }
-  fputc('\n', stderr);
+  gw_cli_say("figure", "  $ granwave%s", line);
 }
 
 /* print the current error; returns GW_EXIT_RUNTIME */
 static int fail(void)
 {
-  fprintf(stderr, "granwave figure: %s\n", gw_error_message());
+  gw_cli_say("figure", "%s", gw_error_message());
   return GW_EXIT_RUNTIME;
 }
 
@@ -185,8 +186,8 @@ static int run_stage(const fig_plan *plan, fig_stage *s, int k)
 {
   char text[FIG_TEXT + 1024];
   if (!s->run) {
-    fprintf(stderr, "granwave figure: [%d/%d] %s: skipped: %s\n", k + 1, plan->n, s->name,
-            s->skip_reason ? s->skip_reason : "not available");
+    gw_cli_say("figure", "[%d/%d] %s: skipped: %s", k + 1, plan->n, s->name,
+               s->skip_reason ? s->skip_reason : "not available");
     return GW_EXIT_OK;
   }
   if (stamp_text(s, text, sizeof text) != 0 || make_out_dirs(s) != 0) {
@@ -194,19 +195,19 @@ static int run_stage(const fig_plan *plan, fig_stage *s, int k)
   }
   if (!plan->force && up_to_date(s, text)) {
     if (!plan->quiet) {
-      fprintf(stderr, "granwave figure: [%d/%d] %s: up to date\n", k + 1, plan->n, s->name);
+      gw_cli_say("figure", "[%d/%d] %s: up to date", k + 1, plan->n, s->name);
     }
     return GW_EXIT_OK;
   }
   remove(s->stamp);
   if (!plan->quiet) {
-    fprintf(stderr, "granwave figure: [%d/%d] %s: running\n", k + 1, plan->n, s->name);
+    gw_cli_say("figure", "[%d/%d] %s: running", k + 1, plan->n, s->name);
     print_argv(s);
   }
   double t0 = now_s();
   int rc = s->run(s->argc, s->argv);
   if (rc != GW_EXIT_OK) {
-    fprintf(stderr, "granwave figure: stage \"%s\" failed (exit %d)\n", s->name, rc);
+    gw_cli_say("figure", "stage \"%s\" failed (exit %d)", s->name, rc);
     return rc;
   }
   for (int j = 0; j < s->nout; j++) {
@@ -220,7 +221,7 @@ static int run_stage(const fig_plan *plan, fig_stage *s, int k)
     return fail();
   }
   if (!plan->quiet) {
-    fprintf(stderr, "granwave figure: %s: done in %.1f s\n", s->name, now_s() - t0);
+    gw_cli_say("figure", "%s: done in %.1f s", s->name, now_s() - t0);
   }
   return GW_EXIT_OK;
 }

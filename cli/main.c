@@ -46,7 +46,7 @@ static void usage(FILE *fp)
 int main(int argc, char **argv)
 {
   if (argc < 2) {
-    usage(stderr);
+    gw_cli_say(NULL, "missing command; see 'granwave --help'");
     return GW_EXIT_USAGE;
   }
   const char *name = argv[1];

@@ -248,10 +248,28 @@ static int check_input(const gw_cmd_info *cmd, const char *what, const char *pat
   return gw_cli_check_output(cmd, what, path, in_what, in);
 }
 
+/* Standard input can be read once: at most one input may be "-". */
+static int check_stdin(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos)
+{
+  int n = 0;
+  for (int k = 0; k < npos; k++) {
+    n += !strcmp(pos[k], "-");
+  }
+  for (gw_opt *q = opts; q->name; q++) {
+    n += q->value && q->metavar && listed(input_opts, q->name) && !strcmp(q->value, "-");
+  }
+  return n > 1 ? gw_cli_usage_error(cmd, "standard input ('-') can be read only once: give the "
+                                         "other inputs as files")
+               : -1;
+}
+
 /* Before any work: no output may be an input, or another output. */
 static int check_paths(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos)
 {
   char a[64], b[64];
+  if (check_stdin(cmd, opts, npos, pos) >= 0) {
+    return GW_EXIT_USAGE;
+  }
   for (gw_opt *o = opts; o->name; o++) {
     if (!o->value || !o->metavar || !listed(output_opts, o->name)) {
       continue;

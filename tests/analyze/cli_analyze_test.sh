@@ -141,13 +141,14 @@ for r in csv.DictReader(open('m.csv')):
 expect 2 "model needs a front" "$G" analyze model --phi0 0.55 --phimax 0.6 --z00 14 -o m2.csv
 # a front table with no fitted height (a bed without a resolvable step, here the planted
 # step asked to be 10^6 sigma): exit 1 and nothing written; with --allow-no-front a result:
-# one warning line, exit 0, the table in its normal shape with the model columns empty
+# one warning line (-q: no summary line), exit 0, the table in its normal shape with the model
+# columns empty
 expect 0 "front with no resolvable step" "$G" analyze front run.xyz --ensemble --min-signif 1e6 -o nofront.csv -q
 expect 1 "model of a front table with no heights" "$G" analyze model --sim ens.csv --front nofront.csv -o mn.csv --json mn.json
 has_msg "no-heights message names the table" "nofront.csv holds no fitted front heights"
 absent "no table after a front with no heights" mn.csv
 absent "no JSON after a front with no heights" mn.json
-expect 0 "model --allow-no-front" "$G" analyze model --sim ens.csv --front nofront.csv -o mn.csv --json mn.json --allow-no-front
+expect 0 "model --allow-no-front" "$G" analyze model --sim ens.csv --front nofront.csv -o mn.csv --json mn.json --allow-no-front -q
 has_msg "--allow-no-front warns" "warning: nofront.csv holds no fitted front heights"
 [ "$(wc -l <"$T/err")" -eq 1 ] && ok "--allow-no-front warns in one line" || bad "--allow-no-front warns in one line ($(cat "$T/err"))"
 "$PY" - <<'PY' && ok "--allow-no-front outputs well formed" || bad "--allow-no-front outputs well formed"
@@ -219,7 +220,7 @@ has_msg "non-converging fit is reported" "not determined\|did not converge"
 absent "no JSON after a fit that did not converge" f.json
 # --allow-no-fit: the same table is a recorded result: JSON with converged=false and each
 # law's reason, empty curve columns, one warning line, exit 0
-expect 0 "fit --allow-no-fit of data with no relaxation" "$G" analyze fit --in flat.csv -o f.json --curve fc.csv --allow-no-fit
+expect 0 "fit --allow-no-fit of data with no relaxation" "$G" analyze fit --in flat.csv -o f.json --curve fc.csv --allow-no-fit -q
 has_msg "--allow-no-fit warns" "warning: flat.csv: no law converged"
 [ "$(wc -l <"$T/err")" -eq 1 ] && ok "--allow-no-fit warns in one line" || bad "--allow-no-fit warns in one line ($(cat "$T/err"))"
 "$PY" - <<'PY' && ok "--allow-no-fit JSON says converged=false and why" || bad "--allow-no-fit JSON says converged=false and why"
