@@ -187,7 +187,7 @@ gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
 /* The options of every streaming subcommand: input, output, reading, selection, quiet. */
 /* clang-format off */
 #define GW_CLI_STREAM_OPTS                                                                  \
-  {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},          \
+  {"in", 'i', "FILE", NULL, "input trajectory, '-' for stdin (or give it as an argument)", NULL},          \
   {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL}, GW_CLI_READ_OPTS,  \
   GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress or summary line", NULL}
 /* clang-format on */

@@ -240,7 +240,8 @@ static gw_status fit_run(const fit_data *d, gw_opt *opts, int nlaw, const gw_law
 int gw_cmd_analyze_fit_main(int argc, char **argv)
 {
   gw_opt opts[] = {
-      {"in", 'i', "FILE", NULL, "input CSV table (from analyze bulk)", NULL},
+      {"in", 'i', "FILE", NULL, "input table from analyze bulk, '-' for stdin (or as an argument)",
+       NULL},
       {"out", 'o', "FILE", NULL, "output JSON ('-' for stdout)", NULL},
       {"x", 0, "COL", "shake", "time column", NULL},
       {"y", 0, "COL", "phi_mean", "packing-fraction column", NULL},

@@ -22,7 +22,8 @@ static gw_status write_frame(const gw_frame *f, long index, void *ctx)
 
 int gw_cmd_convert_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL,
+                    "input trajectory, '-' for stdin (or give it as an argument)", NULL},
                    {"out", 'o', "FILE", NULL, "output extended XYZ file ('-' for stdout)", NULL},
                    GW_CLI_READ_OPTS,
                    GW_CLI_SELECT_OPTS,

@@ -143,7 +143,8 @@ static int print_json(const summary *s, const char *path, gw_format fmt)
 
 int gw_cmd_info_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL,
+                    "input trajectory, '-' for stdin (or give it as an argument)", NULL},
                    GW_CLI_READ_OPTS,
                    {"json", 0, NULL, NULL, "print the summary as JSON", NULL},
                    {0}};

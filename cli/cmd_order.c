@@ -441,7 +441,8 @@ static int front_opts(const gw_cmd_info *cmd, gw_opt *opts, gw_layer_order_param
 int gw_cmd_analyze_order_main(int argc, char **argv)
 {
   gw_opt opts[] = {
-      {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+      {"in", 'i', "FILE", NULL, "input trajectory, '-' for stdin (or give it as an argument)",
+       NULL},
       {"out", 'o', "FILE", NULL, "per-sphere order CSV ('-' for stdout)", NULL},
       {"fields", 'f', "LIST", "q4,q6", "comma list of fields (see below)", NULL},
       {"xyz-out", 0, "FILE", NULL, "extended XYZ copy with the fields as columns", NULL},

@@ -310,7 +310,7 @@ static int panel_opts(const gw_cmd_info *c, gw_opt *opts, gw_scene *s, const cha
 /* the options of render frame, which render movie shares */
 /* clang-format off */
 #define FRAME_OPTS                                                                                \
-  {"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},               \
+  {"in", 'i', "FILE", NULL, "input trajectory, '-' for stdin (or give it as an argument)", NULL},               \
   GW_CLI_READ_OPTS,                                                                              \
   GW_CLI_SELECT_OPTS,                                                                            \
   {"color", 'c', "FIELD", "z", "colour by x, y, z, id or a per-sphere column", NULL},            \

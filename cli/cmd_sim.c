@@ -657,7 +657,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
 
 /* clang-format off */
 #define RUN_OPTS                                                                               \
-  {"in", 'i', "FILE", NULL, "input bed (extended XYZ; one frame, or one per realization)", NULL}, \
+  {"in", 'i', "FILE", NULL, "input bed, one frame or one per realization (or as an argument)", NULL}, \
   {"out", 'o', "FILE", NULL, "output trajectory, extended XYZ", NULL},                         \
   {"every", 0, "K", "1", "write a frame every K shakes and at shake 0 (0: none)", NULL},       \
   {"log", 0, "FILE", NULL, "per-shake CSV log [default: OUT with .csv; 'none']", NULL},        \

@@ -125,7 +125,8 @@ static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
 
 int gw_cmd_analyze_voronoi_main(int argc, char **argv)
 {
-  gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
+  gw_opt opts[] = {{"in", 'i', "FILE", NULL,
+                    "input trajectory, '-' for stdin (or give it as an argument)", NULL},
                    {"out", 'o', "FILE", NULL, "per-sphere cells CSV ('-' for stdout)", NULL},
                    {"layers", 0, "FILE", NULL, "per-layer mean local phi CSV", NULL},
                    {"dz", 0, "DZ", "0.5", "layer thickness for --layers", NULL},

@@ -207,6 +207,10 @@ static int may_share(const gw_opt *in, const gw_opt *out)
 int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *path,
                         const char *other_what, const char *other)
 {
+  if (path && other && !strcmp(path, "-") && !strcmp(other, "-")) {
+    return gw_cli_usage_error(cmd, "%s and %s both write standard output ('-'); only one may",
+                              what, other_what);
+  }
   if (path && other && strcmp(path, "none") && strcmp(other, "none") && gw_path_same(path, other)) {
     return gw_cli_usage_error(cmd,
                               "%s \"%s\" is the same file as %s \"%s\"; refusing to "
