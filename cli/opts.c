@@ -208,8 +208,8 @@ int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *pa
                         const char *other_what, const char *other)
 {
   if (path && other && !strcmp(path, "-") && !strcmp(other, "-")) {
-    return gw_cli_usage_error(cmd, "%s and %s both write standard output ('-'); only one may",
-                              what, other_what);
+    return gw_cli_usage_error(cmd, "%s and %s both write standard output ('-'); only one may", what,
+                              other_what);
   }
   if (path && other && strcmp(path, "none") && strcmp(other, "none") && gw_path_same(path, other)) {
     return gw_cli_usage_error(cmd,
