@@ -343,12 +343,11 @@ static int frame_setup(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
   s->strip.params.height = 800;
   s->strip.colorbar = gw_cli_flag(opts, "colorbar");
   int rc = gw_cli_read_opts(cmd, opts, &s->read);
-  const char *in = gw_cli_str(opts, "in");
-  if (rc < 0 && ((in && npos > 0) || (!in && npos != 1))) {
-    rc = gw_cli_usage_error(cmd, "give exactly one input (--in FILE or FILE)");
+  const char *in = NULL;
+  if (rc < 0) {
+    rc = gw_cli_input(cmd, opts, npos, pos, &in);
   }
-  in = in ? in : (npos ? pos[0] : NULL);
-  if (rc < 0 && in && !strcmp(in, "-") && gw_cli_spool_stdin(&in) != GW_OK) {
+  if (rc < 0 && !strcmp(in, "-") && gw_cli_spool_stdin(&in) != GW_OK) {
     rc = gw_cli_runtime_fail(cmd);
   }
   if (rc < 0 && !out) {
