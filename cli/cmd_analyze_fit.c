@@ -12,7 +12,7 @@
 /* ----------------------------------------------------------------------- fit */
 
 static const gw_cmd_info fit_cmd = {
-    "analyze fit", "[options] --in TABLE.csv (or TABLE.csv) -o fit.json",
+    "analyze fit", "[options] --in TABLE.csv -o fit.json",
     "Fit compaction laws to phi(t) from a table: the inverse-logarithmic law of Knight et\n"
     "al. (1995), phi_f - dphi / (1 + B ln(1 + t/tau)), and the stretched exponential\n"
     "phi_inf - (phi_inf - phi_0) exp(-(t/tau)^beta), with 1-sigma errors (covariance\n"

@@ -8,7 +8,7 @@
 #include "cli.h"
 
 static const gw_cmd_info cmd = {
-    "info", "[options] FILE (or --in FILE; '-' reads standard input)",
+    "info", "[options] FILE",
     "Read a trajectory (extended XYZ or LAMMPS dump) frame by frame and summarise it:\n"
     "format, frame count, sphere counts, box, shake and amplitude ranges, branches.",
     "Every frame is parsed, so a clean exit also means the file is well formed."};
