@@ -55,15 +55,94 @@ void gw_cli_help(FILE *fp, const gw_cmd_info *cmd, const gw_opt *opts)
   }
 }
 
+/* the one place a message is printed: its prefix, and no raw control byte on a terminal */
+static void say(const char *cmd, const char *fmt, va_list ap)
+{
+  char raw[4096], shown[8192];
+  vsnprintf(raw, sizeof raw, fmt, ap);
+  gw_error_escape(shown, sizeof shown, raw); /* escaping twice changes nothing */
+  fprintf(stderr, "granwave%s%s: %s\n", cmd ? " " : "", cmd ? cmd : "", shown);
+}
+
+void gw_cli_say(const char *cmd, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  say(cmd, fmt, ap);
+  va_end(ap);
+}
+
+void gw_cli_wrote(const gw_cmd_info *cmd, int quiet, double t0, const char *fmt, ...)
+{
+  if (quiet) {
+    return;
+  }
+  char what[3072];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(what, sizeof what, fmt, ap);
+  va_end(ap);
+  gw_cli_say(cmd->name, "wrote %s in %.1f s", what, gw_clock() - t0);
+}
+
+void gw_cli_wrote_outputs(const gw_cmd_info *cmd, gw_opt *opts, const char *const *names, double t0,
+                          const char *fmt, ...)
+{
+  char detail[1024], list[3072] = "";
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(detail, sizeof detail, fmt, ap);
+  va_end(ap);
+  int n = 0, given = 0;
+  for (const char *const *p = names; *p; p++) {
+    const char *v = gw_cli_str(opts, *p);
+    given += v && strcmp(v, "none");
+  }
+  size_t m = 0;
+  for (const char *const *p = names; *p && m < sizeof list; p++) {
+    const char *v = gw_cli_str(opts, *p);
+    if (!v || !strcmp(v, "none")) {
+      continue;
+    }
+    n++;
+    m += (size_t)snprintf(list + m, sizeof list - m, "%s%s%s%s%s",
+                          n == 1 ? "" : (n == given ? " and " : ", "), gw_cli_shown(v),
+                          n == 1 && detail[0] ? " (" : "", n == 1 ? detail : "",
+                          n == 1 && detail[0] ? ")" : "");
+  }
+  gw_cli_wrote(cmd, gw_cli_flag(opts, "quiet"), t0, "%s", list);
+}
+
+const char *gw_cli_shown(const char *path)
+{
+  return path && !strcmp(path, "-") ? "standard output" : path;
+}
+
+int gw_cli_input(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos, const char **in)
+{
+  const char *v = gw_cli_str(opts, "in");
+  if ((v && npos > 0) || (!v && npos != 1)) {
+    return gw_cli_usage_error(cmd, "give exactly one input (--in FILE or FILE; '-' reads "
+                                   "standard input)");
+  }
+  *in = v ? v : pos[0];
+  return -1;
+}
+
+int gw_cli_threads(const gw_cmd_info *cmd, gw_opt *opts, long long *threads)
+{
+  *threads = 0;
+  return gw_cli_long(cmd, opts, "threads", 0, 4096, threads);
+}
+
 int gw_cli_usage_error(const gw_cmd_info *cmd, const char *fmt, ...)
 {
-  char raw[2048], shown[8192];
+  char raw[2048];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(raw, sizeof raw, fmt, ap);
   va_end(ap);
-  gw_error_escape(shown, sizeof shown, raw); /* it quotes the command line: no raw ESC */
-  fprintf(stderr, "granwave %s: %s (see 'granwave %s --help')\n", cmd->name, shown, cmd->name);
+  gw_cli_say(cmd->name, "%s (see 'granwave %s --help')", raw, cmd->name);
   return GW_EXIT_USAGE;
 }
 
@@ -128,6 +207,10 @@ static int may_share(const gw_opt *in, const gw_opt *out)
 int gw_cli_check_output(const gw_cmd_info *cmd, const char *what, const char *path,
                         const char *other_what, const char *other)
 {
+  if (path && other && !strcmp(path, "-") && !strcmp(other, "-")) {
+    return gw_cli_usage_error(cmd, "%s and %s both write standard output ('-'); only one may", what,
+                              other_what);
+  }
   if (path && other && strcmp(path, "none") && strcmp(other, "none") && gw_path_same(path, other)) {
     return gw_cli_usage_error(cmd,
                               "%s \"%s\" is the same file as %s \"%s\"; refusing to "
@@ -169,10 +252,28 @@ static int check_input(const gw_cmd_info *cmd, const char *what, const char *pat
   return gw_cli_check_output(cmd, what, path, in_what, in);
 }
 
+/* Standard input can be read once: at most one input may be "-". */
+static int check_stdin(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos)
+{
+  int n = 0;
+  for (int k = 0; k < npos; k++) {
+    n += !strcmp(pos[k], "-");
+  }
+  for (gw_opt *q = opts; q->name; q++) {
+    n += q->value && q->metavar && listed(input_opts, q->name) && !strcmp(q->value, "-");
+  }
+  return n > 1 ? gw_cli_usage_error(cmd, "standard input ('-') can be read only once: give the "
+                                         "other inputs as files")
+               : -1;
+}
+
 /* Before any work: no output may be an input, or another output. */
 static int check_paths(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **pos)
 {
   char a[64], b[64];
+  if (check_stdin(cmd, opts, npos, pos) >= 0) {
+    return GW_EXIT_USAGE;
+  }
   for (gw_opt *o = opts; o->name; o++) {
     if (!o->value || !o->metavar || !listed(output_opts, o->name)) {
       continue;
@@ -268,7 +369,7 @@ int gw_cli_long(const gw_cmd_info *cmd, gw_opt *opts, const char *name, long lon
 
 int gw_cli_fail(const gw_cmd_info *cmd, gw_status status)
 {
-  fprintf(stderr, "granwave %s: %s\n", cmd->name, gw_error_message());
+  gw_cli_say(cmd->name, "%s", gw_error_message());
   return status == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME;
 }
 

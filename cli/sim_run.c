@@ -54,7 +54,9 @@ static gw_status run_single(sim_cli *c)
   gw_sim_job job = gw_sim_cli_job(c);
   gw_progress prog;
   long long shake = 0;
-  gw_progress_begin(&prog, c->cmd->name, (double)job.run.sched.total, c->quiet);
+  char label[96];
+  snprintf(label, sizeof label, "granwave %s", c->cmd->name);
+  gw_progress_begin(&prog, label, (double)job.run.sched.total, c->quiet);
   gw_status st = gw_sim_run_single(&job, c->r0, c->out, c->log, c->resume, c->ckpt, &prog, &shake);
   gw_progress_end(&prog);
   if (st == GW_END) {
@@ -131,7 +133,7 @@ gw_status gw_sim_cli_tasks(const sim_cli *c, gw_realization_fn fn, void *ctx, gw
       gw_sim_cli_stop = 0; /* set by the guard, not by a signal: this is no interruption */
       return gw_error(g.st, "%s: %s", task, g.why);
     }
-    fprintf(stderr, "granwave %s: rank %d: %s: %s\n", c->cmd->name, gw_ranks_rank(), task, g.why);
+    gw_cli_say(c->cmd->name, "rank %d: %s: %s", gw_ranks_rank(), task, g.why);
     gw_ranks_abort(g.st == GW_ERR_ARG ? GW_EXIT_USAGE : GW_EXIT_RUNTIME);
   }
   return st;
