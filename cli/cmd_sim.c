@@ -307,6 +307,11 @@ static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
   return st;
 }
 
+gw_status gw_sim_cli_deposit(long long r, FILE *traj, FILE *log, void *ctx)
+{
+  return deposit_one(r, traj, log, ctx);
+}
+
 static int cmd_deposit(int argc, char **argv)
 {
   gw_opt opts[] = {
@@ -460,6 +465,112 @@ static int parse_bed_list(sim_cli *c, sim_sweep *sw)
   }
 }
 
+/* A sweep's --box LIST into boxes (at most max, distinct), each def with its sides; -1 to go
+ * on. */
+static int parse_boxes(const gw_cmd_info *cmd, const char *list, const gw_box *def, gw_box *boxes,
+                       int max, int *n)
+{
+  *n = 0;
+  for (const char *p = list;; p++) {
+    const char *end = strchr(p, ',');
+    char item[128];
+    snprintf(item, sizeof item, "%.*s", (int)(end ? (size_t)(end - p) : strlen(p)), p);
+    if (*n == max) {
+      return gw_cli_usage_error(cmd, "--box: more than %d boxes", max);
+    }
+    gw_box *b = &boxes[*n];
+    *b = *def; /* the height and periodicity of `sim deposit`'s box */
+    int rc = parse_box(cmd, item, b);
+    if (rc >= 0) {
+      return rc;
+    }
+    for (int k = 0; k < *n; k++) {
+      if (boxes[k].lx == b->lx && boxes[k].ly == b->ly) {
+        return gw_cli_usage_error(cmd, "--box lists %gx%g twice", b->lx, b->ly);
+      }
+    }
+    ++*n;
+    if (!end) {
+      return -1;
+    }
+    p = end;
+  }
+}
+
+enum { SWEEP_MAX_BEDS = 256 };
+
+/* A sweep's --n LIST times --box LIST: one bed set per (N, box), deposited by the sweep with
+ * the deposit options and --deposit-seed, named for the points after the lists that have
+ * more than one value ("n1300_box10x10"); -1 to go on. */
+static int parse_deposit_lists(sim_cli *c, gw_opt *o, sim_sweep *sw)
+{
+  double *ns = NULL;
+  int nn = 0, nb = 0, rc = -1;
+  long long dseed = (long long)(c->master + 1);
+  gw_box boxes[SWEEP_MAX_BEDS];
+  if (gw_parse_doubles(gw_cli_str(o, "n"), &ns, &nn) != GW_OK) {
+    return gw_cli_usage_error(c->cmd, "--n: %s", gw_error_message());
+  }
+  for (int a = 0; rc < 0 && a < nn; a++) {
+    if (!(ns[a] >= 1 && ns[a] <= 1e8 && ns[a] == floor(ns[a]))) {
+      rc = gw_cli_usage_error(c->cmd, "--n: %g is not a number of spheres in 1 .. 10^8", ns[a]);
+    }
+    for (int b = 0; rc < 0 && b < a; b++) {
+      rc = ns[a] == ns[b] ? gw_cli_usage_error(c->cmd, "--n lists %g twice", ns[a]) : -1;
+    }
+  }
+  if (rc < 0 &&
+      ((rc = parse_boxes(c->cmd, gw_cli_str(o, "box"), &c->p.box, boxes, SWEEP_MAX_BEDS, &nb)) >=
+           0 ||
+       (rc = gw_cli_double(c->cmd, o, "gas-phi", &c->p.gas_phi)) >= 0 ||
+       (rc = parse_mode(c->cmd, gw_cli_str(o, "mode"), &c->p.deposit)) >= 0 ||
+       (rc = gw_cli_long(c->cmd, o, "deposit-seed", 0, 0x7fffffffffffffffLL, &dseed)) >= 0)) {
+    free(ns);
+    return rc;
+  }
+  if (rc < 0 && nn * nb > SWEEP_MAX_BEDS) {
+    rc = gw_cli_usage_error(c->cmd, "--n times --box: more than %d beds", SWEEP_MAX_BEDS);
+  }
+  sw->sets = rc < 0 ? calloc((size_t)(nn * nb), sizeof *sw->sets) : NULL;
+  if (rc < 0 && !sw->sets) {
+    rc = gw_cli_fail(c->cmd, gw_error(GW_ERR_NOMEM, "out of memory"));
+  }
+  for (int k = 0; rc < 0 && k < nn * nb; k++) {
+    sim_bedset *b = &sw->sets[sw->nsets++];
+    gw_sim_params p = c->p;
+    b->n = (size_t)ns[k / nb];
+    b->box = boxes[k % nb];
+    p.n = b->n;
+    p.box = b->box;
+    char nname[32] = "", bname[64] = "";
+    if (nn > 1) {
+      snprintf(nname, sizeof nname, "n%zu", b->n);
+    }
+    if (nb > 1) {
+      snprintf(bname, sizeof bname, "box%.10gx%.10g", b->box.lx, b->box.ly);
+    }
+    snprintf(b->name, sizeof b->name, "%s%s%s", nname, *nname && *bname ? "_" : "", bname);
+    gw_status st = gw_sim_params_check(&p);
+    st = st == GW_OK ? gw_sim_memory_check(b->n, held_at_once(c)) : st;
+    rc = st == GW_OK ? -1 : gw_cli_fail(c->cmd, st);
+  }
+  sw->deposit_seed = (unsigned long long)dseed;
+  free(ns);
+  return rc;
+}
+
+/* The options that belong to a sweep's --n: refused without it; -1 to go on. */
+static int deposit_opts_need_n(const gw_cmd_info *cmd, gw_opt *o)
+{
+  static const char *const names[] = {"box", "mode", "gas-phi", "deposit-seed"};
+  for (size_t k = 0; k < sizeof names / sizeof *names; k++) {
+    if (gw_cli_opt(o, names[k])->value) {
+      return gw_cli_usage_error(cmd, "--%s belongs to --n (the beds the sweep deposits)", names[k]);
+    }
+  }
+  return -1;
+}
+
 /* Options shared by shake and anneal after their schedules are set. */
 static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
 {
@@ -482,15 +593,27 @@ static int finish_run_opts(sim_cli *c, gw_opt *o, int npos, char **pos)
   if (c->resume && !c->ckpt) {
     c->ckpt = c->resume; /* a resumed run keeps checkpointing where it came from */
   }
-  if (!c->in || !c->out) {
-    return gw_cli_usage_error(c->cmd, "need --in BED and -o OUT");
+  int deposit = c->sweep && gw_cli_opt(o, "n")->value;
+  if (deposit && c->in) {
+    return gw_cli_usage_error(c->cmd, "give --in BEDS or --n LIST (the sweep deposits), not both");
+  }
+  if ((!c->in && !deposit) || !c->out) {
+    return gw_cli_usage_error(c->cmd, c->sweep ? "need --in BEDS (or --n LIST) and -o PREFIX"
+                                               : "need --in BED and -o OUT");
   }
   if (c->sweep && (!strcmp(c->out, "-") || gw_path_is_special(c->out))) {
     return gw_cli_usage_error(c->cmd, "a sweep writes files named after -o PREFIX, not to '%s'",
                               c->out);
   }
-  if (c->sweep && (rc = parse_bed_list(c, (sim_sweep *)c->sweep)) >= 0) {
+  if (c->sweep && !deposit && (rc = deposit_opts_need_n(c->cmd, o)) >= 0) {
     return rc;
+  }
+  if (c->sweep && (rc = deposit ? parse_deposit_lists(c, o, (sim_sweep *)c->sweep)
+                                : parse_bed_list(c, (sim_sweep *)c->sweep)) >= 0) {
+    return rc;
+  }
+  if (deposit && gw_sim_cli_sweep_beds(c) != GW_OK) {
+    return gw_cli_fail(c->cmd, GW_ERR_NOMEM);
   }
   if ((c->ckpt || c->resume) && !strcmp(c->out, "-")) {
     return gw_cli_usage_error(c->cmd, "checkpoints need a file output, not standard output");
@@ -563,12 +686,21 @@ static gw_status load_beds(sim_cli *c)
   return st;
 }
 
-/* A sweep's bed files, each loaded and checked; c->beds are the first one's. */
+gw_status gw_sim_cli_load_beds(sim_cli *c)
+{
+  return load_beds(c);
+}
+
+/* A sweep's bed files, each loaded and checked (the beds it deposits only when resuming:
+ * they are the run's); c->beds are the first one's. */
 static gw_status load_sweep_beds(sim_cli *c)
 {
   sim_sweep *sw = (sim_sweep *)c->sweep;
   gw_status st = GW_OK;
   for (int k = 0; st == GW_OK && k < sw->nsets; k++) {
+    if (sw->sets[k].n > 0 && !c->resume) {
+      continue; /* deposited when the sweep starts (sim_sweep.c) */
+    }
     sim_cli one = *c;
     one.in = sw->sets[k].path;
     one.beds = NULL;
@@ -630,6 +762,13 @@ static int run_protocol(sim_cli *c, gw_opt *o)
   {"checkpoint", 0, "FILE", NULL, "checkpoint here, atomically, and on SIGINT/SIGTERM (ensembles: FILE.rR each)", NULL}, \
   {"checkpoint-every", 0, "K", "0", "shakes between checkpoints (0: only on a signal)", NULL}, \
   {"resume", 0, "FILE", NULL, "continue the run saved in this checkpoint", NULL}
+/* The beds a sweep deposits itself (instead of --in): N and the box as lists. */
+#define SWEEP_BED_OPTS                                                                         \
+  {"n", 0, "LIST", NULL, "deposit the beds: numbers of spheres (comma list; instead of --in)", NULL}, \
+  {"box", 0, "LIST", "10x10", "with --n: lateral boxes LXxLY (comma list)", NULL},             \
+  {"mode", 0, "MODE", "cooperative", "with --n: cooperative or sequential deposition", NULL},   \
+  {"gas-phi", 0, "PHI", "0.2", "with --n: packing fraction of the random-addition gas", NULL}, \
+  {"deposit-seed", 0, "S", NULL, "with --n: the deposits' master seed [default: --seed + 1]", NULL}
 /* clang-format on */
 
 static const gw_cmd_info shake_cmd = {
@@ -661,9 +800,10 @@ static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
       {"shakes", 'T', "T", NULL, "number of shakes (at most 10^8)", NULL},
       SIM_KNOB_OPTS,
       {"amplitudes", 0, "LIST", NULL, "the sweep's points: amplitudes (comma list)", NULL},
+      SWEEP_BED_OPTS,
       {0}};
-  if (!sweep) { /* the sweep's option ends the table of plain shake */
-    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+  if (!sweep) { /* the sweep's options end the table of plain shake */
+    *gw_cli_opt(opts, "amplitudes") = (gw_opt){0};
   }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;
@@ -777,9 +917,10 @@ static int anneal_main(const gw_cmd_info *cmd, int argc, char **argv)
                    {"at", 0, "LIST", NULL, "also write frames nearest these amplitudes", NULL},
                    SIM_KNOB_OPTS,
                    {"steps", 0, "LIST", NULL, "the sweep's points: ramp steps (comma list)", NULL},
+                   SWEEP_BED_OPTS,
                    {0}};
   if (!sweep) {
-    opts[sizeof opts / sizeof *opts - 2] = (gw_opt){0};
+    *gw_cli_opt(opts, "steps") = (gw_opt){0};
   }
   char *pos[argc > 0 ? argc : 1];
   sim_cli c;

@@ -8,10 +8,13 @@
 #include "cli.h"
 #include "gw_sim.h"
 
-/* An input bed file of a sweep and its frames (one, or one per realization). */
+/* A bed file of a sweep and its frames (one, or one per realization): an input (--in), or
+ * one the sweep deposits (n > 0: --n and --box), PREFIX_<name>_bed.xyz. */
 typedef struct sim_bedset {
   char *path;    /* owned */
-  char name[64]; /* the file's name without folder and .xyz: its points' label */
+  char name[64]; /* its points' label: the file's name without folder and .xyz, or "n1300" */
+  size_t n;      /* > 0: deposited by the sweep, n spheres in box, a bed per realization */
+  gw_box box;
   gw_frame **beds;
   long nbeds;
 } sim_bedset;
@@ -22,9 +25,10 @@ typedef struct sim_sweep {
   int nvals;
   double *vals;        /* nvals values */
   gw_schedule *scheds; /* the schedule of each value */
-  int nsets;           /* bed files (--in LIST: N and the box) */
+  int nsets;           /* bed files (--in LIST, or --n LIST times --box LIST) */
   sim_bedset *sets;
-  int logs; /* write PREFIX_<point>.csv logs */
+  unsigned long long deposit_seed; /* master seed of the deposits (--deposit-seed) */
+  int logs;                        /* write PREFIX_<point>.csv logs */
 } sim_sweep;
 
 /* What a subcommand parsed. */
@@ -99,6 +103,15 @@ void gw_sim_cli_remove_parts(const sim_cli *c);
  * each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv.  With
  * c->ckpt, point P checkpoints to CKPT_P.rR, and c->resume reruns only what is unfinished. */
 gw_status gw_sim_cli_sweep(sim_cli *c);
+
+/* The paths of the beds a sweep deposits: PREFIX_<name>_bed.xyz (GW_ERR_NOMEM). */
+gw_status gw_sim_cli_sweep_beds(sim_cli *c);
+
+/* From cmd_sim.c, for the beds a sweep deposits: realization r of `sim deposit` (ctx: the
+ * sim_cli with p.n, p.box and the deposit's master seed) into traj; and c->in read into
+ * c->beds and checked as `sim shake` checks its input. */
+gw_status gw_sim_cli_deposit(long long r, FILE *traj, FILE *log, void *ctx);
+gw_status gw_sim_cli_load_beds(sim_cli *c);
 
 /* Before a sweep starts: no output is an input bed; when resuming, every point's checkpoints
  * CKPT_<point>.rR belong to the run, and there is at least one. */

@@ -123,26 +123,18 @@ static gw_status make_points(const sim_cli *c, const char *prefix, point *pts)
   return GW_OK;
 }
 
-/* Every task, largest first, and this rank's share by the longest-processing-time rule. */
-static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
+/* The nt tasks of all (freed here), largest first, and this rank's share of them by the
+ * longest-processing-time rule (each to the rank with the least work so far). */
+static gw_status deal(task *all, long long nt, task **mine, long long *nmine)
 {
-  int np = npoints(c->sweep), P = gw_ranks_size();
-  long long nt = (long long)np * c->count;
-  task *all = calloc((size_t)nt, sizeof *all);
+  int P = gw_ranks_size();
   double *load = calloc((size_t)P, sizeof *load);
-  j->mine = calloc((size_t)nt, sizeof *j->mine);
-  if (!all || !load || !j->mine) {
+  *mine = calloc((size_t)(nt > 0 ? nt : 1), sizeof **mine);
+  *nmine = 0;
+  if (!all || !load || !*mine) {
     free(all);
     free(load);
     return gw_error(GW_ERR_NOMEM, "out of memory for %lld tasks", nt);
-  }
-  for (long long k = 0; k < nt; k++) {
-    task *t = &all[k];
-    t->point = (int)(k / c->count);
-    t->r = c->r0 + k % c->count;
-    const sim_cli *pc = &pts[t->point].c;
-    const gw_frame *bed = pc->nbeds > 1 ? pc->beds[t->r] : pc->beds[0];
-    t->cost = (double)bed->n * (double)(pc->run.sched.total + 1);
   }
   qsort(all, (size_t)nt, sizeof *all, by_cost);
   for (long long k = 0; k < nt; k++) {
@@ -152,12 +144,154 @@ static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
     }
     load[best] += all[k].cost;
     if (best == gw_ranks_rank()) {
-      j->mine[j->nmine++] = all[k];
+      (*mine)[(*nmine)++] = all[k];
     }
   }
   free(all);
   free(load);
   return GW_OK;
+}
+
+/* Every (point, realization) with its cost, dealt. */
+static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
+{
+  long long nt = (long long)npoints(c->sweep) * c->count;
+  task *all = calloc((size_t)nt, sizeof *all);
+  for (long long k = 0; all && k < nt; k++) {
+    task *t = &all[k];
+    t->point = (int)(k / c->count);
+    t->r = c->r0 + k % c->count;
+    const sim_cli *pc = &pts[t->point].c;
+    const gw_frame *bed = pc->nbeds > 1 ? pc->beds[t->r] : pc->beds[0];
+    t->cost = (double)bed->n * (double)(pc->run.sched.total + 1);
+  }
+  return deal(all, nt, &j->mine, &j->nmine);
+}
+
+/* ------------------------------------------------------- the beds a sweep deposits */
+
+/* The deposits of a sweep: one `sim deposit` run (its sim_cli) per bed set, NULL-out where
+ * the set is an input or already loaded. */
+typedef struct deposit_job {
+  const sim_sweep *sw;
+  sim_cli *runs; /* nsets */
+  task *mine;    /* this rank's (set, realization) tasks, largest first */
+  long long nmine;
+} deposit_job;
+
+/* Deposit task k: realization r of its bed into BED.rR.part (kept for the join). */
+static gw_status deposit_task(long long k, FILE *traj, FILE *log, void *ctx)
+{
+  (void)traj;
+  (void)log;
+  deposit_job *j = ctx;
+  const task *t = &j->mine[k];
+  const sim_cli *dc = &j->runs[t->point];
+  if (gw_sim_cli_stop) {
+    return GW_END;
+  }
+  char path[4096];
+  snprintf(path, sizeof path, "%s.r%lld", dc->out, t->r);
+  gw_afile af;
+  gw_status st = gw_afile_open_part(path, -1, 0, &af);
+  if (st == GW_OK) {
+    st = gw_sim_cli_deposit(t->r, af.fp, NULL, (void *)dc);
+    gw_status sk = st == GW_OK ? gw_afile_keep(&af) : gw_afile_finish(&af, 0);
+    st = st != GW_OK ? st : sk;
+  }
+  return st;
+}
+
+static void deposit_name(void *ctx, long long k, char *buf, size_t size)
+{
+  const deposit_job *j = ctx;
+  const task *t = &j->mine[k];
+  const sim_bedset *b = &j->sw->sets[t->point];
+  snprintf(buf, size, "deposit N = %zu, box %gx%g, realization %lld", b->n, b->box.lx, b->box.ly,
+           t->r);
+}
+
+/* The deposits' tasks: one per (set to deposit, realization), costing its spheres. */
+static gw_status deposit_tasks(const sim_cli *c, deposit_job *j)
+{
+  const sim_sweep *sw = j->sw;
+  task *all = calloc((size_t)(sw->nsets * c->count), sizeof *all);
+  long long nt = 0;
+  for (int k = 0; all && k < sw->nsets; k++) {
+    const sim_bedset *b = &sw->sets[k];
+    if (b->n == 0 || b->beds) {
+      continue;
+    }
+    sim_cli *dc = &j->runs[k];
+    *dc = *c;
+    dc->sweep = NULL;
+    dc->p.n = b->n;
+    dc->p.box = b->box;
+    dc->master = sw->deposit_seed;
+    dc->in = NULL;
+    dc->out = b->path;
+    dc->log = dc->ckpt = dc->resume = NULL;
+    for (long long r = c->r0; r < c->r0 + c->count; r++) {
+      all[nt++] = (task){.point = k, .r = r, .cost = (double)b->n};
+    }
+  }
+  return deal(all, nt, &j->mine, &j->nmine);
+}
+
+/* Deposit the beds not yet loaded (all of them unless resuming) over the ranks and threads;
+ * rank 0 joins each bed's realizations into PREFIX_<name>_bed.xyz -- the bytes of `sim
+ * deposit --n N --box B --seed S --realizations R` -- and every rank reads them back, as
+ * `sim shake --in` would.  Collective. */
+static gw_status deposit_beds(sim_cli *c)
+{
+  sim_sweep *sw = (sim_sweep *)c->sweep;
+  deposit_job j = {.sw = sw, .runs = calloc((size_t)sw->nsets, sizeof *j.runs)};
+  gw_status st = j.runs ? deposit_tasks(c, &j) : gw_error(GW_ERR_NOMEM, "out of memory");
+  st = gw_sim_cli_all_ok(c, st);
+  if (st == GW_OK) {
+    st = gw_sim_cli_tasks(c, deposit_task, &j, deposit_name, 0, j.nmine, NULL, NULL);
+    if (st != GW_OK && gw_sim_cli_stop) {
+      st = gw_error(GW_ERR_IO, "interrupted while depositing the beds (rerun the sweep)");
+    }
+    st = gw_sim_cli_all_ok(c, st);
+  }
+  for (int k = 0; st == GW_OK && gw_ranks_rank() == 0 && k < sw->nsets; k++) {
+    st = j.runs[k].out ? gw_sim_cli_join(&j.runs[k]) : GW_OK;
+  }
+  st = gw_sim_cli_all_ok(c, st); /* rank 0 has joined them before any rank reads them */
+  for (int k = 0; k < sw->nsets; k++) {
+    sim_bedset *b = &sw->sets[k];
+    if (st != GW_OK && j.runs && j.runs[k].out) {
+      gw_sim_cli_remove_parts(&j.runs[k]);
+    } else if (st == GW_OK && j.runs[k].out) {
+      sim_cli one = *c;
+      one.in = b->path;
+      one.beds = NULL;
+      one.nbeds = 0;
+      st = gw_sim_cli_load_beds(&one);
+      b->beds = one.beds;
+      b->nbeds = one.nbeds;
+    }
+  }
+  free(j.mine);
+  free(j.runs);
+  return gw_sim_cli_all_ok(c, st);
+}
+
+gw_status gw_sim_cli_sweep_beds(sim_cli *c)
+{
+  sim_sweep *sw = (sim_sweep *)c->sweep;
+  char *prefix = prefix_of(c->out);
+  gw_status st = prefix ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory");
+  for (int k = 0; st == GW_OK && k < sw->nsets; k++) {
+    sim_bedset *b = &sw->sets[k];
+    char label[80];
+    snprintf(label, sizeof label, "%s%sbed", b->name, *b->name ? "_" : "");
+    b->path = b->n > 0 ? with_ext(prefix, label, ".xyz") : b->path;
+    st = b->path ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory");
+  }
+  free(prefix);
+  return st;
 }
 
 /* The table names files beside it: their names without the folder. */
@@ -182,7 +316,8 @@ static gw_status write_table(const sim_cli *c, const char *path, const point *pt
     const gw_schedule *s = &pts[k].c.run.sched;
     const gw_frame *bed = pts[k].c.beds[0];
     int constant = s->nends == 1;
-    fprintf(af.fp, "%s,%s,%s,", pts[k].label, constant ? "shake" : "anneal", pts[k].set->path);
+    const char *bedpath = pts[k].set->n > 0 ? base_name(pts[k].set->path) : pts[k].set->path;
+    fprintf(af.fp, "%s,%s,%s,", pts[k].label, constant ? "shake" : "anneal", bedpath);
     fprintf(af.fp, constant ? "%.10g,," : ",%.10g,", constant ? s->ends[0] : s->step);
     fprintf(af.fp, "%lld,%zu,%.10g,%.10g,%lld,%lld,%llu,%s,%s\n", s->total, bed->n, bed->box.lx,
             bed->box.ly, c->r0, c->count, c->master, base_name(pts[k].out),
@@ -206,7 +341,7 @@ static void free_points(point *pts, int n)
 static gw_status check_output(const sim_sweep *sw, const char *out)
 {
   for (int k = 0; out && k < sw->nsets; k++) {
-    if (gw_path_same(out, sw->sets[k].path)) {
+    if (sw->sets[k].n == 0 && gw_path_same(out, sw->sets[k].path)) {
       return gw_error(GW_ERR_ARG, "the sweep's output %s is its input bed %s", out,
                       sw->sets[k].path);
     }
@@ -247,6 +382,12 @@ gw_status gw_sim_cli_sweep(sim_cli *c)
   sweep_job j = {.pts = pts};
   gw_status st = prefix && table && pts ? make_points(c, prefix, pts)
                                         : gw_error(GW_ERR_NOMEM, "out of memory");
+  gw_status sd = deposit_beds(c); /* collective: every rank takes part */
+  st = st != GW_OK ? st : sd;
+  for (int k = 0; st == GW_OK && k < np; k++) { /* the beds now loaded */
+    pts[k].c.beds = pts[k].set->beds;
+    pts[k].c.nbeds = pts[k].set->nbeds;
+  }
   st = st == GW_OK ? deal_tasks(c, pts, &j) : st;
   st = gw_sim_cli_all_ok(c, st);
   if (st == GW_OK) {
