@@ -153,6 +153,22 @@ struct cJSON *gw_cli_summary_begin(const char *command, const gw_cli_source *src
 /* Write summary o to the --json option's path if given, and free it. */
 gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
 
+/* A command's work on one input once its options are parsed (analyze bulk, front): the exit
+ * status. */
+typedef int (*gw_cli_point_fn)(gw_opt *opts, int npos, char **pos);
+
+/* --sweep TABLE (sweep_table.c): fn on the trajectory of every point of a sweep's table (sim
+ * sweep's PREFIX.csv) in turn, each output option of outputs (NULL-terminated; "json" a JSON
+ * summary, the others CSV tables) written once: a table's rows with the point's label as a
+ * leading column, the summaries as {"command", "sweep", "points": [...]}.  The exit status. */
+int gw_cli_sweep_run(const gw_cmd_info *cmd, gw_opt *opts, int npos, gw_cli_point_fn fn,
+                     const char *const *outputs);
+
+/* clang-format off */
+#define GW_CLI_SWEEP_OPT                                                                    \
+  {"sweep", 0, "TABLE", NULL, "a sweep's table (PREFIX.csv): every point's trajectory instead of --in", NULL}
+/* clang-format on */
+
 /* The options of every streaming subcommand: input, output, reading, selection, quiet. */
 /* clang-format off */
 #define GW_CLI_STREAM_OPTS                                                                  \

@@ -112,7 +112,7 @@ static int profile_main(int argc, char **argv)
 /* ---------------------------------------------------------------------- bulk */
 
 static const gw_cmd_info bulk_cmd = {
-    "analyze bulk", "[options] --in FILE -o bulk.csv [--ensemble ens.csv]",
+    "analyze bulk", "[options] --in FILE|--sweep PREFIX.csv -o bulk.csv [--ensemble ens.csv]",
     "Per frame: the mean centre height Z, the top surface (highest sphere top), the exact\n"
     "packing fraction of the central zone 0.2Z-1.8Z and the product phi*Z.  With\n"
     "--ensemble, also the mean and standard error over realizations grouped by shake, and\n"
@@ -127,7 +127,8 @@ static const gw_cmd_info bulk_cmd = {
     "means the central zone is as dense as a uniform bed of the same height, and unlike\n"
     "product_norm it does not depend on the late window.  An ensemble needs the same N in\n"
     "every frame; a standard error needs two realizations (else it is left empty).  Frames\n"
-    "without a shake number are grouped by their index in the file."};
+    "without a shake number are grouped by their index in the file.  With --sweep, every\n"
+    "point of a sweep's table in turn, each table once with the point as its first column."};
 
 enum { BULK_Z, BULK_TOP, BULK_PHI, BULK_PHIZ, BULK_A, BULK_UNIFORM, BULK_NVAR };
 
@@ -315,6 +316,23 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
   return st;
 }
 
+/* bulk on one trajectory, the options parsed */
+static int bulk_one(gw_opt *opts, int npos, char **pos)
+{
+  bulk_ctx c = {0};
+  long long late_k = 10;
+  gw_cli_source src;
+  int rc;
+  if ((rc = bulk_options(opts, &c, &late_k)) >= 0 ||
+      (rc = gw_cli_source_open(&bulk_cmd, opts, npos, pos, &src)) >= 0) {
+    return rc;
+  }
+  gw_status st = bulk_run(&c, &src, opts, late_k);
+  gw_ensemble_free(c.ens);
+  free(src.idx);
+  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&bulk_cmd);
+}
+
 static int bulk_main(int argc, char **argv)
 {
   gw_opt opts[] = {GW_CLI_STREAM_OPTS,
@@ -323,20 +341,16 @@ static int bulk_main(int argc, char **argv)
                    {"zone-lo", 0, "F", "0.2", "lower plane of the central zone, F * Z", NULL},
                    {"zone-hi", 0, "F", "1.8", "upper plane of the central zone, F * Z", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   GW_CLI_SWEEP_OPT,
                    {0}};
+  static const char *const outputs[] = {"out", "ensemble", "json", NULL};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&bulk_cmd, opts, argc, argv, &npos, pos);
-  bulk_ctx c = {0};
-  long long late_k = 10;
-  gw_cli_source src;
-  if (rc >= 0 || (rc = bulk_options(opts, &c, &late_k)) >= 0 ||
-      (rc = gw_cli_source_open(&bulk_cmd, opts, npos, pos, &src)) >= 0) {
+  if (rc >= 0) {
     return rc;
   }
-  gw_status st = bulk_run(&c, &src, opts, late_k);
-  gw_ensemble_free(c.ens);
-  free(src.idx);
-  return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&bulk_cmd);
+  return gw_cli_str(opts, "sweep") ? gw_cli_sweep_run(&bulk_cmd, opts, npos, bulk_one, outputs)
+                                   : bulk_one(opts, npos, pos);
 }
 
 /* ------------------------------------------------------------------ dispatch */

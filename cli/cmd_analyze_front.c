@@ -11,7 +11,7 @@
 #include "gw_analyze.h"
 
 static const gw_cmd_info front_cmd = {
-    "analyze front", "[options] --in FILE -o front.csv",
+    "analyze front", "[options] --in FILE|--sweep PREFIX.csv -o front.csv",
     "The consolidation-front height of every frame from its layer profile: a smooth step\n"
     "(tanh or erf) fitted by nonlinear least squares, with height, width and 1-sigma\n"
     "errors, the model-free midpoint crossing of the smoothed profile as a cross-check,\n"
@@ -24,7 +24,8 @@ static const gw_cmd_info front_cmd = {
     "their standard errors.  Rows: frame,shake,realization,count,Z,surface,z_lo,z_hi,\n"
     "fit_ok,h,h_err,w,w_err,w_fixed,phi_below,phi_below_err,phi_above,phi_above_err,\n"
     "chi2_red,h_mid,speed,speed_err,note (frame is -1 for ensemble rows).  A frame with\n"
-    "no resolvable front has fit_ok 0, empty numbers and the reason in note."};
+    "no resolvable front has fit_ok 0, empty numbers and the reason in note.  With --sweep,\n"
+    "every point of a sweep's table in turn, one table with the point as its first column."};
 
 /* One output row. */
 typedef struct front_row {
@@ -326,27 +327,14 @@ static int front_options(gw_opt *opts, front_ctx *c, double *window)
   return -1;
 }
 
-int gw_cmd_analyze_front_main(int argc, char **argv)
+/* front on one trajectory, the options parsed */
+static int front_one(gw_opt *opts, int npos, char **pos)
 {
-  gw_opt opts[] = {
-      GW_CLI_STREAM_OPTS,
-      {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
-      {"shape", 0, "S", "tanh", "smooth step: tanh or erf", NULL},
-      {"base-skip", 0, "Z", "1", "leave out layers centred below Z", NULL},
-      {"top-skip", 0, "D", "1.5", "leave out layers within D of the surface 2Z", NULL},
-      {"smooth", 0, "L", "1", "smoothing length of the midpoint estimate", NULL},
-      {"speed-window", 0, "T", "50", "speed: linear fit over shakes t +- T", NULL},
-      {"min-signif", 0, "S", "5", "a front's step must exceed S times its error", NULL},
-      {"ensemble", 0, NULL, NULL, "average profiles over realizations per shake", NULL},
-      {"zmax", 0, "Z", NULL, "with --ensemble: top of the profile (default 1.5 top + 2)", NULL},
-      {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
-      {0}};
-  char *pos[argc > 0 ? argc : 1];
-  int npos, rc = gw_cli_parse(&front_cmd, opts, argc, argv, &npos, pos);
   front_ctx c = {0};
   double window = 50.0;
   gw_cli_source src;
-  if (rc >= 0 || (rc = front_options(opts, &c, &window)) >= 0 ||
+  int rc;
+  if ((rc = front_options(opts, &c, &window)) >= 0 ||
       (rc = gw_cli_source_open(&front_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
@@ -374,4 +362,30 @@ int gw_cmd_analyze_front_main(int argc, char **argv)
   free(c.z);
   free(src.idx);
   return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&front_cmd);
+}
+
+int gw_cmd_analyze_front_main(int argc, char **argv)
+{
+  gw_opt opts[] = {
+      GW_CLI_STREAM_OPTS,
+      {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
+      {"shape", 0, "S", "tanh", "smooth step: tanh or erf", NULL},
+      {"base-skip", 0, "Z", "1", "leave out layers centred below Z", NULL},
+      {"top-skip", 0, "D", "1.5", "leave out layers within D of the surface 2Z", NULL},
+      {"smooth", 0, "L", "1", "smoothing length of the midpoint estimate", NULL},
+      {"speed-window", 0, "T", "50", "speed: linear fit over shakes t +- T", NULL},
+      {"min-signif", 0, "S", "5", "a front's step must exceed S times its error", NULL},
+      {"ensemble", 0, NULL, NULL, "average profiles over realizations per shake", NULL},
+      {"zmax", 0, "Z", NULL, "with --ensemble: top of the profile (default 1.5 top + 2)", NULL},
+      {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+      GW_CLI_SWEEP_OPT,
+      {0}};
+  static const char *const outputs[] = {"out", "json", NULL};
+  char *pos[argc > 0 ? argc : 1];
+  int npos, rc = gw_cli_parse(&front_cmd, opts, argc, argv, &npos, pos);
+  if (rc >= 0) {
+    return rc;
+  }
+  return gw_cli_str(opts, "sweep") ? gw_cli_sweep_run(&front_cmd, opts, npos, front_one, outputs)
+                                   : front_one(opts, npos, pos);
 }

@@ -104,8 +104,8 @@ static gw_opt *lookup(gw_opt *opts, const char *arg, const char **inline_value)
 }
 
 /* Options that name files a command reads, and files it writes, in every subcommand. */
-static const char *const input_opts[] = {"in",    "scene", "resume",  "sim",
-                                         "front", "font",  "samples", NULL};
+static const char *const input_opts[] = {"in",   "scene",   "resume", "sim", "front",
+                                         "font", "samples", "sweep",  NULL};
 static const char *const output_opts[] = {"out",     "log",      "json",  "xyz-out",    "layers",
                                           "summary", "ensemble", "curve", "checkpoint", NULL};
 
