@@ -118,8 +118,8 @@ static gw_status table_read(const char *path, sweep_table *t)
       }
       want = n;
       st = ip < 0 || it < 0 ? gw_error_at(GW_ERR_FORMAT, path, 1,
-                                           "no point and trajectory columns: not the table of "
-                                           "a sweep (sim sweep's PREFIX.csv)")
+                                          "no point and trajectory columns: not the table of "
+                                          "a sweep (sim sweep's PREFIX.csv)")
                             : GW_OK;
     } else if (n > 1 || *cells[0]) {
       st = table_add(path, no, cells, n, want, ip, it, t);
@@ -216,8 +216,8 @@ static gw_status append_json(const sweep_out *o, const char *label, cJSON *point
 }
 
 /* Run fn on point p with its outputs in temporaries, then append them; the exit status. */
-static int run_point(const gw_cmd_info *cmd, gw_opt *opts, const sweep_point *p,
-                     gw_cli_point_fn fn, sweep_out *outs, int nout, cJSON *points)
+static int run_point(const gw_cmd_info *cmd, gw_opt *opts, const sweep_point *p, gw_cli_point_fn fn,
+                     sweep_out *outs, int nout, cJSON *points)
 {
   gw_status st = GW_OK;
   for (int k = 0; st == GW_OK && k < nout; k++) {
@@ -228,8 +228,7 @@ static int run_point(const gw_cmd_info *cmd, gw_opt *opts, const sweep_point *p,
   int rc = st == GW_OK ? fn(opts, 0, NULL) : gw_cli_runtime_fail(cmd);
   for (int k = 0; k < nout; k++) {
     if (rc == GW_EXIT_OK && st == GW_OK) {
-      st = outs[k].json ? append_json(&outs[k], p->label, points)
-                        : append_csv(&outs[k], p->label);
+      st = outs[k].json ? append_json(&outs[k], p->label, points) : append_csv(&outs[k], p->label);
     }
     if (outs[k].opt->value) {
       unlink(outs[k].tmp);
