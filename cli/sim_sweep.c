@@ -1,10 +1,15 @@
 /* cli/sim_sweep.c -- granwave sim sweep shake|anneal: a grid of runs in one command.
  *
- * A sweep is a grid of points -- input beds (each its N and box) times the values of one
+ * A sweep is a grid of points -- beds (each its N and box) times the values of one
  * parameter (an amplitude of constant shaking, or a ramp step of annealing) -- times R
- * realizations.  Each (point, realization) is one task.  The tasks are ordered largest first (spheres times shakes) and dealt to the ranks
- * by the longest-processing-time rule, every rank computing the same deal, so no rank
- * waits on another to learn its work; a rank runs its tasks on its threads in that order.
+ * realizations.  The beds are input files (--in LIST), or deposited by the sweep first
+ * (--n LIST times --box LIST): every (bed, realization) a deposit task dealt over the ranks
+ * and threads as below, joined into PREFIX_<name>_bed.xyz -- the bytes of `sim deposit` --
+ * and read back by every rank, as `sim shake --in` reads its bed.  Each (point, realization)
+ * is one task.  The tasks are ordered largest first (spheres times shakes) and dealt to
+ * the ranks by the longest-processing-time rule, every rank computing the same deal, so no
+ * rank waits on another to learn its work; a rank runs its tasks on its threads in that
+ * order.
  * Every task writes its own part files (OUT.rR.part, as a checkpointed ensemble does; the
  * ranks must see one file system, as on a cluster), and when all are done rank 0 joins each
  * point's parts into PREFIX_<point>.xyz and .csv -- the bytes `granwave sim shake|anneal`
@@ -407,6 +412,11 @@ gw_status gw_sim_cli_sweep(sim_cli *c)
   for (int k = 0; st != GW_OK && !c->ckpt && pts && k < np; k++) { /* parts of no use */
     if (pts[k].out) {
       gw_sim_cli_remove_parts(&pts[k].c);
+    }
+  }
+  for (int k = 0; st != GW_OK && !c->ckpt && gw_ranks_rank() == 0 && k < c->sweep->nsets; k++) {
+    if (c->sweep->sets[k].n > 0 && c->sweep->sets[k].beds) { /* deposited by this run */
+      remove(c->sweep->sets[k].path);
     }
   }
   if (st == GW_OK && gw_ranks_rank() == 0) {
