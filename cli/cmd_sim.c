@@ -781,14 +781,19 @@ static const gw_cmd_info shake_cmd = {
 
 static const gw_cmd_info sweep_shake_cmd = {
     "sim sweep shake",
-    "--in BED.xyz[,BED2.xyz...] --amplitudes A1,A2,... --shakes T [options] -o PREFIX",
+    "--in BED.xyz[,BED2.xyz...] | --n N1,N2,... [--box B1,B2,...] --amplitudes A1,A2,...\n"
+    "       --shakes T [options] -o PREFIX",
     "A grid of constant-amplitude runs: every bed (its N and box) and amplitude times the\n"
     "realizations, each one task over the threads (and, under mpirun or srun, the ranks),\n"
     "largest first.",
     "Point A writes PREFIX_AA.xyz and PREFIX_AA.csv (PREFIX: -o without .xyz; with several\n"
     "beds PREFIX_BED_AA.*, BED the bed's file name without .xyz), the bytes `granwave sim\n"
     "shake --amplitude A` writes with the same --seed; PREFIX.csv lists every point, its\n"
-    "bed, seed and files.  Under MPI the ranks must share the output folder."};
+    "bed, seed and files.  With --n (instead of --in) the sweep deposits the beds first,\n"
+    "one per realization for every N and box: PREFIX_nN_boxLXxLY_bed.xyz (the parts of a\n"
+    "list of one value left out of the names), the bytes of `granwave sim deposit --n N\n"
+    "--box LXxLY --seed S --realizations R` with S the --deposit-seed.  Under MPI the ranks\n"
+    "must share the output folder."};
 
 /* sim shake, or with sweep (sim sweep shake) a list of amplitudes. */
 static int shake_main(const gw_cmd_info *cmd, int argc, char **argv)
@@ -883,13 +888,15 @@ static int check_at(const gw_cmd_info *cmd, const gw_run *run)
 
 static const gw_cmd_info sweep_anneal_cmd = {
     "sim sweep anneal",
-    "--in BED.xyz[,BED2.xyz...] --ramp A0,A1,... --steps DA1,DA2,... [options] -o PREFIX",
+    "--in BED.xyz[,BED2.xyz...] | --n N1,N2,... [--box B1,B2,...] --ramp A0,A1,...\n"
+    "       --steps DA1,DA2,... [options] -o PREFIX",
     "A grid of annealed runs: every bed (its N and box) and ramp step times the realizations,\n"
     "each one task over the threads (and, under mpirun or srun, the ranks), largest first.",
     "Point DA writes PREFIX_stepDA.xyz and PREFIX_stepDA.csv (PREFIX: -o without .xyz; with\n"
     "several beds PREFIX_BED_stepDA.*), the bytes `granwave sim anneal --step DA` writes with\n"
-    "the same --seed; PREFIX.csv lists every point, its bed, seed and files.  Under MPI the\n"
-    "ranks must share the output folder."};
+    "the same --seed; PREFIX.csv lists every point, its bed, seed and files.  With --n\n"
+    "(instead of --in) the sweep deposits the beds first, as `sim sweep shake` does.  Under\n"
+    "MPI the ranks must share the output folder."};
 
 /* The ramps with step into sched, and every --at on them; -1 to go on. */
 static int anneal_schedule(const sim_cli *c, const double *ends, int nends, double step,

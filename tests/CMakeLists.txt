@@ -39,6 +39,9 @@ set_tests_properties(sim_cli PROPERTIES TIMEOUT 900)
 add_test(NAME sim_mem_cli COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/sim_mem_test.sh $<TARGET_FILE:granwave>)
 set_tests_properties(sim_mem_cli PROPERTIES TIMEOUT 120)
 gw_add_test(test_checkpoint LIBS gw_sim)
+# sweeps on one process: beds deposited from --n and --box lists, analyze bulk|front --sweep
+add_test(NAME sim_sweep COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/sweep_test.sh $<TARGET_FILE:granwave>)
+set_tests_properties(sim_sweep PROPERTIES TIMEOUT 300)
 # ensembles across MPI ranks, byte-identical to one process (mpirun --oversubscribe)
 add_test(NAME sim_mpi COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/mpi_test.sh $<TARGET_FILE:granwave>
                               ${MPIEXEC_EXECUTABLE})

@@ -4,7 +4,8 @@
 # R = 5 realizations (not a multiple of P); a failed rank ends the job with one line naming
 # the rank and the realization, and --resume reruns only what did not finish, byte-identical;
 # bad input is reported once, before any rank starts, with nothing written; sweeps
-# (sim sweep) give every point the bytes of its plain run, on one process or across ranks.
+# (sim sweep) give every point the bytes of its plain run, on one process or across ranks,
+# also when the sweep deposits its beds from --n and --box lists.
 set -u
 G="$1"
 MPIRUN="$2"
@@ -179,6 +180,20 @@ cmp -s "$T/small45.xyz" "$T/w3/nb_small_A0.45.xyz" || bad "two-bed sweep: point 
 grep -q "^small_A0.2,shake,$T/small.xyz,0.2,,6,60,4,4,0,2,4,nb_small_A0.2.xyz," "$T/w3/nb.csv" ||
   { bad "two-bed sweep: table lacks small_A0.2"; cat "$T/w3/nb.csv"; }
 [ "$(wc -l <"$T/w3/nb.csv")" = 5 ] || bad "two-bed sweep: not four points"
+# N and the box as lists: the sweep deposits the beds over the ranks, the same bytes as
+# one process (tests/cli/sweep_test.sh compares one process with sim deposit + sim shake)
+DW="--n 40,60 --box 4x4,5x4 --amplitudes 0.2,0.45 --shakes 6 --every 3 --seed 4 --realizations 3 -q"
+expect 0 "$G" sim sweep shake $DW -o "$T/w1/dep"
+expect 0 mpi 3 "$G" sim sweep shake $DW -o "$T/w3/dep"
+for f in $(cd "$T/w1" && ls dep*.xyz); do
+  cmp -s "$T/w1/$f" "$T/w3/$f" || bad "deposit sweep: $f differs between one process and P = 3"
+done
+[ "$(cd "$T/w1" && ls dep*.xyz | wc -l)" = 12 ] || bad "deposit sweep: not 4 beds and 8 points"
+cmp -s "$T/w1/dep.csv" "$T/w3/dep.csv" || bad "deposit sweep: tables differ"
+expect 2 mpi 2 "$G" sim sweep shake --n 40,4x --amplitudes 0.2 --shakes 3 -o "$T/w3/bad"
+[ "$(own_lines)" = 1 ] || { bad "bad --n list: $(own_lines) lines"; cat "$T/err.txt"; }
+expect 2 mpi 2 "$G" sim sweep shake --n 40 --box 4x4,1x1 --amplitudes 0.2 --shakes 3 -o "$T/w3/bad"
+[ "$(own_lines)" = 1 ] || { bad "bad --box list: $(own_lines) lines"; cat "$T/err.txt"; }
 expect 2 "$G" sim sweep shake --in "$T/small.xyz,$T/w3/small.xyz" --amplitudes 0.2 --shakes 3 \
   -o "$T/w3/dup"
 cp "$T/small.xyz" "$T/w3/in_A0.2.xyz"
