@@ -98,9 +98,10 @@ gw_status gw_sim_cli_join(const sim_cli *c);
 /* Remove the parts of realizations c->r0 .. (after a failure that leaves no checkpoint). */
 void gw_sim_cli_remove_parts(const sim_cli *c);
 
-/* sim sweep (sim_sweep.c): every (point, realization) of c->sweep a task over the ranks and
- * threads, largest first; PREFIX_<point>.xyz and .csv per point (PREFIX: -o without .xyz),
- * each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv.  With
+/* sim sweep (sim_sweep.c): the beds of --n and --box deposited first (PREFIX_<name>_bed.xyz;
+ * a resume reuses them), then every (point, realization) of c->sweep a task over the ranks
+ * and threads, largest first; PREFIX_<point>.xyz and .csv per point (PREFIX: -o without
+ * .xyz), each the bytes of `sim shake|anneal` at that point, and the table PREFIX.csv.  With
  * c->ckpt, point P checkpoints to CKPT_P.rR, and c->resume reruns only what is unfinished. */
 gw_status gw_sim_cli_sweep(sim_cli *c);
 

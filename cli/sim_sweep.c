@@ -175,8 +175,8 @@ static gw_status deal_tasks(const sim_cli *c, const point *pts, sweep_job *j)
 
 /* ------------------------------------------------------- the beds a sweep deposits */
 
-/* The deposits of a sweep: one `sim deposit` run (its sim_cli) per bed set, NULL-out where
- * the set is an input or already loaded. */
+/* The deposits of a sweep: the `sim deposit` run of each bed set (runs[k].out NULL where set
+ * k is an input file, or a deposit already made and loaded for a resume). */
 typedef struct deposit_job {
   const sim_sweep *sw;
   sim_cli *runs; /* nsets */
