@@ -542,7 +542,7 @@ static int parse_deposit_lists(sim_cli *c, gw_opt *o, sim_sweep *sw)
     b->box = boxes[k % nb];
     p.n = b->n;
     p.box = b->box;
-    char nname[32] = "", bname[64] = "";
+    char nname[16] = "", bname[44] = ""; /* both fit b->name */
     if (nn > 1) {
       snprintf(nname, sizeof nname, "n%zu", b->n);
     }
