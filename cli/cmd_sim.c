@@ -270,8 +270,8 @@ static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
     gw_cli_say(c->cmd->name,
                "realization %lld (%s, seed %llu): N = %zu, central phi = %.4f, Z = %.3f, arches "
                "%ld, rounds %ld, frozen %ld, %.2f s",
-               r, gw_sim_deposit_mode_name(&p), p.seed, s->n, phi, Z, gw_sim_count_arches(s), s->last.rounds,
-               s->last.frozen, gw_clock() - t0);
+               r, gw_sim_deposit_mode_name(&p), p.seed, s->n, phi, Z, gw_sim_count_arches(s),
+               s->last.rounds, s->last.frozen, gw_clock() - t0);
   }
   gw_sim_state_free(s);
   return st;
