@@ -14,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "figure.h"
@@ -199,7 +200,7 @@ static int run_stage(const fig_plan *plan, fig_stage *s, int k)
     }
     return GW_EXIT_OK;
   }
-  remove(s->stamp);
+  unlink(s->stamp);
   if (!plan->quiet) {
     gw_cli_say("figure", "[%d/%d] %s: running", k + 1, plan->n, s->name);
     print_argv(s);

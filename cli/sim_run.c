@@ -280,7 +280,7 @@ static void remove_parts(const sim_cli *c, const char *path)
   for (long long r = c->r0; path && r < c->r0 + c->count; r++) {
     char *part = realization_path(path, r, ".part");
     if (part) {
-      remove(part);
+      unlink(part);
     }
     free(part);
   }
@@ -359,7 +359,7 @@ static void remove_checkpoints(const sim_cli *c)
   for (long long r = c->r0; r < c->r0 + c->count; r++) {
     char *ck = realization_path(c->ckpt, r, "");
     if (ck) {
-      remove(ck);
+      unlink(ck);
     }
     free(ck);
   }

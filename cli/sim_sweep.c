@@ -19,6 +19,7 @@
  */
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "ranks.h"
 #include "sim_run.h"
@@ -416,7 +417,7 @@ gw_status gw_sim_cli_sweep(sim_cli *c)
   }
   for (int k = 0; st != GW_OK && !c->ckpt && gw_ranks_rank() == 0 && k < c->sweep->nsets; k++) {
     if (c->sweep->sets[k].n > 0 && c->sweep->sets[k].beds) { /* deposited by this run */
-      remove(c->sweep->sets[k].path);
+      unlink(c->sweep->sets[k].path);
     }
   }
   if (st == GW_OK && gw_ranks_rank() == 0) {

@@ -90,7 +90,8 @@ same "$T/w/ref_n60_bed.xyz" "$T/w/f_n60_bed.xyz"
 if ls "$T/w" | grep -q -e '\.part$' -e '^ck'; then bad "the resumed sweep left parts or checkpoints"; else ok; fi
 mkdir "$T/out/g_n40_A0.2.xyz.r0.part"
 expect 1 "$G" sim sweep shake $W -o "$T/out/g"
-rmdir "$T/out/g_n40_A0.2.xyz.r0.part" 2>/dev/null # (the failed sweep may have removed it)
+[ -d "$T/out/g_n40_A0.2.xyz.r0.part" ] && ok || bad "the failed sweep removed a folder that was not its own"
+rmdir "$T/out/g_n40_A0.2.xyz.r0.part"
 only_files ""
 
 # 5. analyze bulk --ensemble and analyze front over the sweep's table: one table each with a
