@@ -172,3 +172,60 @@ gw_status gw_front_speed(size_t n, const double *t, const double *h, const doubl
   free(buf);
   return GW_OK;
 }
+
+gw_status gw_front_speeds(size_t n, const long long *realization, const double *t, const double *h,
+                          const double *err, double half_window, double *speed, double *speed_err)
+{
+  double *buf = malloc(5 * (n ? n : 1) * sizeof *buf);
+  size_t *which = malloc((n ? n : 1) * sizeof *which);
+  char *done = calloc(n ? n : 1, 1);
+  gw_status st = buf && which && done ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for speeds");
+  // one series per realization, in the rows' order (rows of several may interleave)
+  for (size_t i = 0; st == GW_OK && i < n; i++) {
+    if (done[i])
+      continue;
+    size_t m = 0;
+    for (size_t j = i; j < n; j++) {
+      if (!done[j] && realization[j] == realization[i]) {
+        which[m] = j;
+        done[j] = 1;
+        buf[m] = t[j];
+        buf[n + m] = h[j];
+        buf[2 * n + m++] = err[j];
+      }
+    }
+    st = gw_front_speed(m, buf, buf + n, buf + 2 * n, half_window, buf + 3 * n, buf + 4 * n);
+    for (size_t k = 0; st == GW_OK && k < m; k++) {
+      speed[which[k]] = buf[3 * n + k];
+      speed_err[which[k]] = buf[4 * n + k];
+    }
+  }
+  free(buf);
+  free(which);
+  free(done);
+  return st;
+}
+
+gw_status gw_front_find_mean(const gw_front_params *par, const gw_ensemble *e, size_t g, int v0,
+                             size_t n, const double *z, double surface, gw_front *out)
+{
+  double *y = malloc(2 * (n ? n : 1) * sizeof *y), *s = y + (n ? n : 1);
+  if (!y)
+    return gw_error(GW_ERR_NOMEM, "out of memory for %zu layers", n);
+  int weighted = e->count[g] >= 2;
+  for (size_t k = 0; k < n; k++) {
+    y[k] = gw_ensemble_mean(e, g, v0 + (int)k);
+    s[k] = gw_ensemble_stderr(e, g, v0 + (int)k);
+    weighted = weighted && isfinite(s[k]);
+  }
+  // an empty layer has no scatter; give it the smallest error seen, not zero
+  double smin = INFINITY;
+  for (size_t k = 0; weighted && k < n; k++)
+    smin = s[k] > 0.0 ? fmin(smin, s[k]) : smin;
+  for (size_t k = 0; weighted && k < n; k++)
+    s[k] = s[k] > 0.0 ? s[k] : smin;
+  weighted = weighted && isfinite(smin);
+  gw_status st = gw_front_find(par, n, z, y, weighted ? s : NULL, surface, out);
+  free(y);
+  return st;
+}

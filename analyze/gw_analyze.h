@@ -214,6 +214,18 @@ gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z, c
 gw_status gw_front_speed(size_t n, const double *t, const double *h, const double *err,
                          double half_window, double *speed, double *speed_err);
 
+/* Front speeds of n rows of several series: the rows of one realization, in their order,
+ * are one series for gw_front_speed (h and err NaN where a row has no front). */
+gw_status gw_front_speeds(size_t n, const long long *realization, const double *t, const double *h,
+                          const double *err, double half_window, double *speed, double *speed_err);
+
+/* The front of an ensemble's mean profile in group g (observables v0 .. v0 + n - 1 of e
+ * are the layers at heights z), weighted by their standard errors when the group has two
+ * samples or more and every error is finite; an empty layer, with no scatter, takes the
+ * smallest error seen. */
+gw_status gw_front_find_mean(const gw_front_params *par, const gw_ensemble *e, size_t g, int v0,
+                             size_t n, const double *z, double surface, gw_front *out);
+
 /* -------------------------------------------------------- compaction laws */
 
 /* A compaction law phi(t) with four parameters. */
@@ -305,6 +317,24 @@ typedef struct gw_wave_speed_fit {
 /* Fit the constant front speed of the model to n values phi(t) (sigma nullable). */
 gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t, const double *phi,
                             const double *sigma, gw_wave_speed_fit *out);
+
+/* The front's path z_max(t) the model follows: measured heights, or a constant speed. */
+typedef struct gw_wave_path {
+  double speed;      /* with no points: z_max = speed * t from the base at t = 0 */
+  size_t n;          /* points, in increasing t (one per shake) */
+  double *t, *h;     /* n each */
+  double tail_speed; /* beyond the last point: the mean speed of the last third, >= 0 */
+} gw_wave_path;
+
+/* A path from n measured front heights (rows with a non-finite t or h left out), averaged
+ * per shake (t cut to an integer); out->n is 0 when no row is usable.  Free it after. */
+gw_status gw_wave_path_points(size_t n, const double *t, const double *h, gw_wave_path *out);
+
+/* The front height at t: linear between the points, from 0 at t = 0 before the first. */
+double gw_wave_path_at(const gw_wave_path *p, double t);
+
+/* Free a path's points (the struct itself is the caller's). */
+void gw_wave_path_free(gw_wave_path *p);
 
 /* ---------------------------------------------------------------- CSV tables */
 

@@ -12,6 +12,7 @@
  * directly, so phimax -> phi0 (and phimax = phi0 exactly) is finite and continuous.
  */
 #include <math.h>
+#include <stdlib.h>
 
 #include "gw_analyze.h"
 
@@ -189,4 +190,60 @@ gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t
                     "the edge of [%g, %g]",
                     out->v, exp(l0), exp(l1));
   return GW_OK;
+}
+
+gw_status gw_wave_path_points(size_t n, const double *t, const double *h, gw_wave_path *out)
+{
+  out->n = 0;
+  out->t = out->h = NULL;
+  out->tail_speed = 0.0;
+  gw_ensemble *e;
+  gw_status st = gw_ensemble_alloc(1, &e);
+  for (size_t r = 0; st == GW_OK && r < n; r++) {
+    if (isfinite(h[r]) && isfinite(t[r]))
+      st = gw_ensemble_add(e, (long long)t[r], &h[r], NULL);
+  }
+  if (st == GW_OK && e->ngroup > 0) {
+    out->t = malloc(2 * e->ngroup * sizeof *out->t);
+    if (!out->t)
+      st = gw_error(GW_ERR_NOMEM, "out of memory for a front path of %zu points", e->ngroup);
+  }
+  if (st == GW_OK && out->t) {
+    out->h = out->t + e->ngroup;
+    out->n = e->ngroup;
+    for (size_t g = 0; g < e->ngroup; g++) {
+      out->t[g] = (double)e->key[g];
+      out->h[g] = gw_ensemble_mean(e, g, 0);
+    }
+  }
+  // continue past the data with the mean speed of the last third of the points
+  if (st == GW_OK && out->n >= 2) {
+    size_t i0 = out->n - 1 - (out->n - 1) / 3 - 1;
+    double dt = out->t[out->n - 1] - out->t[i0];
+    out->tail_speed = dt > 0.0 ? fmax(0.0, (out->h[out->n - 1] - out->h[i0]) / dt) : 0.0;
+  }
+  gw_ensemble_free(e);
+  return st;
+}
+
+double gw_wave_path_at(const gw_wave_path *p, double t)
+{
+  if (p->n == 0)
+    return p->speed * fmax(t, 0.0);
+  if (t <= p->t[0])
+    return p->t[0] > 0.0 ? p->h[0] * fmax(t, 0.0) / p->t[0] : p->h[0];
+  for (size_t i = 1; i < p->n; i++) {
+    if (t <= p->t[i]) {
+      double a = (t - p->t[i - 1]) / (p->t[i] - p->t[i - 1]);
+      return p->h[i - 1] + a * (p->h[i] - p->h[i - 1]);
+    }
+  }
+  return p->h[p->n - 1] + p->tail_speed * (t - p->t[p->n - 1]);
+}
+
+void gw_wave_path_free(gw_wave_path *p)
+{
+  free(p->t);
+  p->t = p->h = NULL;
+  p->n = 0;
 }

@@ -299,12 +299,9 @@ static const gw_cmd_info model_cmd = {
 
 /* A front trajectory: measured points (t, h) or a constant speed. */
 typedef struct front_path {
-  double speed; /* used when n == 0 */
-  size_t n;
-  double *t, *h;
-  double tail_speed; /* beyond the last point */
-  int none;          /* --allow-no-front and the table has no height: no model */
-  char why[512];     /* why there is no model, when none */
+  gw_wave_path p;
+  int none;      /* --allow-no-front and the table has no height: no model */
+  char why[512]; /* why there is no model, when none */
 } front_path;
 
 /* the simulation columns the model compares with */
@@ -312,23 +309,6 @@ typedef struct sim_cols {
   gw_table *tab;
   int t, Z, Ze, phi, phie, prod, prode;
 } sim_cols;
-
-static double front_at(const front_path *fp, double t)
-{
-  if (fp->n == 0) {
-    return fp->speed * fmax(t, 0.0);
-  }
-  if (t <= fp->t[0]) {
-    return fp->t[0] > 0.0 ? fp->h[0] * fmax(t, 0.0) / fp->t[0] : fp->h[0];
-  }
-  for (size_t i = 1; i < fp->n; i++) {
-    if (t <= fp->t[i]) {
-      double a = (t - fp->t[i - 1]) / (fp->t[i] - fp->t[i - 1]);
-      return fp->h[i - 1] + a * (fp->h[i] - fp->h[i - 1]);
-    }
-  }
-  return fp->h[fp->n - 1] + fp->tail_speed * (t - fp->t[fp->n - 1]);
-}
 
 /* no fitted height in the front table: an error, or with allow the result "no front"
  * (a bed can compact without a resolvable front; that is physics, not a failure) */
@@ -358,40 +338,21 @@ static gw_status front_path_load(const char *path, int allow, front_path *fp)
     gw_table_free(tab);
     return gw_error(GW_ERR_FORMAT, "%s needs columns shake and h (from analyze front)", path);
   }
-  gw_ensemble *e;
-  st = gw_ensemble_alloc(1, &e);
-  for (size_t r = 0; st == GW_OK && r < tab->nrow; r++) {
-    double h = gw_table_num(tab, r, ch), t = gw_table_num(tab, r, cs);
-    if (isfinite(h) && isfinite(t)) {
-      st = gw_ensemble_add(e, (long long)t, &h, NULL);
-    }
-  }
   size_t nrow = tab->nrow;
+  double *t = malloc(2 * (nrow ? nrow : 1) * sizeof *t), *h = t + (nrow ? nrow : 1);
+  st = t ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
+  for (size_t r = 0; st == GW_OK && r < nrow; r++) {
+    t[r] = gw_table_num(tab, r, cs);
+    h[r] = gw_table_num(tab, r, ch);
+  }
   gw_table_free(tab);
-  if (st == GW_OK && e->ngroup == 0) {
-    st = front_path_none(path, nrow, allow, fp);
-    gw_ensemble_free(e);
-    return st;
-  }
-  fp->t = st == GW_OK ? malloc(2 * e->ngroup * sizeof *fp->t) : NULL;
-  if (st == GW_OK && !fp->t) {
-    st = gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
-  }
   if (st == GW_OK) {
-    fp->h = fp->t + e->ngroup;
-    fp->n = e->ngroup;
+    st = gw_wave_path_points(nrow, t, h, &fp->p);
   }
-  for (size_t g = 0; st == GW_OK && g < e->ngroup; g++) {
-    fp->t[g] = (double)e->key[g];
-    fp->h[g] = gw_ensemble_mean(e, g, 0);
+  free(t);
+  if (st == GW_OK && fp->p.n == 0) {
+    st = front_path_none(path, nrow, allow, fp);
   }
-  // continue past the data with the mean speed of the last third of the points
-  if (st == GW_OK && fp->n >= 2) {
-    size_t i0 = fp->n - 1 - (fp->n - 1) / 3 - 1;
-    double dt = fp->t[fp->n - 1] - fp->t[i0];
-    fp->tail_speed = dt > 0.0 ? fmax(0.0, (fp->h[fp->n - 1] - fp->h[i0]) / dt) : 0.0;
-  }
-  gw_ensemble_free(e);
   return st;
 }
 
@@ -548,9 +509,9 @@ static cJSON *model_summary(const gw_wave_params *wp, const front_path *fp, cons
     cJSON_AddStringToObject(o, "front", front);
   }
   if (front) {
-    cJSON_AddNumberToObject(o, "front_points", (double)fp->n);
+    cJSON_AddNumberToObject(o, "front_points", (double)fp->p.n);
   } else {
-    cJSON_AddNumberToObject(o, "speed", fp->speed);
+    cJSON_AddNumberToObject(o, "speed", fp->p.speed);
   }
   if (sf) {
     cJSON *f = cJSON_AddObjectToObject(o, "speed_fit");
@@ -592,7 +553,7 @@ static gw_status model_write(const char *out, const gw_wave_params *wp, const fr
     double t = s ? sim_num(s, r, s->t) : (double)r * dt;
     gw_wave_state w;
     if (!fp->none) {
-      gw_wave_eval(wp, front_at(fp, t), &w);
+      gw_wave_eval(wp, gw_wave_path_at(&fp->p, t), &w);
     }
     model_row(af.fp, t, fp->none ? NULL : &w, s, r, late_phiZ, d);
   }
@@ -609,7 +570,7 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
       (rc = gw_cli_double(&model_cmd, opts, "z00", &wp->z00)) >= 0 ||
       (rc = gw_cli_double(&model_cmd, opts, "zone-lo", &wp->zone_lo)) >= 0 ||
       (rc = gw_cli_double(&model_cmd, opts, "zone-hi", &wp->zone_hi)) >= 0 ||
-      (rc = gw_cli_double(&model_cmd, opts, "speed", &fp->speed)) >= 0 ||
+      (rc = gw_cli_double(&model_cmd, opts, "speed", &fp->p.speed)) >= 0 ||
       (rc = gw_cli_positive(&model_cmd, opts, "t-end", t_end)) >= 0 ||
       (rc = gw_cli_positive(&model_cmd, opts, "dt", dt)) >= 0 ||
       (rc = gw_cli_long(&model_cmd, opts, "late", 1, 1000000000, late)) >= 0) {
@@ -627,7 +588,7 @@ static int model_options(gw_opt *opts, gw_wave_params *wp, front_path *fp, doubl
   if (gw_cli_flag(opts, "allow-no-front") && !have_front) {
     return gw_cli_usage_error(&model_cmd, "--allow-no-front goes with --front FILE");
   }
-  if (have_speed && !(fp->speed >= 0.0)) {
+  if (have_speed && !(fp->p.speed >= 0.0)) {
     return gw_cli_usage_error(&model_cmd, "--speed must be >= 0");
   }
   int sim = gw_cli_str(opts, "sim") != NULL;
@@ -701,7 +662,7 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
   int fit = gw_cli_flag(opts, "fit-speed");
   if (st == GW_OK && fit) {
     st = model_fit_speed(&s, &wp, &sf);
-    fp.speed = sf.v;
+    fp.p.speed = sf.v;
   }
   model_diff d = {0};
   if (st == GW_OK) {
@@ -714,6 +675,6 @@ int gw_cmd_analyze_model_main(int argc, char **argv)
     cJSON_Delete(o);
   }
   gw_table_free(s.tab);
-  free(fp.t);
+  gw_wave_path_free(&fp.p);
   return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&model_cmd);
 }

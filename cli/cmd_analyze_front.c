@@ -156,29 +156,18 @@ static gw_status front_fit_groups(front_ctx *c)
 {
   size_t nl = c->pr->par.nfixed;
   gw_status st = GW_OK;
+  for (size_t k = 0; k < nl; k++) {
+    c->z[k] = gw_profile_zlo(c->pr, k) + 0.5 * c->pp.dz;
+  }
   for (size_t g = 0; st == GW_OK && c->ens && g < c->ens->ngroup; g++) {
-    int weighted = c->ens->count[g] >= 2;
-    for (size_t k = 0; k < nl; k++) {
-      c->z[k] = gw_profile_zlo(c->pr, k) + 0.5 * c->pp.dz;
-      c->y[k] = gw_ensemble_mean(c->ens, g, (int)k + 1);
-      c->s[k] = gw_ensemble_stderr(c->ens, g, (int)k + 1);
-      // an empty layer has no scatter; give it the smallest error seen, not zero
-      weighted = weighted && isfinite(c->s[k]);
-    }
-    double smin = INFINITY;
-    for (size_t k = 0; weighted && k < nl; k++) {
-      smin = c->s[k] > 0.0 ? fmin(smin, c->s[k]) : smin;
-    }
-    for (size_t k = 0; weighted && k < nl; k++) {
-      c->s[k] = c->s[k] > 0.0 ? c->s[k] : smin;
-    }
-    weighted = weighted && isfinite(smin);
     front_row row = {.frame = -1,
                      .shake = c->ens->key[g],
                      .realization = -1,
                      .count = c->ens->count[g],
                      .Z = gw_ensemble_mean(c->ens, g, 0)};
-    st = front_fit(c, nl, weighted, &row);
+    row.surface = 2.0 * row.Z;
+    row.speed = row.speed_err = NAN;
+    st = gw_front_find_mean(&c->par, c->ens, g, 1, nl, c->z, row.surface, &row.fr);
     if (st == GW_OK) {
       st = front_push(c, &row);
     }
@@ -186,41 +175,29 @@ static gw_status front_fit_groups(front_ctx *c)
   return st;
 }
 
-/* speeds along each realization's series (rows of one realization keep file order) */
+/* speeds along each realization's series (gw_front_speeds) */
 static gw_status front_speeds(front_ctx *c, double half_window)
 {
-  size_t n = c->nrow;
-  double *buf = malloc(5 * (n ? n : 1) * sizeof *buf);
-  size_t *which = malloc((n ? n : 1) * sizeof *which);
-  gw_status st = buf && which ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for speeds");
-  char *done = st == GW_OK ? calloc(n ? n : 1, 1) : NULL;
-  if (st == GW_OK && !done) {
-    st = gw_error(GW_ERR_NOMEM, "out of memory for speeds");
+  size_t n = c->nrow, m = n ? n : 1;
+  double *buf = malloc(5 * m * sizeof *buf);
+  long long *real = malloc(m * sizeof *real);
+  gw_status st = buf && real ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for speeds");
+  for (size_t i = 0; st == GW_OK && i < n; i++) {
+    const front_row *r = &c->rows[i];
+    real[i] = r->realization;
+    buf[i] = (double)r->shake;
+    buf[m + i] = r->fr.fit_ok ? r->fr.fit.h : NAN;
+    buf[2 * m + i] = r->fr.fit_ok ? r->fr.fit.h_err : NAN;
+  }
+  if (st == GW_OK) {
+    st = gw_front_speeds(n, real, buf, buf + m, buf + 2 * m, half_window, buf + 3 * m, buf + 4 * m);
   }
   for (size_t i = 0; st == GW_OK && i < n; i++) {
-    if (done[i]) {
-      continue;
-    }
-    size_t m = 0;
-    for (size_t j = i; j < n; j++) {
-      if (!done[j] && c->rows[j].realization == c->rows[i].realization) {
-        const front_row *r = &c->rows[j];
-        which[m] = j;
-        done[j] = 1;
-        buf[m] = (double)r->shake;
-        buf[n + m] = r->fr.fit_ok ? r->fr.fit.h : NAN;
-        buf[2 * n + m++] = r->fr.fit_ok ? r->fr.fit.h_err : NAN;
-      }
-    }
-    st = gw_front_speed(m, buf, buf + n, buf + 2 * n, half_window, buf + 3 * n, buf + 4 * n);
-    for (size_t k = 0; st == GW_OK && k < m; k++) {
-      c->rows[which[k]].speed = buf[3 * n + k];
-      c->rows[which[k]].speed_err = buf[4 * n + k];
-    }
+    c->rows[i].speed = buf[3 * m + i];
+    c->rows[i].speed_err = buf[4 * m + i];
   }
   free(buf);
-  free(which);
-  free(done);
+  free(real);
   return st;
 }
 

@@ -60,7 +60,7 @@ gw_status gw_xyz_write(FILE *fp, const gw_frame *f);
 
 /* analyze */
 typedef struct gw_profile_params { double dz, zbase, radius; size_t nfixed; ...; } gw_profile_params;
-typedef struct gw_profile { size_t nlayer; double area; double *phi; long *count; size_t lost; ...; } gw_profile;
+typedef struct gw_profile { gw_profile_params par; size_t nlayer; double area; double *phi; long *count; size_t lost; ...; } gw_profile;
 gw_profile_params gw_profile_params_default(void);
 gw_status gw_profile_alloc(const gw_profile_params *par, gw_profile **out);
 void gw_profile_free(gw_profile *pr);
@@ -71,6 +71,68 @@ typedef struct gw_bulk { size_t n; double area, Z, top, h0, h1, phi, phiZ; ...; 
 gw_bulk_params gw_bulk_params_default(void);
 gw_status gw_bulk_compute(const gw_bulk_params *par, const gw_frame *f, gw_bulk *out);
 double gw_slab_volume(double zc, double r, double a, double b);
+typedef struct gw_ensemble { int nvar; size_t ngroup; long long *key; long *count; ...; } gw_ensemble;
+gw_status gw_ensemble_alloc(int nvar, gw_ensemble **out);
+void gw_ensemble_free(gw_ensemble *e);
+gw_status gw_ensemble_add(gw_ensemble *e, long long key, const double *x, const char *const *tags);
+gw_status gw_ensemble_require_n(gw_ensemble *e, size_t n, long frame);
+double gw_ensemble_mean(const gw_ensemble *e, size_t g, int v);
+typedef enum gw_step_shape { GW_STEP_TANH = 0, GW_STEP_ERF = 1 } gw_step_shape;
+typedef struct gw_step_params { gw_step_shape shape; ...; } gw_step_params;
+typedef struct gw_step_fit {
+  double h, w, lo, hi, h_err, w_err, lo_err, hi_err, chi2; int dof; double chi2_red;
+  int w_fixed; ...;
+} gw_step_fit;
+typedef struct gw_front_params {
+  gw_step_params step; double base_skip, top_skip, smooth, min_signif; ...;
+} gw_front_params;
+typedef struct gw_front {
+  double z_lo, z_hi; size_t npts; int fit_ok; gw_step_fit fit; int mid_ok; double h_mid;
+  char why[]; ...;
+} gw_front;
+gw_front_params gw_front_params_default(void);
+gw_status gw_front_find(const gw_front_params *par, size_t n, const double *z, const double *y,
+                        const double *sigma, double surface, gw_front *out);
+gw_status gw_front_speed(size_t n, const double *t, const double *h, const double *err,
+                         double half_window, double *speed, double *speed_err);
+gw_status gw_front_speeds(size_t n, const long long *realization, const double *t,
+                          const double *h, const double *err, double half_window, double *speed,
+                          double *speed_err);
+gw_status gw_front_find_mean(const gw_front_params *par, const gw_ensemble *e, size_t g, int v0,
+                             size_t n, const double *z, double surface, gw_front *out);
+typedef enum gw_law { GW_LAW_KNIGHT = 0, GW_LAW_KWW = 1 } gw_law;
+#define GW_LAW_NP ...
+typedef struct gw_law_fit {
+  gw_law law; size_t n; double p[]; double err[]; double cov[]; double chi2; int dof;
+  double chi2_red, aic, bic; int weighted, iter; ...;
+} gw_law_fit;
+double gw_law_eval(gw_law law, const double *p, double t);
+const char *gw_law_name(gw_law law);
+const char *gw_law_param_name(gw_law law, int k);
+gw_status gw_law_fit_run(gw_law law, size_t n, const double *t, const double *y,
+                         const double *sigma, gw_law_fit *out);
+void gw_law_akaike_weights(int m, const gw_law_fit *fits, double *w);
+typedef struct gw_wave_params { double phi0, phimax, z00, zone_lo, zone_hi; ...; } gw_wave_params;
+typedef struct gw_wave_state {
+  double zmax, z0, Z, h0, h1, phi, product; int regime; ...;
+} gw_wave_state;
+gw_wave_params gw_wave_params_make(double phi0, double phimax, double z00);
+gw_status gw_wave_check(const gw_wave_params *par);
+double gw_wave_zfinal(const gw_wave_params *par);
+void gw_wave_eval(const gw_wave_params *par, double zmax, gw_wave_state *out);
+typedef struct gw_wave_speed_fit { double v, v_err, chi2; int dof; double chi2_red; ...; } gw_wave_speed_fit;
+gw_status gw_wave_fit_speed(const gw_wave_params *par, size_t n, const double *t, const double *phi,
+                            const double *sigma, gw_wave_speed_fit *out);
+typedef struct gw_wave_path { double speed; size_t n; double *t, *h; double tail_speed; ...; } gw_wave_path;
+gw_status gw_wave_path_points(size_t n, const double *t, const double *h, gw_wave_path *out);
+double gw_wave_path_at(const gw_wave_path *p, double t);
+void gw_wave_path_free(gw_wave_path *p);
+typedef struct gw_table { int ncol; size_t nrow; char **name; ...; } gw_table;
+gw_status gw_table_read(const char *path, gw_table **out);
+void gw_table_free(gw_table *t);
+int gw_table_col(const gw_table *t, const char *name);
+double gw_table_num(const gw_table *t, size_t r, int c);
+const char *gw_table_str(const gw_table *t, size_t r, int c);
 
 /* order */
 typedef struct gw_voronoi_params {
@@ -85,15 +147,34 @@ void gw_voronoi_free(gw_voronoi *v);
 
 typedef struct gw_bond_params { ...; } gw_bond_params;
 typedef struct gw_solid_params { double d_c; int xi_c; ...; } gw_solid_params;
-typedef struct gw_layer_order_params { ...; } gw_layer_order_params;
+typedef struct gw_layer_params { double dz; ...; } gw_layer_params;
+typedef enum gw_front_by { GW_FRONT_CRYSTAL = 0, GW_FRONT_SOLID = 1 } gw_front_by;
+typedef struct gw_layer_order_params {
+  gw_layer_params cut; double cutoff; gw_front_by by; double level; ...;
+} gw_layer_order_params;
+gw_layer_order_params gw_layer_order_params_default(void);
+typedef struct gw_layer_stats {
+  double z_lo, z_hi, z; long count; double areal, areal_rel; long psi_count;
+  double psi6_local, psi6_global, psi4_local, psi4_global, solid; double frac[]; ...;
+} gw_layer_stats;
+typedef struct gw_ordered_front { double h, h_err; int nordered; char why[]; ...; } gw_ordered_front;
+typedef struct gw_layer_order {
+  size_t nlayer; gw_layer_stats *stats; double spacing; gw_ordered_front front; ...;
+} gw_layer_order;
+typedef struct gw_crystal_front { double h, h_err, w, w_err, h_mid; int fit_ok; char why[]; ...; } gw_crystal_front;
+gw_status gw_crystal_front_layers(const gw_layer_order *lo, double surface, gw_crystal_front *out);
+typedef struct gw_qlm gw_qlm;
+void gw_qlm_global(const gw_qlm *q, const int *mask, double *Ql, double *Wl);
+#define GW_LMIN ...
+#define GW_LMAX ...
 typedef enum gw_order_kind { GW_OF_Q, GW_OF_W, GW_OF_QBAR, GW_OF_WBAR, GW_OF_QW, GW_OF_WW,
   GW_OF_CLASS, GW_OF_SOLID, GW_OF_BONDS, GW_OF_PHI, GW_OF_SURF, GW_OF_PSI } gw_order_kind;
 typedef struct gw_order_field { gw_order_kind kind; int l; char name[]; ...; } gw_order_field;
 typedef struct gw_order_plan {
   int nf; gw_order_field f[]; gw_bond_params bp; gw_voronoi_params vp; gw_solid_params sp;
-  gw_layer_order_params lop; ...;
+  unsigned lmode; int need_vor; gw_layer_order_params lop; ...;
 } gw_order_plan;
-typedef struct gw_order_frame { ...; } gw_order_frame;
+typedef struct gw_order_frame { gw_voronoi *vor; gw_qlm *q[]; int *cls; gw_layer_order *lay; ...; } gw_order_frame;
 gw_bond_params gw_bond_params_default(void);
 gw_status gw_bond_mode_parse(const char *text, gw_bond_params *par);
 gw_solid_params gw_solid_params_default(void);

@@ -23,7 +23,8 @@ import numpy as np
 from ._gw import ffi, lib
 
 __all__ = ["GranwaveError", "Frame", "Trajectory", "open", "read", "write_xyz", "profile",
-           "bulk", "voronoi", "order", "add_order_fields", "class_names", "render", "write_png",
+           "bulk", "voronoi", "order", "add_order_fields", "class_names", "layers", "order_summary",
+           "front", "fit", "model", "render", "write_png",
            "read_png", "deposit", "shake", "anneal", "version"]
 
 
@@ -258,17 +259,44 @@ def voronoi(frame, halo=2.0, top_margin=0.5, face_threshold=1e-8, threads=1):
             "surface": _array(v.surface, np.intc, (n,)).astype(bool)}
 
 
+def _layer_cut(layer_cut, dz):
+    """--layer-cut auto|D or --dz D as the CLI reads them: the slab thickness, 0 for auto."""
+    if dz is not None:
+        if layer_cut not in (None, 1.0):
+            raise GranwaveError("layer_cut and dz both give the layers; use one")
+        layer_cut = dz
+    if layer_cut is None:
+        return 1.0
+    if layer_cut == "auto":
+        return 0.0
+    if not float(layer_cut) > 0.0:
+        raise GranwaveError("layer_cut needs 'auto' or a positive thickness, got %r" % (layer_cut,))
+    return float(layer_cut)
+
+
 def _order_plan(fields, neighbors="12nn", solid_threshold=0.7, solid_bonds=7, halo=2.0,
-                top_margin=0.5, face_threshold=1e-8, threads=1):
-    """The plan of `granwave analyze order --fields FIELDS` with these options."""
+                top_margin=0.5, face_threshold=1e-8, threads=1, layer_cut=1.0, dz=None,
+                psi_cutoff=1.4, front_by="crystal", front_level=0.5, _layers=False):
+    """The plan of `granwave analyze order --fields FIELDS` with these options (the layers
+    and the ordered front as --layer-cut / --dz, --psi-cutoff, --front-by, --front-level)."""
     plan = ffi.new("gw_order_plan *")
     plan.bp = lib.gw_bond_params_default()
     _check(lib.gw_bond_mode_parse(neighbors.encode(), ffi.addressof(plan, "bp")))
     plan.sp = lib.gw_solid_params_default()
     plan.sp.d_c, plan.sp.xi_c = solid_threshold, int(solid_bonds)
+    plan.lop = lib.gw_layer_order_params_default()
+    plan.lop.cut.dz = _layer_cut(layer_cut, dz)
+    if not float(psi_cutoff) > 0.0:
+        raise GranwaveError("psi_cutoff must be positive, got %r" % (psi_cutoff,))
+    plan.lop.cutoff = float(psi_cutoff)
+    if not 0.0 < float(front_level) < 1.0:
+        raise GranwaveError("front_level must be between 0 and 1, got %g" % front_level)
+    plan.lop.level = float(front_level)
+    plan.lop.by = _enum("front_by", front_by, {"crystal": lib.GW_FRONT_CRYSTAL,
+                                               "solid": lib.GW_FRONT_SOLID})
     plan.vp = _voronoi_params(halo, top_margin, face_threshold, threads)
     _check(lib.gw_order_plan_add(plan, fields.encode()))
-    lib.gw_order_plan_finish(plan, 0)
+    lib.gw_order_plan_finish(plan, int(_layers))
     return plan
 
 
@@ -289,8 +317,9 @@ def order(frame, fields="q4,q6", **options):
     """Per-sphere order fields by name, as `granwave analyze order --fields` computes them:
     q<l>, w<l>, q<l>bar, w<l>bar, q<l>w, w<l>w, solid, bonds, class (0 disordered, 1 fcc,
     2 hcp, 3 bcc, 4 ico: class_names()), phi, surface, psi4, psi6.  Options: neighbors
-    ("12nn", "cutoff:R", "voronoi", "voronoi-weighted"), solid_threshold, solid_bonds, and
-    the Voronoi halo, top_margin, face_threshold, threads.  Returns a dict of arrays."""
+    ("12nn", "cutoff:R", "voronoi", "voronoi-weighted"), solid_threshold, solid_bonds, the
+    layers of psi4 / psi6 (layer_cut=1.0 or "auto", or dz; psi_cutoff=1.4), and the Voronoi
+    halo, top_margin, face_threshold, threads.  Returns a dict of arrays."""
     plan = _order_plan(fields, **options)
     of = ffi.new("gw_order_frame *")
     try:
@@ -312,6 +341,496 @@ def order(frame, fields="q4,q6", **options):
 def class_names():
     """The structure classes of order(..., fields="class"), by their numbers."""
     return [ffi.string(lib.gw_class_label(c)).decode() for c in range(lib.GW_CLASS_COUNT)]
+
+
+# ------------------------------------------------------------ layers, fronts, fits
+#
+# What `analyze order --layers / --summary / --json`, `analyze front`, `analyze fit` and
+# `analyze model` compute, with their options as keyword arguments (dashes as
+# underscores, the same defaults) and the same C functions underneath.
+
+
+def _frames(frames):
+    """(index, Frame) pairs of a path (read lazily), one Frame, or an iterable of Frames."""
+    if isinstance(frames, Frame):
+        frames = [frames]
+    elif isinstance(frames, (str, os.PathLike)):
+        frames = open(frames)
+    return enumerate(frames)
+
+
+def _frame_time(f, index):
+    """The shake of a frame (its index when the header has none), as the CLI's rows."""
+    return f.shake if f.shake is not None else index
+
+
+def _frame_realization(f):
+    return f.realization if f.realization is not None else 0
+
+
+def _text(chars):
+    return ffi.string(chars).decode("utf-8", "replace")
+
+
+def _nan(ok, x):
+    return x if ok else float("nan")
+
+
+def _order_frame(plan, frame):
+    """The order of one frame (gw_order_frame_compute); release it after."""
+    of = ffi.new("gw_order_frame *")
+    st = lib.gw_order_frame_compute(plan, frame._f, of)
+    if st < 0:
+        lib.gw_order_frame_release(of)
+        _check(st)
+    return of
+
+
+def layers(frame, fields="q4,q6", **options):
+    """Layer-resolved order of one frame, the rows of `analyze order --layers`: a dict of
+    arrays, one entry per layer, keyed by the CSV's columns (layer, z_lo, z_hi, count, the
+    class fractions by class name, crystalline, z, areal_density, areal_rel, solid,
+    psi_count, psi6_local, psi6_global, psi4_local, psi4_global).  Options as order():
+    layer_cut (1.0, or "auto") or dz, psi_cutoff (1.4), neighbors, ..."""
+    plan = _order_plan(fields, _layers=True, **options)
+    of = _order_frame(plan, frame)
+    try:
+        lo = of.lay
+        st = [lo.stats[k] for k in range(lo.nlayer)]
+        names = class_names()
+        out = {"layer": np.arange(len(st), dtype=np.int64),
+               "z_lo": np.array([s.z_lo for s in st]), "z_hi": np.array([s.z_hi for s in st]),
+               "count": np.array([s.count for s in st], dtype=np.int64)}
+        for c, name in enumerate(names):
+            out[name] = np.array([s.frac[c] for s in st])
+        # the CSV's sum, in its order: fcc + hcp + bcc
+        out["crystalline"] = np.array([s.frac[1] + s.frac[2] + s.frac[3] for s in st])
+        for key, attr in (("z", "z"), ("areal_density", "areal"), ("areal_rel", "areal_rel"),
+                          ("solid", "solid")):
+            out[key] = np.array([getattr(s, attr) for s in st])
+        out["psi_count"] = np.array([s.psi_count for s in st], dtype=np.int64)
+        for key in ("psi6_local", "psi6_global", "psi4_local", "psi4_global"):
+            out[key] = np.array([getattr(s, key) for s in st])
+        return out
+    finally:
+        lib.gw_order_frame_release(of)
+
+
+def _order_row(plan, frame, index, of):
+    """One --summary row of `analyze order` as a dict (its CSV columns)."""
+    n = len(frame)
+    lo = of.lay
+    skip = of.vor.surface if of.vor != ffi.NULL else ffi.NULL
+    mask = np.ones(n, dtype=np.intc)
+    if skip != ffi.NULL:
+        mask = (_array(skip, np.intc, (n,)) == 0).astype(np.intc)
+    cls = _array(of.cls, np.intc, (n,))
+    row = {"frame": index, "shake": _frame_time(frame, index),
+           "realization": _frame_realization(frame), "n": int(mask.sum())}
+    cmask = ffi.cast("int *", ffi.from_buffer(mask))
+    ql, wl = ffi.new("double *"), ffi.new("double *")
+    for l in range(lib.GW_LMIN, lib.GW_LMAX + 1):
+        if plan.lmode & (1 << l):
+            lib.gw_qlm_global(of.q[l], cmask, ql, wl)
+            row["Q%d" % l], row["W%d" % l] = ql[0], wl[0]
+    for c, name in enumerate(class_names()):
+        row[name] = float((mask * (cls == c)).sum()) / row["n"] if row["n"] else float("nan")
+    surface = float(frame.positions[:, 2].max()) if n else 0.0
+    cf = ffi.new("gw_crystal_front *")
+    _check(lib.gw_crystal_front_layers(lo, max(surface, 0.0), cf))
+    row.update(front_h=cf.h, front_h_err=cf.h_err, front_w=cf.w, front_w_err=cf.w_err,
+               front_h_mid=cf.h_mid, front_fit_ok=int(cf.fit_ok), front_why=_text(cf.why),
+               layers=int(lo.nlayer), layer_spacing=lo.spacing, ordered_h=lo.front.h,
+               ordered_h_err=lo.front.h_err, ordered_layers=int(lo.front.nordered),
+               ordered_why=_text(lo.front.why),
+               A=frame.amplitude if frame.amplitude is not None else float("nan"),
+               branch=frame.branch or "", ramp=_text(frame._f.meta.ramp))
+    return row
+
+
+def _series_speeds(real, t, h, err, window):
+    """The speeds `analyze order --json` gives a front: per realization 0, 1, ... a fit of
+    the frames where the front exists (gw_front_speed); NaN elsewhere."""
+    n = len(t)
+    speed, speed_err = np.full(n, np.nan), np.full(n, np.nan)
+    for r in range(int(max(real, default=-1)) + 1):
+        idx = [k for k in range(n) if real[k] == r and np.isfinite(h[k])]
+        if not idx:
+            continue
+        m = len(idx)
+        v, ve = ffi.new("double[]", m), ffi.new("double[]", m)
+        _check(lib.gw_front_speed(m, [float(t[k]) for k in idx], [float(h[k]) for k in idx],
+                                  [float(err[k]) for k in idx], window, v, ve))
+        speed[idx], speed_err[idx] = list(v), list(ve)
+    return speed, speed_err
+
+
+def order_summary(frames, fields="q4,q6", speed_window=50.0, **options):
+    """Per frame what `analyze order --summary` writes and `--json` adds: the global Q_l and
+    W_l of the q/w fields, class fractions, the crystalline front (front_h, front_h_err,
+    front_w, front_w_err, front_h_mid, front_fit_ok, front_why), the layer count and
+    spacing, the ordered front (ordered_h, ordered_h_err, ordered_layers, ordered_why), A,
+    branch, ramp, and the fronts' speeds per realization over shakes t +- speed_window
+    (front_speed, front_speed_err, ordered_speed, ordered_speed_err).  frames: a path, a
+    Frame or a list of Frames.  Returns a dict of arrays (lists for the texts), one entry per
+    frame; options as layers() and front_by ("crystal" or "solid"), front_level (0.5)."""
+    if not float(speed_window) > 0.0:
+        raise GranwaveError("speed_window must be positive, got %r" % (speed_window,))
+    plan = _order_plan(fields, _layers=True, **options)
+    rows = []
+    for index, fr in _frames(frames):
+        of = _order_frame(plan, fr)
+        try:
+            rows.append(_order_row(plan, fr, index, of))
+        finally:
+            lib.gw_order_frame_release(of)
+    keys = list(rows[0]) if rows else ["frame", "shake", "realization", "n"]
+    out = {}
+    for k in keys:
+        vals = [r[k] for r in rows]
+        out[k] = vals if k in ("front_why", "ordered_why", "branch", "ramp") else np.array(vals)
+    real = [r["realization"] for r in rows]
+    shake = [r["shake"] for r in rows]
+    for h, err, name in (("front_h", "front_h_err", "front"), ("ordered_h", "ordered_h_err", "ordered")):
+        v, ve = _series_speeds(real, shake, [r[h] for r in rows], [r[err] for r in rows],
+                               float(speed_window))
+        out[name + "_speed"], out[name + "_speed_err"] = v, ve
+    return out
+
+
+_FRONT_COLUMNS = ("frame", "shake", "realization", "count", "Z", "surface", "z_lo", "z_hi",
+                  "fit_ok", "h", "h_err", "w", "w_err", "w_fixed", "phi_below", "phi_below_err",
+                  "phi_above", "phi_above_err", "chi2_red", "h_mid", "speed", "speed_err", "note")
+
+
+def _front_row(frame, shake, realization, count, Z, fr):
+    ok = bool(fr.fit_ok)
+    f = fr.fit
+    return {"frame": frame, "shake": shake, "realization": realization, "count": count, "Z": Z,
+            "surface": 2.0 * Z, "z_lo": fr.z_lo, "z_hi": fr.z_hi, "fit_ok": int(ok),
+            "h": _nan(ok, f.h), "h_err": _nan(ok, f.h_err), "w": _nan(ok, f.w),
+            "w_err": _nan(ok, f.w_err), "w_fixed": f.w_fixed if ok else 0,
+            "phi_below": _nan(ok, f.lo), "phi_below_err": _nan(ok, f.lo_err),
+            "phi_above": _nan(ok, f.hi), "phi_above_err": _nan(ok, f.hi_err),
+            "chi2_red": _nan(ok, f.chi2_red), "h_mid": _nan(fr.mid_ok, fr.h_mid),
+            "note": _text(fr.why)}
+
+
+def front(frames, dz=0.5, shape="tanh", base_skip=1.0, top_skip=1.5, smooth=1.0,
+          speed_window=50.0, min_signif=5.0, ensemble=False, zmax=None):
+    """The consolidation front of every frame, as `granwave analyze front`: a smooth step
+    fitted to the layer profile (height h, width w, the plateaus phi_below / phi_above, with
+    errors), the model-free midpoint h_mid, and the speed over shakes t +- speed_window.
+    With ensemble=True the profiles of all realizations are averaged per shake first (zmax:
+    top of the profile, default 1.5 top + 2).  frames: a path, a Frame or a list of Frames.
+    Returns a dict of the CSV's columns (arrays; note a list of texts, "" or why no front)."""
+    par = ffi.new("gw_front_params *", lib.gw_front_params_default())
+    par.step.shape = _enum("shape", shape, {"tanh": lib.GW_STEP_TANH, "erf": lib.GW_STEP_ERF})
+    par.base_skip, par.top_skip, par.smooth = float(base_skip), float(top_skip), float(smooth)
+    par.min_signif = float(min_signif)
+    if not (par.base_skip >= 0.0 and par.top_skip >= 0.0 and par.smooth >= 0.0):
+        raise GranwaveError("base_skip, top_skip and smooth must be >= 0")
+    if not (float(dz) > 0.0 and float(speed_window) > 0.0):
+        raise GranwaveError("dz and speed_window must be positive")
+    pp = lib.gw_profile_params_default()
+    pp.dz = float(dz)
+    prp = ffi.new("gw_profile **")
+    _check(lib.gw_profile_alloc(ffi.new("gw_profile_params *", pp), prp))
+    pr = ffi.gc(prp[0], lib.gw_profile_free)
+    bp = ffi.new("gw_bulk_params *", lib.gw_bulk_params_default())
+    b = ffi.new("gw_bulk *")
+    fr = ffi.new("gw_front *")
+    rows = []
+    ens = None
+    for index, f in _frames(frames):
+        _check(lib.gw_bulk_compute(bp, f._f, b))
+        if ensemble and ens is None:
+            # room for the bed to dilate by half again above its first top
+            top = float(zmax) if zmax is not None and zmax > 0.0 else 1.5 * b.top + 2.0
+            pr.par.nfixed = int(np.ceil((top - pp.zbase) / pp.dz))
+            ep = ffi.new("gw_ensemble **")
+            _check(lib.gw_ensemble_alloc(1 + int(pr.par.nfixed), ep))
+            ens = ffi.gc(ep[0], lib.gw_ensemble_free)
+        if ensemble:
+            _check(lib.gw_ensemble_require_n(ens, len(f), index))
+        _check(lib.gw_profile_compute(pr, f._f))
+        nl = int(pr.nlayer)
+        phi = _array(pr.phi, np.float64, (nl,))
+        if ensemble:
+            if pr.lost:
+                raise GranwaveError("%d spheres reach above the profile range %g; raise zmax"
+                                    % (pr.lost, lib.gw_profile_zlo(pr, pr.nlayer)))
+            x = np.concatenate(([b.Z], phi))
+            _check(lib.gw_ensemble_add(ens, _frame_time(f, index), ffi.from_buffer("double[]", x), ffi.NULL))
+            continue
+        z = np.array([lib.gw_profile_zlo(pr, k) + 0.5 * pp.dz for k in range(nl)])
+        _check(lib.gw_front_find(par, nl, ffi.from_buffer("double[]", z),
+                                 ffi.from_buffer("double[]", np.ascontiguousarray(phi)), ffi.NULL,
+                                 2.0 * b.Z, fr))
+        rows.append(_front_row(index, _frame_time(f, index), _frame_realization(f), 1, b.Z, fr))
+    if ensemble and ens is not None:
+        nl = int(pr.par.nfixed)
+        z = np.array([lib.gw_profile_zlo(pr, k) + 0.5 * pp.dz for k in range(nl)])
+        for g in range(ens.ngroup):
+            Z = lib.gw_ensemble_mean(ens, g, 0)
+            _check(lib.gw_front_find_mean(par, ens, g, 1, nl, ffi.from_buffer("double[]", z),
+                                          2.0 * Z, fr))
+            rows.append(_front_row(-1, ens.key[g], -1, ens.count[g], Z, fr))
+    n = len(rows)
+    out = {k: [r[k] for r in rows] for k in _FRONT_COLUMNS if k not in ("speed", "speed_err")}
+    speed, speed_err = ffi.new("double[]", max(n, 1)), ffi.new("double[]", max(n, 1))
+    real = ffi.new("long long[]", out["realization"] or [0])
+    _check(lib.gw_front_speeds(n, real, [float(t) for t in out["shake"]] or [0.0],
+                               out["h"] or [0.0], out["h_err"] or [0.0], float(speed_window),
+                               speed, speed_err))
+    res = {}
+    for k in _FRONT_COLUMNS:
+        if k == "note":
+            res[k] = out[k]
+        elif k in ("speed", "speed_err"):
+            res[k] = np.array(list((speed if k == "speed" else speed_err)[0:n]))
+        elif k in ("frame", "shake", "realization", "count", "fit_ok", "w_fixed"):
+            res[k] = np.array(out[k], dtype=np.int64)
+        else:
+            res[k] = np.array(out[k], dtype=np.float64)
+    return res
+
+
+def _columns(table, what):
+    """A table as {name: float array}: a CSV path read by the C library (as the CLI reads
+    it), or a mapping of arrays (front()'s or a dict of your own)."""
+    if isinstance(table, (str, os.PathLike)):
+        tp = ffi.new("gw_table **")
+        _check(lib.gw_table_read(os.fspath(table).encode(), tp))
+        t = ffi.gc(tp[0], lib.gw_table_free)
+        return {_text(t.name[c]): np.array([lib.gw_table_num(t, r, c) for r in range(t.nrow)])
+                for c in range(t.ncol)}
+    out = {}
+    for k, v in dict(table).items():
+        try:
+            out[k] = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            pass  # a column of texts: no numbers for a fit
+    if not out:
+        raise GranwaveError("%s: a CSV path or a dict of arrays, not %r" % (what, type(table)))
+    return out
+
+
+def _name(table):
+    return os.fspath(table) if isinstance(table, (str, os.PathLike)) else "<table>"
+
+
+def _column(cols, table, name):
+    if name not in cols:
+        raise GranwaveError("%s has no column \"%s\"" % (_name(table), name))
+    return cols[name]
+
+
+def _law_result(law, ok, why, f, weight):
+    """One law's entry of `analyze fit`'s JSON."""
+    o = {"law": _text(lib.gw_law_name(law)), "converged": ok}
+    if not ok:
+        o["error"] = why
+        return o
+    np_ = lib.GW_LAW_NP
+    o["parameters"] = {_text(lib.gw_law_param_name(law, k)): {"value": f.p[k], "error": f.err[k]}
+                       for k in range(np_)}
+    o["covariance"] = [[f.cov[a * np_ + b] for b in range(np_)] for a in range(np_)]
+    o.update(chi2=f.chi2, dof=f.dof, chi2_red=f.chi2_red, aicc=f.aic, bic=f.bic,
+             akaike_weight=weight, iterations=f.iter)
+    return o
+
+
+def fit(table, x="shake", y="phi_mean", sigma=None, law="both", tmin=None, tmax=None,
+        allow_no_fit=False):
+    """Compaction laws fitted to phi(t), as `granwave analyze fit`: Knight's inverse
+    logarithm and the stretched exponential (law="knight", "kww" or "both"), with errors,
+    chi2, AICc, BIC and Akaike weights.  table: a CSV path (e.g. analyze bulk's) or a dict
+    of arrays; x, y, sigma name its columns; rows with empty or non-finite values, or t
+    outside [tmin, tmax], are left out.  Returns the JSON's dict (points, converged, fits,
+    preferred) and the fitted curves ("curve": t, y and one array per law)."""
+    laws = {"knight": [lib.GW_LAW_KNIGHT], "kww": [lib.GW_LAW_KWW],
+            "both": [lib.GW_LAW_KNIGHT, lib.GW_LAW_KWW]}
+    laws = _enum("law", law, laws)
+    cols = _columns(table, "fit")
+    t, v = _column(cols, table, x), _column(cols, table, y)
+    s = _column(cols, table, sigma) if sigma is not None else np.ones_like(t)
+    lo = -np.inf if tmin is None else float(tmin)
+    hi = np.inf if tmax is None else float(tmax)
+    with np.errstate(invalid="ignore"):
+        use = np.isfinite(t) & np.isfinite(v) & np.isfinite(s) & (s > 0) & (t >= lo) & (t <= hi)
+    t, v, s = (np.ascontiguousarray(a[use]) for a in (t, v, s))
+    n = len(t)
+    fits, sts, whys = [], [], []
+    for lw in laws:
+        f = ffi.new("gw_law_fit *")
+        st = lib.gw_law_fit_run(lw, n, ffi.from_buffer("double[]", t), ffi.from_buffer("double[]", v),
+                                ffi.from_buffer("double[]", s) if sigma is not None else ffi.NULL, f)
+        whys.append("" if st == 0 else _text(lib.gw_error_message()))
+        lib.gw_error_clear()
+        fits.append(f)
+        sts.append(st)
+    ok = [st == 0 for st in sts]
+    if not any(ok) and not allow_no_fit:
+        raise GranwaveError("%s: no law could be fitted: %s (allow_no_fit=True returns "
+                            "converged=False)" % (_name(table), whys[0]))
+    weights = [float("nan")] * len(laws)
+    good = [k for k in range(len(laws)) if ok[k]]
+    if good:
+        arr = ffi.new("gw_law_fit[]", [fits[k][0] for k in good])
+        w = ffi.new("double[]", len(good))
+        lib.gw_law_akaike_weights(len(good), arr, w)
+        for j, k in enumerate(good):
+            weights[k] = w[j]
+    out = {"x": x, "y": y}
+    if sigma is not None:
+        out["sigma"] = sigma
+    out.update(points=n, converged=bool(good),
+               fits=[_law_result(laws[k], ok[k], whys[k], fits[k], weights[k])
+                     for k in range(len(laws))])
+    best = None
+    for k in good:
+        best = k if best is None or weights[k] > weights[best] else best
+    out["preferred"] = _text(lib.gw_law_name(laws[best])) if best is not None else None
+    curve = {"t": t, "y": v}
+    for k, lw in enumerate(laws):
+        p = fits[k].p
+        curve[_text(lib.gw_law_name(lw))] = np.array(
+            [lib.gw_law_eval(lw, p, ti) if ok[k] else np.nan for ti in t])
+    out["curve"] = curve
+    return out
+
+
+def _mean_last(vals, late):
+    """The mean of the last late values, summed in order (as the CLI sums them)."""
+    k = min(int(late), len(vals))
+    total = 0.0
+    for a in vals[len(vals) - k:]:
+        total += float(a)
+    return total / k
+
+
+def model(sim=None, phi0=None, phimax=None, z00=None, speed=None, front=None, fit_speed=False,
+          late=10, t_end=1000.0, dt=1.0, zone_lo=0.2, zone_hi=1.8, allow_no_front=False):
+    """The consolidation-wave model (the seed's eqs. 1-7, eq. 8 with its first term
+    squared), as `granwave analyze model`: a front z_max(t) with phimax below and phi0 above
+    predicts Z(t), the central-zone phi(t) and phi Z / (phimax Z(inf)).  The front moves at
+    a constant speed, or follows front (analyze front's table: a CSV path or front()'s
+    dict), or fit_speed fits the speed to the simulation's phi.  sim: a table of analyze
+    bulk (a CSV path or a dict of arrays: shake, Z or Z_mean, phi or phi_mean, ...), which
+    gives the defaults of phi0 (first phi), z00 (2 Z(0)) and phimax (mean of the last late
+    phi).  Returns {"table": the CSV's columns as arrays, "summary": the JSON's values}."""
+    if (speed is not None) + (front is not None) + bool(fit_speed) != 1:
+        raise GranwaveError("give exactly one of speed, front and fit_speed")
+    if fit_speed and sim is None:
+        raise GranwaveError("fit_speed needs sim")
+    if allow_no_front and front is None:
+        raise GranwaveError("allow_no_front goes with front")
+    if speed is not None and not float(speed) >= 0.0:
+        raise GranwaveError("speed must be >= 0")
+    if sim is None and None in (phi0, phimax, z00):
+        raise GranwaveError("without sim, give phi0, phimax and z00")
+    if not (float(t_end) > 0.0 and float(dt) > 0.0) or not 1 <= int(late) <= 1000000000:
+        raise GranwaveError("t_end and dt must be positive, late in [1, 1e9]")
+    nan = float("nan")
+    wp = ffi.new("gw_wave_params *", lib.gw_wave_params_make(nan, nan, nan))
+    wp.zone_lo, wp.zone_hi = float(zone_lo), float(zone_hi)
+    for key, val in (("phi0", phi0), ("phimax", phimax), ("z00", z00)):
+        if val is not None:
+            setattr(wp, key, float(val))
+    s = None
+    if sim is not None:
+        cols = _columns(sim, "sim")
+        pick = lambda *names: next((cols[k] for k in names if k in cols), None)  # noqa: E731
+        s = {"t": pick("shake"), "Z": pick("Z_mean", "Z"), "phi": pick("phi_mean", "phi"),
+             "Ze": pick("Z_stderr"), "phie": pick("phi_stderr"), "prod": pick("product_norm"),
+             "prode": pick("product_norm_stderr")}
+        if s["t"] is None or s["Z"] is None or s["phi"] is None or len(s["t"]) == 0:
+            raise GranwaveError("%s needs rows with shake, Z (or Z_mean) and phi (or phi_mean): "
+                                "a table from analyze bulk" % _name(sim))
+        if phi0 is None:
+            wp.phi0 = s["phi"][0]
+        if z00 is None:
+            wp.z00 = 2.0 * s["Z"][0]
+        if phimax is None:
+            wp.phimax = _mean_last(s["phi"], late)
+    _check(lib.gw_wave_check(wp))
+    path = ffi.new("gw_wave_path *")
+    keep = ffi.gc(path, lib.gw_wave_path_free)  # frees the points when the call ends
+    none, why = False, None
+    if speed is not None:
+        path.speed = float(speed)
+    if front is not None:
+        fc = _columns(front, "front")
+        if "shake" not in fc or "h" not in fc:
+            raise GranwaveError("%s needs columns shake and h (from analyze front)" % _name(front))
+        ft, fh = (np.ascontiguousarray(fc[k], dtype=np.float64) for k in ("shake", "h"))
+        _check(lib.gw_wave_path_points(len(ft), ffi.from_buffer("double[]", ft),
+                                       ffi.from_buffer("double[]", fh), path))
+        if path.n == 0:
+            why = ("%s holds no fitted front heights (analyze front resolved no step in its %d "
+                   "rows)" % (_name(front), len(ft)))
+            if not allow_no_front:
+                raise GranwaveError(why + "; allow_no_front=True records that as a result")
+            none = True
+    sf = None
+    if fit_speed:
+        ok = np.isfinite(s["t"]) & np.isfinite(s["phi"])
+        e = s["phie"][ok] if s["phie"] is not None else None
+        weighted = e is not None and bool(np.all(e > 0.0))
+        tt, pp = np.ascontiguousarray(s["t"][ok]), np.ascontiguousarray(s["phi"][ok])
+        sf = ffi.new("gw_wave_speed_fit *")
+        _check(lib.gw_wave_fit_speed(wp, len(tt), ffi.from_buffer("double[]", tt),
+                                     ffi.from_buffer("double[]", pp),
+                                     ffi.from_buffer("double[]", np.ascontiguousarray(e)) if weighted else ffi.NULL,
+                                     sf))
+        path.speed = sf.v
+    times = (list(s["t"]) if s is not None
+             else [r * float(dt) for r in range(int(np.floor(float(t_end) / float(dt) + 1e-9)) + 1)])
+    names = ("z_max", "z0", "Z", "phi", "product", "regime")
+    tab = {"shake": np.array(times, dtype=np.float64)}
+    vals = {k: [] for k in names}
+    w = ffi.new("gw_wave_state *")
+    for t in times:
+        if not none:
+            lib.gw_wave_eval(wp, lib.gw_wave_path_at(path, t), w)
+        for k, attr in zip(names, ("zmax", "z0", "Z", "phi", "product", "regime")):
+            vals[k].append(nan if none else getattr(w, attr))
+    for k in names:
+        tab[k] = np.array(vals[k], dtype=np.float64)
+    summary = {"phi0": wp.phi0, "phimax": wp.phimax, "z00": wp.z00, "zone_lo": wp.zone_lo,
+               "zone_hi": wp.zone_hi, "z_final": lib.gw_wave_zfinal(wp)}
+    if front is not None:
+        summary["front"] = None if none else _name(front)
+        if none:
+            summary["why"] = why
+        summary["front_points"] = int(path.n)
+    else:
+        summary["speed"] = path.speed
+    if sf is not None:
+        summary["speed_fit"] = {"speed": sf.v, "error": sf.v_err, "chi2": sf.chi2, "dof": sf.dof,
+                                "chi2_red": sf.chi2_red}
+    prod_model = tab["product"]
+    summary["product_min_model"] = float(min(prod_model)) if len(prod_model) and not none else nan
+    if s is not None:
+        late_phiZ = _mean_last(s["phi"] * s["Z"], late)
+        sim_prod = s["prod"] if s["prod"] is not None else s["phi"] * s["Z"] / late_phiZ
+        for key, col in (("Z_sim", "Z"), ("Z_sim_err", "Ze"), ("phi_sim", "phi"),
+                         ("phi_sim_err", "phie"), ("product_sim", None),
+                         ("product_sim_err", "prode")):
+            src = sim_prod if col is None else s[col]
+            tab[key] = np.array(src if src is not None else [nan] * len(times), dtype=np.float64)
+        fin = sim_prod[np.isfinite(sim_prod)]
+        summary["product_min_sim"] = float(fin.min()) if len(fin) else nan
+        rms = lambda a, b: float(np.sqrt(sum((x - y) * (x - y) for x, y in zip(a, b)) / len(a))) if len(a) else nan  # noqa: E731
+        if none:
+            summary.update(rms_phi=nan, rms_Z=nan, rms_product=nan)
+        else:
+            fp = np.isfinite(sim_prod)
+            summary.update(rms_phi=rms(tab["phi"], s["phi"]), rms_Z=rms(tab["Z"], s["Z"]),
+                           rms_product=rms(tab["product"][fp], sim_prod[fp]))
+    del keep
+    return {"table": tab, "summary": summary}
 
 
 _renderers = {}
