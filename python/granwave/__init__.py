@@ -386,13 +386,17 @@ def _order_frame(plan, frame):
     return of
 
 
-def layers(frame, fields="q4,q6", **options):
+def layers(frame, fields="q4,q6", neighbors="12nn", layer_cut=1.0, dz=None, psi_cutoff=1.4,
+           solid_threshold=0.7, solid_bonds=7, halo=2.0, top_margin=0.5, face_threshold=1e-8,
+           threads=0):
     """Layer-resolved order of one frame, the rows of `analyze order --layers`: a dict of
     arrays, one entry per layer, keyed by the CSV's columns (layer, z_lo, z_hi, count, the
     class fractions by class name, crystalline, z, areal_density, areal_rel, solid,
     psi_count, psi6_local, psi6_global, psi4_local, psi4_global).  Options as order():
-    layer_cut (1.0, or "auto") or dz, psi_cutoff (1.4), neighbors, ..."""
-    plan = _order_plan(fields, _layers=True, **options)
+    layer_cut (1.0, or "auto") or dz, psi_cutoff (1.4), neighbors, ...; threads=0: all
+    cores, as the CLI."""
+    plan = _order_plan(fields, neighbors, solid_threshold, solid_bonds, halo, top_margin,
+                       face_threshold, threads, layer_cut, dz, psi_cutoff, _layers=True)
     of = _order_frame(plan, frame)
     try:
         lo = of.lay
@@ -465,7 +469,10 @@ def _series_speeds(real, t, h, err, window):
     return speed, speed_err
 
 
-def order_summary(frames, fields="q4,q6", speed_window=50.0, **options):
+def order_summary(frames, fields="q4,q6", front_by="crystal", front_level=0.5,
+                  speed_window=50.0, neighbors="12nn", layer_cut=1.0, dz=None, psi_cutoff=1.4,
+                  solid_threshold=0.7, solid_bonds=7, halo=2.0, top_margin=0.5,
+                  face_threshold=1e-8, threads=0):
     """Per frame what `analyze order --summary` writes and `--json` adds: the global Q_l and
     W_l of the q/w fields, class fractions, the crystalline front (front_h, front_h_err,
     front_w, front_w_err, front_h_mid, front_fit_ok, front_why), the layer count and
@@ -473,10 +480,13 @@ def order_summary(frames, fields="q4,q6", speed_window=50.0, **options):
     branch, ramp, and the fronts' speeds per realization over shakes t +- speed_window
     (front_speed, front_speed_err, ordered_speed, ordered_speed_err).  frames: a path, a
     Frame or a list of Frames.  Returns a dict of arrays (lists for the texts), one entry per
-    frame; options as layers() and front_by ("crystal" or "solid"), front_level (0.5)."""
+    frame; the options of layers(), and the ordered front's front_by ("crystal" or "solid")
+    and front_level (0.5)."""
     if not float(speed_window) > 0.0:
         raise GranwaveError("speed_window must be positive, got %r" % (speed_window,))
-    plan = _order_plan(fields, _layers=True, **options)
+    plan = _order_plan(fields, neighbors, solid_threshold, solid_bonds, halo, top_margin,
+                       face_threshold, threads, layer_cut, dz, psi_cutoff, front_by,
+                       front_level, _layers=True)
     rows = []
     for index, fr in _frames(frames):
         of = _order_frame(plan, fr)

@@ -5,8 +5,10 @@ equal means bit for bit).  Run by ctest (python_module) with PYTHONPATH=<build>/
 GRANWAVE=<build>/granwave."""
 import csv
 import json
+import inspect
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -242,3 +244,53 @@ def test_errors_carry_the_message(data, tmp_path):
         granwave.layers(granwave.read(data / "run.xyz"), layer_cut=-1)
     with pytest.raises(granwave.GranwaveError, match="neighbo"):
         granwave.order_summary(data / "run.xyz", neighbors="nosuch")
+
+
+def cli_defaults(cmd):
+    """{option: default} of `granwave analyze CMD --help`."""
+    text = subprocess.run([G, "analyze", cmd, "--help"], check=True, capture_output=True,
+                          text=True).stdout
+    opts = {}
+    for line in text.splitlines():
+        m = re.match(r"\s+(?:-\w, )?--([a-z0-9-]+)(?: [A-Za-z|]+)?\s.*?(?:\[default: (.*)\])?$", line)
+        if m:
+            opts[m.group(1)] = m.group(2)
+    return opts
+
+
+# what the functions leave to Python: the input is a path, a Frame or a list of Frames (select
+# them in Python), the outputs are the return values
+NOT_OPTIONS = {"in", "out", "quiet", "help", "json", "format", "diameter", "frames", "shake",
+               "amplitude", "branch", "ramp", "tol", "xyz-out", "layers", "summary", "curve"}
+
+
+@pytest.mark.parametrize("cmd,fns", [("order", ("layers", "order_summary")), ("front", ("front",)),
+                                     ("fit", ("fit",)), ("model", ("model",))])
+def test_same_options_and_defaults_as_the_cli(cmd, fns):
+    for fn in fns:
+        sig = inspect.signature(getattr(granwave, fn)).parameters
+        for opt, default in cli_defaults(cmd).items():
+            if opt in NOT_OPTIONS or (fn == "layers" and opt.startswith(("front-", "speed-"))):
+                continue
+            name = opt.replace("-", "_")
+            assert name in sig, "granwave.%s lacks --%s" % (fn, opt)
+            mine = sig[name].default
+            if default is None:
+                assert mine in (None, False), (fn, opt)  # not given, or a flag
+            elif isinstance(mine, str):
+                assert mine == default, (fn, opt)
+            else:
+                assert float(default) == mine, (fn, opt)
+
+
+def test_psi_fields_use_the_cli_layers(data, tmp_path):
+    # psi4 / psi6 are per layer: order() cuts the layers as --layer-cut does (1 by default)
+    for opts in ({}, {"layer_cut": "auto"}, {"dz": 0.7, "psi_cutoff": 1.3}):
+        args = []
+        for k, v in opts.items():
+            args += ["--" + k.replace("_", "-"), v]
+        run("analyze", "order", "--in", data / "run.xyz", "--frames", "2", "--fields",
+            "psi6,psi4", "-o", tmp_path / "o.csv", "-q", *args)
+        mine = granwave.order(granwave.read(data / "run.xyz"), fields="psi6,psi4", **opts)
+        check_rows(table(tmp_path / "o.csv"), mine,
+                   skip=("frame", "shake", "realization", "index", "id", "z"))
