@@ -176,6 +176,79 @@ static void test_front_speed(void **state)
   gsl_rng_free(rng);
 }
 
+/* two interleaved series: each realization's speeds are those of its own series */
+static void test_front_speeds_per_realization(void **state)
+{
+  (void)state;
+  enum { N = 40 };
+  double t[N], h[N], e[N], v[N], ve[N], t1[N / 2], h1[N / 2], e1[N / 2], v1[N / 2], ve1[N / 2];
+  long long r[N];
+  for (int i = 0; i < N; i++) {
+    r[i] = i % 2;
+    t[i] = 10.0 * (i / 2);
+    h[i] = (r[i] ? 0.03 : 0.01) * t[i] + 0.1 * sin(i);
+    e[i] = 0.05;
+  }
+  h[7] = e[7] = NAN; // a row without a front: left out of its series' fits
+  assert_int_equal(gw_front_speeds(N, r, t, h, e, 35.0, v, ve), GW_OK);
+  for (int i = 0; i < N / 2; i++) {
+    t1[i] = t[2 * i + 1];
+    h1[i] = h[2 * i + 1];
+    e1[i] = e[2 * i + 1];
+  }
+  assert_int_equal(gw_front_speed(N / 2, t1, h1, e1, 35.0, v1, ve1), GW_OK);
+  for (int i = 0; i < N / 2; i++) {
+    assert_true(v[2 * i + 1] == v1[i] && ve[2 * i + 1] == ve1[i]);
+  }
+  assert_true(fabs(v[20] - 0.01) < 0.01 && fabs(v[21] - 0.03) < 0.01);
+  assert_int_equal(gw_front_speeds(0, r, t, h, e, 35.0, v, ve), GW_OK);
+  assert_int_equal(gw_front_speeds(N, r, t, h, e, 0.0, v, ve), GW_ERR_ARG);
+}
+
+/* the mean profile of an ensemble: weighted by its standard errors from two samples on,
+ * an empty layer taking the smallest error, and the same front as its plain fit */
+static void test_front_find_mean(void **state)
+{
+  (void)state;
+  enum { NL = 40 };
+  double z[NL], x[NL + 1], y[NL], s[NL];
+  gw_ensemble *e;
+  assert_int_equal(gw_ensemble_alloc(NL + 1, &e), GW_OK);
+  for (int r = 0; r < 4; r++) {
+    x[0] = 5.0;
+    for (int k = 0; k < NL; k++) {
+      z[k] = 0.25 + 0.5 * k;
+      x[k + 1] = gw_step_eval(GW_STEP_TANH, z[k], 4.0, 0.6, 0.63, 0.55) + 0.004 * ((k + r) % 3 - 1);
+    }
+    x[NL] = 0.0; // the top layer is empty in every sample: no scatter
+    assert_int_equal(gw_ensemble_add(e, 100, x, NULL), GW_OK);
+  }
+  gw_front_params par = gw_front_params_default();
+  gw_front mean, plain;
+  assert_int_equal(gw_front_find_mean(&par, e, 0, 1, NL, z, 10.0, &mean), GW_OK);
+  double smin = INFINITY;
+  for (int k = 0; k < NL; k++) {
+    y[k] = gw_ensemble_mean(e, 0, k + 1);
+    s[k] = gw_ensemble_stderr(e, 0, k + 1);
+    smin = s[k] > 0.0 ? fmin(smin, s[k]) : smin;
+  }
+  for (int k = 0; k < NL; k++) {
+    s[k] = s[k] > 0.0 ? s[k] : smin;
+  }
+  assert_int_equal(gw_front_find(&par, NL, z, y, s, 10.0, &plain), GW_OK);
+  assert_true(mean.fit_ok && mean.fit.h == plain.fit.h && mean.fit.h_err == plain.fit.h_err);
+  assert_true(fabs(mean.fit.h - 4.0) < 0.2);
+  // one sample: no errors, an unweighted fit
+  gw_ensemble *one;
+  assert_int_equal(gw_ensemble_alloc(NL + 1, &one), GW_OK);
+  assert_int_equal(gw_ensemble_add(one, 0, x, NULL), GW_OK);
+  assert_int_equal(gw_front_find_mean(&par, one, 0, 1, NL, z, 10.0, &mean), GW_OK);
+  assert_int_equal(gw_front_find(&par, NL, z, x + 1, NULL, 10.0, &plain), GW_OK);
+  assert_true(mean.fit_ok == plain.fit_ok && (!mean.fit_ok || mean.fit.h == plain.fit.h));
+  gw_ensemble_free(one);
+  gw_ensemble_free(e);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -184,6 +257,8 @@ int main(void)
       cmocka_unit_test(test_flat_profile_has_no_front),
       cmocka_unit_test(test_step_fit_errors),
       cmocka_unit_test(test_front_speed),
+      cmocka_unit_test(test_front_speeds_per_realization),
+      cmocka_unit_test(test_front_find_mean),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

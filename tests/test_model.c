@@ -212,13 +212,39 @@ static void test_fit_speed(void **state)
   gsl_rng_free(rng);
 }
 
+/* a measured front path: heights averaged per shake, linear between them, from 0 before
+ * the first, continued at the last third's mean speed; no usable row, no points */
+static void test_front_path(void **state)
+{
+  (void)state;
+  const double t[] = {10, 10, 20, NAN, 30, 40, 50, 60, 70};
+  const double h[] = {1.0, 2.0, 2.5, 9.0, 3.0, NAN, 4.0, 5.0, 5.5};
+  gw_wave_path p = {.speed = 0.0};
+  assert_int_equal(gw_wave_path_points(9, t, h, &p), GW_OK);
+  assert_int_equal(p.n, 6); // shakes 10, 20, 30, 50, 60, 70
+  assert_true(p.t[0] == 10.0 && p.h[0] == 1.5 && p.t[3] == 50.0);
+  assert_true(fabs(gw_wave_path_at(&p, 5.0) - 0.75) < 1e-15);
+  assert_true(fabs(gw_wave_path_at(&p, 40.0) - 3.5) < 1e-15);
+  // the last third: from shake 50 (4.0) to 70 (5.5)
+  assert_true(fabs(p.tail_speed - 0.075) < 1e-15);
+  assert_true(fabs(gw_wave_path_at(&p, 80.0) - 6.25) < 1e-12);
+  gw_wave_path_free(&p);
+  assert_true(p.n == 0 && p.t == NULL);
+  const double none[] = {NAN, NAN};
+  gw_wave_path q = {.speed = 0.02};
+  assert_int_equal(gw_wave_path_points(2, t, none, &q), GW_OK);
+  assert_int_equal(q.n, 0);
+  assert_true(gw_wave_path_at(&q, 50.0) == 1.0 && gw_wave_path_at(&q, -5.0) == 0.0);
+  gw_wave_path_free(&q);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_limits),        cmocka_unit_test(test_zone_edges),
       cmocka_unit_test(test_eq8),           cmocka_unit_test(test_equal_densities),
       cmocka_unit_test(test_product_table), cmocka_unit_test(test_bad_parameters),
-      cmocka_unit_test(test_fit_speed),
+      cmocka_unit_test(test_fit_speed),     cmocka_unit_test(test_front_path),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
