@@ -14,6 +14,7 @@ it, valid while the frame lives.  Errors raise GranwaveError with the C library'
 (file:line: what is wrong).  Long computations release the GIL (cffi releases it around
 every call into C); deposit, shake and anneal stop after the shake under way on Ctrl-C.
 """
+import math
 import os
 import tempfile
 import threading
@@ -526,6 +527,75 @@ def _front_row(frame, shake, realization, count, Z, fr):
             "note": _text(fr.why)}
 
 
+def _front_params(shape, base_skip, top_skip, smooth, min_signif):
+    """gw_front_params from analyze front's options, checked as the CLI checks them."""
+    par = ffi.new("gw_front_params *", lib.gw_front_params_default())
+    par.step.shape = _enum("shape", shape, {"tanh": lib.GW_STEP_TANH, "erf": lib.GW_STEP_ERF})
+    par.base_skip, par.top_skip, par.smooth = float(base_skip), float(top_skip), float(smooth)
+    par.min_signif = float(min_signif)
+    if not (par.base_skip >= 0.0 and par.top_skip >= 0.0 and par.smooth >= 0.0):
+        raise GranwaveError("base_skip, top_skip and smooth must be >= 0")
+    return par
+
+
+def _layer_centres(pr, nl):
+    dz = pr.par.dz
+    return np.array([lib.gw_profile_zlo(pr, k) + 0.5 * dz for k in range(nl)])
+
+
+def _front_frames(par, pr, frames):
+    """One front per frame: the fit to its layer profile, below the surface 2Z."""
+    bp = ffi.new("gw_bulk_params *", lib.gw_bulk_params_default())
+    b, fr = ffi.new("gw_bulk *"), ffi.new("gw_front *")
+    rows = []
+    for index, f in _frames(frames):
+        _check(lib.gw_bulk_compute(bp, f._f, b))
+        _check(lib.gw_profile_compute(pr, f._f))
+        nl = int(pr.nlayer)
+        z = _layer_centres(pr, nl)
+        phi = _array(pr.phi, np.float64, (nl,)).copy()
+        _check(lib.gw_front_find(par, nl, ffi.from_buffer("double[]", z),
+                                 ffi.from_buffer("double[]", phi), ffi.NULL, 2.0 * b.Z, fr))
+        rows.append(_front_row(index, _frame_time(f, index), _frame_realization(f), 1, b.Z, fr))
+    return rows
+
+
+def _front_ensemble(par, pr, frames, zmax):
+    """One front per shake: Z and the profile averaged over the realizations (the layer
+    range fixed on the first frame), fitted weighted by their standard errors."""
+    bp = ffi.new("gw_bulk_params *", lib.gw_bulk_params_default())
+    b, fr = ffi.new("gw_bulk *"), ffi.new("gw_front *")
+    ens = None
+    for index, f in _frames(frames):
+        _check(lib.gw_bulk_compute(bp, f._f, b))
+        if ens is None:
+            # room for the bed to dilate by half again above its first top
+            top = float(zmax) if zmax is not None and zmax > 0.0 else 1.5 * b.top + 2.0
+            pr.par.nfixed = int(np.ceil((top - pr.par.zbase) / pr.par.dz))
+            ep = ffi.new("gw_ensemble **")
+            _check(lib.gw_ensemble_alloc(1 + int(pr.par.nfixed), ep))
+            ens = ffi.gc(ep[0], lib.gw_ensemble_free)
+        _check(lib.gw_ensemble_require_n(ens, len(f), index))
+        _check(lib.gw_profile_compute(pr, f._f))
+        if pr.lost:
+            raise GranwaveError("%d spheres reach above the profile range %g; raise zmax"
+                                % (pr.lost, lib.gw_profile_zlo(pr, pr.nlayer)))
+        x = np.concatenate(([b.Z], _array(pr.phi, np.float64, (int(pr.nlayer),))))
+        _check(lib.gw_ensemble_add(ens, _frame_time(f, index), ffi.from_buffer("double[]", x),
+                                   ffi.NULL))
+    rows = []
+    nl = int(pr.par.nfixed)
+    z = _layer_centres(pr, nl)
+    for g in range(ens.ngroup if ens is not None else 0):
+        Z = lib.gw_ensemble_mean(ens, g, 0)
+        _check(lib.gw_front_find_mean(par, ens, g, 1, nl, ffi.from_buffer("double[]", z), 2.0 * Z, fr))
+        rows.append(_front_row(-1, ens.key[g], -1, ens.count[g], Z, fr))
+    return rows
+
+
+_INT_COLUMNS = ("frame", "shake", "realization", "count", "fit_ok", "w_fixed")
+
+
 def front(frames, dz=0.5, shape="tanh", base_skip=1.0, top_skip=1.5, smooth=1.0,
           speed_window=50.0, min_signif=5.0, ensemble=False, zmax=None):
     """The consolidation front of every frame, as `granwave analyze front`: a smooth step
@@ -534,12 +604,7 @@ def front(frames, dz=0.5, shape="tanh", base_skip=1.0, top_skip=1.5, smooth=1.0,
     With ensemble=True the profiles of all realizations are averaged per shake first (zmax:
     top of the profile, default 1.5 top + 2).  frames: a path, a Frame or a list of Frames.
     Returns a dict of the CSV's columns (arrays; note a list of texts, "" or why no front)."""
-    par = ffi.new("gw_front_params *", lib.gw_front_params_default())
-    par.step.shape = _enum("shape", shape, {"tanh": lib.GW_STEP_TANH, "erf": lib.GW_STEP_ERF})
-    par.base_skip, par.top_skip, par.smooth = float(base_skip), float(top_skip), float(smooth)
-    par.min_signif = float(min_signif)
-    if not (par.base_skip >= 0.0 and par.top_skip >= 0.0 and par.smooth >= 0.0):
-        raise GranwaveError("base_skip, top_skip and smooth must be >= 0")
+    par = _front_params(shape, base_skip, top_skip, smooth, min_signif)
     if not (float(dz) > 0.0 and float(speed_window) > 0.0):
         raise GranwaveError("dz and speed_window must be positive")
     pp = lib.gw_profile_params_default()
@@ -547,63 +612,23 @@ def front(frames, dz=0.5, shape="tanh", base_skip=1.0, top_skip=1.5, smooth=1.0,
     prp = ffi.new("gw_profile **")
     _check(lib.gw_profile_alloc(ffi.new("gw_profile_params *", pp), prp))
     pr = ffi.gc(prp[0], lib.gw_profile_free)
-    bp = ffi.new("gw_bulk_params *", lib.gw_bulk_params_default())
-    b = ffi.new("gw_bulk *")
-    fr = ffi.new("gw_front *")
-    rows = []
-    ens = None
-    for index, f in _frames(frames):
-        _check(lib.gw_bulk_compute(bp, f._f, b))
-        if ensemble and ens is None:
-            # room for the bed to dilate by half again above its first top
-            top = float(zmax) if zmax is not None and zmax > 0.0 else 1.5 * b.top + 2.0
-            pr.par.nfixed = int(np.ceil((top - pp.zbase) / pp.dz))
-            ep = ffi.new("gw_ensemble **")
-            _check(lib.gw_ensemble_alloc(1 + int(pr.par.nfixed), ep))
-            ens = ffi.gc(ep[0], lib.gw_ensemble_free)
-        if ensemble:
-            _check(lib.gw_ensemble_require_n(ens, len(f), index))
-        _check(lib.gw_profile_compute(pr, f._f))
-        nl = int(pr.nlayer)
-        phi = _array(pr.phi, np.float64, (nl,))
-        if ensemble:
-            if pr.lost:
-                raise GranwaveError("%d spheres reach above the profile range %g; raise zmax"
-                                    % (pr.lost, lib.gw_profile_zlo(pr, pr.nlayer)))
-            x = np.concatenate(([b.Z], phi))
-            _check(lib.gw_ensemble_add(ens, _frame_time(f, index), ffi.from_buffer("double[]", x), ffi.NULL))
-            continue
-        z = np.array([lib.gw_profile_zlo(pr, k) + 0.5 * pp.dz for k in range(nl)])
-        _check(lib.gw_front_find(par, nl, ffi.from_buffer("double[]", z),
-                                 ffi.from_buffer("double[]", np.ascontiguousarray(phi)), ffi.NULL,
-                                 2.0 * b.Z, fr))
-        rows.append(_front_row(index, _frame_time(f, index), _frame_realization(f), 1, b.Z, fr))
-    if ensemble and ens is not None:
-        nl = int(pr.par.nfixed)
-        z = np.array([lib.gw_profile_zlo(pr, k) + 0.5 * pp.dz for k in range(nl)])
-        for g in range(ens.ngroup):
-            Z = lib.gw_ensemble_mean(ens, g, 0)
-            _check(lib.gw_front_find_mean(par, ens, g, 1, nl, ffi.from_buffer("double[]", z),
-                                          2.0 * Z, fr))
-            rows.append(_front_row(-1, ens.key[g], -1, ens.count[g], Z, fr))
-    n = len(rows)
-    out = {k: [r[k] for r in rows] for k in _FRONT_COLUMNS if k not in ("speed", "speed_err")}
-    speed, speed_err = ffi.new("double[]", max(n, 1)), ffi.new("double[]", max(n, 1))
-    real = ffi.new("long long[]", out["realization"] or [0])
-    _check(lib.gw_front_speeds(n, real, [float(t) for t in out["shake"]] or [0.0],
-                               out["h"] or [0.0], out["h_err"] or [0.0], float(speed_window),
-                               speed, speed_err))
-    res = {}
+    rows = _front_ensemble(par, pr, frames, zmax) if ensemble else _front_frames(par, pr, frames)
+    out = {}
     for k in _FRONT_COLUMNS:
-        if k == "note":
-            res[k] = out[k]
-        elif k in ("speed", "speed_err"):
-            res[k] = np.array(list((speed if k == "speed" else speed_err)[0:n]))
-        elif k in ("frame", "shake", "realization", "count", "fit_ok", "w_fixed"):
-            res[k] = np.array(out[k], dtype=np.int64)
-        else:
-            res[k] = np.array(out[k], dtype=np.float64)
-    return res
+        vals = [r[k] for r in rows] if k not in ("speed", "speed_err") else []
+        out[k] = vals if k == "note" else np.array(vals, dtype=np.int64 if k in _INT_COLUMNS else np.float64)
+    # the speeds along each realization's series, the shakes as doubles as the CLI has them
+    n = len(rows)
+    speed, speed_err = np.full(n, np.nan), np.full(n, np.nan)
+    if n:
+        t = out["shake"].astype(np.float64)
+        _check(lib.gw_front_speeds(n, ffi.from_buffer("long long[]", out["realization"]),
+                                   ffi.from_buffer("double[]", t), ffi.from_buffer("double[]", out["h"]),
+                                   ffi.from_buffer("double[]", out["h_err"]), float(speed_window),
+                                   ffi.from_buffer("double[]", speed),
+                                   ffi.from_buffer("double[]", speed_err)))
+    out["speed"], out["speed_err"] = speed, speed_err
+    return out
 
 
 def _columns(table, what):
@@ -720,6 +745,87 @@ def _mean_last(vals, late):
     return total / k
 
 
+def _sim_table(sim, late, wp, phi0, phimax, z00):
+    """The simulation's columns (ensemble names first, per-frame names second) and the
+    defaults of phi0, z00 and phimax they give."""
+    cols = _columns(sim, "sim")
+
+    def pick(*names):
+        return next((cols[k] for k in names if k in cols), None)
+
+    s = {"t": pick("shake"), "Z": pick("Z_mean", "Z"), "phi": pick("phi_mean", "phi"),
+         "Ze": pick("Z_stderr"), "phie": pick("phi_stderr"), "prod": pick("product_norm"),
+         "prode": pick("product_norm_stderr")}
+    if s["t"] is None or s["Z"] is None or s["phi"] is None or len(s["t"]) == 0:
+        raise GranwaveError("%s needs rows with shake, Z (or Z_mean) and phi (or phi_mean): "
+                            "a table from analyze bulk" % _name(sim))
+    if phi0 is None:
+        wp.phi0 = s["phi"][0]
+    if z00 is None:
+        wp.z00 = 2.0 * s["Z"][0]
+    if phimax is None:
+        wp.phimax = _mean_last(s["phi"], late)
+    return s
+
+
+def _front_path(front, allow_no_front, path):
+    """Fill path from a front table; the reason there is none (allowed), else None."""
+    fc = _columns(front, "front")
+    if "shake" not in fc or "h" not in fc:
+        raise GranwaveError("%s needs columns shake and h (from analyze front)" % _name(front))
+    ft, fh = (np.ascontiguousarray(fc[k], dtype=np.float64) for k in ("shake", "h"))
+    _check(lib.gw_wave_path_points(len(ft), ffi.from_buffer("double[]", ft),
+                                   ffi.from_buffer("double[]", fh), path))
+    if path.n > 0:
+        return None
+    why = ("%s holds no fitted front heights (analyze front resolved no step in its %d rows)"
+           % (_name(front), len(ft)))
+    if not allow_no_front:
+        raise GranwaveError(why + "; allow_no_front=True records that as a result")
+    return why
+
+
+def _fit_speed(wp, s):
+    """The constant speed fitted to the simulation's phi, weighted by phi_stderr when every
+    usable row has a positive one."""
+    ok = np.isfinite(s["t"]) & np.isfinite(s["phi"])
+    e = np.ascontiguousarray(s["phie"][ok]) if s["phie"] is not None else None
+    weighted = e is not None and bool(np.all(e > 0.0))
+    t, phi = np.ascontiguousarray(s["t"][ok]), np.ascontiguousarray(s["phi"][ok])
+    sf = ffi.new("gw_wave_speed_fit *")
+    _check(lib.gw_wave_fit_speed(wp, len(t), ffi.from_buffer("double[]", t),
+                                 ffi.from_buffer("double[]", phi),
+                                 ffi.from_buffer("double[]", e) if weighted else ffi.NULL, sf))
+    return sf
+
+
+def _rms(a, b):
+    """sqrt(mean (a - b)^2), summed in order as the CLI sums it; NaN for no rows."""
+    total = 0.0
+    for x, y in zip(a, b):
+        total += (x - y) * (x - y)
+    return math.sqrt(total / len(a)) if len(a) else float("nan")
+
+
+def _model_compare(tab, s, late, none, summary):
+    """The simulation's columns beside the model's, and the differences, into tab and
+    summary."""
+    nan = float("nan")
+    n = len(tab["shake"])
+    prod = s["prod"] if s["prod"] is not None else s["phi"] * s["Z"] / _mean_last(s["phi"] * s["Z"], late)
+    for key, col in (("Z_sim", s["Z"]), ("Z_sim_err", s["Ze"]), ("phi_sim", s["phi"]),
+                     ("phi_sim_err", s["phie"]), ("product_sim", prod),
+                     ("product_sim_err", s["prode"])):
+        tab[key] = np.array(col if col is not None else [nan] * n, dtype=np.float64)
+    fin = np.isfinite(prod)
+    summary["product_min_sim"] = float(prod[fin].min()) if fin.any() else nan
+    if none:  # no model to compare: the keys stay, NaN
+        summary.update(rms_phi=nan, rms_Z=nan, rms_product=nan)
+        return
+    summary.update(rms_phi=_rms(tab["phi"], s["phi"]), rms_Z=_rms(tab["Z"], s["Z"]),
+                   rms_product=_rms(tab["product"][fin], prod[fin]))
+
+
 def model(sim=None, phi0=None, phimax=None, z00=None, speed=None, front=None, fit_speed=False,
           late=10, t_end=1000.0, dt=1.0, zone_lo=0.2, zone_hi=1.8, allow_no_front=False):
     """The consolidation-wave model (the seed's eqs. 1-7, eq. 8 with its first term
@@ -748,66 +854,27 @@ def model(sim=None, phi0=None, phimax=None, z00=None, speed=None, front=None, fi
     for key, val in (("phi0", phi0), ("phimax", phimax), ("z00", z00)):
         if val is not None:
             setattr(wp, key, float(val))
-    s = None
-    if sim is not None:
-        cols = _columns(sim, "sim")
-        pick = lambda *names: next((cols[k] for k in names if k in cols), None)  # noqa: E731
-        s = {"t": pick("shake"), "Z": pick("Z_mean", "Z"), "phi": pick("phi_mean", "phi"),
-             "Ze": pick("Z_stderr"), "phie": pick("phi_stderr"), "prod": pick("product_norm"),
-             "prode": pick("product_norm_stderr")}
-        if s["t"] is None or s["Z"] is None or s["phi"] is None or len(s["t"]) == 0:
-            raise GranwaveError("%s needs rows with shake, Z (or Z_mean) and phi (or phi_mean): "
-                                "a table from analyze bulk" % _name(sim))
-        if phi0 is None:
-            wp.phi0 = s["phi"][0]
-        if z00 is None:
-            wp.z00 = 2.0 * s["Z"][0]
-        if phimax is None:
-            wp.phimax = _mean_last(s["phi"], late)
+    s = _sim_table(sim, late, wp, phi0, phimax, z00) if sim is not None else None
     _check(lib.gw_wave_check(wp))
-    path = ffi.new("gw_wave_path *")
-    keep = ffi.gc(path, lib.gw_wave_path_free)  # frees the points when the call ends
-    none, why = False, None
-    if speed is not None:
-        path.speed = float(speed)
-    if front is not None:
-        fc = _columns(front, "front")
-        if "shake" not in fc or "h" not in fc:
-            raise GranwaveError("%s needs columns shake and h (from analyze front)" % _name(front))
-        ft, fh = (np.ascontiguousarray(fc[k], dtype=np.float64) for k in ("shake", "h"))
-        _check(lib.gw_wave_path_points(len(ft), ffi.from_buffer("double[]", ft),
-                                       ffi.from_buffer("double[]", fh), path))
-        if path.n == 0:
-            why = ("%s holds no fitted front heights (analyze front resolved no step in its %d "
-                   "rows)" % (_name(front), len(ft)))
-            if not allow_no_front:
-                raise GranwaveError(why + "; allow_no_front=True records that as a result")
-            none = True
-    sf = None
-    if fit_speed:
-        ok = np.isfinite(s["t"]) & np.isfinite(s["phi"])
-        e = s["phie"][ok] if s["phie"] is not None else None
-        weighted = e is not None and bool(np.all(e > 0.0))
-        tt, pp = np.ascontiguousarray(s["t"][ok]), np.ascontiguousarray(s["phi"][ok])
-        sf = ffi.new("gw_wave_speed_fit *")
-        _check(lib.gw_wave_fit_speed(wp, len(tt), ffi.from_buffer("double[]", tt),
-                                     ffi.from_buffer("double[]", pp),
-                                     ffi.from_buffer("double[]", np.ascontiguousarray(e)) if weighted else ffi.NULL,
-                                     sf))
+    path = ffi.gc(ffi.new("gw_wave_path *"), lib.gw_wave_path_free)
+    path.speed = float(speed) if speed is not None else 0.0
+    why = _front_path(front, allow_no_front, path) if front is not None else None
+    none = why is not None
+    sf = _fit_speed(wp, s) if fit_speed else None
+    if sf is not None:
         path.speed = sf.v
+    # at the simulation's times, or on the grid 0, dt, ... t_end
     times = (list(s["t"]) if s is not None
-             else [r * float(dt) for r in range(int(np.floor(float(t_end) / float(dt) + 1e-9)) + 1)])
-    names = ("z_max", "z0", "Z", "phi", "product", "regime")
-    tab = {"shake": np.array(times, dtype=np.float64)}
-    vals = {k: [] for k in names}
+             else [r * float(dt) for r in range(int(math.floor(float(t_end) / float(dt) + 1e-9)) + 1)])
     w = ffi.new("gw_wave_state *")
+    cols = {k: [] for k in ("zmax", "z0", "Z", "phi", "product", "regime")}
     for t in times:
         if not none:
             lib.gw_wave_eval(wp, lib.gw_wave_path_at(path, t), w)
-        for k, attr in zip(names, ("zmax", "z0", "Z", "phi", "product", "regime")):
-            vals[k].append(nan if none else getattr(w, attr))
-    for k in names:
-        tab[k] = np.array(vals[k], dtype=np.float64)
+        for k in cols:
+            cols[k].append(nan if none else getattr(w, k))
+    tab = {"shake": np.array(times, dtype=np.float64)}
+    tab.update({("z_max" if k == "zmax" else k): np.array(v, dtype=np.float64) for k, v in cols.items()})
     summary = {"phi0": wp.phi0, "phimax": wp.phimax, "z00": wp.z00, "zone_lo": wp.zone_lo,
                "zone_hi": wp.zone_hi, "z_final": lib.gw_wave_zfinal(wp)}
     if front is not None:
@@ -820,26 +887,9 @@ def model(sim=None, phi0=None, phimax=None, z00=None, speed=None, front=None, fi
     if sf is not None:
         summary["speed_fit"] = {"speed": sf.v, "error": sf.v_err, "chi2": sf.chi2, "dof": sf.dof,
                                 "chi2_red": sf.chi2_red}
-    prod_model = tab["product"]
-    summary["product_min_model"] = float(min(prod_model)) if len(prod_model) and not none else nan
+    summary["product_min_model"] = float(np.min(tab["product"])) if times and not none else nan
     if s is not None:
-        late_phiZ = _mean_last(s["phi"] * s["Z"], late)
-        sim_prod = s["prod"] if s["prod"] is not None else s["phi"] * s["Z"] / late_phiZ
-        for key, col in (("Z_sim", "Z"), ("Z_sim_err", "Ze"), ("phi_sim", "phi"),
-                         ("phi_sim_err", "phie"), ("product_sim", None),
-                         ("product_sim_err", "prode")):
-            src = sim_prod if col is None else s[col]
-            tab[key] = np.array(src if src is not None else [nan] * len(times), dtype=np.float64)
-        fin = sim_prod[np.isfinite(sim_prod)]
-        summary["product_min_sim"] = float(fin.min()) if len(fin) else nan
-        rms = lambda a, b: float(np.sqrt(sum((x - y) * (x - y) for x, y in zip(a, b)) / len(a))) if len(a) else nan  # noqa: E731
-        if none:
-            summary.update(rms_phi=nan, rms_Z=nan, rms_product=nan)
-        else:
-            fp = np.isfinite(sim_prod)
-            summary.update(rms_phi=rms(tab["phi"], s["phi"]), rms_Z=rms(tab["Z"], s["Z"]),
-                           rms_product=rms(tab["product"][fp], sim_prod[fp]))
-    del keep
+        _model_compare(tab, s, late, none, summary)
     return {"table": tab, "summary": summary}
 
 
