@@ -182,7 +182,7 @@ def test_the_gil_is_released(beds, tmp_path):
     t = threading.Thread(target=watch)
     t.start()
     try:
-        granwave.shake(beds / "bed.xyz", 0.4, 20, out=tmp_path / "run.xyz")
+        granwave.shake(beds / "bed.xyz", 0.4, 100, out=tmp_path / "run.xyz")
     finally:
         done.set()
         t.join()
@@ -197,10 +197,10 @@ def test_ctrl_c_checkpoints_and_resumes(beds, tmp_path):
     out, ck = tmp_path / "run.xyz", tmp_path / "run.ck"
     p = subprocess.Popen([sys.executable, "-c", script, str(beds / "bed.xyz"), str(out), str(ck)],
                          stderr=subprocess.PIPE, text=True)
-    for _ in range(600):
+    for _ in range(6000):  # the first checkpoint, polled finely: the run must not end first
         if ck.exists() or p.poll() is not None:
             break
-        time.sleep(0.05)
+        time.sleep(0.005)
     p.send_signal(signal.SIGINT)
     err = p.communicate(timeout=60)[1]
     assert p.returncode != 0 and "KeyboardInterrupt" in err, err
