@@ -165,15 +165,18 @@ typedef struct panel_job {
   char msg[GW_STRIP_MAX_PANELS][1024]; /* errors are per thread: kept per panel */
 } panel_job;
 
-static void draw_share(void *arg, int t, int nt)
+/* One share of the panels.  The caller's renderer is used on the calling thread (worker 0)
+ * only, whichever share that thread takes: an EGL context current on one thread cannot be
+ * made current on another. */
+static void draw_share(void *arg, size_t item, int worker)
 {
   panel_job *j = arg;
-  (void)nt;
+  (void)item;
   gw_renderer *own = NULL, *r = j->r;
-  if (t > 0 && gw_renderer_alloc(j->r->backend, &own) != GW_OK) {
+  if (worker > 0 && gw_renderer_alloc(j->r->backend, &own) != GW_OK) {
     return; /* no second context: the other thread draws every panel */
   }
-  r = t > 0 ? own : r;
+  r = worker > 0 ? own : r;
   for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->s->npanel;) {
     j->st[k] = render_panel(r, j->s, j->d, k, j->base);
     if (j->st[k] != GW_OK) {
@@ -199,7 +202,8 @@ static gw_status draw_panels(gw_renderer *r, gw_strip *s, gw_strip_data *d,
   atomic_init(&j->next, 0);
   /* gw_parallel_threads of a large job: the cores, capped at 8 */
   int nt = threads > 0 ? threads : gw_parallel_threads(1 << 20) > 1 && s->npanel > 1 ? 2 : 1;
-  gw_parallel(nt > 2 ? 2 : nt, draw_share, j);
+  nt = nt > 2 ? 2 : nt;
+  gw_pool_run(nt, (size_t)nt, draw_share, j);
   gw_status st = GW_OK;
   for (int k = 0; k < s->npanel && st == GW_OK; k++) {
     if (j->st[k] != GW_OK) { /* the first failing panel, as one thread would report it */

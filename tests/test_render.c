@@ -336,7 +336,10 @@ static void golden_strip(gw_backend b, gw_image *out)
   gw_scene s;
   assert_int_equal(gw_scene_load(gw_test_data("render/strip.ini"), &s), GW_OK);
   assert_int_equal(gw_scene_read(&s), GW_OK);
-  assert_int_equal(gw_scene_render(r, &s, out), GW_OK);
+  gw_status st = gw_scene_render(r, &s, out);
+  if (st != GW_OK) {
+    fail_msg("%s: %s", gw_backend_name(b), gw_error_message());
+  }
   gw_scene_free(&s);
   gw_renderer_free(r);
   const char *golden = gw_test_data("render/golden_strip.png");
