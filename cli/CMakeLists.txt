@@ -8,7 +8,7 @@ target_include_directories(gw_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gw_scene PUBLIC gw_render gw_core PRIVATE PkgConfig::INIH)
 
 add_executable(granwave
-  main.c opts.c source.c cmd_info.c cmd_convert.c
+  main.c opts.c source.c frames.c cmd_info.c cmd_convert.c
   cmd_sim.c sim_run.c sim_sweep.c ranks.c
   cmd_analyze.c cmd_analyze_front.c cmd_analyze_fit.c cmd_plot.c
   order_cli.c cmd_voronoi.c cmd_order.c

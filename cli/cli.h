@@ -129,6 +129,63 @@ gw_status gw_cli_spool_stdin(const char **path);
 gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visit fn, void *ctx,
                         long *nframes);
 
+/* The current error prefixed "IN: frame INDEX: " (the frame it came from). */
+gw_status gw_cli_frame_error(gw_status st, const char *in, long index);
+
+/* ------------------------------------ selected frames in parallel (cli/frames.c, docs/MPI.md) */
+
+enum { GW_CLI_FRAMES_OUT = 4 }; /* outputs a frame stream writes at most */
+
+/* Where one frame's work writes: its rows of output k into out[k] (NULL where the command
+ * has no such output) and what commit adds up into aux, all in memory. */
+typedef struct gw_cli_work {
+  FILE *out[GW_CLI_FRAMES_OUT];
+  FILE *aux;
+  void *scratch; /* this thread's, from scratch_new (NULL without) */
+  int threads;   /* threads the frame's own work may take: 1 when frames run at once, else
+                    the command's --threads (one frame selected in all) */
+} gw_cli_work;
+
+/* A command's work on every selected frame, split so frames can run at once: compute on
+ * any thread (it must not touch what other frames share but read), commit on rank 0's
+ * main thread in frame order with the aux bytes compute wrote.  Errors of both are
+ * prefixed with the frame. */
+typedef struct gw_cli_frames {
+  const char *label;            /* the progress line */
+  int nout;                     /* outputs */
+  FILE *out[GW_CLI_FRAMES_OUT]; /* the files the rows go to, NULL for none */
+  int threads;                  /* --threads: 0 the node's cores (shared by its ranks) */
+  void *ctx;                    /* the command's */
+  gw_status (*compute)(void *ctx, const gw_frame *f, long index, const gw_cli_work *w);
+  gw_status (*commit)(void *ctx, long index, const char *aux, size_t n); /* NULL: none */
+  gw_status (*scratch_new)(void *ctx, void **scratch); /* per thread; NULL: none */
+  void (*scratch_free)(void *scratch);
+} gw_cli_frames;
+
+/* Run job over the selected frames of src: over its threads and, under MPI, over the
+ * ranks (selected frame k on rank k mod P); the outputs get the bytes of one thread in
+ * frame order.  ready: how the command's preparations went, agreed by every rank first
+ * (a failure stops all before any work).  Collective under MPI; ranks above 0 end the
+ * process when their frames are sent (rank 0 writes every output and summary). */
+gw_status gw_cli_frames_run(const gw_cli_source *src, const gw_cli_frames *job, gw_status ready,
+                            long *nframes);
+
+/* The exit status rc of a command that ran gw_cli_frames_run: under MPI, a run that stopped
+ * part way (reported by rank 0) ends the job, as other ranks are still at work. */
+int gw_cli_frames_finish(int rc);
+
+/* Collective under MPI: GW_OK when st is on every rank, else the error of the lowest rank
+ * that failed, its message (prefixed "rank K: ") carried to rank 0. */
+gw_status gw_cli_agree(gw_status st);
+
+/* A frame's JSON object (NULL: none) as aux bytes, and back into array at commit: cJSON
+ * prints every number so that it reads back to the same double. */
+gw_status gw_cli_json_to_aux(FILE *aux, const struct cJSON *o);
+gw_status gw_cli_json_from_aux(struct cJSON *array, const char *aux, size_t n);
+
+/* An output path as this rank writes it: itself on rank 0, /dev/null elsewhere. */
+const char *gw_cli_out_path(const char *path);
+
 /* Print the current error as "granwave CMD: message" and return GW_EXIT_RUNTIME. */
 int gw_cli_runtime_fail(const gw_cmd_info *cmd);
 
@@ -160,6 +217,12 @@ gw_status gw_cli_summary_finish(gw_opt *opts, struct cJSON *o);
   {"out", 'o', "FILE", NULL, "output CSV table ('-' for stdout)", NULL}, GW_CLI_READ_OPTS,  \
   GW_CLI_SELECT_OPTS, {"quiet", 'q', NULL, NULL, "no progress line", NULL}
 /* clang-format on */
+
+/* --threads of the frame streams that have no other use for it. */
+#define GW_CLI_THREADS_OPT                                                                         \
+  {                                                                                                \
+    "threads", 0, "T", "0", "frames on T threads at once (0: all cores)", NULL                     \
+  }
 
 /* Subcommands (argv[0] is the subcommand name). */
 int gw_cmd_info_main(int argc, char **argv);

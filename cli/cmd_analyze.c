@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "gw_analyze.h"
+#include "ranks.h"
 
 int gw_cmd_analyze_front_main(int argc, char **argv); /* cmd_analyze_front.c */
 int gw_cmd_analyze_fit_main(int argc, char **argv);
@@ -36,6 +37,7 @@ static const gw_cmd_info profile_cmd = {
     "Layers run from --zbase up to the highest sphere top of each frame."};
 
 typedef struct profile_ctx {
+  gw_profile_params pp;
   gw_profile *pr;
   FILE *fp;
   size_t max_layers; /* most layers of any frame */
@@ -60,19 +62,53 @@ static gw_status profile_visit(const gw_frame *f, long index, void *ctx)
   return st;
 }
 
+/* a frame on a thread of its own: its rows, and its layer count for commit */
+static gw_status profile_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  profile_ctx c = {.pr = w->scratch, .fp = w->out[0]};
+  (void)ctx;
+  gw_status st = profile_visit(f, index, &c);
+  fwrite(&c.max_layers, sizeof c.max_layers, 1, w->aux);
+  return st;
+}
+
+static gw_status profile_commit(void *ctx, long index, const char *aux, size_t n)
+{
+  profile_ctx *c = ctx;
+  size_t layers;
+  (void)index;
+  memcpy(&layers, aux, n < sizeof layers ? n : sizeof layers);
+  c->max_layers = layers > c->max_layers ? layers : c->max_layers;
+  return GW_OK;
+}
+
+static gw_status profile_scratch(void *ctx, void **scratch)
+{
+  profile_ctx *c = ctx;
+  return gw_profile_alloc(&c->pp, (gw_profile **)scratch);
+}
+
+static void profile_scratch_free(void *scratch)
+{
+  gw_profile_free(scratch);
+}
+
 static int profile_main(int argc, char **argv)
 {
   gw_opt opts[] = {GW_CLI_STREAM_OPTS,
                    {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
                    {"zbase", 0, "Z", "0", "bottom of the first layer", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   GW_CLI_THREADS_OPT,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&profile_cmd, opts, argc, argv, &npos, pos);
   gw_profile_params pp = gw_profile_params_default();
   gw_cli_source src;
+  long long threads = 0;
   if (rc >= 0 || (rc = gw_cli_positive(&profile_cmd, opts, "dz", &pp.dz)) >= 0 ||
-      (rc = gw_cli_double(&profile_cmd, opts, "zbase", &pp.zbase)) >= 0) {
+      (rc = gw_cli_double(&profile_cmd, opts, "zbase", &pp.zbase)) >= 0 ||
+      (rc = gw_cli_long(&profile_cmd, opts, "threads", 0, 1024, &threads)) >= 0) {
     return rc;
   }
   const char *out = gw_cli_str(opts, "out");
@@ -82,20 +118,25 @@ static int profile_main(int argc, char **argv)
   if ((rc = gw_cli_source_open(&profile_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
-  profile_ctx c = {0};
+  profile_ctx c = {.pp = pp};
   gw_afile af = {0};
-  gw_status st = gw_profile_alloc(&pp, &c.pr);
-  if (st == GW_OK) {
-    st = gw_afile_open(out, &af);
-  }
+  gw_status st = gw_afile_open(gw_cli_out_path(out), &af);
   long nframes = 0;
   if (st == GW_OK) {
     static const char *const head[] = {"frame", "shake", "realization", "layer", "z_lo",
                                        "z_hi",  "z_mid", "phi",         "count"};
-    c.fp = af.fp;
-    gw_csv_header(c.fp, 9, head);
-    st = gw_cli_stream(&src, "profile", profile_visit, &c, &nframes);
+    gw_csv_header(af.fp, 9, head);
   }
+  gw_cli_frames job = {.label = "profile",
+                       .nout = 1,
+                       .out = {af.fp},
+                       .threads = (int)threads,
+                       .ctx = &c,
+                       .compute = profile_compute,
+                       .commit = profile_commit,
+                       .scratch_new = profile_scratch,
+                       .scratch_free = profile_scratch_free};
+  st = gw_cli_frames_run(&src, &job, st, &nframes);
   if (st == GW_OK) {
     cJSON *o = gw_cli_summary_begin("analyze profile", &src, nframes);
     cJSON_AddNumberToObject(o, "dz", pp.dz);
@@ -104,7 +145,6 @@ static int profile_main(int argc, char **argv)
     st = gw_cli_summary_finish(opts, o);
   }
   st = st == GW_OK ? gw_afile_commit(&af) : (gw_afile_abort(&af), st);
-  gw_profile_free(c.pr);
   free(src.idx);
   return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&profile_cmd);
 }
@@ -133,7 +173,6 @@ enum { BULK_Z, BULK_TOP, BULK_PHI, BULK_PHIZ, BULK_A, BULK_UNIFORM, BULK_NVAR };
 
 typedef struct bulk_ctx {
   gw_bulk_params par;
-  FILE *fp;
   gw_ensemble *ens; /* NULL without --ensemble */
   size_t n;         /* spheres of the first frame */
   gw_box box;
@@ -161,31 +200,58 @@ static double bulk_uniform_phiZ(const gw_bulk *b, double radius)
   return (double)b->n * v / (2.0 * b->area);
 }
 
-static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
-{
-  bulk_ctx *c = ctx;
+/* What commit needs of a frame: its bulk values and the keys of its ensemble group. */
+typedef struct bulk_aux {
   gw_bulk b;
-  gw_status st = gw_bulk_compute(&c->par, f, &b);
+  size_t n;
+  gw_box box;
+  long long time;
+  double A;
+  char tags[GW_ENS_TAGS][GW_KEY_MAX];
+} bulk_aux;
+
+/* a frame on a thread of its own: its row, and its values for the ensemble */
+static gw_status bulk_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  const bulk_ctx *c = ctx;
+  bulk_aux a;
+  memset(&a, 0, sizeof a); /* padding too: the bytes travel between ranks */
+  a.n = f->n;
+  a.box = f->box;
+  a.time = gw_cli_frame_time(f, index);
+  gw_status st = gw_bulk_compute(&c->par, f, &a.b);
   if (st != GW_OK) {
     return st;
   }
-  if (c->n == 0) {
-    c->n = f->n;
-    c->box = f->box;
+  bulk_write_row(w->out[0], f, index, &a.b);
+  a.A = (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN;
+  snprintf(a.tags[0], GW_KEY_MAX, "%s", f->meta.branch);
+  snprintf(a.tags[1], GW_KEY_MAX, "%s", f->meta.ramp);
+  fwrite(&a, sizeof a, 1, w->aux);
+  return GW_OK;
+}
+
+/* in frame order: the first frame's N and box, the ensemble's sums */
+static gw_status bulk_commit(void *ctx, long index, const char *aux, size_t size)
+{
+  bulk_ctx *c = ctx;
+  bulk_aux a;
+  if (size != sizeof a) {
+    return gw_error(GW_ERR_IO, "a frame's bulk values came back cut short");
   }
-  bulk_write_row(c->fp, f, index, &b);
+  memcpy(&a, aux, sizeof a);
+  if (c->n == 0) {
+    c->n = a.n;
+    c->box = a.box;
+  }
   if (!c->ens) {
     return GW_OK;
   }
-  st = gw_ensemble_require_n(c->ens, f->n, index);
-  double x[BULK_NVAR] = {b.Z,
-                         b.top,
-                         b.phi,
-                         b.phiZ,
-                         (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN,
-                         b.phiZ / bulk_uniform_phiZ(&b, c->par.radius)};
-  const char *tags[GW_ENS_TAGS] = {f->meta.branch, f->meta.ramp};
-  return st == GW_OK ? gw_ensemble_add(c->ens, gw_cli_frame_time(f, index), x, tags) : st;
+  gw_status st = gw_ensemble_require_n(c->ens, a.n, index);
+  double x[BULK_NVAR] = {a.b.Z,    a.b.top, a.b.phi,
+                         a.b.phiZ, a.A,     a.b.phiZ / bulk_uniform_phiZ(&a.b, c->par.radius)};
+  const char *tags[GW_ENS_TAGS] = {a.tags[0], a.tags[1]};
+  return st == GW_OK ? gw_ensemble_add(c->ens, a.time, x, tags) : st;
 }
 
 /* the ensemble table, normalising phiZ by the mean of its last k groups */
@@ -279,11 +345,12 @@ static int bulk_options(gw_opt *opts, bulk_ctx *c, long long *late_k)
 }
 
 /* run the stream and write the ensemble and summary once it has succeeded */
-static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k)
+static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k,
+                          int threads)
 {
-  const char *ens_path = gw_cli_str(opts, "ensemble");
+  const char *ens_path = gw_cli_out_path(gw_cli_str(opts, "ensemble"));
   gw_afile af = {0}, ef = {0};
-  gw_status st = gw_afile_open(gw_cli_str(opts, "out"), &af);
+  gw_status st = gw_afile_open(gw_cli_out_path(gw_cli_str(opts, "out")), &af);
   if (st == GW_OK && ens_path) {
     st = gw_ensemble_alloc(BULK_NVAR, &c->ens);
   }
@@ -295,10 +362,16 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
   if (st == GW_OK) {
     static const char *const head[] = {"frame", "shake", "realization", "A",  "branch", "ramp", "n",
                                        "Z",     "top",   "h0",          "h1", "phi",    "phiZ"};
-    c->fp = af.fp;
-    gw_csv_header(c->fp, 13, head);
-    st = gw_cli_stream(src, "bulk", bulk_visit, c, &nframes);
+    gw_csv_header(af.fp, 13, head);
   }
+  gw_cli_frames job = {.label = "bulk",
+                       .nout = 1,
+                       .out = {af.fp},
+                       .threads = threads,
+                       .ctx = c,
+                       .compute = bulk_compute,
+                       .commit = bulk_commit};
+  st = gw_cli_frames_run(src, &job, st, &nframes);
   if (st == GW_OK && c->ens) {
     st = bulk_write_ensemble(c->ens, (size_t)late_k, ef.fp, &late, &lerr);
   }
@@ -323,17 +396,19 @@ static int bulk_main(int argc, char **argv)
                    {"zone-lo", 0, "F", "0.2", "lower plane of the central zone, F * Z", NULL},
                    {"zone-hi", 0, "F", "1.8", "upper plane of the central zone, F * Z", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   GW_CLI_THREADS_OPT,
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&bulk_cmd, opts, argc, argv, &npos, pos);
   bulk_ctx c = {0};
-  long long late_k = 10;
+  long long late_k = 10, threads = 0;
   gw_cli_source src;
   if (rc >= 0 || (rc = bulk_options(opts, &c, &late_k)) >= 0 ||
+      (rc = gw_cli_long(&bulk_cmd, opts, "threads", 0, 1024, &threads)) >= 0 ||
       (rc = gw_cli_source_open(&bulk_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
-  gw_status st = bulk_run(&c, &src, opts, late_k);
+  gw_status st = bulk_run(&c, &src, opts, late_k, (int)threads);
   gw_ensemble_free(c.ens);
   free(src.idx);
   return st == GW_OK ? GW_EXIT_OK : gw_cli_runtime_fail(&bulk_cmd);
@@ -345,16 +420,18 @@ typedef struct analyze_sub {
   const char *name;
   int (*run)(int argc, char **argv);
   const char *summary;
+  int ranks; /* runs its frames across MPI ranks (gw_cli_frames_run) */
 } analyze_sub;
 
 static const analyze_sub subs[] = {
-    {"profile", profile_main, "layer packing fractions phi(z) from exact cap volumes"},
-    {"bulk", bulk_main, "Z, top, central-zone phi, phi*Z; ensemble means by shake"},
-    {"front", gw_cmd_analyze_front_main, "consolidation-front height, width, errors and speed"},
-    {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits"},
-    {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation"},
-    {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface"},
-    {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts"},
+    {"profile", profile_main, "layer packing fractions phi(z) from exact cap volumes", 1},
+    {"bulk", bulk_main, "Z, top, central-zone phi, phi*Z; ensemble means by shake", 1},
+    {"front", gw_cmd_analyze_front_main, "consolidation-front height, width, errors and speed", 0},
+    {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits", 0},
+    {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation", 0},
+    {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface", 1},
+    {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts",
+     1},
 };
 enum { NSUBS = sizeof subs / sizeof subs[0] };
 
@@ -380,6 +457,12 @@ int gw_cmd_analyze_main(int argc, char **argv)
     return GW_EXIT_OK;
   }
   for (int k = 0; k < NSUBS; k++) {
+    if (!strcmp(argv[1], subs[k].name) && subs[k].ranks) {
+      gw_ranks_init(NULL, NULL); /* under mpirun or srun: the frames spread over the ranks */
+      int rc = gw_cli_frames_finish(subs[k].run(argc - 1, argv + 1));
+      gw_ranks_end();
+      return rc;
+    }
     if (!strcmp(argv[1], subs[k].name)) {
       return subs[k].run(argc - 1, argv + 1);
     }

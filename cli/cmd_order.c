@@ -268,6 +268,45 @@ static gw_status order_visit(const gw_frame *f, long index, void *ctx)
   return st;
 }
 
+/* a frame on a thread of its own: its rows of each output, and its JSON summary */
+static gw_status order_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  const order_ctx *shared = ctx;
+  order_ctx c = *shared;
+  c.plan.vp.threads = w->threads;
+  c.table = w->out[0];
+  c.xyz = w->out[1];
+  c.layers = w->out[2];
+  c.summary = w->out[3];
+  c.copy = w->scratch;
+  c.frames = shared->frames ? cJSON_CreateArray() : NULL;
+  gw_status st = shared->frames && !c.frames ? GW_ERR_NOMEM : order_visit(f, index, &c);
+  if (st == GW_OK && c.frames)
+    st = gw_cli_json_to_aux(w->aux, cJSON_GetArrayItem(c.frames, 0));
+  cJSON_Delete(c.frames);
+  return st;
+}
+
+static gw_status order_commit(void *ctx, long index, const char *aux, size_t n)
+{
+  const order_ctx *c = ctx;
+  (void)index;
+  return c->frames ? gw_cli_json_from_aux(c->frames, aux, n) : GW_OK;
+}
+
+/* each thread's copy of a frame for --xyz-out */
+static gw_status order_scratch(void *ctx, void **scratch)
+{
+  const order_ctx *c = ctx;
+  *scratch = c->xyz ? gw_frame_alloc() : NULL;
+  return c->xyz && !*scratch ? gw_error(GW_ERR_NOMEM, "out of memory for a frame") : GW_OK;
+}
+
+static void order_scratch_free(void *scratch)
+{
+  gw_frame_free(scratch);
+}
+
 /* A number of a JSON object (NaN when absent or null). */
 static double json_num(const cJSON *o, const char *key)
 {
@@ -489,21 +528,25 @@ int gw_cmd_analyze_order_main(int argc, char **argv)
   memset(af, 0, sizeof af);
   gw_status st = GW_OK;
   for (int k = 0; st == GW_OK && k < 4; k++)
-    st = gw_cli_open_opt(paths[k], &af[k]);
+    st = gw_cli_open_opt(gw_cli_out_path(paths[k]), &af[k]);
   c.table = af[0].fp;
   c.xyz = af[1].fp;
   c.layers = af[2].fp;
   c.summary = af[3].fp;
   c.frames = json ? cJSON_CreateArray() : NULL;
-  c.copy = c.xyz ? gw_frame_alloc() : NULL;
-  if (st == GW_OK && c.xyz && !c.copy)
-    st = gw_error(GW_ERR_NOMEM, "out of memory for a frame");
   long nframes = 0;
-  if (st == GW_OK) {
+  if (st == GW_OK)
     order_headers(&c);
-    st = gw_cli_stream(&src, "order", order_visit, &c, &nframes);
-  }
-  gw_frame_free(c.copy);
+  gw_cli_frames job = {.label = "order",
+                       .nout = 4,
+                       .out = {c.table, c.xyz, c.layers, c.summary},
+                       .threads = c.plan.vp.threads,
+                       .ctx = &c,
+                       .compute = order_compute,
+                       .commit = order_commit,
+                       .scratch_new = order_scratch,
+                       .scratch_free = order_scratch_free};
+  st = gw_cli_frames_run(&src, &job, st, &nframes);
   st = gw_cli_close_all(st, 4, af);
   if (json) {
     cJSON *sum = gw_cli_summary_begin("analyze order", &src, nframes);

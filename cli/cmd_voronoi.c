@@ -123,6 +123,27 @@ static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
   return st;
 }
 
+/* a frame on a thread of its own: its rows, and its JSON summary for commit */
+static gw_status voronoi_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  voronoi_ctx c = *(const voronoi_ctx *)ctx;
+  c.par.threads = w->threads;
+  c.cells = w->out[0];
+  c.layers = w->out[1];
+  c.frames = cJSON_CreateArray();
+  gw_status st = c.frames ? voronoi_visit(f, index, &c) : GW_ERR_NOMEM;
+  if (st == GW_OK)
+    st = gw_cli_json_to_aux(w->aux, cJSON_GetArrayItem(c.frames, 0));
+  cJSON_Delete(c.frames);
+  return st;
+}
+
+static gw_status voronoi_commit(void *ctx, long index, const char *aux, size_t n)
+{
+  (void)index;
+  return gw_cli_json_from_aux(((voronoi_ctx *)ctx)->frames, aux, n);
+}
+
 int gw_cmd_analyze_voronoi_main(int argc, char **argv)
 {
   gw_opt opts[] = {{"in", 'i', "FILE", NULL, "input trajectory (or give it as an argument)", NULL},
@@ -160,9 +181,9 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   if ((rc = gw_cli_source_open(&voronoi_cmd, opts, npos, pos, &src)) >= 0)
     return rc;
   gw_afile af[2];
-  gw_status st = gw_cli_open_opt(out, &af[0]);
+  gw_status st = gw_cli_open_opt(gw_cli_out_path(out), &af[0]);
   if (st == GW_OK)
-    st = gw_cli_open_opt(layers, &af[1]);
+    st = gw_cli_open_opt(gw_cli_out_path(layers), &af[1]);
   else
     memset(&af[1], 0, sizeof af[1]);
   c.cells = af[0].fp;
@@ -179,8 +200,14 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   }
   long nframes = 0;
   c.frames = cJSON_CreateArray();
-  if (st == GW_OK)
-    st = gw_cli_stream(&src, "voronoi", voronoi_visit, &c, &nframes);
+  gw_cli_frames job = {.label = "voronoi",
+                       .nout = 2,
+                       .out = {c.cells, c.layers},
+                       .threads = c.par.threads,
+                       .ctx = &c,
+                       .compute = voronoi_compute,
+                       .commit = voronoi_commit};
+  st = gw_cli_frames_run(&src, &job, st, &nframes);
   st = gw_cli_close_all(st, 2, af);
   cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
   gw_cli_voronoi_json(sum, &c.par);

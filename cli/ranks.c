@@ -7,13 +7,15 @@
  */
 #include <fcntl.h>
 #include <mpi.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "ranks.h"
 
-enum { TAG_DATA = 1, TAG_END = 2, TAG_FAILED = 3, CHUNK = 1 << 20 };
+enum { TAG_DATA = 1, TAG_END = 2, TAG_FAILED = 3, TAG_SIZE = 4, TAG_PART = 5, CHUNK = 1 << 20 };
+enum { PART = 1 << 30 }; /* a message's bytes go in pieces an int can count */
 
 static int joined, left, rank, size = 1, local_size = 1;
 static int saved_stderr = -1; /* ranks above 0: the real standard error while quiet */
@@ -197,4 +199,43 @@ gw_status gw_ranks_gather(FILE *mine, FILE *dst)
   }
   free(buf);
   return st;
+}
+
+void gw_ranks_send(int dst, const void *buf, size_t n)
+{
+  uint64_t len = n;
+  MPI_Ssend(&len, 1, MPI_UINT64_T, dst, TAG_SIZE, MPI_COMM_WORLD);
+  for (size_t at = 0; at < n; at += PART) {
+    size_t part = n - at < PART ? n - at : PART;
+    MPI_Send((const char *)buf + at, (int)part, MPI_BYTE, dst, TAG_PART, MPI_COMM_WORLD);
+  }
+}
+
+gw_status gw_ranks_recv(int src, char **buf, size_t *cap, size_t *n)
+{
+  uint64_t len;
+  MPI_Recv(&len, 1, MPI_UINT64_T, src, TAG_SIZE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  if (len > *cap) {
+    char *b = realloc(*buf, (size_t)len);
+    if (!b) { /* the sender is waiting with the bytes: nobody can go on */
+      fprintf(stderr, "granwave: out of memory for %llu bytes from rank %d\n",
+              (unsigned long long)len, src);
+      gw_ranks_abort(1);
+    }
+    *buf = b;
+    *cap = (size_t)len;
+  }
+  for (size_t at = 0; at < len; at += PART) {
+    size_t part = len - at < PART ? (size_t)len - at : PART;
+    MPI_Recv(*buf + at, (int)part, MPI_BYTE, src, TAG_PART, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  }
+  *n = (size_t)len;
+  return GW_OK;
+}
+
+void gw_ranks_hold(void)
+{
+  for (;;) {
+    sleep(1);
+  }
 }

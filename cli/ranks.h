@@ -42,6 +42,18 @@ void gw_ranks_barrier(void);
  * rank it happens on; every rank still takes part to the end. */
 gw_status gw_ranks_gather(FILE *mine, FILE *dst);
 
+/* Point to point: n bytes to rank dst.  Returns once dst has begun to receive them, so a
+ * sender is never more than one message ahead of its receiver. */
+void gw_ranks_send(int dst, const void *buf, size_t n);
+
+/* The next message of gw_ranks_send from rank src into *buf (grown with realloc; *cap its
+ * size), its length in *n. */
+gw_status gw_ranks_recv(int src, char **buf, size_t *cap, size_t *n);
+
+/* Wait for another rank to end the job (gw_ranks_abort): a rank that failed and has told
+ * rank 0, which reports it, never ends first (mpirun would take its exit for the report). */
+void gw_ranks_hold(void);
+
 /* End the whole job at once with this exit code (after printing why). */
 void gw_ranks_abort(int code);
 

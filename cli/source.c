@@ -9,20 +9,13 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
+#include "ranks.h"
 
 /* A data error is the input's fault, not the command line's: exit 1, not 2. */
 int gw_cli_runtime_fail(const gw_cmd_info *cmd)
 {
   fprintf(stderr, "granwave %s: %s\n", cmd->name, gw_error_message());
   return GW_EXIT_RUNTIME;
-}
-
-/* prefix the current error message with the frame it came from */
-static gw_status frame_error(gw_status st, const char *in, long index)
-{
-  char why[512];
-  snprintf(why, sizeof why, "%s", gw_error_message());
-  return gw_error(st, "%s: frame %ld: %s", in, index, why);
 }
 
 /* read every selected frame of src and hand it to fn */
@@ -46,7 +39,7 @@ gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visi
     if (st == GW_OK && take) {
       st = fn(f, at, ctx);
       if (st != GW_OK) {
-        st = frame_error(st, src->in, at);
+        st = gw_cli_frame_error(st, src->in, at);
       }
       k++;
       gw_progress_update(&p, (double)++*nframes);
@@ -131,6 +124,10 @@ int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
     gw_select_free(&sel);
     return rc;
   }
+  if (gw_ranks_size() > 1 && !strcmp(src->in, "-")) { /* only rank 0 has it */
+    gw_select_free(&sel);
+    return gw_cli_usage_error(cmd, "under MPI every rank reads the input: give a file, not -");
+  }
   gw_status st = GW_OK;
   if (!gw_select_is_all(&sel) && !strcmp(src->in, "-")) {
     st = gw_cli_spool_stdin(&src->in);
@@ -139,6 +136,7 @@ int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
     st = gw_select_resolve(&sel, src->in, &src->ro, &src->idx, &src->nidx);
   }
   gw_select_free(&sel);
+  st = gw_cli_agree(st); /* a file one node cannot read stops every rank */
   return st == GW_OK ? -1 : gw_cli_runtime_fail(cmd);
 }
 
@@ -196,7 +194,7 @@ cJSON *gw_cli_summary_begin(const char *command, const gw_cli_source *src, long 
 /* write the summary o to the --json path if one was given, and free it */
 gw_status gw_cli_summary_finish(gw_opt *opts, cJSON *o)
 {
-  const char *path = gw_cli_str(opts, "json");
+  const char *path = gw_cli_out_path(gw_cli_str(opts, "json"));
   gw_status st = path ? gw_cli_write_json(path, o) : GW_OK;
   cJSON_Delete(o);
   return st;
