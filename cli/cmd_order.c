@@ -52,7 +52,9 @@ static const gw_cmd_info order_cmd = {
     "resolution (gap / sqrt 12) with a binomial bootstrap of the layer fractions.\n"
     "--json also gives both fronts their speeds (per realization, a weighted linear fit\n"
     "of the heights over shakes t +- --speed-window).\n"
-    "Surface spheres are left out of layers, summary and fronts when cells are computed."};
+    "Surface spheres are left out of layers, summary and fronts when cells are computed.\n"
+    "--threads T runs T frames at once (one frame selected: its cells on T threads); under\n"
+    "mpirun the frames also spread over the ranks (docs/MPI.md), the same bytes."};
 
 /* the field list and what it needs */
 static int plan_fields(const gw_cmd_info *cmd, const char *list, gw_order_plan *p)

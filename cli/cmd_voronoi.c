@@ -25,7 +25,9 @@ static const gw_cmd_info voronoi_cmd = {
     "that reads back to the same double (slower: up to 3 printf and a strtod per number).\n"
     "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
     "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
-    "with the mean local packing fraction of the non-surface cells in the layer."};
+    "with the mean local packing fraction of the non-surface cells in the layer.\n"
+    "--threads T runs T frames at once (one frame selected: its cells on T threads); under\n"
+    "mpirun the frames also spread over the ranks (docs/MPI.md), the same bytes."};
 
 /* the cells agree with exact lattice cells and voro++ to a few 1e-15 relative
  * (tests/test_voronoi.c): 14 significant digits are signal, the 15th-17th are not */

@@ -46,6 +46,13 @@ set_tests_properties(sim_mpi PROPERTIES TIMEOUT 600)
 if(GW_SANITIZE) # Open MPI does not free what MPI_Init allocates; the one-process tests check ours
   set_tests_properties(sim_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 1200)
 endif()
+# analysis across frames: profile, bulk, voronoi and order over threads and ranks, the same bytes
+add_test(NAME analyze_mpi COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/frames_mpi_test.sh
+                                  $<TARGET_FILE:granwave> ${MPIEXEC_EXECUTABLE})
+set_tests_properties(analyze_mpi PROPERTIES TIMEOUT 600)
+if(GW_SANITIZE)
+  set_tests_properties(analyze_mpi PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 1200)
+endif()
 
 # analyze
 gw_add_test(test_profile LIBS gw_analyze)
