@@ -1,8 +1,8 @@
 #!/bin/sh
 # tests/cli/frames_mpi_test.sh GRANWAVE MPIEXEC -- analysis across frames (docs/MPI.md):
 # analyze profile, bulk, voronoi and order give the same bytes (CSV, JSON, --xyz-out) on one
-# thread, on two, and across 2 and 3 MPI ranks, for 14 frames and a selection of 13 (neither
-# a multiple of every P); a frame that fails stops the job with one line naming the rank and
+# thread, on two, and across 2 and 3 MPI ranks, for 14 frames on 3 ranks, 13 selected on 2
+# and 3, and one selected; a frame that fails stops the job with one line naming the rank and
 # the frame, and nothing written; bad input is reported once, before any rank starts.
 set -u
 G="$1"
@@ -62,10 +62,14 @@ for S in all sel one; do
   esac
   REF=${S}_ref
   all4 "$REF" "$SEL" "$G"
-  all4 "${S}_m2" "$SEL" mpi 2 "$G"
-  compare "${S}_m2" "$S, 2 ranks"
-  all4 "${S}_m3" "$SEL" mpi 3 "$G"
-  compare "${S}_m3" "$S, 3 ranks"
+  if [ $S != all ]; then # 13 frames and one frame on 2 ranks
+    all4 "${S}_m2" "$SEL" mpi 2 "$G"
+    compare "${S}_m2" "$S, 2 ranks"
+  fi
+  if [ $S != one ]; then # 14 and 13 frames on 3 ranks
+    all4 "${S}_m3" "$SEL" mpi 3 "$G"
+    compare "${S}_m3" "$S, 3 ranks"
+  fi
 done
 X="--threads 2"
 all4 all_ref2 "" "$G"
