@@ -75,7 +75,7 @@ static gw_status profile_compute(void *ctx, const gw_frame *f, long index, const
 static gw_status profile_commit(void *ctx, long index, const char *aux, size_t n)
 {
   profile_ctx *c = ctx;
-  size_t layers;
+  size_t layers = 0;
   (void)index;
   memcpy(&layers, aux, n < sizeof layers ? n : sizeof layers);
   c->max_layers = layers > c->max_layers ? layers : c->max_layers;
