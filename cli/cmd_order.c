@@ -282,7 +282,8 @@ static gw_status order_compute(void *ctx, const gw_frame *f, long index, const g
   c.summary = w->out[3];
   c.copy = w->scratch;
   c.frames = shared->frames ? cJSON_CreateArray() : NULL;
-  gw_status st = shared->frames && !c.frames ? GW_ERR_NOMEM : order_visit(f, index, &c);
+  gw_status st = shared->frames && !c.frames ? gw_error(GW_ERR_NOMEM, "out of memory for JSON")
+                                             : order_visit(f, index, &c);
   if (st == GW_OK && c.frames)
     st = gw_cli_json_to_aux(w->aux, cJSON_GetArrayItem(c.frames, 0));
   cJSON_Delete(c.frames);

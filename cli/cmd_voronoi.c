@@ -133,7 +133,8 @@ static gw_status voronoi_compute(void *ctx, const gw_frame *f, long index, const
   c.cells = w->out[0];
   c.layers = w->out[1];
   c.frames = cJSON_CreateArray();
-  gw_status st = c.frames ? voronoi_visit(f, index, &c) : GW_ERR_NOMEM;
+  gw_status st =
+      c.frames ? voronoi_visit(f, index, &c) : gw_error(GW_ERR_NOMEM, "out of memory for JSON");
   if (st == GW_OK)
     st = gw_cli_json_to_aux(w->aux, cJSON_GetArrayItem(c.frames, 0));
   cJSON_Delete(c.frames);
