@@ -14,6 +14,7 @@
 
 #include "gw_analyze.h"
 #include "order_cli.h"
+#include "ranks.h"
 
 int gw_cmd_analyze_front_main(int argc, char **argv); /* cmd_analyze_front.c */
 int gw_cmd_analyze_fit_main(int argc, char **argv);
@@ -36,35 +37,45 @@ static const gw_cmd_info profile_cmd = {
     "Layers run from --zbase up to the highest sphere top of each frame."};
 
 typedef struct profile_ctx {
+  gw_profile_params pp;
   gw_profile *pr;
   FILE *fp;
   size_t max_layers; /* most layers of any frame */
   cJSON *frames;     /* per-frame JSON summaries, NULL without --json */
 } profile_ctx;
 
-/* the frame's measured profile for the JSON summary: layers, densest layer, mean phi */
-static void profile_frame_json(const profile_ctx *c, const gw_frame *f, long index)
+/* What commit needs of a frame: its layer count and the measured profile for the JSON
+ * summary (densest layer, mean phi) with the frame's keys. */
+typedef struct profile_aux {
+  size_t layers, n;
+  long long shake, realization;
+  double phi_max, z_phi_max, phi_mean;
+} profile_aux;
+
+static void profile_aux_fill(const gw_profile *pr, const gw_frame *f, long index, profile_aux *a)
 {
-  cJSON *o = gw_cli_frame_json(c->frames, f, index);
+  memset(a, 0, sizeof *a); /* padding too: the bytes travel between ranks */
   double max = NAN, sum = 0.0, zmax = NAN;
-  for (size_t k = 0; k < c->pr->nlayer; k++) {
-    sum += c->pr->phi[k];
-    if (!(c->pr->phi[k] <= max)) {
-      max = c->pr->phi[k];
-      zmax = 0.5 * (gw_profile_zlo(c->pr, k) + gw_profile_zlo(c->pr, k + 1));
+  for (size_t k = 0; k < pr->nlayer; k++) {
+    sum += pr->phi[k];
+    if (!(pr->phi[k] <= max)) {
+      max = pr->phi[k];
+      zmax = 0.5 * (gw_profile_zlo(pr, k) + gw_profile_zlo(pr, k + 1));
     }
   }
-  cJSON_AddNumberToObject(o, "layers", (double)c->pr->nlayer);
-  gw_cli_json_num(o, "phi_max", max);
-  gw_cli_json_num(o, "z_phi_max", zmax);
-  gw_cli_json_num(o, "phi_mean", c->pr->nlayer ? sum / (double)c->pr->nlayer : NAN);
+  a->layers = pr->nlayer;
+  a->n = f->n;
+  a->shake = gw_cli_frame_time(f, index);
+  a->realization = gw_cli_frame_realization(f);
+  a->phi_max = max;
+  a->z_phi_max = zmax;
+  a->phi_mean = pr->nlayer ? sum / (double)pr->nlayer : NAN;
 }
 
 static gw_status profile_visit(const gw_frame *f, long index, void *ctx)
 {
   profile_ctx *c = ctx;
   gw_status st = gw_profile_compute(c->pr, f);
-  c->max_layers = c->pr->nlayer > c->max_layers ? c->pr->nlayer : c->max_layers;
   for (size_t k = 0; st == GW_OK && k < c->pr->nlayer; k++) {
     double lo = gw_profile_zlo(c->pr, k), hi = gw_profile_zlo(c->pr, k + 1);
     write_frame_cells(c->fp, f, index);
@@ -76,10 +87,50 @@ static gw_status profile_visit(const gw_frame *f, long index, void *ctx)
     gw_csv_int(c->fp, c->pr->count[k], 0);
     fputc('\n', c->fp);
   }
-  if (st == GW_OK && c->frames) {
-    profile_frame_json(c, f, index);
-  }
   return st;
+}
+
+/* a frame on a thread of its own: its rows, and its profile's summary for commit */
+static gw_status profile_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  profile_ctx c = {.pr = w->scratch, .fp = w->out[0]};
+  (void)ctx;
+  gw_status st = profile_visit(f, index, &c);
+  profile_aux a;
+  profile_aux_fill(c.pr, f, index, &a);
+  fwrite(&a, sizeof a, 1, w->aux);
+  return st;
+}
+
+/* in frame order: the most layers, and the frame's JSON summary */
+static gw_status profile_commit(void *ctx, long index, const char *aux, size_t size)
+{
+  profile_ctx *c = ctx;
+  profile_aux a;
+  if (size != sizeof a) {
+    return gw_error(GW_ERR_IO, "a frame's profile summary came back cut short");
+  }
+  memcpy(&a, aux, sizeof a);
+  c->max_layers = a.layers > c->max_layers ? a.layers : c->max_layers;
+  if (c->frames) {
+    cJSON *o = gw_cli_frame_json_at(c->frames, index, a.shake, a.realization, a.n);
+    cJSON_AddNumberToObject(o, "layers", (double)a.layers);
+    gw_cli_json_num(o, "phi_max", a.phi_max);
+    gw_cli_json_num(o, "z_phi_max", a.z_phi_max);
+    gw_cli_json_num(o, "phi_mean", a.phi_mean);
+  }
+  return GW_OK;
+}
+
+static gw_status profile_scratch(void *ctx, void **scratch)
+{
+  profile_ctx *c = ctx;
+  return gw_profile_alloc(&c->pp, (gw_profile **)scratch);
+}
+
+static void profile_scratch_free(void *scratch)
+{
+  gw_profile_free(scratch);
 }
 
 static int profile_main(int argc, char **argv)
@@ -88,13 +139,16 @@ static int profile_main(int argc, char **argv)
                    {"dz", 0, "DZ", "0.5", "layer thickness in diameters", NULL},
                    {"zbase", 0, "Z", "0", "bottom of the first layer", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
+                   GW_CLI_THREADS_OPT("frames"),
                    {0}};
   char *pos[argc > 0 ? argc : 1];
   int npos, rc = gw_cli_parse(&profile_cmd, opts, argc, argv, &npos, pos);
   gw_profile_params pp = gw_profile_params_default();
   gw_cli_source src;
+  long long threads = 0;
   if (rc >= 0 || (rc = gw_cli_positive(&profile_cmd, opts, "dz", &pp.dz)) >= 0 ||
-      (rc = gw_cli_double(&profile_cmd, opts, "zbase", &pp.zbase)) >= 0) {
+      (rc = gw_cli_double(&profile_cmd, opts, "zbase", &pp.zbase)) >= 0 ||
+      (rc = gw_cli_threads(&profile_cmd, opts, &threads)) >= 0) {
     return rc;
   }
   const char *out = gw_cli_str(opts, "out");
@@ -104,21 +158,26 @@ static int profile_main(int argc, char **argv)
   if ((rc = gw_cli_source_open(&profile_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
-  profile_ctx c = {.frames = gw_cli_str(opts, "json") ? cJSON_CreateArray() : NULL};
+  profile_ctx c = {.pp = pp, .frames = gw_cli_str(opts, "json") ? cJSON_CreateArray() : NULL};
   gw_afile af = {0};
   double t0 = gw_clock();
-  gw_status st = gw_profile_alloc(&pp, &c.pr);
-  if (st == GW_OK) {
-    st = gw_afile_open(out, &af);
-  }
+  gw_status st = gw_afile_open(gw_cli_out_path(out), &af);
   long nframes = 0;
   if (st == GW_OK) {
     static const char *const head[] = {"frame", "shake", "realization", "layer", "z_lo",
                                        "z_hi",  "z_mid", "phi",         "count"};
-    c.fp = af.fp;
-    gw_csv_header(c.fp, 9, head);
-    st = gw_cli_stream(&src, "granwave analyze profile", profile_visit, &c, &nframes);
+    gw_csv_header(af.fp, 9, head);
   }
+  gw_cli_frames job = {.label = "granwave analyze profile",
+                       .nout = 1,
+                       .out = {af.fp},
+                       .threads = (int)threads,
+                       .ctx = &c,
+                       .compute = profile_compute,
+                       .commit = profile_commit,
+                       .scratch_new = profile_scratch,
+                       .scratch_free = profile_scratch_free};
+  st = gw_cli_frames_run(&src, &job, st, &nframes);
   if (st == GW_OK) {
     cJSON *o = gw_cli_summary_begin("analyze profile", &src, nframes);
     cJSON_AddNumberToObject(o, "dz", pp.dz);
@@ -132,7 +191,6 @@ static int profile_main(int argc, char **argv)
   }
   cJSON_Delete(c.frames);
   st = st == GW_OK ? gw_afile_commit(&af) : (gw_afile_abort(&af), st);
-  gw_profile_free(c.pr);
   free(src.idx);
   if (st != GW_OK) {
     return gw_cli_runtime_fail(&profile_cmd);
@@ -168,7 +226,6 @@ enum { BULK_Z, BULK_TOP, BULK_PHI, BULK_PHIZ, BULK_A, BULK_UNIFORM, BULK_NVAR };
 
 typedef struct bulk_ctx {
   gw_bulk_params par;
-  FILE *fp;
   gw_ensemble *ens; /* NULL without --ensemble */
   size_t n;         /* spheres of the first frame */
   gw_box box;
@@ -177,25 +234,36 @@ typedef struct bulk_ctx {
 } bulk_ctx;
 
 /* the frame's measures for the JSON summary */
-static void bulk_frame_json(bulk_ctx *c, const gw_frame *f, long index, const gw_bulk *b)
+/* What commit needs of a frame: its bulk values and the keys of its ensemble group. */
+typedef struct bulk_aux {
+  gw_bulk b;
+  size_t n;
+  gw_box box;
+  long long time, realization;
+  double A; /* NAN: the frame has no amplitude */
+  char tags[GW_ENS_TAGS][GW_KEY_MAX];
+} bulk_aux;
+
+/* the sums for the means, and the frame's measured values in the JSON summary */
+static void bulk_frame_json(bulk_ctx *c, long index, const bulk_aux *a)
 {
-  const double v[] = {b->Z, b->top, b->phi, b->phiZ};
+  const double v[] = {a->b.Z, a->b.top, a->b.phi, a->b.phiZ};
   for (int k = 0; k < 4; k++) {
     c->sum[k] += v[k];
   }
   if (!c->frames) {
     return;
   }
-  cJSON *o = gw_cli_frame_json(c->frames, f, index);
-  if (f->meta.set & GW_META_A) {
-    cJSON_AddNumberToObject(o, "A", f->meta.amplitude);
+  cJSON *o = gw_cli_frame_json_at(c->frames, index, a->time, a->realization, a->n);
+  if (!isnan(a->A)) {
+    cJSON_AddNumberToObject(o, "A", a->A);
   }
-  gw_cli_json_num(o, "Z", b->Z);
-  gw_cli_json_num(o, "top", b->top);
-  gw_cli_json_num(o, "h0", b->h0);
-  gw_cli_json_num(o, "h1", b->h1);
-  gw_cli_json_num(o, "phi", b->phi);
-  gw_cli_json_num(o, "phiZ", b->phiZ);
+  gw_cli_json_num(o, "Z", a->b.Z);
+  gw_cli_json_num(o, "top", a->b.top);
+  gw_cli_json_num(o, "h0", a->b.h0);
+  gw_cli_json_num(o, "h1", a->b.h1);
+  gw_cli_json_num(o, "phi", a->b.phi);
+  gw_cli_json_num(o, "phiZ", a->b.phiZ);
 }
 
 static void bulk_write_row(FILE *fp, const gw_frame *f, long index, const gw_bulk *b)
@@ -220,32 +288,50 @@ static double bulk_uniform_phiZ(const gw_bulk *b, double radius)
   return (double)b->n * v / (2.0 * b->area);
 }
 
-static gw_status bulk_visit(const gw_frame *f, long index, void *ctx)
+/* a frame on a thread of its own: its row, and its values for the ensemble */
+static gw_status bulk_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
 {
-  bulk_ctx *c = ctx;
-  gw_bulk b;
-  gw_status st = gw_bulk_compute(&c->par, f, &b);
+  const bulk_ctx *c = ctx;
+  bulk_aux a;
+  memset(&a, 0, sizeof a); /* padding too: the bytes travel between ranks */
+  a.n = f->n;
+  a.box = f->box;
+  a.time = gw_cli_frame_time(f, index);
+  a.realization = gw_cli_frame_realization(f);
+  gw_status st = gw_bulk_compute(&c->par, f, &a.b);
   if (st != GW_OK) {
     return st;
   }
-  if (c->n == 0) {
-    c->n = f->n;
-    c->box = f->box;
+  bulk_write_row(w->out[0], f, index, &a.b);
+  a.A = (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN;
+  snprintf(a.tags[0], GW_KEY_MAX, "%s", f->meta.branch);
+  snprintf(a.tags[1], GW_KEY_MAX, "%s", f->meta.ramp);
+  fwrite(&a, sizeof a, 1, w->aux);
+  return GW_OK;
+}
+
+/* in frame order: the first frame's N and box, the ensemble's sums */
+static gw_status bulk_commit(void *ctx, long index, const char *aux, size_t size)
+{
+  bulk_ctx *c = ctx;
+  bulk_aux a;
+  if (size != sizeof a) {
+    return gw_error(GW_ERR_IO, "a frame's bulk values came back cut short");
   }
-  bulk_write_row(c->fp, f, index, &b);
-  bulk_frame_json(c, f, index, &b);
+  memcpy(&a, aux, sizeof a);
+  if (c->n == 0) {
+    c->n = a.n;
+    c->box = a.box;
+  }
+  bulk_frame_json(c, index, &a);
   if (!c->ens) {
     return GW_OK;
   }
-  st = gw_ensemble_require_n(c->ens, f->n, index);
-  double x[BULK_NVAR] = {b.Z,
-                         b.top,
-                         b.phi,
-                         b.phiZ,
-                         (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN,
-                         b.phiZ / bulk_uniform_phiZ(&b, c->par.radius)};
-  const char *tags[GW_ENS_TAGS] = {f->meta.branch, f->meta.ramp};
-  return st == GW_OK ? gw_ensemble_add(c->ens, gw_cli_frame_time(f, index), x, tags) : st;
+  gw_status st = gw_ensemble_require_n(c->ens, a.n, index);
+  double x[BULK_NVAR] = {a.b.Z,    a.b.top, a.b.phi,
+                         a.b.phiZ, a.A,     a.b.phiZ / bulk_uniform_phiZ(&a.b, c->par.radius)};
+  const char *tags[GW_ENS_TAGS] = {a.tags[0], a.tags[1]};
+  return st == GW_OK ? gw_ensemble_add(c->ens, a.time, x, tags) : st;
 }
 
 /* the ensemble table, normalising phiZ by the mean of its last k groups */
@@ -349,11 +435,11 @@ static int bulk_options(gw_opt *opts, bulk_ctx *c, long long *late_k)
 
 /* run the stream and write the ensemble and summary once it has succeeded */
 static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, long long late_k,
-                          long *nframes_out)
+                          int threads, long *nframes_out)
 {
-  const char *ens_path = gw_cli_str(opts, "ensemble");
+  const char *ens_path = gw_cli_out_path(gw_cli_str(opts, "ensemble"));
   gw_afile af = {0}, ef = {0};
-  gw_status st = gw_afile_open(gw_cli_str(opts, "out"), &af);
+  gw_status st = gw_afile_open(gw_cli_out_path(gw_cli_str(opts, "out")), &af);
   if (st == GW_OK && ens_path) {
     st = gw_ensemble_alloc(BULK_NVAR, &c->ens);
   }
@@ -365,10 +451,16 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
   if (st == GW_OK) {
     static const char *const head[] = {"frame", "shake", "realization", "A",  "branch", "ramp", "n",
                                        "Z",     "top",   "h0",          "h1", "phi",    "phiZ"};
-    c->fp = af.fp;
-    gw_csv_header(c->fp, 13, head);
-    st = gw_cli_stream(src, "granwave analyze bulk", bulk_visit, c, &nframes);
+    gw_csv_header(af.fp, 13, head);
   }
+  gw_cli_frames job = {.label = "granwave analyze bulk",
+                       .nout = 1,
+                       .out = {af.fp},
+                       .threads = threads,
+                       .ctx = c,
+                       .compute = bulk_compute,
+                       .commit = bulk_commit};
+  st = gw_cli_frames_run(src, &job, st, &nframes);
   if (st == GW_OK && c->ens) {
     st = bulk_write_ensemble(c->ens, (size_t)late_k, ef.fp, &late, &lerr);
   }
@@ -390,17 +482,18 @@ static gw_status bulk_run(bulk_ctx *c, const gw_cli_source *src, gw_opt *opts, l
 static int bulk_one(gw_opt *opts, int npos, char **pos)
 {
   bulk_ctx c = {0};
-  long long late_k = 10;
+  long long late_k = 10, threads = 0;
   gw_cli_source src;
   int rc;
   if ((rc = bulk_options(opts, &c, &late_k)) >= 0 ||
+      (rc = gw_cli_threads(&bulk_cmd, opts, &threads)) >= 0 ||
       (rc = gw_cli_source_open(&bulk_cmd, opts, npos, pos, &src)) >= 0) {
     return rc;
   }
   double t0 = gw_clock();
   long nframes = 0;
   c.frames = gw_cli_str(opts, "json") ? cJSON_CreateArray() : NULL;
-  gw_status st = bulk_run(&c, &src, opts, late_k, &nframes);
+  gw_status st = bulk_run(&c, &src, opts, late_k, (int)threads, &nframes);
   gw_ensemble_free(c.ens);
   cJSON_Delete(c.frames);
   free(src.idx);
@@ -422,6 +515,7 @@ static int bulk_main(int argc, char **argv)
                    {"zone-hi", 0, "F", "1.8", "upper plane of the central zone, F * Z", NULL},
                    {"json", 0, "FILE", NULL, "write a JSON summary", NULL},
                    GW_CLI_SWEEP_OPT,
+                   GW_CLI_THREADS_OPT("frames"),
                    {0}};
   static const char *const outputs[] = {"out", "ensemble", "json", NULL};
   char *pos[argc > 0 ? argc : 1];
@@ -439,16 +533,18 @@ typedef struct analyze_sub {
   const char *name;
   int (*run)(int argc, char **argv);
   const char *summary;
+  int ranks; /* runs its frames across MPI ranks (gw_cli_frames_run) */
 } analyze_sub;
 
 static const analyze_sub subs[] = {
-    {"profile", profile_main, "layer packing fractions phi(z) from exact cap volumes"},
-    {"bulk", bulk_main, "Z, top, central-zone phi, phi*Z; ensemble means by shake"},
-    {"front", gw_cmd_analyze_front_main, "consolidation-front height, width, errors and speed"},
-    {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits"},
-    {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation"},
-    {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface"},
-    {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts"},
+    {"profile", profile_main, "layer packing fractions phi(z) from exact cap volumes", 1},
+    {"bulk", bulk_main, "Z, top, central-zone phi, phi*Z; ensemble means by shake", 1},
+    {"front", gw_cmd_analyze_front_main, "consolidation-front height, width, errors and speed", 0},
+    {"fit", gw_cmd_analyze_fit_main, "Knight inverse-log law and stretched exponential fits", 0},
+    {"model", gw_cmd_analyze_model_main, "the consolidation-wave model against a simulation", 0},
+    {"voronoi", gw_cmd_analyze_voronoi_main, "Voronoi cells: volume, local phi, faces, surface", 1},
+    {"order", gw_cmd_analyze_order_main, "q_l, w_l, averaged and Minkowski q_l, classes, fronts",
+     1},
 };
 enum { NSUBS = sizeof subs / sizeof subs[0] };
 
@@ -474,6 +570,12 @@ int gw_cmd_analyze_main(int argc, char **argv)
     return GW_EXIT_OK;
   }
   for (int k = 0; k < NSUBS; k++) {
+    if (!strcmp(argv[1], subs[k].name) && subs[k].ranks) {
+      gw_ranks_init(NULL, NULL); /* under mpirun or srun: the frames spread over the ranks */
+      int rc = gw_cli_frames_finish(subs[k].run(argc - 1, argv + 1));
+      gw_ranks_end();
+      return rc;
+    }
     if (!strcmp(argv[1], subs[k].name)) {
       return subs[k].run(argc - 1, argv + 1);
     }

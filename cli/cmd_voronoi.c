@@ -25,7 +25,9 @@ static const gw_cmd_info voronoi_cmd = {
     "that reads back to the same double (slower: up to 3 printf and a strtod per number).\n"
     "--layers writes one row per (frame, layer) of centre height [k dz, (k+1) dz):\n"
     "  frame,shake,realization,layer,z_lo,z_hi,count,phi_local\n"
-    "with the mean local packing fraction of the non-surface cells in the layer."};
+    "with the mean local packing fraction of the non-surface cells in the layer.\n"
+    "--threads T runs T frames at once (one frame selected: its cells on T threads); under\n"
+    "mpirun the frames also spread over the ranks (docs/MPI.md), the same bytes."};
 
 /* the cells agree with exact lattice cells and voro++ to a few 1e-15 relative
  * (tests/test_voronoi.c): 14 significant digits are signal, the 15th-17th are not */
@@ -123,6 +125,28 @@ static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
   return st;
 }
 
+/* a frame on a thread of its own: its rows, and its JSON summary for commit */
+static gw_status voronoi_compute(void *ctx, const gw_frame *f, long index, const gw_cli_work *w)
+{
+  voronoi_ctx c = *(const voronoi_ctx *)ctx;
+  c.par.threads = w->threads;
+  c.cells = w->out[0];
+  c.layers = w->out[1];
+  c.frames = cJSON_CreateArray();
+  gw_status st =
+      c.frames ? voronoi_visit(f, index, &c) : gw_error(GW_ERR_NOMEM, "out of memory for JSON");
+  if (st == GW_OK)
+    st = gw_cli_json_to_aux(w->aux, cJSON_GetArrayItem(c.frames, 0));
+  cJSON_Delete(c.frames);
+  return st;
+}
+
+static gw_status voronoi_commit(void *ctx, long index, const char *aux, size_t n)
+{
+  (void)index;
+  return gw_cli_json_from_aux(((voronoi_ctx *)ctx)->frames, aux, n);
+}
+
 int gw_cmd_analyze_voronoi_main(int argc, char **argv)
 {
   gw_opt opts[] = {{"in", 'i', "FILE", NULL,
@@ -161,9 +185,9 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   if ((rc = gw_cli_source_open(&voronoi_cmd, opts, npos, pos, &src)) >= 0)
     return rc;
   gw_afile af[2];
-  gw_status st = gw_cli_open_opt(out, &af[0]);
+  gw_status st = gw_cli_open_opt(gw_cli_out_path(out), &af[0]);
   if (st == GW_OK)
-    st = gw_cli_open_opt(layers, &af[1]);
+    st = gw_cli_open_opt(gw_cli_out_path(layers), &af[1]);
   else
     memset(&af[1], 0, sizeof af[1]);
   c.cells = af[0].fp;
@@ -181,8 +205,14 @@ int gw_cmd_analyze_voronoi_main(int argc, char **argv)
   long nframes = 0;
   double t0 = gw_clock();
   c.frames = cJSON_CreateArray();
-  if (st == GW_OK)
-    st = gw_cli_stream(&src, "granwave analyze voronoi", voronoi_visit, &c, &nframes);
+  gw_cli_frames job = {.label = "granwave analyze voronoi",
+                       .nout = 2,
+                       .out = {c.cells, c.layers},
+                       .threads = c.par.threads,
+                       .ctx = &c,
+                       .compute = voronoi_compute,
+                       .commit = voronoi_commit};
+  st = gw_cli_frames_run(&src, &job, st, &nframes);
   st = gw_cli_close_all(st, 2, af);
   cJSON *sum = gw_cli_summary_begin("analyze voronoi", &src, nframes);
   gw_cli_voronoi_json(sum, &c.par);

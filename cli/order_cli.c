@@ -17,11 +17,18 @@ void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index)
 /* a per-frame JSON object with the frame's index, shake and realization */
 cJSON *gw_cli_frame_json(cJSON *frames, const gw_frame *f, long index)
 {
+  return gw_cli_frame_json_at(frames, index, gw_cli_frame_time(f, index),
+                              gw_cli_frame_realization(f), f->n);
+}
+
+cJSON *gw_cli_frame_json_at(cJSON *frames, long index, long long shake, long long realization,
+                            size_t n)
+{
   cJSON *o = cJSON_CreateObject();
   cJSON_AddNumberToObject(o, "frame", (double)index);
-  cJSON_AddNumberToObject(o, "shake", (double)gw_cli_frame_time(f, index));
-  cJSON_AddNumberToObject(o, "realization", (double)gw_cli_frame_realization(f));
-  cJSON_AddNumberToObject(o, "n", (double)f->n);
+  cJSON_AddNumberToObject(o, "shake", (double)shake);
+  cJSON_AddNumberToObject(o, "realization", (double)realization);
+  cJSON_AddNumberToObject(o, "n", (double)n);
   cJSON_AddItemToArray(frames, o);
   return o;
 }

@@ -42,6 +42,10 @@ void gw_cli_frame_cells(FILE *fp, const gw_frame *f, long index);
 /* A per-frame JSON object with the frame's index, shake and realization, added to frames. */
 cJSON *gw_cli_frame_json(cJSON *frames, const gw_frame *f, long index);
 
+/* The same from the frame's keys (what a frame computed on another thread or rank sends). */
+cJSON *gw_cli_frame_json_at(cJSON *frames, long index, long long shake, long long realization,
+                            size_t n);
+
 /* The Voronoi parameters as a JSON object in o. */
 void gw_cli_voronoi_json(cJSON *o, const gw_voronoi_params *par);
 
