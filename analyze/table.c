@@ -205,33 +205,42 @@ void gw_csv_header(FILE *fp, int ncol, const char *const *names)
   fputc('\n', fp);
 }
 
+/* a cell's text after its separator, in one locked stdio call */
+static void csv_cell(FILE *fp, char *cell, int len, int first)
+{
+  fwrite(cell + first, 1, (size_t)len + 1 - (size_t)first, fp);
+}
+
 void gw_csv_num(FILE *fp, double x, int first)
 {
-  char buf[40];
-  if (!first)
-    fputc(',', fp);
-  if (isfinite(x))
-    fputs(gw_format_double(x, buf, sizeof buf), fp);
+  char buf[GW_FORMAT_G_SIZE + 1] = ",";
+  int len = isfinite(x) ? (int)strlen(gw_format_double(x, buf + 1, sizeof buf - 1)) : 0;
+  csv_cell(fp, buf, len, first);
 }
 
 void gw_csv_num_digits(FILE *fp, double x, int digits, int first)
 {
-  /* one printf per number; the exact form costs up to three printf and strtod */
+  /* one exact conversion per number (gw_format_g); the shortest exact form adds up to
+   * two more and a strtod */
   if (digits <= 0 || digits >= GW_CSV_EXACT) {
     gw_csv_num(fp, x, first);
     return;
   }
-  if (!first)
-    fputc(',', fp);
-  if (isfinite(x))
-    fprintf(fp, "%.*g", digits, x);
+  char buf[GW_FORMAT_G_SIZE + 1] = ",";
+  csv_cell(fp, buf, isfinite(x) ? gw_format_g(x, digits, buf + 1) : 0, first);
 }
 
 void gw_csv_int(FILE *fp, long long x, int first)
 {
-  if (!first)
-    fputc(',', fp);
-  fprintf(fp, "%lld", x);
+  char buf[24], *o = buf + sizeof buf; /* digits from the end; sign and separator before */
+  unsigned long long u = x < 0 ? 0ULL - (unsigned long long)x : (unsigned long long)x;
+  do
+    *--o = (char)('0' + u % 10);
+  while (u /= 10);
+  if (x < 0)
+    *--o = '-';
+  *--o = ',';
+  csv_cell(fp, o, (int)(buf + sizeof buf - o) - 1, first);
 }
 
 void gw_csv_str(FILE *fp, const char *s, int first)

@@ -96,6 +96,85 @@ static gw_status voronoi_layers(const voronoi_ctx *c, const gw_frame *f, long in
   return GW_OK;
 }
 
+/* the cell rows [lo, hi) of a frame */
+static void voronoi_cell_rows(FILE *fp, const voronoi_ctx *c, const gw_frame *f, long index,
+                              const gw_voronoi *v, size_t lo, size_t hi)
+{
+  for (size_t i = lo; i < hi; i++) {
+    gw_cli_frame_cells(fp, f, index);
+    gw_csv_int(fp, (long long)i, 0);
+    gw_csv_int(fp, f->id[i], 0);
+    for (int k = 0; k < 3; k++)
+      gw_csv_num_digits(fp, v->pos[3 * i + k], c->digits, 0);
+    gw_csv_num_digits(fp, v->volume[i], c->digits, 0);
+    gw_csv_num_digits(fp, v->area[i], c->digits, 0);
+    gw_csv_num_digits(fp, v->phi[i], c->digits, 0);
+    gw_csv_int(fp, v->nface[i], 0);
+    gw_csv_int(fp, v->surface[i], 0);
+    fputc('\n', fp);
+  }
+}
+
+/* chunks of rows formatted on the pool into memory streams, a batch at a time */
+typedef struct cell_batch {
+  const voronoi_ctx *c;
+  const gw_frame *f;
+  const gw_voronoi *v;
+  long index;
+  size_t first, rows; /* the batch's first chunk; rows per chunk */
+  char **text;        /* the chunks' text (NULL where a stream failed) */
+  size_t *len;
+} cell_batch;
+
+static void voronoi_cell_chunk(void *ctx, size_t item, int worker)
+{
+  (void)worker;
+  cell_batch *b = ctx;
+  size_t lo = (b->first + item) * b->rows, hi = lo + b->rows < b->f->n ? lo + b->rows : b->f->n;
+  b->text[item] = NULL;
+  FILE *m = open_memstream(&b->text[item], &b->len[item]);
+  if (!m)
+    return;
+  voronoi_cell_rows(m, b->c, b->f, b->index, b->v, lo, hi);
+  if (fclose(m) != 0) {
+    free(b->text[item]);
+    b->text[item] = NULL;
+  }
+}
+
+/* the cell rows of a frame: their text is most of the serial time beside the slab
+ * threads, so with more than one thread chunks of rows are formatted in parallel and
+ * written in order -- the same bytes as one thread writing row by row */
+static gw_status voronoi_cells(const voronoi_ctx *c, const gw_frame *f, long index,
+                               const gw_voronoi *v)
+{
+  int threads = c->par.threads > 0 ? c->par.threads : gw_core_count();
+  /* a few chunks per thread even out the load; at least 512 rows keep the streams few */
+  size_t rows = f->n / (4 * (size_t)threads);
+  rows = rows > 8192 ? 8192 : rows < 512 ? 512 : rows;
+  size_t nchunk = (f->n + rows - 1) / rows, per = 2 * (size_t)threads;
+  if (threads == 1 || nchunk < 2) {
+    voronoi_cell_rows(c->cells, c, f, index, v, 0, f->n);
+    return GW_OK;
+  }
+  char *text[per];
+  size_t len[per];
+  gw_status st = GW_OK;
+  for (size_t first = 0; first < nchunk; first += per) {
+    size_t nb = nchunk - first < per ? nchunk - first : per;
+    cell_batch b = {c, f, v, index, first, rows, text, len};
+    gw_pool_run(threads, nb, voronoi_cell_chunk, &b);
+    for (size_t k = 0; k < nb; k++) {
+      if (!text[k] && st == GW_OK)
+        st = gw_error(GW_ERR_NOMEM, "out of memory for the cell rows");
+      if (st == GW_OK)
+        fwrite(text[k], 1, len[k], c->cells);
+      free(text[k]);
+    }
+  }
+  return st;
+}
+
 static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
 {
   voronoi_ctx *c = ctx;
@@ -103,20 +182,9 @@ static gw_status voronoi_visit(const gw_frame *f, long index, void *ctx)
   gw_status st = gw_voronoi_compute(&c->par, f, &v);
   if (st != GW_OK)
     return st;
-  for (size_t i = 0; c->cells && i < f->n; i++) {
-    gw_cli_frame_cells(c->cells, f, index);
-    gw_csv_int(c->cells, (long long)i, 0);
-    gw_csv_int(c->cells, f->id[i], 0);
-    for (int k = 0; k < 3; k++)
-      gw_csv_num_digits(c->cells, v->pos[3 * i + k], c->digits, 0);
-    gw_csv_num_digits(c->cells, v->volume[i], c->digits, 0);
-    gw_csv_num_digits(c->cells, v->area[i], c->digits, 0);
-    gw_csv_num_digits(c->cells, v->phi[i], c->digits, 0);
-    gw_csv_int(c->cells, v->nface[i], 0);
-    gw_csv_int(c->cells, v->surface[i], 0);
-    fputc('\n', c->cells);
-  }
-  if (c->layers)
+  if (c->cells)
+    st = voronoi_cells(c, f, index, v);
+  if (c->layers && st == GW_OK)
     st = voronoi_layers(c, f, index, v);
   voronoi_frame_json(c, f, index, v);
   gw_voronoi_free(v);

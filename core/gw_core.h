@@ -614,6 +614,15 @@ gw_status gw_parse_ll(const char *s, long long *out);
 /* Shortest %.{15,16,17}g text that reads back to exactly x; returns buf. */
 char *gw_format_double(double x, char *buf, size_t size);
 
+/* Room for any gw_format_g text and its NUL. */
+#define GW_FORMAT_G_SIZE 32
+
+/* The text of snprintf(buf, GW_FORMAT_G_SIZE, "%.*g", digits, x) for digits <= 17 (the
+ * default rounding mode), its length returned: exact 128-bit integer arithmetic instead
+ * of printf's multi-precision path for 10^(digits-23) <= |x| < 10^digits, printf itself
+ * for other x (and where the compiler has no 128-bit integers). */
+int gw_format_g(double x, int digits, char *buf);
+
 /* The granwave version string. */
 const char *gw_version(void);
 

@@ -2,7 +2,9 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "gw_core.h"
 #include "gw_version.h"
@@ -31,15 +33,159 @@ gw_status gw_parse_ll(const char *s, long long *out)
   return GW_OK;
 }
 
+/* x = m 2^q with m < 2^53 an integer; the decimal exponent e such that x*10^(P-1-e)
+ * lies in [10^(P-1), 10^P), and that scaled value split at the integer into floor and a
+ * rounding remainder -- all exact 128-bit integer arithmetic, so the digits are those of
+ * the exact binary value, as glibc's printf computes them. */
+#ifdef __SIZEOF_INT128__
+__extension__ typedef unsigned __int128 u128;
+
+static const uint64_t pow10_u64[18] = {1ULL,
+                                       10ULL,
+                                       100ULL,
+                                       1000ULL,
+                                       10000ULL,
+                                       100000ULL,
+                                       1000000ULL,
+                                       10000000ULL,
+                                       100000000ULL,
+                                       1000000000ULL,
+                                       10000000000ULL,
+                                       100000000000ULL,
+                                       1000000000000ULL,
+                                       10000000000000ULL,
+                                       100000000000000ULL,
+                                       1000000000000000ULL,
+                                       10000000000000000ULL,
+                                       100000000000000000ULL};
+
+/* 10^k for k = 0 .. 22 (10^22 < 2^74: m 10^k stays below 2^127) */
+static u128 pow10_u128(int k)
+{
+  return k <= 17 ? pow10_u64[k] : (u128)pow10_u64[17] * pow10_u64[k - 17];
+}
+
+/* |x| (finite, non-zero) rounded half-even to p significant digits: the p-digit integer
+ * *q and the exponent *x10 of its first digit; 0 when x is outside the exact range
+ * (10^(p-1-e) must be at most 10^22 and at least 1), so the caller falls back to printf */
+static int round_digits(double x, int p, uint64_t *q, int *x10)
+{
+  int e2;
+  double fr = frexp(fabs(x), &e2);                    /* |x| = fr 2^e2, fr in [0.5, 1) */
+  uint64_t m = (uint64_t)ldexp(fr, 53);               /* exact: 53 bits */
+  int sh = 53 - e2;                                   /* |x| = m / 2^sh */
+  int e = (int)floor((e2 - 1) * 0.30102999566398120); /* floor(log10|x|) or one less */
+  for (int tries = 0; tries < 3; tries++) {
+    int k = p - 1 - e;
+    if (k < 0 || k > 22 || sh > 127 || sh < -8)
+      return 0;
+    u128 n = (u128)m * pow10_u128(k), fl, rem = 0, half = 0;
+    if (sh > 0) {
+      fl = n >> sh;
+      rem = n & (((u128)1 << sh) - 1);
+      half = (u128)1 << (sh - 1);
+    } else {
+      fl = n << -sh;
+    }
+    if (fl < pow10_u64[p - 1]) {
+      e--;
+      continue;
+    }
+    if (fl >= pow10_u64[p]) {
+      e++;
+      continue;
+    }
+    uint64_t r = (uint64_t)fl + (sh > 0 && (rem > half || (rem == half && (fl & 1))));
+    if (r == pow10_u64[p]) { /* 9.99.. rounded up to 10.0.. */
+      r = pow10_u64[p - 1];
+      e++;
+    }
+    *q = r;
+    *x10 = e;
+    return 1;
+  }
+  return 0;
+}
+
+/* the %g layout of the p digits q with first-digit exponent x10: fixed for -4 <= x10 < p,
+ * exponential otherwise, trailing zeros and a bare point dropped (C11 7.21.6.1) */
+static int layout_g(int neg, uint64_t q, int x10, int p, char *buf)
+{
+  char d[17];
+  for (int i = p - 1; i >= 0; i--, q /= 10)
+    d[i] = (char)('0' + q % 10);
+  int nd = p;
+  while (nd > 1 && d[nd - 1] == '0')
+    nd--;
+  char *o = buf;
+  if (neg)
+    *o++ = '-';
+  if (x10 >= -4 && x10 < p) {
+    if (x10 < 0) {
+      *o++ = '0';
+      *o++ = '.';
+      for (int i = 0; i < -x10 - 1; i++)
+        *o++ = '0';
+      memcpy(o, d, (size_t)nd);
+      o += nd;
+    } else {
+      memcpy(o, d, (size_t)x10 + 1);
+      o += x10 + 1;
+      if (nd > x10 + 1) {
+        *o++ = '.';
+        memcpy(o, d + x10 + 1, (size_t)(nd - x10 - 1));
+        o += nd - x10 - 1;
+      }
+    }
+  } else {
+    *o++ = d[0];
+    if (nd > 1) {
+      *o++ = '.';
+      memcpy(o, d + 1, (size_t)nd - 1);
+      o += nd - 1;
+    }
+    *o++ = 'e';
+    *o++ = x10 < 0 ? '-' : '+';
+    int a = x10 < 0 ? -x10 : x10;
+    if (a >= 100)
+      *o++ = (char)('0' + a / 100);
+    *o++ = (char)('0' + a / 10 % 10);
+    *o++ = (char)('0' + a % 10);
+  }
+  *o = '\0';
+  return (int)(o - buf);
+}
+#endif
+
+int gw_format_g(double x, int digits, char *buf)
+{
+#ifdef __SIZEOF_INT128__
+  int p = digits < 1 ? 1 : digits;
+  if (p <= 17 && isfinite(x)) {
+    if (x == 0.0) {
+      int neg = signbit(x) != 0;
+      memcpy(buf, "-0" + !neg, 3 - (size_t)!neg);
+      return 1 + neg;
+    }
+    uint64_t q;
+    int x10;
+    if (round_digits(x, p, &q, &x10))
+      return layout_g(signbit(x) != 0, q, x10, p, buf);
+  }
+#endif
+  return snprintf(buf, GW_FORMAT_G_SIZE, "%.*g", digits, x);
+}
+
 char *gw_format_double(double x, char *buf, size_t size)
 {
   /* the shortest of 15, 16, 17 digits that reads back exactly: A=0.29 stays 0.29 */
+  char t[GW_FORMAT_G_SIZE];
   for (int digits = 15; digits <= 17; digits++) {
-    snprintf(buf, size, "%.*g", digits, x);
-    if (strtod(buf, NULL) == x) {
+    gw_format_g(x, digits, t);
+    if (strtod(t, NULL) == x)
       break;
-    }
   }
+  snprintf(buf, size, "%s", t);
   return buf;
 }
 

@@ -20,6 +20,7 @@ endfunction()
 
 # core
 gw_add_test(test_errors)
+gw_add_test(test_numbers)
 gw_add_test(test_frame)
 gw_add_test(test_xyz)
 gw_add_test(test_afile)

@@ -73,6 +73,34 @@ for d in 0 18 abc; do
   absent "$T/out/d.csv"
 done
 
+# the cell rows written by 2 and 3 threads (chunks formatted in parallel, several batches
+# of them per frame) are the bytes of one thread writing row by row
+awk 'BEGIN { srand(3)
+  for (f = 0; f < 2; f++) {
+    print 3200
+    print "Lattice=\"21 0 0 0 21 0 0 0 12\" Properties=species:S:1:pos:R:3:id:I:1 pbc=\"T T F\""
+    for (i = 0; i < 3200; i++)
+      printf "S %.10f %.10f %.10f %d\n", 1.05 * (i % 20) + 0.1 * rand(), 1.05 * (int(i / 20) % 20) + 0.1 * rand(),
+        0.5 + 1.05 * int(i / 400) + 0.1 * rand(), i
+  }
+}' >"$T/jit.xyz"
+for d in 14 exact; do
+  expect 0 "$G" analyze voronoi --in "$T/jit.xyz" -o "$T/out/t1.csv" --layers "$T/out/l1.csv" \
+    --digits "$d" --threads 1 -q
+  for t in 2 3; do
+    expect 0 "$G" analyze voronoi --in "$T/jit.xyz" -o "$T/out/t$t.csv" --layers "$T/out/l$t.csv" \
+      --digits "$d" --threads "$t" -q
+    if cmp -s "$T/out/t1.csv" "$T/out/t$t.csv" && cmp -s "$T/out/l1.csv" "$T/out/l$t.csv"; then
+      ok
+    else
+      bad "--digits $d: the CSVs of --threads $t differ from --threads 1"
+    fi
+  done
+  n=$(wc -l <"$T/out/t1.csv")
+  if [ "$n" -eq 6401 ]; then ok; else bad "$n lines in the cells CSV, wanted 6401"; fi
+done
+rm -f "$T"/out/t?.csv "$T"/out/l?.csv
+
 # order: interior q6 and Minkowski q'6 of fcc, class fcc; the fields as XYZ columns
 expect 0 "$G" analyze order --in "$T/fcc.xyz" --fields q6,w6,q6bar,q6w,class -o "$T/out/o.csv" \
   --xyz-out "$T/out/o.xyz" --layers "$T/out/ol.csv" --summary "$T/out/s.csv"
