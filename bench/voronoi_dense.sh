@@ -11,6 +11,8 @@
 # faces, surface) and voro++ -c "%i %q %v %s %f %n" (id, position, volume, faces,
 # face areas, neighbours).  Both x-y periodic with a wall at z = 0; voro++'s container
 # z runs from 0 to granwave's top cut (highest centre + 0.5, --top-margin's default).
+# The last column is the 1-minute load average before and after a bed's runs (the
+# machine may be shared: the ratios, taken per round, are the figure to read).
 set -eu
 B=${1:-build}
 RUNS=${2:-5}
@@ -71,6 +73,9 @@ timed() {
 stats() { sort -g | awk '{ v[NR] = $1 } END { m = NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2
                          printf "%.2f (%.2f-%.2f)", m, v[1], v[NR] }'; }
 
+# the 1-minute load average
+load() { cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo "?"; }
+
 beds=""
 for k in $TILES; do
   for b in $BEDS; do
@@ -86,14 +91,15 @@ done
 NC=$(nproc)
 echo "granwave $("$G" --version 2>&1 | head -1); $(voro++ -h 2>&1 | grep -m1 -i 'voro++' || echo voro++); $NC cores; $RUNS interleaved runs"
 echo
-echo "| bed | N | phi (bulk) | granwave 1 thread s | granwave $NC threads s | voro++ s | voro++ / granwave 1 t | voro++ / granwave $NC t | CPU s: granwave 1 t, $NC t, voro++ | granwave peak RSS bytes/sphere (1 t, $NC t) | CSV bytes/sphere | voro++ .vol bytes/sphere |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| bed | N | phi (bulk) | granwave 1 thread s | granwave $NC threads s | voro++ s | voro++ / granwave 1 t | voro++ / granwave $NC t | CPU s: granwave 1 t, $NC t, voro++ | granwave peak RSS bytes/sphere (1 t, $NC t) | CSV bytes/sphere | voro++ .vol bytes/sphere | load |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for bed in $beds; do
   f="$W/$bed.xyz"
   n=$(head -1 "$f")
   vinput "$f" "$W/v.txt"
   set -- $(cat "$W/v.txt.box")
   phi=$("$G" analyze voronoi --in "$f" --json - -q --threads 0 | sed -n 's/.*"phi_local_mean":[[:space:]]*\([0-9.]*\).*/\1/p' | head -1)
+  load0=$(load)
   : >"$W/g1"; : >"$W/gn"; : >"$W/vp"; : >"$W/r1"; : >"$W/rn"; : >"$W/c1"; : >"$W/cn"; : >"$W/cv"
   for r in $(seq "$RUNS"); do
     timed "$G" analyze voronoi --in "$f" -o "$W/c.csv" --threads 1 -q >"$W/x"
@@ -107,9 +113,9 @@ for bed in $beds; do
   paste "$W/vp" "$W/gn" | awk '{ print $1 / $2 }' >"$W/qn"
   rss=$(sort -g "$W/r1" | tail -1); rssn=$(sort -g "$W/rn" | tail -1)
   med() { sort -g | awk '{ v[NR] = $1 } END { printf "%.2f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-  printf "| %s | %s | %.3f | %s | %s | %s | %s | %s | %s, %s, %s | %d, %d | %d | %d |\n" "$bed" "$n" "$phi" \
+  printf "| %s | %s | %.3f | %s | %s | %s | %s | %s | %s, %s, %s | %d, %d | %d | %d | %s-%s |\n" "$bed" "$n" "$phi" \
     "$(stats <"$W/g1")" "$(stats <"$W/gn")" "$(stats <"$W/vp")" "$(stats <"$W/q1")" \
     "$(stats <"$W/qn")" "$(med <"$W/c1")" "$(med <"$W/cn")" "$(med <"$W/cv")" \
     "$((rss * 1024 / n))" "$((rssn * 1024 / n))" "$(($(wc -c <"$W/c.csv") / n))" \
-    "$(($(wc -c <"$W/v.txt.vol") / n))"
+    "$(($(wc -c <"$W/v.txt.vol") / n))" "$load0" "$(load)"
 done
