@@ -34,8 +34,8 @@ static void check(double x, int digits)
   int nref = snprintf(ref, sizeof ref, "%.*g", digits, x);
   int ngot = gw_format_g(x, digits, got);
   if (ngot != nref || strcmp(ref, got) != 0) {
-    print_error("x = %a, digits %d: printf \"%s\", gw_format_g \"%s\" (%d)\n", x, digits, ref,
-                got, ngot);
+    print_error("x = %a, digits %d: printf \"%s\", gw_format_g \"%s\" (%d)\n", x, digits, ref, got,
+                ngot);
     fail();
   }
   checked++;
@@ -58,10 +58,11 @@ static double from_bits(uint64_t b)
 static void test_format_edges(void **state)
 {
   (void)state;
-  const double fixed[] = {0.0,          -0.0,    INFINITY, -INFINITY, NAN,     -NAN,
-                          DBL_MIN,      DBL_MAX, -DBL_MAX, DBL_TRUE_MIN, 0.1,  0.29,
-                          1.0 / 3.0,    2.0 / 3.0, 0.5,    1.5,       2.5,     9.5,
-                          99999999999999.5, 0.000099999999999999, 1e-5, 1e17, 1e16};
+  const double fixed[] = {0.0,  -0.0,    INFINITY,  -INFINITY,        NAN,
+                          -NAN, DBL_MIN, DBL_MAX,   -DBL_MAX,         DBL_TRUE_MIN,
+                          0.1,  0.29,    1.0 / 3.0, 2.0 / 3.0,        0.5,
+                          1.5,  2.5,     9.5,       99999999999999.5, 0.000099999999999999,
+                          1e-5, 1e17,    1e16};
   for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
     check_all_digits(fixed[i]);
   for (int j = -30; j <= 30; j++) {
