@@ -146,7 +146,7 @@ int gw_split(char *s, char **tok, int max)
 int gw_next_double(char **s, double *out)
 {
   char *end;
-  double x = strtod(*s, &end);
+  double x = gw_scan_double(*s, &end);
   if (end == *s || (*end != '\0' && *end != ' ' && *end != '\t')) {
     return 0;
   }

@@ -178,6 +178,57 @@ char *gw_format_double(double x, char *buf, size_t size)
   return buf;
 }
 
+/* the digits at *c into *w while they fit 19 significant digits (*nd counts them; more
+ * set *nd past 19); returns the digits read */
+static int scan_digits(const char **c, uint64_t *w, int *nd)
+{
+  int n = 0;
+  for (; **c >= '0' && **c <= '9'; (*c)++, n++) {
+    if (*w == 0 && **c == '0')
+      continue; /* a leading zero */
+    if (++*nd <= 19)
+      *w = *w * 10 + (uint64_t)(**c - '0');
+  }
+  return n;
+}
+
+/* Clinger's fast path: an integer w <= 2^53 times or divided by 10^k, k <= 22, is one
+ * operation on two exact doubles, rounded once, hence strtod's correctly rounded value;
+ * everything else (more digits, larger exponents, hex, inf, nan, a token not followed
+ * by a separator) goes to strtod itself. */
+double gw_scan_double(const char *s, char **end)
+{
+  static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char *c = s + (*s == '-' || *s == '+');
+  uint64_t w = 0;
+  int nd = 0, any = scan_digits(&c, &w, &nd), e10 = 0;
+  if (*c == '.') {
+    c++;
+    const char *f = c;
+    any += scan_digits(&c, &w, &nd);
+    e10 = -(int)(c - f);
+  }
+  if (any && (*c == 'e' || *c == 'E')) {
+    c++;
+    int eneg = *c == '-', x = 0;
+    c += *c == '-' || *c == '+';
+    if (*c < '0' || *c > '9')
+      any = 0;
+    for (; *c >= '0' && *c <= '9'; c++)
+      x = x < 10000 ? x * 10 + (*c - '0') : x;
+    e10 += eneg ? -x : x;
+  }
+  int sep = *c == '\0' || *c == ' ' || *c == '\t' || *c == ',' || *c == '\n' || *c == '\r';
+  if (!any || !sep || nd > 19 || w > (1ULL << 53) || (w && (e10 < -22 || e10 > 22)))
+    return strtod(s, end);
+  double x = (double)w;
+  x = w == 0 ? 0.0 : e10 < 0 ? x / p10[-e10] : x * p10[e10];
+  *end = (char *)(uintptr_t)c; /* strtod's signature: the end in the caller's string */
+  return *s == '-' ? -x : x;
+}
+
 const char *gw_version(void)
 {
   return GW_VERSION_STRING;

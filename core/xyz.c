@@ -335,7 +335,7 @@ static int parse_value(char **s, const prop *p, gw_frame *f, size_t i, int c, in
     return 0;
   }
   if (p->type == GW_COL_REAL) {
-    double x = strtod(t, &end);
+    double x = gw_scan_double(t, &end);
     if (end == t || !token_end(*end)) {
       return 0;
     }

@@ -1,7 +1,8 @@
 /* tests/test_numbers.c -- gw_format_g gives printf's "%.*g" text byte for byte: millions
  * of random doubles (every bit pattern: subnormals, inf, nan), the ranges the CSVs hold,
  * exact decimal rounding ties, powers of ten and the values that round up to the next
- * one; gw_format_double stays the shortest exact text.  GW_TEST_FORMAT_N (environment)
+ * one; gw_format_double stays the shortest exact text; gw_scan_double gives strtod's
+ * value and end.  GW_TEST_FORMAT_N (environment)
  * scales the random counts for a longer run. */
 #include <float.h>
 
@@ -144,13 +145,105 @@ static void test_format_double(void **state)
   assert_string_equal(small, "0.1");
 }
 
+/* gw_scan_double against strtod: the same bits and the same end */
+static void check_scan(const char *text)
+{
+  char *e1, *e2;
+  double a = strtod(text, &e1), b = gw_scan_double(text, &e2);
+  if (memcmp(&a, &b, sizeof a) != 0 || e1 != e2) {
+    print_error("\"%s\": strtod %a (end %td), gw_scan_double %a (end %td)\n", text, a, e1 - text, b,
+                e2 - text);
+    fail();
+  }
+}
+
+/* decimals as the XYZ files hold them (fixed, %g, %e, shortest, padded), and every form
+ * the fast path must hand to strtod */
+static void test_scan_double(void **state)
+{
+  (void)state;
+  static const char *const fixed[] = {"0",
+                                      "-0",
+                                      "+0",
+                                      "0.0",
+                                      "-0.000",
+                                      "1",
+                                      "-1",
+                                      "1.",
+                                      ".5",
+                                      "-.5",
+                                      ".",
+                                      "-",
+                                      "+",
+                                      "",
+                                      "e5",
+                                      "1e",
+                                      "1e+",
+                                      "1e-",
+                                      "1e5",
+                                      "1E-5",
+                                      "1.5e22",
+                                      "1.5e23",
+                                      "1e-22",
+                                      "1e-23",
+                                      "0x1p3",
+                                      "0X10",
+                                      "inf",
+                                      "-inf",
+                                      "nan",
+                                      "infinity",
+                                      "1.5abc",
+                                      "1.5,2",
+                                      "2 3",
+                                      "4\t5",
+                                      "6\n",
+                                      " 7",
+                                      "00012.3400",
+                                      "9007199254740992",
+                                      "9007199254740993",
+                                      "123456789012345678901234567890",
+                                      "0.000000000000000000000000000001",
+                                      "1e99999",
+                                      "0e99999",
+                                      "-0e-99999",
+                                      "1.7976931348623157e308",
+                                      "4.9e-324",
+                                      "2.2250738585072014e-308"};
+  for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+    check_scan(fixed[i]);
+  long n = 200000 * scale();
+  char buf[80];
+  for (long i = 0; i < n; i++) {
+    double x = ldexp((double)(next_u64() >> 11), (int)(next_u64() % 90) - 70);
+    x = next_u64() & 1 ? -x : x;
+    int p = (int)(next_u64() % 21);
+    switch (next_u64() % 5) {
+      case 0:
+        snprintf(buf, sizeof buf, "%.*f", p, x);
+        break;
+      case 1:
+        snprintf(buf, sizeof buf, "%.*g", p, x);
+        break;
+      case 2:
+        snprintf(buf, sizeof buf, "%.*e", p, x);
+        break;
+      case 3:
+        gw_format_double(x, buf, sizeof buf);
+        break;
+      default:
+        snprintf(buf, sizeof buf, "%0*.*f%s", p + 3, p % 12, x, next_u64() & 1 ? " 1" : "x");
+    }
+    check_scan(buf);
+    check(x, 1 + (int)(next_u64() % 17));
+  }
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_format_edges),
-      cmocka_unit_test(test_format_ties),
-      cmocka_unit_test(test_format_random),
-      cmocka_unit_test(test_format_double),
+      cmocka_unit_test(test_format_edges),  cmocka_unit_test(test_format_ties),
+      cmocka_unit_test(test_format_random), cmocka_unit_test(test_format_double),
+      cmocka_unit_test(test_scan_double),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
