@@ -1,4 +1,5 @@
-/* core/numbers.c -- strict number parsing and shortest exact formatting. */
+/* core/numbers.c -- strict number parsing, a fast exact decimal scanner, printf's %g text by
+ * integer arithmetic, and shortest exact formatting. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
