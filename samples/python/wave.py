@@ -15,8 +15,6 @@
 import argparse
 import os
 
-import numpy as np
-
 import granwave
 
 ap = argparse.ArgumentParser(description=__doc__)
@@ -43,37 +41,33 @@ frames = list(run)
 print(len(frames), "frames, A from", frames[0].amplitude, "to", frames[-1].amplitude)
 
 # %% [markdown]
-# ## Layer psi6 and the ordered front
-# Per-sphere |psi6| (in-plane neighbours of the same layer, as `analyze order --fields psi6`),
-# averaged over slabs one close-packed layer spacing thick.  The front printed here is the
-# top of the run of slabs from the base whose mean |psi6| is at least 0.7: a quick look.  The
-# fitted fronts with errors are `granwave analyze order --layers` and `analyze front`.
+# ## Layer psi6, the ordered front and the consolidation front
+# `layers` gives the rows of `granwave analyze order --layers` for one frame: per slab one
+# diameter thick, the class fractions and the in-plane order psi6 (local: the mean |psi6| of
+# the slab's spheres).  `order_summary` gives `analyze order --summary` per frame, with the
+# ordered front (the top of the run of ordered layers from the base) and its speed;
+# `front` fits the consolidation front of `analyze front` (a smooth step in the layer
+# packing fraction).  All of them are the command line's numbers.
 
 # %%
-DZ = np.sqrt(2.0 / 3.0)  # spacing of close-packed layers, diameters
+summary = granwave.order_summary(frames, front_by="solid")
+fronts = granwave.front(frames)
 
 
-def layer_psi6(frame):
-    """Mean |psi6| of each slab from the base up."""
-    psi = granwave.order(frame, fields="psi6")["psi6"]
-    k = np.floor((frame.positions[:, 2] - 0.5) / DZ + 0.5).astype(int)
-    return np.array([psi[k == j].mean() if (k == j).any() else 0.0 for j in range(k.max() + 1)])
+def height(h, why):
+    """A front's height, or why there is none (the fast run's bed is too small for one)."""
+    return "%6.2f" % h if h == h else "(" + why + ")"
 
 
-def ordered_front(profile, threshold=0.7):
-    """Height (diameters above the base) of the top of the ordered run of slabs."""
-    below = np.flatnonzero(profile < threshold)
-    layers = below[0] if below.size else profile.size
-    return layers * DZ
-
-
-print("shake      A   phi   ordered front  psi6 of the first slabs")
+print("shake      A   phi   psi6 of the first layers    ordered front / consolidation front")
 for k in sorted(set(range(0, len(frames), max(1, len(frames) // 8))) | {len(frames) - 1}):
     f = frames[k]
-    prof = layer_psi6(f)
+    psi6 = granwave.layers(f, fields="q6")["psi6_local"]
     phi = granwave.bulk(f)["phi"]
-    print("%5d  %.3f  %.3f  %6.2f         %s" % (f.shake, f.amplitude, phi, ordered_front(prof),
-                                                  " ".join("%.2f" % v for v in prof[:6])))
+    print("%5d  %.3f  %.3f  %s    %s / %s"
+          % (f.shake, f.amplitude, phi, " ".join("%.2f" % v for v in psi6[:5]),
+             height(summary["ordered_h"][k], summary["ordered_why"][k]),
+             height(fronts["h"][k], fronts["note"][k])))
 
 # %% [markdown]
 # ## Pictures
