@@ -209,6 +209,10 @@ int gw_cli_frames_finish(int rc);
  * that failed, its message (prefixed "rank K: ") carried to rank 0. */
 gw_status gw_cli_agree(gw_status st);
 
+/* The aux bytes of a frame as the struct compute wrote (size bytes into dst); an error
+ * naming what if they are not that size. */
+gw_status gw_cli_aux_take(const char *aux, size_t n, void *dst, size_t size, const char *what);
+
 /* A frame's JSON object (NULL: none) as aux bytes, and back into array at commit: cJSON
  * prints every number so that it reads back to the same double. */
 gw_status gw_cli_json_to_aux(FILE *aux, const struct cJSON *o);

@@ -107,10 +107,10 @@ static gw_status profile_commit(void *ctx, long index, const char *aux, size_t s
 {
   profile_ctx *c = ctx;
   profile_aux a;
-  if (size != sizeof a) {
-    return gw_error(GW_ERR_IO, "a frame's profile summary came back cut short");
+  gw_status st = gw_cli_aux_take(aux, size, &a, sizeof a, "profile summary");
+  if (st != GW_OK) {
+    return st;
   }
-  memcpy(&a, aux, sizeof a);
   c->max_layers = a.layers > c->max_layers ? a.layers : c->max_layers;
   if (c->frames) {
     cJSON *o = gw_cli_frame_json_at(c->frames, index, a.shake, a.realization, a.n);
@@ -315,10 +315,10 @@ static gw_status bulk_commit(void *ctx, long index, const char *aux, size_t size
 {
   bulk_ctx *c = ctx;
   bulk_aux a;
-  if (size != sizeof a) {
-    return gw_error(GW_ERR_IO, "a frame's bulk values came back cut short");
+  gw_status st = gw_cli_aux_take(aux, size, &a, sizeof a, "bulk values");
+  if (st != GW_OK) {
+    return st;
   }
-  memcpy(&a, aux, sizeof a);
   if (c->n == 0) {
     c->n = a.n;
     c->box = a.box;
@@ -327,7 +327,7 @@ static gw_status bulk_commit(void *ctx, long index, const char *aux, size_t size
   if (!c->ens) {
     return GW_OK;
   }
-  gw_status st = gw_ensemble_require_n(c->ens, a.n, index);
+  st = gw_ensemble_require_n(c->ens, a.n, index);
   double x[BULK_NVAR] = {a.b.Z,    a.b.top, a.b.phi,
                          a.b.phiZ, a.A,     a.b.phiZ / bulk_uniform_phiZ(&a.b, c->par.radius)};
   const char *tags[GW_ENS_TAGS] = {a.tags[0], a.tags[1]};

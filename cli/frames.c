@@ -513,3 +513,13 @@ gw_status gw_cli_json_from_aux(cJSON *array, const char *aux, size_t n)
   cJSON_AddItemToArray(array, o);
   return GW_OK;
 }
+
+gw_status gw_cli_aux_take(const char *aux, size_t n, void *dst, size_t size, const char *what)
+{
+  if (n != size) {
+    return gw_error(GW_ERR_IO, "a frame's %s came back cut short (%zu of %zu bytes)", what, n,
+                    size);
+  }
+  memcpy(dst, aux, size);
+  return GW_OK;
+}
