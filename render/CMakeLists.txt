@@ -21,3 +21,6 @@ target_link_libraries(gw_render
   PUBLIC gw_core
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::PNG PkgConfig::ZLIB PkgConfig::FREETYPE
           PkgConfig::FONTCONFIG PkgConfig::AV Threads::Threads m)
+# ambient occlusion's loop over directions vectorises only when sqrt need not set errno and
+# comparisons may be taken as not trapping (no flag changes a value: the sums are the same)
+set_source_files_properties(ao.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

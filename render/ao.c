@@ -28,15 +28,20 @@
 
 enum { NDIR = 32 };
 
-/* NDIR directions spread evenly over the unit sphere (golden-angle spiral) */
-static void fibonacci_dirs(double d[NDIR][3])
+/* NDIR directions spread evenly over the unit sphere (golden-angle spiral), one array
+ * per component so the loops over directions vectorise */
+typedef struct dirs {
+  double x[NDIR], y[NDIR], z[NDIR];
+} dirs;
+
+static void fibonacci_dirs(dirs *d)
 {
   const double golden = GW_PI * (3 - sqrt(5.0));
   for (int k = 0; k < NDIR; k++) {
     double z = 1 - (2.0 * k + 1) / NDIR, s = sqrt(1 - z * z), phi = golden * k;
-    d[k][0] = s * cos(phi);
-    d[k][1] = s * sin(phi);
-    d[k][2] = z;
+    d->x[k] = s * cos(phi);
+    d->y[k] = s * sin(phi);
+    d->z[k] = z;
   }
 }
 
@@ -67,28 +72,34 @@ static size_t occluders(const double *pos, size_t i, double range, const gw_nbli
   return k;
 }
 
-/* fit visibility of sphere i (radius r, centre height z) given its occluders */
-static void fit_one(double dirs[NDIR][3], double z, double r, double range, const occluder *occ,
+/* fit visibility of sphere i (radius r, centre height z) given its occluders.  Occluders
+ * are the outer loop and the NDIR directions the inner one (vectorised: no branch, no
+ * errno from sqrt, see CMakeLists.txt); each direction's sum still adds the base plane
+ * and then the occluders in their order, so the sums are the same to the last bit. */
+static void fit_one(const dirs *dr, double z, double r, double range, const occluder *occ,
                     size_t nocc, float vis[4])
 {
+  double sum[NDIR];
+  for (int k = 0; k < NDIR; k++) {
+    sum[k] = 0.5 * (1 - dr->z[k]) * fmax(0, 1 - (z + r * dr->z[k]) / range); /* the base plane */
+  }
+  for (size_t m = 0; m < nocc; m++) {
+    const double *D = occ[m].d, w = occ[m].w;
+    for (int k = 0; k < NDIR; k++) {
+      double q[3] = {D[0] - r * dr->x[k], D[1] - r * dr->y[k], D[2] - r * dr->z[k]};
+      double q2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+      double cosq = dr->x[k] * q[0] + dr->y[k] * q[1] + dr->z[k] * q[2]; /* |q| cos(theta) */
+      double f = w * cosq / (q2 * sqrt(q2)); /* computed for every direction, kept for some */
+      sum[k] += (cosq > 0) & (q2 > 1e-12) ? f : 0.0;
+    }
+  }
   double a = 0, b[3] = {0, 0, 0};
   for (int k = 0; k < NDIR; k++) {
-    const double *n = dirs[k];
-    double sum = 0.5 * (1 - n[2]) * fmax(0, 1 - (z + r * n[2]) / range); /* the base plane */
-    for (size_t m = 0; m < nocc; m++) {
-      const double *D = occ[m].d;
-      double q[3] = {D[0] - r * n[0], D[1] - r * n[1], D[2] - r * n[2]};
-      double q2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
-      double cosq = n[0] * q[0] + n[1] * q[1] + n[2] * q[2]; /* |q| cos(theta) */
-      if (cosq > 0 && q2 > 1e-12) {
-        sum += occ[m].w * cosq / (q2 * sqrt(q2));
-      }
-    }
-    double v = sum >= 1 ? 0 : 1 - sum;
+    double v = sum[k] >= 1 ? 0 : 1 - sum[k];
     a += v;
-    for (int j = 0; j < 3; j++) {
-      b[j] += v * n[j];
-    }
+    b[0] += v * dr->x[k];
+    b[1] += v * dr->y[k];
+    b[2] += v * dr->z[k];
   }
   vis[0] = (float)(a / NDIR);
   for (int j = 0; j < 3; j++) {
@@ -104,7 +115,7 @@ typedef struct ao_job {
   const size_t *keep;
   size_t nkeep;
   double range;
-  double dirs[NDIR][3];
+  dirs dirs;
   gw_status st[8]; /* per thread */
 } ao_job;
 
@@ -126,7 +137,7 @@ static void ao_share(void *arg, int t, int nt)
     }
     if (st == GW_OK) {
       size_t nocc = occluders(a->pos, i, a->range, &nb, a->inst, occ);
-      fit_one(a->dirs, a->pos[3 * i + 2], a->inst[i].r, a->range, occ, nocc, a->inst[i].vis);
+      fit_one(&a->dirs, a->pos[3 * i + 2], a->inst[i].r, a->range, occ, nocc, a->inst[i].vis);
     }
   }
   free(occ);
@@ -156,7 +167,7 @@ gw_status gw_ao_compute(const gw_render_params *p, const gw_box *box, gw_instanc
   if (st == GW_OK) {
     ao_job a = {
         .cells = cells, .pos = pos, .inst = inst, .keep = keep, .nkeep = nkeep, .range = range};
-    fibonacci_dirs(a.dirs);
+    fibonacci_dirs(&a.dirs);
     int nt = gw_parallel_threads(nkeep * 8); /* each sphere is ~8 times a cull test's work */
     gw_parallel(nt, ao_share, &a);
     for (int t = 0; t < nt && st == GW_OK; t++) {

@@ -18,8 +18,9 @@
  * (tested against culling off).  Points are covered by whichever sphere
  * reaches them, so gaps closed by several front spheres together count too.
  * The test of a sphere stops at the first open point, its centre first, so
- * visible spheres cost little; the rest is two passes of <= 1800 points per
- * sphere, less than drawing it on llvmpipe.
+ * visible spheres cost little; spheres are taken front to back (cull_batches),
+ * so only the shown ones are written: one pass of <= 1800 points per hidden
+ * sphere and two per shown one, less than drawing it on llvmpipe.
  */
 #include <float.h>
 #include <math.h>
@@ -192,7 +193,19 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
   return 1;
 }
 
-/* the shared state of the two passes, split over threads */
+/* a kept sphere by the depth of its centre, nearest first */
+typedef struct by_depth {
+  double d;
+  size_t k;
+} by_depth;
+
+static int nearer(const void *a, const void *b)
+{
+  const by_depth *x = a, *y = b;
+  return x->d < y->d ? -1 : x->d > y->d ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+/* the shared state of the passes, split over threads */
 typedef struct cull_job {
   occ_grid *g;
   const gw_camera *cam;
@@ -201,6 +214,8 @@ typedef struct cull_job {
   size_t n;
   double *e;           /* n x 3 eye positions */
   unsigned char *show; /* n flags: 1 = keep */
+  by_depth *order;     /* n spheres, nearest first */
+  size_t b0, b1;       /* the batch order[b0, b1) */
   double margin;
 } cull_job;
 
@@ -210,10 +225,12 @@ static void eye_share(void *arg, int t, int nt)
   cull_job *c = arg;
   for (size_t k = c->n * t / nt; k < c->n * (t + 1) / nt; k++) {
     eye_of(c->cam, &c->inst[c->keep[k]], c->e + 3 * k);
+    c->order[k] = (by_depth){-c->e[3 * k + 2], k};
   }
 }
 
-/* write every sphere into this thread's band of grid rows (no two threads share a row) */
+/* write the batch's shown spheres into this thread's band of grid rows (no two threads
+ * share a row) */
 static void cover_share(void *arg, int t, int nt)
 {
   cull_job *c = arg;
@@ -222,21 +239,46 @@ static void cover_share(void *arg, int t, int nt)
   band.y0 = c->g->y0 + j0 * c->g->h;
   band.ny = j1 - j0;
   band.z = c->g->z + (size_t)j0 * c->g->nx;
-  for (size_t k = 0; k < c->n; k++) {
+  for (size_t b = c->b0; b < c->b1; b++) {
+    size_t k = c->order[b].k;
     const double *e = c->e + 3 * k;
-    cover(&band, e[0], e[1], c->inst[c->keep[k]].r - c->margin, -e[2]);
+    if (c->show[k]) {
+      cover(&band, e[0], e[1], c->inst[c->keep[k]].r - c->margin, -e[2]);
+    }
   }
 }
 
-/* test this thread's share of spheres against the finished grid */
+/* test this thread's share of the batch against the grid of the spheres before it */
 static void test_share(void *arg, int t, int nt)
 {
   cull_job *c = arg;
-  for (size_t k = c->n * t / nt; k < c->n * (t + 1) / nt; k++) {
+  size_t n = c->b1 - c->b0;
+  for (size_t b = c->b0 + n * t / nt; b < c->b0 + n * (t + 1) / nt; b++) {
+    size_t k = c->order[b].k;
     const double *e = c->e + 3 * k;
     double r = c->inst[c->keep[k]].r;
     /* the 1e-4 keeps float depth ties on the visible side */
     c->show[k] = !hidden(c->g, e[0], e[1], r + c->margin, -e[2] - r - 1e-4);
+  }
+}
+
+/* Front to back, in batches: a sphere j can only be hidden by points holding depths below
+ * d_j - r_j, written by spheres nearer by more than r_j, so it is tested once every such
+ * sphere is in the grid, and within a batch no deeper than the smallest radius no sphere
+ * can hide another: a batch is tested (in parallel) before its shown spheres are written.
+ * A hidden sphere need not be written at all: every point of its disc already holds a
+ * nearer depth, so its write would change nothing.  The verdicts are those of testing
+ * against the grid of all spheres, at a fraction of the writes (most spheres are hidden). */
+static void cull_batches(cull_job *c, double rmin)
+{
+  qsort(c->order, c->n, sizeof *c->order, nearer);
+  for (c->b0 = 0; c->b0 < c->n; c->b0 = c->b1) {
+    for (c->b1 = c->b0 + 1; c->b1 < c->n && c->order[c->b1].d - c->order[c->b0].d <= rmin;) {
+      c->b1++;
+    }
+    int nt = gw_parallel_threads(c->b1 - c->b0);
+    gw_parallel(nt, test_share, c);
+    gw_parallel(nt, cover_share, c);
   }
 }
 
@@ -267,21 +309,31 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   g.ny = (int)ny;
   size_t points = (size_t)g.nx * g.ny;
   g.z = malloc(points * sizeof *g.z);
-  cull_job c = {&g,    cam, inst, keep, nkeep, malloc(nkeep * 3 * sizeof(double)), malloc(nkeep),
-                margin};
-  if (!g.z || !c.e || !c.show) {
+  cull_job c = {.g = &g,
+                .cam = cam,
+                .inst = inst,
+                .keep = keep,
+                .n = nkeep,
+                .e = malloc(nkeep * 3 * sizeof(double)),
+                .show = malloc(nkeep),
+                .order = malloc(nkeep * sizeof(by_depth)),
+                .margin = margin};
+  if (!g.z || !c.e || !c.show || !c.order) {
     free(g.z);
     free(c.e);
     free(c.show);
+    free(c.order);
     return nkeep; /* no memory for the grid: drawing everything is still right */
   }
   for (size_t k = 0; k < points; k++) {
     g.z[k] = FLT_MAX;
   }
-  int nt = gw_parallel_threads(nkeep);
-  gw_parallel(nt, eye_share, &c);
-  gw_parallel(nt, cover_share, &c);
-  gw_parallel(nt, test_share, &c);
+  double rmin = INFINITY;
+  for (size_t k = 0; k < nkeep; k++) {
+    rmin = fmin(rmin, inst[keep[k]].r);
+  }
+  gw_parallel(gw_parallel_threads(nkeep), eye_share, &c);
+  cull_batches(&c, rmin);
   size_t m = 0;
   for (size_t k = 0; k < nkeep; k++) {
     if (c.show[k]) {
@@ -291,5 +343,6 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   free(g.z);
   free(c.e);
   free(c.show);
+  free(c.order);
   return m;
 }
