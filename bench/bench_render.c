@@ -1,8 +1,10 @@
 /* bench/bench_render.c -- the renderer's speed and image error.
  *
- * usage: bench_render [--quick] [--no-peers] [--peers-only] [--keep] [--granwave PATH]
+ * usage: bench_render [--quick] [--no-peers] [--peers-only] [--error-only] [--keep]
+ *                     [--granwave PATH]
  * (--quick stops at 10^5 spheres; --keep leaves the scene files and images in /tmp;
- * --peers-only runs section 3 alone, for the warm column of bench/render_cold.sh)
+ * --peers-only runs section 3 alone, for the warm column of bench/render_cold.sh;
+ * --error-only runs section 4 alone)
  *
  * 1. time per 800 x 1600 panel against N, for random spheres at the density of
  *    docs/RENDERING.md, 'Benchmark scenes' (1300 in 13 x 13 x 30) and for packed
@@ -479,7 +481,7 @@ static void section_strip(const char *tmp, const char *granwave)
 int main(int argc, char **argv)
 {
   const char *granwave = NULL;
-  int peers = 1, keep = 0, only_peers = 0;
+  int peers = 1, keep = 0, only_peers = 0, only_error = 0;
   for (int k = 1; k < argc; k++) {
     if (!strcmp(argv[k], "--quick")) {
       quick = 1;
@@ -487,13 +489,15 @@ int main(int argc, char **argv)
       peers = 0;
     } else if (!strcmp(argv[k], "--peers-only")) {
       only_peers = 1;
+    } else if (!strcmp(argv[k], "--error-only")) {
+      only_error = 1;
     } else if (!strcmp(argv[k], "--keep")) {
       keep = 1;
     } else if (!strcmp(argv[k], "--granwave") && k + 1 < argc) {
       granwave = argv[++k];
     } else {
-      fprintf(stderr, "usage: bench_render [--quick] [--no-peers] [--peers-only] [--keep] "
-                      "[--granwave PATH]\n");
+      fprintf(stderr, "usage: bench_render [--quick] [--no-peers] [--peers-only] [--error-only] "
+                      "[--keep] [--granwave PATH]\n");
       return 2;
     }
   }
@@ -510,6 +514,11 @@ int main(int argc, char **argv)
     return 1;
   }
   printf("renderer: %s\n", gw_renderer_describe(r));
+  if (only_error) { /* the image error alone: after a change to antialiasing or shading */
+    section_error(r);
+    gw_renderer_free(r);
+    return rmdir(tmp) == 0 ? 0 : 1;
+  }
   if (!only_peers) {
     section_n(r);
     section_visible(r);

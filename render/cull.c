@@ -7,7 +7,11 @@
  * centre of each k x k block of samples, k = ceil(r / 24 h_s), so a disc
  * holds at most ~1800 points.  m = (k - 1) h_s / sqrt2 is the farthest any
  * sample lies from its block's point (0 when k = 1, where the points are the
- * samples), under 3% of r.  Each sphere i writes its centre depth d_i into the
+ * samples), under 3% of r.  At aa 2 the target is multisampled, its samples
+ * are not on that grid, and m = k h_s / sqrt2 (h_s half a pixel) bounds the
+ * distance from any point; a sample there takes the depth its sphere has at
+ * the pixel's shading point, which lies in the same disc, so the argument
+ * below holds as it stands.  Each sphere i writes its centre depth d_i into the
  * grid points within r - m of its centre, keeping the nearest.  A sphere j is dropped when every grid
  * point within r + m of its centre holds a value nearer than d_j - r, its own
  * nearest point.  That is conservative: a sample P inside j's disc has a grid
@@ -175,6 +179,10 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
   if (!(g->z[(size_t)jc * g->nx + ic] < dnear)) {
     return 0; /* the centre shows: most visible spheres stop here */
   }
+  /* the float f nearest above dnear: for every float z, z < dnear exactly when z < f, so
+   * the points compare as floats, four to a vector, with the same verdicts */
+  float f = (float)dnear;
+  f = (double)f < dnear ? nextafterf(f, INFINITY) : f;
   int i0, i1, j0, j1;
   span(g, cx, cy, rr, &i0, &i1, &j0, &j1);
   for (int j = j0; j <= j1; j++) {
@@ -184,7 +192,7 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
     }
     const float *row = g->z + (size_t)j * g->nx;
     for (int i = a; i <= b; i++) {
-      open |= !(row[i] < dnear); /* no branch in the loop, so it vectorises */
+      open |= !(row[i] < f); /* no branch in the loop, so it vectorises */
     }
     if (open) {
       return 0;
@@ -297,8 +305,11 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   stride = stride < 1 ? 1 : stride;
   g.h = stride * hs;
   /* grid points at the centres of stride x stride blocks of samples: every sample is
-   * within (stride - 1)/2 sample steps of one on each axis */
-  double margin = 0.70710678118654752 * (stride - 1) * hs + 1e-3 * hs; /* + float slack */
+   * within (stride - 1)/2 sample steps of one on each axis.  At aa 2 the target is 4x
+   * multisampled (spheres.c), a sample may lie anywhere in its pixel, and the grid is laid
+   * over steps of half a pixel all the same: every point is within stride/2 steps. */
+  double off = p->aa == 2 ? stride : stride - 1;
+  double margin = 0.70710678118654752 * off * hs + 1e-3 * hs; /* + float slack */
   g.x0 = cam->x0 + 0.5 * stride * hs;
   g.y0 = cam->y0 + 0.5 * stride * hs;
   double nx = ceil((cam->x1 - cam->x0) / g.h) + 2, ny = ceil((cam->y1 - cam->y0) / g.h) + 2;

@@ -38,6 +38,8 @@
   X(PFNGLGENTEXTURESPROC, GenTextures, "glGenTextures")                                            \
   X(PFNGLBINDTEXTUREPROC, BindTexture, "glBindTexture")                                            \
   X(PFNGLTEXIMAGE2DPROC, TexImage2D, "glTexImage2D")                                               \
+  X(PFNGLTEXIMAGE2DMULTISAMPLEPROC, TexImage2DMultisample, "glTexImage2DMultisample")              \
+  X(PFNGLGETMULTISAMPLEFVPROC, GetMultisamplefv, "glGetMultisamplefv")                             \
   X(PFNGLTEXPARAMETERIPROC, TexParameteri, "glTexParameteri")                                      \
   X(PFNGLDELETETEXTURESPROC, DeleteTextures, "glDeleteTextures")                                   \
   X(PFNGLACTIVETEXTUREPROC, ActiveTexture, "glActiveTexture")                                      \
@@ -58,6 +60,7 @@
   X(PFNGLUNIFORM1IPROC, Uniform1i, "glUniform1i")                                                  \
   X(PFNGLUNIFORM1FPROC, Uniform1f, "glUniform1f")                                                  \
   X(PFNGLUNIFORM2FPROC, Uniform2f, "glUniform2f")                                                  \
+  X(PFNGLUNIFORM2FVPROC, Uniform2fv, "glUniform2fv")                                               \
   X(PFNGLUNIFORM3FPROC, Uniform3f, "glUniform3f")                                                  \
   X(PFNGLUNIFORM4FPROC, Uniform4f, "glUniform4f")                                                  \
   X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv, "glUniformMatrix4fv")                             \

@@ -6,13 +6,14 @@
 
 /* The GL objects of a renderer (ids are GLuint; kept as unsigned so this header needs no GL). */
 typedef struct gw_gl_objects {
-  unsigned sphere_prog[4];          /* impostor pass per (ortho, ao), lazily */
+  unsigned sphere_prog[8];          /* impostor pass per (msaa, ortho, ao), lazily */
   unsigned post_prog[8];            /* outline + downsample pass per (aa - 1, outline), lazily */
   unsigned vao, quad_vbo, inst_vbo; /* quad corners; per-sphere instance data */
   unsigned post_vao;
   unsigned fbo, color_tex, depth_tex; /* supersampled target */
   unsigned out_fbo, out_tex;          /* final-size target */
   int fbo_w, fbo_h, out_w, out_h;     /* allocated sizes (0 = none) */
+  int msaa;                           /* 1: the target is 4x multisampled at the output size */
   size_t inst_cap;                    /* bytes allocated in inst_vbo */
 } gw_gl_objects;
 

@@ -52,7 +52,12 @@ static const char *const gw_sphere_vs =
     "}\n";
 
 /* Ray-sphere hit per fragment, exact depth, Blinn-Phong with ambient occlusion
- * v(n) = a + b.n evaluated at the normal (ao.c; b turned into eye space per vertex). */
+ * v(n) = a + b.n evaluated at the normal (ao.c; b turned into eye space per vertex).
+ * MSAA (aa 2): the target has 4 samples a pixel and the shader runs once a pixel: it
+ * tests the ray of each sample (u_spos, offsets from the pixel centre) against the disc
+ * and writes the hits as gl_SampleMask, so the silhouette is antialiased by coverage, and
+ * shades once, at the pixel centre or, on the rim, at the mean of the covered samples.
+ * Orthographic views step between samples by the uniform u_step (derivatives cost more). */
 static const char *const gw_sphere_fs =
     "in vec3 v_pos;\n"
     "flat in vec3 v_c;\n"
@@ -65,23 +70,63 @@ static const char *const gw_sphere_fs =
     "flat in vec4 v_vis;\n"
     "uniform float u_ao;\n"
     "#endif\n"
+    "#if MSAA\n"
+    "uniform vec2 u_spos[4];\n"
+    "#endif\n"
+    "#if MSAA && ORTHO\n"
+    "uniform vec2 u_step;  /* eye x and y from one pixel to the next (y flipped) */\n"
+    "#endif\n"
     "uniform mat4 u_proj;\n"
     "uniform vec3 u_light;\n"
     "uniform vec4 u_mat;\n"
     "layout(location = 0) out vec4 o_color;\n"
-    "void main() {\n"
     "#if ORTHO\n"
-    "  vec3 ro = v_pos;\n"
-    "  vec3 rd = vec3(0.0, 0.0, -1.0);\n"
+    "const vec3 rd0 = vec3(0.0, 0.0, -1.0);\n"
+    "#define RAY(p) rd0\n"
+    "#define ORIGIN(p) (p)\n"
     "#else\n"
-    "  vec3 ro = vec3(0.0);\n"
-    "  vec3 rd = normalize(v_pos);\n"
+    "#define RAY(p) normalize(p)\n"
+    "#define ORIGIN(p) vec3(0.0)\n"
     "#endif\n"
-    "  vec3 oc = ro - v_c;\n"
-    "  float b = dot(oc, rd);\n"
-    "  float h = b * b - (dot(oc, oc) - v_r * v_r);\n"
-    "  if (h < 0.0) discard;\n"
-    "  vec3 hit = ro + (-b - sqrt(h)) * rd;\n"
+    "/* b and the discriminant h of the ray through quad point p (a hit when h >= 0) */\n"
+    "vec2 trace(vec3 p) {\n"
+    "  vec3 oc = ORIGIN(p) - v_c;\n"
+    "  float b = dot(oc, RAY(p));\n"
+    "  return vec2(b, b * b - (dot(oc, oc) - v_r * v_r));\n"
+    "}\n"
+    "void main() {\n"
+    "#if MSAA && ORTHO\n" /* rays are parallel: a sample hits when inside the disc */
+    "  vec2 e = v_pos.xy - v_c.xy, ex = vec2(u_step.x, 0.0), ey = vec2(0.0, u_step.y);\n"
+    "  vec4 sx = vec4(u_spos[0].x, u_spos[1].x, u_spos[2].x, u_spos[3].x);\n"
+    "  vec4 sy = vec4(u_spos[0].y, u_spos[1].y, u_spos[2].y, u_spos[3].y);\n"
+    "  vec4 qx = e.x + ex.x * sx + ey.x * sy, qy = e.y + ex.y * sx + ey.y * sy;\n"
+    "  vec4 w = vec4(lessThanEqual(qx * qx + qy * qy, vec4(v_r * v_r)));\n"
+    "  float cnt = dot(w, vec4(1.0));\n"
+    "  if (cnt == 0.0) discard;\n"
+    "  gl_SampleMask[0] = int(dot(w, vec4(1.0, 2.0, 4.0, 8.0)));\n"
+    "  vec2 at = dot(e, e) <= v_r * v_r ? vec2(0.0) : vec2(dot(w, sx), dot(w, sy)) / cnt;\n"
+    "  vec3 pos = v_pos + vec3(at * u_step, 0.0);\n"
+    "#elif MSAA\n"
+    "  vec3 dx = dFdx(v_pos), dy = dFdy(v_pos), at = vec3(0.0);\n"
+    "  int mask = 0;\n"
+    "  for (int s = 0; s < 4; s++) {\n"
+    "    vec3 ps = v_pos + dx * u_spos[s].x + dy * u_spos[s].y;\n"
+    "    if (trace(ps).y >= 0.0) { mask |= 1 << s; at += ps; }\n"
+    "  }\n"
+    "  if (mask == 0) discard;\n"
+    "  gl_SampleMask[0] = mask;\n"
+    "  vec3 pos = trace(v_pos).y >= 0.0 ? v_pos : at / float(bitCount(mask));\n"
+    "#else\n"
+    "  vec3 pos = v_pos;\n"
+    "#endif\n"
+    "  vec3 ro = ORIGIN(pos), rd = RAY(pos);\n"
+    "  vec2 bh = trace(pos);\n"
+    "#if MSAA\n" /* a covered sample: the rim point's rounding must not drop it */
+    "  bh.y = max(bh.y, 0.0);\n"
+    "#else\n"
+    "  if (bh.y < 0.0) discard;\n"
+    "#endif\n"
+    "  vec3 hit = ro + (-bh.x - sqrt(bh.y)) * rd;\n"
     "  vec3 n = (hit - v_c) / v_r;\n"
     "#if ORTHO\n" /* the projection's z row is (0, 0, a, b) and w is 1: a third of the work */
     "  gl_FragDepth = 0.5 * (u_proj[2][2] * hit.z + u_proj[3][2]) + 0.5;\n"
@@ -113,18 +158,26 @@ static const char *const gw_post_vs = "void main() {\n"
                                       "  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);\n"
                                       "}\n";
 
-/* Per output pixel: for each of its AA x AA samples, darken it if a sample
- * u_width away is farther by more than u_jump (so edges lie inside the nearer
- * sphere's silhouette), then average the samples (box filter).  AA and OUTLINE
- * are #defined in front of this text (spheres.c): constant loop bounds let
- * llvmpipe unroll, which halves this pass's cost.  At AA 2 (the default) a
- * pixel's samples are one 2 x 2 block, and so are the four neighbours of each
- * of them at +-u_width: five textureGather calls fetch the 20 depths that 20
- * texelFetch calls did (the fetches were 70 % of the pass); the values, the
- * clamping at the edges (CLAMP_TO_EDGE per texel) and the sums are the same. */
+/* Per output pixel: for each of its samples (AA x AA of the supersampled target, or the
+ * 4 of a pixel of the multisampled one when MSAA), darken it if a sample u_width away is
+ * farther by more than u_jump (so edges lie inside the nearer sphere's silhouette), then
+ * average the samples (box filter).  AA, MSAA and OUTLINE are #defined in front of this
+ * text (spheres.c): constant loop bounds let llvmpipe unroll, which halves this pass's
+ * cost.  With MSAA the neighbours of a sample are the same sample of the pixels around. */
 static const char *const gw_post_fs =
+    "#if MSAA\n"
+    "uniform sampler2DMS u_color;\n"
+    "uniform sampler2DMS u_depth;\n"
+    "#define FETCH(t, p, s) texelFetch(t, p, s)\n"
+    "#define SIZE(t) textureSize(t)\n"
+    "#define NS 4\n"
+    "#else\n"
     "uniform sampler2D u_color;\n"
     "uniform sampler2D u_depth;\n"
+    "#define FETCH(t, p, s) texelFetch(t, p, 0)\n"
+    "#define SIZE(t) textureSize(t, 0)\n"
+    "#define NS 1\n"
+    "#endif\n"
     "uniform int u_ortho, u_width;\n"
     "uniform float u_near, u_far, u_jump;\n"
     "out vec4 o_color;\n"
@@ -132,48 +185,45 @@ static const char *const gw_post_fs =
     "  return u_ortho == 1 ? u_near + (u_far - u_near) * z\n"
     "                      : u_near * u_far / (u_far - z * (u_far - u_near));\n"
     "}\n"
-    "float dep(ivec2 p) {\n"
-    "  p = clamp(p, ivec2(0), textureSize(u_depth, 0) - 1);\n"
-    "  return lin(texelFetch(u_depth, p, 0).r);\n"
+    "float dep(ivec2 p, int s) {\n"
+    "  p = clamp(p, ivec2(0), SIZE(u_depth) - 1);\n"
+    "  return lin(FETCH(u_depth, p, s).r);\n"
     "}\n"
-    "#define GATHER (OUTLINE && AA == 2)\n"
-    "#if GATHER\n"
-    "vec4 lin4(vec4 z) {\n"
-    "  return u_ortho == 1 ? u_near + (u_far - u_near) * z\n"
-    "                      : u_near * u_far / (u_far - z * (u_far - u_near));\n"
-    "}\n"
-    "/* depths of the 2 x 2 block whose lower-left texel is q, in gather order:\n"
-    " * x (0,1), y (1,1), z (1,0), w (0,0) */\n"
-    "vec4 block(ivec2 q) {\n"
-    "  return lin4(textureGather(u_depth, (vec2(q) + 1.0) / vec2(textureSize(u_depth, 0))));\n"
-    "}\n"
-    "#endif\n"
     "void main() {\n"
+    "#if MSAA && OUTLINE\n" /* neighbours' places once a pixel; lin is increasing, so the
+                               farthest neighbour is lin of the largest stored depth */
+    "  ivec2 p = ivec2(gl_FragCoord.xy), hi = SIZE(u_depth) - 1;\n"
+    "  ivec2 q[4] = ivec2[4](min(p + ivec2(u_width, 0), hi), max(p - ivec2(u_width, 0), 0),\n"
+    "                        min(p + ivec2(0, u_width), hi), max(p - ivec2(0, u_width), 0));\n"
+    "  vec3 sum = vec3(0.0);\n"
+    "  for (int s = 0; s < NS; s++) {\n"
+    "    vec3 c = FETCH(u_color, p, s).rgb;\n"
+    "    float f = max(max(FETCH(u_depth, q[0], s).r, FETCH(u_depth, q[1], s).r),\n"
+    "                  max(FETCH(u_depth, q[2], s).r, FETCH(u_depth, q[3], s).r));\n"
+    "    if (lin(f) - lin(FETCH(u_depth, p, s).r) > u_jump) c = vec3(0.08);\n"
+    "    sum += c;\n"
+    "  }\n"
+    "  o_color = vec4(sum / float(NS), 1.0);\n"
+    "#else\n"
     "  ivec2 base = ivec2(gl_FragCoord.xy) * AA;\n"
     "  vec3 sum = vec3(0.0);\n"
-    "#if GATHER\n"
-    "  vec4 d4 = block(base);\n"
-    "  vec4 f4 = max(max(block(base + ivec2(u_width, 0)), block(base - ivec2(u_width, 0))),\n"
-    "                max(block(base + ivec2(0, u_width)), block(base - ivec2(0, u_width))));\n"
-    "  bvec4 e4 = greaterThan(f4 - d4, vec4(u_jump));\n"
-    "  bool edge[4] = bool[4](e4.w, e4.z, e4.x, e4.y);  /* sample (i, j) at 2 j + i */\n"
-    "#endif\n"
     "  for (int j = 0; j < AA; j++) {\n"
     "    for (int i = 0; i < AA; i++) {\n"
-    "      ivec2 p = base + ivec2(i, j);\n"
-    "      vec3 c = texelFetch(u_color, p, 0).rgb;\n"
-    "#if GATHER\n"
-    "      if (edge[2 * j + i]) c = vec3(0.08);\n"
-    "#elif OUTLINE\n"
-    "      float d = dep(p);\n"
-    "      float f = max(max(dep(p + ivec2(u_width, 0)), dep(p - ivec2(u_width, 0))),\n"
-    "                    max(dep(p + ivec2(0, u_width)), dep(p - ivec2(0, u_width))));\n"
-    "      if (f - d > u_jump) c = vec3(0.08);\n"
+    "      for (int s = 0; s < NS; s++) {\n"
+    "        ivec2 p = base + ivec2(i, j);\n"
+    "        vec3 c = FETCH(u_color, p, s).rgb;\n"
+    "#if OUTLINE\n"
+    "        float d = dep(p, s);\n"
+    "        float f = max(max(dep(p + ivec2(u_width, 0), s), dep(p - ivec2(u_width, 0), s)),\n"
+    "                      max(dep(p + ivec2(0, u_width), s), dep(p - ivec2(0, u_width), s)));\n"
+    "        if (f - d > u_jump) c = vec3(0.08);\n"
     "#endif\n"
-    "      sum += c;\n"
+    "        sum += c;\n"
+    "      }\n"
     "    }\n"
     "  }\n"
-    "  o_color = vec4(sum / float(AA * AA), 1.0);\n"
+    "  o_color = vec4(sum / float(AA * AA * NS), 1.0);\n"
+    "#endif\n"
     "}\n";
 
 #endif /* GW_RENDER_SHADERS_H */

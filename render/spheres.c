@@ -5,8 +5,9 @@
  * Impostors (docs/RENDERING.md): each sphere is one instanced 4-vertex quad; its
  * fragment shader intersects the pixel's ray with the sphere, discards misses
  * and writes the hit's exact depth, so spheres cut each other correctly.
- * Antialiasing is supersampling (aa x aa samples per pixel) because MSAA does
- * not smooth silhouettes made by discard.
+ * Antialiasing at aa 2 is 4x MSAA with the shader's own coverage (gl_SampleMask: MSAA
+ * alone would not smooth silhouettes made by discard), shaded once a pixel; at aa 3 and 4
+ * it is supersampling (aa x aa samples per pixel, each shaded).
  */
 #include <math.h>
 #include <stddef.h>
@@ -106,7 +107,7 @@ static void free_targets(gw_gl_objects *g)
   gw_gl.DeleteTextures(3, tex);
   gw_gl.DeleteFramebuffers(2, fb);
   g->color_tex = g->depth_tex = g->out_tex = g->fbo = g->out_fbo = 0;
-  g->fbo_w = g->fbo_h = g->out_w = g->out_h = 0;
+  g->fbo_w = g->fbo_h = g->out_w = g->out_h = g->msaa = 0;
 }
 
 void gw_spheres_free(gw_renderer *r)
@@ -116,7 +117,7 @@ void gw_spheres_free(gw_renderer *r)
     return;
   }
   free_targets(g);
-  for (int k = 0; k < 4; k++) {
+  for (int k = 0; k < 8; k++) {
     if (g->sphere_prog[k]) {
       gw_gl.DeleteProgram(g->sphere_prog[k]);
     }
@@ -145,10 +146,24 @@ static GLuint make_tex(GLint ifmt, GLenum fmt, GLenum type, int w, int h)
   return t;
 }
 
-/* (re)allocate the supersampled and output targets when the size changes */
+/* a 4x multisampled texture of w x h with the standard sample positions */
+static GLuint make_ms_tex(GLint ifmt, int w, int h)
+{
+  GLuint t;
+  gw_gl.GenTextures(1, &t);
+  gw_gl.BindTexture(GL_TEXTURE_2D_MULTISAMPLE, t);
+  gw_gl.TexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, 4, ifmt, w, h, GL_TRUE);
+  return t;
+}
+
+/* (re)allocate the sample and output targets when the size or kind changes: aa 2 draws
+ * into a 4x multisampled target of the output size, other aa into one aa times larger */
 static gw_status ensure_targets(gw_gl_objects *g, int w, int h, int aa)
 {
-  if (g->out_w == w && g->out_h == h && g->fbo_w == w * aa && g->fbo_h == h * aa) {
+  int msaa = aa == 2;
+  aa = msaa ? 1 : aa;
+  if (g->out_w == w && g->out_h == h && g->fbo_w == w * aa && g->fbo_h == h * aa &&
+      g->msaa == msaa) {
     return GW_OK;
   }
   GLint maxsize = 0;
@@ -158,13 +173,19 @@ static gw_status ensure_targets(gw_gl_objects *g, int w, int h, int aa)
                     aa, (int)maxsize);
   }
   free_targets(g);
-  g->color_tex = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w * aa, h * aa);
-  g->depth_tex = make_tex(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w * aa, h * aa);
+  GLenum target = msaa ? GL_TEXTURE_2D_MULTISAMPLE : GL_TEXTURE_2D;
+  if (msaa) {
+    g->color_tex = make_ms_tex(GL_RGBA8, w, h);
+    g->depth_tex = make_ms_tex(GL_DEPTH_COMPONENT32F, w, h);
+  } else {
+    g->color_tex = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w * aa, h * aa);
+    g->depth_tex = make_tex(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w * aa, h * aa);
+  }
   g->out_tex = make_tex(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
   gw_gl.GenFramebuffers(1, &g->fbo);
   gw_gl.BindFramebuffer(GL_FRAMEBUFFER, g->fbo);
-  gw_gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g->color_tex, 0);
-  gw_gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, g->depth_tex, 0);
+  gw_gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, target, g->color_tex, 0);
+  gw_gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, target, g->depth_tex, 0);
   GLenum s1 = gw_gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
   gw_gl.GenFramebuffers(1, &g->out_fbo);
   gw_gl.BindFramebuffer(GL_FRAMEBUFFER, g->out_fbo);
@@ -179,6 +200,7 @@ static gw_status ensure_targets(gw_gl_objects *g, int w, int h, int aa)
   g->fbo_h = h * aa;
   g->out_w = w;
   g->out_h = h;
+  g->msaa = msaa;
   return GW_OK;
 }
 
@@ -208,15 +230,17 @@ static void matrix_uniform(GLuint prog, const char *name, const double *m)
   gw_gl.UniformMatrix4fv(gw_gl.GetUniformLocation(prog, name), 1, GL_FALSE, f);
 }
 
-/* the impostor program for the projection and AO on/off, built on first use: a process
- * compiles (or loads from Mesa's shader cache) only the variant its frames need */
-static gw_status sphere_program(gw_gl_objects *g, int ortho, int ao, GLuint *out)
+/* the impostor program for MSAA, the projection and AO on/off, built on first use: a
+ * process compiles (or loads from Mesa's shader cache) only the variant its frames need */
+static gw_status sphere_program(gw_gl_objects *g, int msaa, int ortho, int ao, GLuint *out)
 {
-  unsigned *prog = &g->sphere_prog[2 * (ortho != 0) + (ao != 0)];
+  unsigned *prog = &g->sphere_prog[4 * (msaa != 0) + 2 * (ortho != 0) + (ao != 0)];
   if (!*prog) {
-    char head[96];
-    snprintf(head, sizeof head, "#version 330 core\n#define ORTHO %d\n#define AO %d\n", ortho != 0,
-             ao != 0);
+    char head[160];
+    /* gl_SampleMask is GLSL 4.00 (the context is 4.5 on llvmpipe); 3.30 otherwise */
+    snprintf(head, sizeof head,
+             "#version %s core\n#define MSAA %d\n#define ORTHO %d\n#define AO %d\n",
+             msaa ? "400" : "330", msaa != 0, ortho != 0, ao != 0);
     gw_status st = link(head, gw_sphere_vs, gw_sphere_fs, "sphere", prog);
     if (st != GW_OK) {
       return st;
@@ -230,7 +254,7 @@ static gw_status sphere_pass(gw_gl_objects *g, const gw_render_params *p, const 
                              size_t n)
 {
   GLuint prog;
-  gw_status st = sphere_program(g, cam->ortho, p->ao, &prog);
+  gw_status st = sphere_program(g, g->msaa, cam->ortho, p->ao, &prog);
   if (st != GW_OK) {
     return st;
   }
@@ -260,6 +284,20 @@ static gw_status sphere_pass(gw_gl_objects *g, const gw_render_params *p, const 
   if (p->ao) {
     gw_gl.Uniform1f(gw_gl.GetUniformLocation(prog, "u_ao"), (float)p->ao_strength);
   }
+  if (g->msaa) { /* GL's sample positions (0..1 in the pixel) as offsets from its centre */
+    float pos[8];
+    for (int k = 0; k < 4; k++) {
+      gw_gl.GetMultisamplefv(GL_SAMPLE_POSITION, (GLuint)k, pos + 2 * k);
+      pos[2 * k] -= 0.5f;
+      pos[2 * k + 1] -= 0.5f;
+    }
+    gw_gl.Uniform2fv(gw_gl.GetUniformLocation(prog, "u_spos"), 4, pos);
+    if (cam->ortho) { /* window y runs up the flipped image: down in eye y */
+      gw_gl.Uniform2f(gw_gl.GetUniformLocation(prog, "u_step"),
+                      (float)((cam->x1 - cam->x0) / g->fbo_w),
+                      (float)(-(cam->y1 - cam->y0) / g->fbo_h));
+    }
+  }
   gw_gl.BindVertexArray(g->vao);
   if (n) {
     gw_gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, (GLsizei)n);
@@ -267,16 +305,17 @@ static gw_status sphere_pass(gw_gl_objects *g, const gw_render_params *p, const 
   return GW_OK;
 }
 
-/* the outline + downsample program for aa and outline on/off, built on first use */
+/* the outline + downsample program for aa (1, 3, 4 or MSAA) and outline on/off, built on
+ * first use */
 static gw_status post_program(gw_gl_objects *g, int aa, int outline, GLuint *out)
 {
-  unsigned *prog = &g->post_prog[2 * (aa - 1) + (outline != 0)];
+  int msaa = g->msaa;
+  unsigned *prog = &g->post_prog[2 * (msaa ? 1 : aa - 1) + (outline != 0)];
   if (!*prog) {
     char head[160];
     snprintf(head, sizeof head,
-             "#version 330 core\n#extension GL_ARB_texture_gather : require\n"
-             "#define AA %d\n#define OUTLINE %d\n",
-             aa, outline != 0);
+             "#version 330 core\n#define AA %d\n#define MSAA %d\n#define OUTLINE %d\n", aa, msaa,
+             outline != 0);
     gw_status st = link(head, gw_post_vs, gw_post_fs, "outline", prog);
     if (st != GW_OK) {
       return st;
@@ -288,7 +327,7 @@ static gw_status post_program(gw_gl_objects *g, int aa, int outline, GLuint *out
 
 static gw_status post_pass(gw_gl_objects *g, const gw_render_params *p, const gw_camera *cam)
 {
-  int aa = g->fbo_w / g->out_w;
+  int aa = g->fbo_w / g->out_w; /* 1 with MSAA: outline_px in pixels of the target */
   int width = (int)(p->outline_px * aa + 0.5);
   GLuint prog;
   gw_status st = post_program(g, aa, p->outline && width > 0, &prog);
@@ -299,10 +338,11 @@ static gw_status post_pass(gw_gl_objects *g, const gw_render_params *p, const gw
   gw_gl.Viewport(0, 0, g->out_w, g->out_h);
   gw_gl.Disable(GL_DEPTH_TEST);
   gw_gl.UseProgram(prog);
+  GLenum target = g->msaa ? GL_TEXTURE_2D_MULTISAMPLE : GL_TEXTURE_2D;
   gw_gl.ActiveTexture(GL_TEXTURE0);
-  gw_gl.BindTexture(GL_TEXTURE_2D, g->color_tex);
+  gw_gl.BindTexture(target, g->color_tex);
   gw_gl.ActiveTexture(GL_TEXTURE1);
-  gw_gl.BindTexture(GL_TEXTURE_2D, g->depth_tex);
+  gw_gl.BindTexture(target, g->depth_tex);
   gw_gl.Uniform1i(gw_gl.GetUniformLocation(prog, "u_color"), 0);
   gw_gl.Uniform1i(gw_gl.GetUniformLocation(prog, "u_depth"), 1);
   gw_gl.Uniform1i(gw_gl.GetUniformLocation(prog, "u_ortho"), cam->ortho);

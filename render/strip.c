@@ -13,6 +13,7 @@
  * pictures do not depend on which context drew them.
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -156,7 +157,8 @@ static gw_status render_panel(gw_renderer *r, gw_strip *s, gw_strip_data *d, int
 
 /* the panel loop shared by the drawing threads */
 typedef struct panel_job {
-  gw_renderer *r; /* the caller's renderer, for thread 0 */
+  gw_renderer *r;   /* the caller's renderer, for the calling thread */
+  pthread_t caller; /* the thread whose context r is */
   gw_strip *s;
   gw_strip_data *d;
   const gw_render_params *base;
@@ -165,15 +167,21 @@ typedef struct panel_job {
   char msg[GW_STRIP_MAX_PANELS][1024]; /* errors are per thread: kept per panel */
 } panel_job;
 
+/* one share of the panels.  The pool hands shares to whichever thread is free, so share 0
+ * may run on a worker: the caller's context is used on the caller's thread only (an EGL
+ * context current on one thread cannot be made current on another), any other thread
+ * draws with a context of its own */
 static void draw_share(void *arg, int t, int nt)
 {
   panel_job *j = arg;
+  (void)t;
   (void)nt;
   gw_renderer *own = NULL, *r = j->r;
-  if (t > 0 && gw_renderer_alloc(j->r->backend, &own) != GW_OK) {
+  int caller = pthread_equal(pthread_self(), j->caller);
+  if (!caller && gw_renderer_alloc(j->r->backend, &own) != GW_OK) {
     return; /* no second context: the other thread draws every panel */
   }
-  r = t > 0 ? own : r;
+  r = caller ? r : own;
   for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->s->npanel;) {
     j->st[k] = render_panel(r, j->s, j->d, k, j->base);
     if (j->st[k] != GW_OK) {
@@ -193,6 +201,7 @@ static gw_status draw_panels(gw_renderer *r, gw_strip *s, gw_strip_data *d,
     return gw_error(GW_ERR_NOMEM, "out of memory for a strip");
   }
   j->r = r;
+  j->caller = pthread_self();
   j->s = s;
   j->d = d;
   j->base = base;
