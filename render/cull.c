@@ -8,8 +8,8 @@
  * holds at most ~1800 points.  m = (k - 1) h_s / sqrt2 is the farthest any
  * sample lies from its block's point (0 when k = 1, where the points are the
  * samples), under 3% of r.  At aa 2 the target is multisampled, its samples
- * are not on that grid, and m = k h_s / sqrt2 (h_s half a pixel) bounds the
- * distance from any point; a sample there takes the depth its sphere has at
+ * are not on that grid (h_s is half a pixel), and m = (k - 1/2) h_s / sqrt2
+ * (spheres.c checks the sample positions it relies on); a sample takes the depth its sphere has at
  * the pixel's shading point, which lies in the same disc, so the argument
  * below holds as it stands.  Each sphere i writes its centre depth d_i into the
  * grid points within r - m of its centre, keeping the nearest.  A sphere j is dropped when every grid
@@ -306,9 +306,10 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   g.h = stride * hs;
   /* grid points at the centres of stride x stride blocks of samples: every sample is
    * within (stride - 1)/2 sample steps of one on each axis.  At aa 2 the target is 4x
-   * multisampled (spheres.c), a sample may lie anywhere in its pixel, and the grid is laid
-   * over steps of half a pixel all the same: every point is within stride/2 steps. */
-  double off = p->aa == 2 ? stride : stride - 1;
+   * multisampled (spheres.c) with the standard positions, each within 1/8 pixel (1/4
+   * step) of the centre of a quarter of its pixel on each axis, so of a step's centre:
+   * within (stride - 1)/2 + 1/4 steps of a point. */
+  double off = p->aa == 2 ? stride - 0.5 : stride - 1;
   double margin = 0.70710678118654752 * off * hs + 1e-3 * hs; /* + float slack */
   g.x0 = cam->x0 + 0.5 * stride * hs;
   g.y0 = cam->y0 + 0.5 * stride * hs;

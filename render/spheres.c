@@ -291,6 +291,14 @@ static gw_status sphere_pass(gw_gl_objects *g, const gw_render_params *p, const 
       pos[2 * k] -= 0.5f;
       pos[2 * k + 1] -= 0.5f;
     }
+    for (int k = 0; k < 8; k++) { /* culling's margin relies on the standard positions */
+      if (fabsf(fabsf(pos[k]) - 0.25f) > 0.125f + 1e-6f) {
+        return gw_error(GW_ERR_IO,
+                        "GL: the 4x sample positions are not the standard ones "
+                        "(%g, %g): use --aa 1, 3 or 4",
+                        pos[k & ~1], pos[k | 1]);
+      }
+    }
     gw_gl.Uniform2fv(gw_gl.GetUniformLocation(prog, "u_spos"), 4, pos);
     if (cam->ortho) { /* window y runs up the flipped image: down in eye y */
       gw_gl.Uniform2f(gw_gl.GetUniformLocation(prog, "u_step"),
