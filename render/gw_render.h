@@ -4,7 +4,7 @@
  * Pipeline of one panel: frame -> gw_field_resolve, gw_field_values (the
  * per-sphere numbers the frame carries) -> gw_cmap_apply (per-sphere RGB) ->
  * gw_render_spheres (culling, ambient occlusion, GL drawing, outlines,
- * supersampling) -> gw_image.  A strip is a list of frames in memory whose
+ * antialiasing) -> gw_image.  A strip is a list of frames in memory whose
  * panels are rendered and laid out with labels and a colour bar
  * (gw_strip_render) and written by gw_png_write.  The renderer reads no
  * trajectory or scene file and computes no analysis: the caller does
@@ -81,7 +81,7 @@ const char *gw_view_name(gw_view_kind v);
 /* Everything that decides one panel's picture apart from the spheres' colours. */
 typedef struct gw_render_params {
   int width, height; /* output pixels, > 0 */
-  int aa;            /* supersampling factor per axis, 1..4 (aa^2 samples per pixel) */
+  int aa;            /* antialiasing 1..4: aa^2 samples per pixel (aa 2: 4x MSAA, shaded once) */
   gw_view_kind view;
   double azimuth;   /* perspective: degrees about z, 0 = camera on the -y side */
   double elevation; /* perspective: degrees above the x-y plane */
