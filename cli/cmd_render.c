@@ -67,7 +67,7 @@ static int parse_rgb(const char *text, float rgb[3])
 /* clang-format off */
 #define RENDER_QUALITY_OPTS                                                                     \
   {"backend", 0, "NAME", "osmesa", "GL context: osmesa or egl (EGL surfaceless)", NULL},        \
-  {"aa", 0, "N", NULL, "supersampling per axis, 1..4 [frame: 2; strip: from the scene]", NULL}, \
+  {"aa", 0, "N", NULL, "antialiasing 1..4: 2 = 4 samples a pixel shaded once, 3-4 = N x N supersampling [frame: 2; strip: from the scene]", NULL}, \
   {"no-ao", 0, NULL, NULL, "turn ambient occlusion off", NULL},                                  \
   {"no-outline", 0, NULL, NULL, "turn depth-jump outlines off", NULL},                           \
   {"no-cull", 0, NULL, NULL, "draw every sphere (for checking culling)", NULL},                  \

@@ -7,7 +7,11 @@
  * centre of each k x k block of samples, k = ceil(r / 24 h_s), so a disc
  * holds at most ~1800 points.  m = (k - 1) h_s / sqrt2 is the farthest any
  * sample lies from its block's point (0 when k = 1, where the points are the
- * samples), under 3% of r.  Each sphere i writes its centre depth d_i into the
+ * samples), under 3% of r.  At aa 2 the target is multisampled, its samples
+ * are not on that grid (h_s is half a pixel), and m = (k - 1/2) h_s / sqrt2
+ * (spheres.c checks the sample positions it relies on); a sample takes the depth its sphere has at
+ * the pixel's shading point, which lies in the same disc, so the argument
+ * below holds as it stands.  Each sphere i writes its centre depth d_i into the
  * grid points within r - m of its centre, keeping the nearest.  A sphere j is dropped when every grid
  * point within r + m of its centre holds a value nearer than d_j - r, its own
  * nearest point.  That is conservative: a sample P inside j's disc has a grid
@@ -18,8 +22,9 @@
  * (tested against culling off).  Points are covered by whichever sphere
  * reaches them, so gaps closed by several front spheres together count too.
  * The test of a sphere stops at the first open point, its centre first, so
- * visible spheres cost little; the rest is two passes of <= 1800 points per
- * sphere, less than drawing it on llvmpipe.
+ * visible spheres cost little; spheres are taken front to back (cull_batches),
+ * so only the shown ones are written: one pass of <= 1800 points per hidden
+ * sphere and two per shown one, less than drawing it on llvmpipe.
  */
 #include <float.h>
 #include <math.h>
@@ -174,6 +179,10 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
   if (!(g->z[(size_t)jc * g->nx + ic] < dnear)) {
     return 0; /* the centre shows: most visible spheres stop here */
   }
+  /* the float f nearest above dnear: for every float z, z < dnear exactly when z < f, so
+   * the points compare as floats, four to a vector, with the same verdicts */
+  float f = (float)dnear;
+  f = (double)f < dnear ? nextafterf(f, INFINITY) : f;
   int i0, i1, j0, j1;
   span(g, cx, cy, rr, &i0, &i1, &j0, &j1);
   for (int j = j0; j <= j1; j++) {
@@ -183,7 +192,7 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
     }
     const float *row = g->z + (size_t)j * g->nx;
     for (int i = a; i <= b; i++) {
-      open |= !(row[i] < dnear); /* no branch in the loop, so it vectorises */
+      open |= !(row[i] < f); /* no branch in the loop, so it vectorises */
     }
     if (open) {
       return 0;
@@ -192,7 +201,19 @@ static int hidden(const occ_grid *g, double cx, double cy, double rr, double dne
   return 1;
 }
 
-/* the shared state of the two passes, split over threads */
+/* a kept sphere by the depth of its centre, nearest first */
+typedef struct by_depth {
+  double d;
+  size_t k;
+} by_depth;
+
+static int nearer(const void *a, const void *b)
+{
+  const by_depth *x = a, *y = b;
+  return x->d < y->d ? -1 : x->d > y->d ? 1 : (x->k > y->k) - (x->k < y->k);
+}
+
+/* the shared state of the passes, split over threads */
 typedef struct cull_job {
   occ_grid *g;
   const gw_camera *cam;
@@ -201,6 +222,8 @@ typedef struct cull_job {
   size_t n;
   double *e;           /* n x 3 eye positions */
   unsigned char *show; /* n flags: 1 = keep */
+  by_depth *order;     /* n spheres, nearest first */
+  size_t b0, b1;       /* the batch order[b0, b1) */
   double margin;
 } cull_job;
 
@@ -210,10 +233,12 @@ static void eye_share(void *arg, int t, int nt)
   cull_job *c = arg;
   for (size_t k = c->n * t / nt; k < c->n * (t + 1) / nt; k++) {
     eye_of(c->cam, &c->inst[c->keep[k]], c->e + 3 * k);
+    c->order[k] = (by_depth){-c->e[3 * k + 2], k};
   }
 }
 
-/* write every sphere into this thread's band of grid rows (no two threads share a row) */
+/* write the batch's shown spheres into this thread's band of grid rows (no two threads
+ * share a row) */
 static void cover_share(void *arg, int t, int nt)
 {
   cull_job *c = arg;
@@ -222,21 +247,46 @@ static void cover_share(void *arg, int t, int nt)
   band.y0 = c->g->y0 + j0 * c->g->h;
   band.ny = j1 - j0;
   band.z = c->g->z + (size_t)j0 * c->g->nx;
-  for (size_t k = 0; k < c->n; k++) {
+  for (size_t b = c->b0; b < c->b1; b++) {
+    size_t k = c->order[b].k;
     const double *e = c->e + 3 * k;
-    cover(&band, e[0], e[1], c->inst[c->keep[k]].r - c->margin, -e[2]);
+    if (c->show[k]) {
+      cover(&band, e[0], e[1], c->inst[c->keep[k]].r - c->margin, -e[2]);
+    }
   }
 }
 
-/* test this thread's share of spheres against the finished grid */
+/* test this thread's share of the batch against the grid of the spheres before it */
 static void test_share(void *arg, int t, int nt)
 {
   cull_job *c = arg;
-  for (size_t k = c->n * t / nt; k < c->n * (t + 1) / nt; k++) {
+  size_t n = c->b1 - c->b0;
+  for (size_t b = c->b0 + n * t / nt; b < c->b0 + n * (t + 1) / nt; b++) {
+    size_t k = c->order[b].k;
     const double *e = c->e + 3 * k;
     double r = c->inst[c->keep[k]].r;
     /* the 1e-4 keeps float depth ties on the visible side */
     c->show[k] = !hidden(c->g, e[0], e[1], r + c->margin, -e[2] - r - 1e-4);
+  }
+}
+
+/* Front to back, in batches: a sphere j can only be hidden by points holding depths below
+ * d_j - r_j, written by spheres nearer by more than r_j, so it is tested once every such
+ * sphere is in the grid, and within a batch no deeper than the smallest radius no sphere
+ * can hide another: a batch is tested (in parallel) before its shown spheres are written.
+ * A hidden sphere need not be written at all: every point of its disc already holds a
+ * nearer depth, so its write would change nothing.  The verdicts are those of testing
+ * against the grid of all spheres, at a fraction of the writes (most spheres are hidden). */
+static void cull_batches(cull_job *c, double rmin)
+{
+  qsort(c->order, c->n, sizeof *c->order, nearer);
+  for (c->b0 = 0; c->b0 < c->n; c->b0 = c->b1) {
+    for (c->b1 = c->b0 + 1; c->b1 < c->n && c->order[c->b1].d - c->order[c->b0].d <= rmin;) {
+      c->b1++;
+    }
+    int nt = gw_parallel_threads(c->b1 - c->b0);
+    gw_parallel(nt, test_share, c);
+    gw_parallel(nt, cover_share, c);
   }
 }
 
@@ -255,8 +305,12 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   stride = stride < 1 ? 1 : stride;
   g.h = stride * hs;
   /* grid points at the centres of stride x stride blocks of samples: every sample is
-   * within (stride - 1)/2 sample steps of one on each axis */
-  double margin = 0.70710678118654752 * (stride - 1) * hs + 1e-3 * hs; /* + float slack */
+   * within (stride - 1)/2 sample steps of one on each axis.  At aa 2 the target is 4x
+   * multisampled (spheres.c) with the standard positions, each within 1/8 pixel (1/4
+   * step) of the centre of a quarter of its pixel on each axis, so of a step's centre:
+   * within (stride - 1)/2 + 1/4 steps of a point. */
+  double off = p->aa == 2 ? stride - 0.5 : stride - 1;
+  double margin = 0.70710678118654752 * off * hs + 1e-3 * hs; /* + float slack */
   g.x0 = cam->x0 + 0.5 * stride * hs;
   g.y0 = cam->y0 + 0.5 * stride * hs;
   double nx = ceil((cam->x1 - cam->x0) / g.h) + 2, ny = ceil((cam->y1 - cam->y0) / g.h) + 2;
@@ -267,21 +321,31 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   g.ny = (int)ny;
   size_t points = (size_t)g.nx * g.ny;
   g.z = malloc(points * sizeof *g.z);
-  cull_job c = {&g,    cam, inst, keep, nkeep, malloc(nkeep * 3 * sizeof(double)), malloc(nkeep),
-                margin};
-  if (!g.z || !c.e || !c.show) {
+  cull_job c = {.g = &g,
+                .cam = cam,
+                .inst = inst,
+                .keep = keep,
+                .n = nkeep,
+                .e = malloc(nkeep * 3 * sizeof(double)),
+                .show = malloc(nkeep),
+                .order = malloc(nkeep * sizeof(by_depth)),
+                .margin = margin};
+  if (!g.z || !c.e || !c.show || !c.order) {
     free(g.z);
     free(c.e);
     free(c.show);
+    free(c.order);
     return nkeep; /* no memory for the grid: drawing everything is still right */
   }
   for (size_t k = 0; k < points; k++) {
     g.z[k] = FLT_MAX;
   }
-  int nt = gw_parallel_threads(nkeep);
-  gw_parallel(nt, eye_share, &c);
-  gw_parallel(nt, cover_share, &c);
-  gw_parallel(nt, test_share, &c);
+  double rmin = INFINITY;
+  for (size_t k = 0; k < nkeep; k++) {
+    rmin = fmin(rmin, inst[keep[k]].r);
+  }
+  gw_parallel(gw_parallel_threads(nkeep), eye_share, &c);
+  cull_batches(&c, rmin);
   size_t m = 0;
   for (size_t k = 0; k < nkeep; k++) {
     if (c.show[k]) {
@@ -291,5 +355,6 @@ size_t gw_cull_hidden(const gw_camera *cam, const gw_render_params *p, const gw_
   free(g.z);
   free(c.e);
   free(c.show);
+  free(c.order);
   return m;
 }

@@ -156,7 +156,7 @@ static gw_status render_panel(gw_renderer *r, gw_strip *s, gw_strip_data *d, int
 
 /* the panel loop shared by the drawing threads */
 typedef struct panel_job {
-  gw_renderer *r; /* the caller's renderer, for thread 0 */
+  gw_renderer *r; /* the caller's renderer, for the calling thread */
   gw_strip *s;
   gw_strip_data *d;
   const gw_render_params *base;
