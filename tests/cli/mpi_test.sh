@@ -116,7 +116,7 @@ done
 # "interrupted" line is not required: mpirun aborts the job when the first rank exits
 # non-zero and may drop that rank's last output (Open MPI's I/O forwarding); at most one
 # line, and never one per rank.
-I="--in $T/bed.xyz --amplitude 0.4 --shakes 300 --every 5 --seed 9 --realizations 3 -q"
+I="--in $T/bed.xyz --amplitude 0.4 --shakes 900 --every 5 --seed 9 --realizations 3 -q"
 expect 0 "$G" sim shake $I -o "$T/iref.xyz"
 "$MPIRUN" --oversubscribe -n 2 "$G" sim shake $I -o "$T/int.xyz" --checkpoint "$T/ick" \
   2>"$T/err.txt" &
@@ -127,7 +127,7 @@ for i in $(seq 1 1200); do
   sleep 0.05
 done
 [ -f "$T/int.xyz.r2.part" ] || bad "interrupt: the ranks did not start within 60 s"
-sleep 0.5
+sleep 0.1 # (a few shakes in: the job has seconds left even on an idle machine)
 pkill -TERM -P $pid 2>/dev/null
 if wait $pid; then
   bad "the interrupted job finished first: resume after a signal not tested (make it longer)"
