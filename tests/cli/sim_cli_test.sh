@@ -101,7 +101,7 @@ interrupted() {
   "$@" 2>"$T/err.txt" &
   pid=$!
   for i in $(seq 1 200); do [ -f "$part" ] && break; sleep 0.05; done
-  sleep 0.2
+  sleep 0.1 # some shakes in, and far from the end even on an idle machine
   kill -INT $pid 2>/dev/null
   wait $pid
 }
