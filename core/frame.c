@@ -2,7 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gw_core.h"
+#include "internal.h"
 
 gw_frame *gw_frame_alloc(void)
 {
@@ -142,16 +142,25 @@ int gw_frame_find_column(const gw_frame *f, const char *name)
   return -1;
 }
 
-int gw_frame_add_column(gw_frame *f, const char *name, gw_coltype type, int width)
+gw_status gw_frame_check_column(const gw_frame *f, int ncol, const char *name, int width)
 {
-  if (f->ncol >= GW_MAX_COLUMNS) {
+  if (ncol >= GW_MAX_COLUMNS) {
     return gw_error(GW_ERR_ARG, "more than %d per-sphere columns", GW_MAX_COLUMNS);
   }
   if (strlen(name) >= GW_KEY_MAX || width < 1 || width > 64) {
     return gw_error(GW_ERR_ARG, "bad column '%s' of width %d", name, width);
   }
-  if (gw_frame_find_column(f, name) >= 0) {
+  if (f && gw_frame_find_column(f, name) >= 0) {
     return gw_error(GW_ERR_ARG, "column '%s' appears twice", name);
+  }
+  return GW_OK;
+}
+
+int gw_frame_add_column(gw_frame *f, const char *name, gw_coltype type, int width)
+{
+  gw_status bad = gw_frame_check_column(f, f->ncol, name, width);
+  if (bad != GW_OK) {
+    return bad;
   }
   gw_column *c = &f->col[f->ncol];
   memset(c, 0, sizeof *c);

@@ -33,6 +33,14 @@ gw_status gw_lines_next(gw_lines *l, char **line, size_t *len);
 /* Look at the next line without consuming it (same contract as gw_lines_next). */
 gw_status gw_lines_peek(gw_lines *l, char **line, size_t *len);
 
+/* Skip n lines as gw_lines_next would read them (same NUL and length checks, same line
+ * count) without terminating them; *done = lines skipped before the end of the file. */
+gw_status gw_lines_skip(gw_lines *l, size_t n, size_t *done);
+
+/* The checks of gw_frame_add_column for a column that would be number ncol of a frame
+ * (f NULL: no check against f's columns); what a skipped frame's header still validates. */
+gw_status gw_frame_check_column(const gw_frame *f, int ncol, const char *name, int width);
+
 /* Split s at runs of spaces/tabs into at most max tokens (in place); returns count. */
 int gw_split(char *s, char **tok, int max);
 

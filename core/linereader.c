@@ -122,6 +122,54 @@ gw_status gw_lines_peek(gw_lines *l, char **line, size_t *len)
   return find_line(l, line, len, 0);
 }
 
+/* Finds each line's end with one memchr and the buffer's first NUL byte with one more per
+ * fill, not one a line: a skipped line costs about what finding its newline costs. */
+gw_status gw_lines_skip(gw_lines *l, size_t n, size_t *done)
+{
+  size_t k = 0;
+  if (n > 0 && l->peeked) { /* already checked and counted */
+    l->peeked = NULL;
+    k++;
+  }
+  char *nul = NULL;
+  int stale = 1; /* nul not yet looked for in the buffer as it is now */
+  while (k < n) {
+    char *start = l->buf + l->pos, *end = l->buf + l->len;
+    char *nl = memchr(start, '\n', (size_t)(end - start));
+    if (!nl && !l->eof) {
+      size_t got = 1;
+      gw_status st = fill(l, &got);
+      if (st != GW_OK) {
+        return st;
+      }
+      l->eof = got == 0;
+      stale = 1;
+      continue;
+    }
+    if (!nl && start == end) {
+      break; /* the end of the file */
+    }
+    char *stop = nl ? nl : end;
+    if ((size_t)(stop - start) > GW_LINE_MAX) {
+      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno + 1,
+                         "line longer than %d bytes (binary or corrupt input?)", GW_LINE_MAX);
+    }
+    if (stale) {
+      nul = memchr(start, '\0', (size_t)(end - start));
+      stale = 0;
+    }
+    if (nul && nul < stop) {
+      return gw_error_at(GW_ERR_FORMAT, l->path, l->lineno + 1,
+                         "NUL byte in input: this is not a text trajectory");
+    }
+    l->pos = (size_t)(stop - l->buf) + (nl != NULL);
+    l->lineno++;
+    k++;
+  }
+  *done = k;
+  return GW_OK;
+}
+
 int gw_split(char *s, char **tok, int max)
 {
   int n = 0;

@@ -28,6 +28,8 @@ typedef struct xyz_header {
   int nprop;
   prop props[MAX_PROPS];
   int has_lattice, has_props, has_pbc;
+  int full;  /* 0: a skipped frame, whose columns are checked but not allocated */
+  int ncols; /* P_COL entries so far */
 } xyz_header;
 
 /* ------------------------------------------------------------ header parsing */
@@ -178,7 +180,9 @@ static gw_status add_prop(gw_lines *l, xyz_header *h, gw_frame *f, const char *n
     p->kind = P_ID;
   } else {
     p->kind = P_COL;
-    p->col = gw_frame_add_column(f, name, (gw_coltype)type, (int)width);
+    p->col = h->full ? gw_frame_add_column(f, name, (gw_coltype)type, (int)width)
+                     : gw_frame_check_column(NULL, h->ncols, name, (int)width);
+    h->ncols++;
     if (p->col < 0) {
       return gw_error_prefix(GW_ERR_FORMAT, l->path, l->lineno);
     }
@@ -458,13 +462,19 @@ gw_status gw_xyz_read(gw_lines *l, gw_frame *f, int full)
   }
   xyz_header h;
   memset(&h, 0, sizeof h);
+  h.full = full;
   st = parse_header(l, line, &h, f);
+  if (st == GW_OK && !full) {
+    size_t done;
+    st = gw_lines_skip(l, (size_t)n, &done);
+    return st == GW_OK && done < (size_t)n ? truncated(l, n, done) : st;
+  }
   for (size_t i = 0; st == GW_OK && i < (size_t)n; i++) {
     st = gw_lines_next(l, &line, &len);
     if (st == GW_OK && !line) {
       return truncated(l, n, i);
     }
-    if (st != GW_OK || !full) {
+    if (st != GW_OK) {
       continue;
     }
     /* grow with the data, never by the count alone: a header may claim 10^12 spheres */
@@ -478,7 +488,7 @@ gw_status gw_xyz_read(gw_lines *l, gw_frame *f, int full)
     }
   }
   if (st == GW_OK) {
-    f->n = full ? (size_t)n : 0;
+    f->n = (size_t)n;
   }
   return st;
 }
