@@ -23,6 +23,7 @@ typedef struct dump_header {
   double lo[3], hi[3];
   int pbc[3];
   int ncols;
+  int full; /* 0: a skipped frame, whose extra columns are checked but not allocated */
   int role[MAX_ATOM_COLS]; /* C_* or an extra column index */
   int axis[MAX_ATOM_COLS]; /* 0..2 for coordinate columns */
   int scaled;              /* coordinates are fractions of the box */
@@ -109,10 +110,25 @@ static void sanitize(char *dst, const char *src)
   dst[k] = '\0';
 }
 
+/* what gw_frame_add_column would say of extra column number k, named clean, of a skipped
+ * frame whose earlier extra columns were not allocated */
+static int check_skipped(char **name, int c, const dump_header *h, const char *clean, int k)
+{
+  gw_status st = gw_frame_check_column(NULL, k, clean, 1);
+  for (int e = 0; st == GW_OK && e < c; e++) {
+    char other[GW_KEY_MAX];
+    if (h->role[e] >= 0) {
+      sanitize(other, name[e]);
+      st = strcmp(other, clean) ? GW_OK : gw_error(GW_ERR_ARG, "column '%s' appears twice", clean);
+    }
+  }
+  return st == GW_OK ? k : st;
+}
+
 /* pick the best complete coordinate style present and give every column a role */
 static gw_status assign_columns(gw_lines *l, char **name, int nc, dump_header *h, gw_frame *f)
 {
-  int have[4] = {0, 0, 0, 0};
+  int have[4] = {0, 0, 0, 0}, nextra = 0;
   for (int c = 0; c < nc; c++) {
     for (int e = 0; e < c; e++) {
       if (!strcmp(name[c], name[e])) {
@@ -156,7 +172,9 @@ static gw_status assign_columns(gw_lines *l, char **name, int nc, dump_header *h
       sanitize(clean, name[c]);
       int integer = !strcmp(clean, "type") || !strcmp(clean, "mol") || !strcmp(clean, "ix") ||
                     !strcmp(clean, "iy") || !strcmp(clean, "iz");
-      int k = gw_frame_add_column(f, clean, integer ? GW_COL_INT : GW_COL_REAL, 1);
+      int k = h->full ? gw_frame_add_column(f, clean, integer ? GW_COL_INT : GW_COL_REAL, 1)
+                      : check_skipped(name, c, h, clean, nextra);
+      nextra++;
       if (k < 0) {
         return gw_error_prefix(GW_ERR_FORMAT, l->path, l->lineno);
       }
@@ -377,6 +395,7 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
 {
   dump_header h;
   memset(&h, 0, sizeof h);
+  h.full = full;
   gw_frame_clear(f);
   int at_end = 0;
   gw_status st = read_items(l, &h, f, &at_end);
@@ -384,7 +403,12 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
     return st != GW_OK ? st : GW_END;
   }
   double first = 0.0;
-  for (size_t i = 0; i < (size_t)h.n; i++) {
+  size_t skipped = 0;
+  if (!full && (st = gw_lines_skip(l, (size_t)h.n, &skipped)) != GW_OK) {
+    return st;
+  }
+  /* a skip stops short only at the end of the file, which the loop then reports */
+  for (size_t i = full ? 0 : skipped; i < (size_t)h.n; i++) {
     char *line;
     size_t len;
     st = gw_lines_next(l, &line, &len);
@@ -393,11 +417,8 @@ gw_status gw_lammps_read(gw_lines *l, gw_frame *f, int full, double diameter)
                          "truncated frame: NUMBER OF ATOMS says %lld, the file ends after %zu", h.n,
                          i);
     }
-    if (st != GW_OK || !full) {
-      if (st != GW_OK) {
-        return st;
-      }
-      continue;
+    if (st != GW_OK) {
+      return st;
     }
     if (i == f->cap && (st = gw_frame_reserve(f, i + 1)) != GW_OK) {
       return st;

@@ -383,6 +383,41 @@ static void test_triclinic_zero_tilt(void **state)
 
 /* ----------------------------------------------------------------- bad input */
 
+/* skipping the frames read to the failure at message msg fails the same way, unless what
+ * failed was an atom value, which a skipped frame does not read */
+static void expect_skip_agrees(const char *name, int good_frames, const char *msg)
+{
+  char want[4400];
+  snprintf(want, sizeof want, "%s", msg);
+  gw_reader *r = open_dump(name, 0.0);
+  gw_frame *f = gw_frame_alloc();
+  gw_status st = GW_OK;
+  for (int k = 0; k <= good_frames && st == GW_OK; k++) {
+    st = gw_reader_skip(r, f);
+  }
+  /* the messages of atom values, and of a diameter taken from a size column */
+  const char *values[] = {
+      "polydisperse",     "needs an integer",
+      "integer in range", "non-finite value in atom",
+      "more values than", "bad or missing value in atom",
+      "sphere diameters",
+  };
+  int in_values = 0;
+  for (size_t k = 0; k < sizeof values / sizeof values[0]; k++) {
+    in_values |= strstr(want, values[k]) != NULL;
+  }
+  if (st != GW_OK || !in_values) {
+    if (st != GW_ERR_FORMAT || strcmp(gw_error_message(), want) != 0) {
+      print_error("%s: skipping says %d \"%s\", reading \"%s\"\n", name, st, gw_error_message(),
+                  want);
+    }
+    assert_int_equal(st, GW_ERR_FORMAT);
+    assert_string_equal(gw_error_message(), want);
+  }
+  gw_frame_free(f);
+  gw_reader_close(r);
+}
+
 /* open name, read frames until an error; it must be GW_ERR_FORMAT at file:line */
 static void expect_format_error(const char *name, int good_frames, long line, const char *what)
 {
@@ -408,6 +443,7 @@ static void expect_format_error(const char *name, int good_frames, long line, co
   }
   gw_frame_free(f);
   gw_reader_close(r);
+  expect_skip_agrees(name, good_frames, msg);
 }
 
 static void test_bad_triclinic_tilt(void **state)
@@ -509,6 +545,11 @@ static void test_bad_long_column_names(void **state)
   assert_int_equal(gw_reader_next(r, f), GW_ERR_FORMAT);
   char want[4300];
   snprintf(want, sizeof want, "%s:7: column '%.63s' appears twice", path, name);
+  assert_string_equal(gw_error_message(), want);
+  gw_reader_close(r);
+  /* a skipped frame allocates no columns, and still finds the collision */
+  assert_int_equal(gw_reader_open(path, NULL, &r), GW_OK);
+  assert_int_equal(gw_reader_skip(r, f), GW_ERR_FORMAT);
   assert_string_equal(gw_error_message(), want);
   gw_reader_close(r);
   gw_frame_free(f);

@@ -221,18 +221,42 @@ static void test_foreign_files_parse(void **state)
 }
 
 /* a bad file: the reader must fail with status and a message naming file:line */
+/* every frame of path read in full (or skipped); the first failure, GW_END if none */
+static gw_status read_all(const char *path, int full)
+{
+  gw_reader *r = NULL;
+  gw_frame *g = gw_frame_alloc();
+  gw_status st = gw_reader_open(path, NULL, &r);
+  while (st == GW_OK) {
+    st = full ? gw_reader_next(r, g) : gw_reader_skip(r, g);
+  }
+  gw_reader_close(r);
+  gw_frame_free(g);
+  return st;
+}
+
+/* skipping frames finds every fault outside the sphere values, and says it as reading does */
+static void expect_skip_agrees(const char *name, gw_status full_st)
+{
+  char full_msg[4400];
+  snprintf(full_msg, sizeof full_msg, "%s", gw_error_message());
+  gw_status st = read_all(tmp(name), 0);
+  int in_values = strstr(full_msg, "bad or missing") || strstr(full_msg, "non-finite value in") ||
+                  strstr(full_msg, "more columns than");
+  if (st == GW_END && in_values) {
+    return; /* the sphere values of a skipped frame are not read */
+  }
+  if (st != full_st || strcmp(gw_error_message(), full_msg) != 0) {
+    fail_msg("%s: skipping says %d \"%s\", reading %d \"%s\"", name, st, gw_error_message(),
+             full_st, full_msg);
+  }
+}
+
 static void expect_bad(const char *name, const char *text, size_t len, gw_status want, long line,
                        const char *words)
 {
   gw_test_write(tmp(name), text, len);
-  gw_reader *r = NULL;
-  gw_frame *g = gw_frame_alloc();
-  gw_status st = gw_reader_open(tmp(name), NULL, &r);
-  while (st == GW_OK) {
-    st = gw_reader_next(r, g);
-  }
-  gw_reader_close(r);
-  gw_frame_free(g);
+  gw_status st = read_all(tmp(name), 1);
   assert_int_equal(st, want);
   char where[4300];
   if (line > 0) {
@@ -243,6 +267,57 @@ static void expect_bad(const char *name, const char *text, size_t len, gw_status
   if (strncmp(gw_error_message(), where, strlen(where)) != 0 ||
       !strstr(gw_error_message(), words)) {
     fail_msg("%s: message \"%s\" lacks \"%s\" or \"%s\"", name, gw_error_message(), where, words);
+  }
+  expect_skip_agrees(name, st);
+}
+
+/* frames of different N and extra columns, one larger than the read buffer: skipping any
+ * subset leaves the reader exactly where reading would, at the same line */
+static void test_skip_any_subset_matches_reading(void **state)
+{
+  (void)state;
+  gw_frame *f[4] = {make_frame(3000, 1), make_frame(7, 2), make_frame(1, 3), make_frame(400, 4)};
+  write_frames(tmp("mix.xyz"), f, 4);
+  gw_frame *g = gw_frame_alloc();
+  for (int mask = 0; mask < 16; mask++) {
+    gw_reader *r;
+    assert_int_equal(gw_reader_open(tmp("mix.xyz"), NULL, &r), GW_OK);
+    for (int k = 0; k < 4; k++) {
+      int full = mask >> k & 1;
+      assert_int_equal(full ? gw_reader_next(r, g) : gw_reader_skip(r, g), GW_OK);
+      assert_int_equal(g->meta.shake, k + 1);
+      if (full) {
+        assert_frames_equal(f[k], g);
+      } else {
+        assert_int_equal(g->n, 0);
+        assert_int_equal(g->ncol, 0);
+      }
+    }
+    assert_int_equal(gw_reader_skip(r, g), GW_END);
+    gw_reader_close(r);
+  }
+  /* cut off inside the last frame: the same truncation, at the same line, either way */
+  size_t len;
+  char *t = gw_test_slurp(tmp("mix.xyz"), &len);
+  size_t cut = len - 1;
+  while (t[cut - 1] != '\n') { /* drop the last line */
+    cut--;
+  }
+  gw_test_write(tmp("cut.xyz"), t, cut);
+  assert_int_equal(read_all(tmp("cut.xyz"), 1), GW_ERR_FORMAT);
+  assert_non_null(
+      strstr(gw_error_message(), "the count says 400 spheres, the file ends after 399"));
+  expect_skip_agrees("cut.xyz", GW_ERR_FORMAT);
+  /* a NUL byte deep inside a skipped frame */
+  t[len / 2] = '\0';
+  gw_test_write(tmp("nul.xyz"), t, len);
+  assert_int_equal(read_all(tmp("nul.xyz"), 1), GW_ERR_FORMAT);
+  assert_non_null(strstr(gw_error_message(), "NUL byte"));
+  expect_skip_agrees("nul.xyz", GW_ERR_FORMAT);
+  free(t);
+  gw_frame_free(g);
+  for (int k = 0; k < 4; k++) {
+    gw_frame_free(f[k]);
   }
 }
 
@@ -356,6 +431,7 @@ int main(void)
       cmocka_unit_test(test_round_trip_is_bitwise),
       cmocka_unit_test(test_header_is_ase_and_ovito_style),
       cmocka_unit_test(test_skip_reads_header_only),
+      cmocka_unit_test(test_skip_any_subset_matches_reading),
       cmocka_unit_test(test_foreign_files_parse),
       cmocka_unit_test(test_bad_input_fails_cleanly),
       cmocka_unit_test(test_bad_values_and_repeats),
