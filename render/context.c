@@ -6,6 +6,10 @@
  * framebuffer objects, so nothing after this file knows which backend runs.
  * OSMesa still needs a colour buffer to make the context current; a 1x1 one
  * is enough.  EGL binds no surface at all (EGL_KHR_surfaceless_context).
+ *
+ * Neither library is linked: each is loaded on the first context of its backend
+ * (dynload.h), so commands that draw nothing do not map Mesa and LLVM.  Their few entry
+ * points go through the tables osm and egl; the headers give only types and constants.
  */
 #include <stdatomic.h>
 #include <stdio.h>
@@ -14,6 +18,7 @@
 /* glcorearb.h (through glapi.h) first: GL/gl.h, which osmesa.h pulls in, would
  * otherwise hide its GL 1.1 typedefs */
 #include "glapi.h"
+#include "dynload.h"
 #include "internal.h"
 
 #include <EGL/egl.h>
@@ -37,9 +42,72 @@ const char *gw_backend_name(gw_backend b)
   return b == GW_BACKEND_EGL ? "egl" : "osmesa";
 }
 
+/* X(function) for every OSMesa and EGL entry point used */
+#define GW_OSMESA_FUNCS(X)                                                                         \
+  X(OSMesaGetProcAddress)                                                                          \
+  X(OSMesaCreateContextAttribs)                                                                    \
+  X(OSMesaMakeCurrent)                                                                             \
+  X(OSMesaDestroyContext)
+#define GW_EGL_FUNCS(X)                                                                            \
+  X(eglGetProcAddress)                                                                             \
+  X(eglInitialize)                                                                                 \
+  X(eglGetError)                                                                                   \
+  X(eglBindAPI)                                                                                    \
+  X(eglCreateContext)                                                                              \
+  X(eglMakeCurrent)                                                                                \
+  X(eglDestroyContext)                                                                             \
+  X(eglReleaseThread)
+
+#define GW_DL_MEMBER(f) __typeof__(f) *f;
+static struct {
+  GW_OSMESA_FUNCS(GW_DL_MEMBER)
+} osm;
+static struct {
+  GW_EGL_FUNCS(GW_DL_MEMBER)
+} egl;
+#undef GW_DL_MEMBER
+
+/* Debian's sonames (libosmesa6, libegl1: the glvnd dispatcher) */
+#define GW_OSMESA_SONAME "libOSMesa.so.8"
+#define GW_EGL_SONAME "libEGL.so.1"
+
+/* each symbol of the table into its member, stopping at the first missing one */
+#define GW_DL_FILL(tbl, f)                                                                         \
+  if (st == GW_OK) {                                                                               \
+    st = gw_dl_sym(h, soname, #f, (void **)&tbl.f);                                                \
+  }
+#define GW_DL_FILL_OSM(f) GW_DL_FILL(osm, f)
+#define GW_DL_FILL_EGL(f) GW_DL_FILL(egl, f)
+
+static gw_status fill_osmesa(void)
+{
+  const char *soname = GW_OSMESA_SONAME;
+  void *h;
+  gw_status st = gw_dl_open(soname, &h);
+  GW_OSMESA_FUNCS(GW_DL_FILL_OSM)
+  return st;
+}
+
+static gw_status fill_egl(void)
+{
+  const char *soname = GW_EGL_SONAME;
+  void *h;
+  gw_status st = gw_dl_open(soname, &h);
+  GW_EGL_FUNCS(GW_DL_FILL_EGL)
+  return st;
+}
+
+/* the backend's library, loaded on its first context */
+static gw_status load_backend(gw_backend b)
+{
+  static atomic_int osmesa_done, egl_done;
+  return b == GW_BACKEND_EGL ? gw_dl_once(&egl_done, fill_egl)
+                             : gw_dl_once(&osmesa_done, fill_osmesa);
+}
+
 static void *osmesa_getproc(const char *name)
 {
-  OSMESAproc p = OSMesaGetProcAddress(name);
+  OSMESAproc p = osm.OSMesaGetProcAddress(name);
   void *v;
   memcpy(&v, &p, sizeof v); /* function to data pointer, as POSIX allows */
   return v;
@@ -47,7 +115,7 @@ static void *osmesa_getproc(const char *name)
 
 static void *egl_getproc(const char *name)
 {
-  __eglMustCastToProperFunctionPointerType p = eglGetProcAddress(name);
+  __eglMustCastToProperFunctionPointerType p = egl.eglGetProcAddress(name);
   void *v;
   memcpy(&v, &p, sizeof v);
   return v;
@@ -83,12 +151,12 @@ static gw_status open_osmesa(gw_renderer *r)
                          OSMESA_CONTEXT_MINOR_VERSION,
                          3,
                          0};
-  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, NULL);
+  OSMesaContext ctx = osm.OSMesaCreateContextAttribs(attribs, NULL);
   if (!ctx) {
     return gw_error(GW_ERR_IO, "OSMesa: cannot create a GL 3.3 core context");
   }
   r->osmesa = ctx;
-  if (!OSMesaMakeCurrent(ctx, r->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
+  if (!osm.OSMesaMakeCurrent(ctx, r->dummy, GL_UNSIGNED_BYTE, 1, 1)) {
     return gw_error(GW_ERR_IO, "OSMesa: cannot make the context current");
   }
   return load_for(GW_BACKEND_OSMESA);
@@ -97,20 +165,20 @@ static gw_status open_osmesa(gw_renderer *r)
 static gw_status open_egl(gw_renderer *r)
 {
   PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
-      (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+      (PFNEGLGETPLATFORMDISPLAYEXTPROC)egl.eglGetProcAddress("eglGetPlatformDisplayEXT");
   if (!get_display) {
     return gw_error(GW_ERR_IO, "EGL: eglGetPlatformDisplayEXT is not available");
   }
   EGLDisplay dpy = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
   EGLint major, minor;
-  if (dpy == EGL_NO_DISPLAY || !eglInitialize(dpy, &major, &minor)) {
+  if (dpy == EGL_NO_DISPLAY || !egl.eglInitialize(dpy, &major, &minor)) {
     return gw_error(GW_ERR_IO,
                     "EGL: no surfaceless display (EGL_MESA_platform_surfaceless; "
                     "error 0x%x)",
-                    (unsigned)eglGetError());
+                    (unsigned)egl.eglGetError());
   }
   r->egl_display = dpy;
-  if (!eglBindAPI(EGL_OPENGL_API)) {
+  if (!egl.eglBindAPI(EGL_OPENGL_API)) {
     return gw_error(GW_ERR_IO, "EGL: the display has no desktop OpenGL");
   }
   const EGLint attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
@@ -120,13 +188,13 @@ static gw_status open_egl(gw_renderer *r)
                             EGL_CONTEXT_OPENGL_PROFILE_MASK,
                             EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                             EGL_NONE};
-  EGLContext ctx = eglCreateContext(dpy, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
+  EGLContext ctx = egl.eglCreateContext(dpy, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attribs);
   if (ctx == EGL_NO_CONTEXT) {
     return gw_error(GW_ERR_IO, "EGL: cannot create a GL 3.3 core context (error 0x%x)",
-                    (unsigned)eglGetError());
+                    (unsigned)egl.eglGetError());
   }
   r->egl_context = ctx;
-  if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
+  if (!egl.eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
     return gw_error(GW_ERR_IO, "EGL: cannot make the context current without a surface");
   }
   return load_for(GW_BACKEND_EGL);
@@ -135,7 +203,8 @@ static gw_status open_egl(gw_renderer *r)
 gw_status gw_context_open(gw_renderer *r, gw_backend b)
 {
   r->backend = b;
-  gw_status st = b == GW_BACKEND_EGL ? open_egl(r) : open_osmesa(r);
+  gw_status st = load_backend(b);
+  st = st != GW_OK ? st : b == GW_BACKEND_EGL ? open_egl(r) : open_osmesa(r);
   if (st != GW_OK) {
     return st;
   }
@@ -152,9 +221,9 @@ gw_status gw_context_current(gw_renderer *r)
 {
   int ok;
   if (r->backend == GW_BACKEND_EGL) {
-    ok = eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, r->egl_context);
+    ok = egl.eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, r->egl_context);
   } else {
-    ok = OSMesaMakeCurrent(r->osmesa, r->dummy, GL_UNSIGNED_BYTE, 1, 1);
+    ok = osm.OSMesaMakeCurrent(r->osmesa, r->dummy, GL_UNSIGNED_BYTE, 1, 1);
   }
   if (!ok) {
     return gw_error(GW_ERR_IO, "%s: cannot make the context current", gw_backend_name(r->backend));
@@ -166,18 +235,18 @@ gw_status gw_context_current(gw_renderer *r)
 void gw_context_close(gw_renderer *r)
 {
   if (r->osmesa) {
-    OSMesaDestroyContext(r->osmesa);
+    osm.OSMesaDestroyContext(r->osmesa);
     r->osmesa = NULL;
   }
   if (r->egl_display) {
-    eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    egl.eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (r->egl_context) {
-      eglDestroyContext(r->egl_display, r->egl_context);
+      egl.eglDestroyContext(r->egl_display, r->egl_context);
     }
     /* no eglTerminate: it unloads the Mesa driver, whose process-lifetime allocations then
      * have no module to be named by (and suppressed in) leak checkers; the display is
      * shared by every renderer of the process and initialising it again is free */
-    eglReleaseThread();
+    egl.eglReleaseThread();
     r->egl_display = r->egl_context = NULL;
   }
 }

@@ -17,7 +17,76 @@
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 
+#include "dynload.h"
 #include "gw_render.h"
+
+/* FFmpeg is loaded on the first movie (dynload.h), not linked: only `render movie` needs it.
+ * X(library, function) for every entry point used, called through ff. */
+#define GW_AV_FUNCS(X)                                                                             \
+  X(AVUTIL, av_strerror)                                                                           \
+  X(AVUTIL, av_opt_set)                                                                            \
+  X(AVUTIL, av_log_set_level)                                                                      \
+  X(AVUTIL, av_malloc)                                                                             \
+  X(AVUTIL, av_free)                                                                               \
+  X(AVUTIL, av_freep)                                                                              \
+  X(AVUTIL, av_frame_alloc)                                                                        \
+  X(AVUTIL, av_frame_free)                                                                         \
+  X(AVUTIL, av_frame_get_buffer)                                                                   \
+  X(AVUTIL, av_frame_make_writable)                                                                \
+  X(AVCODEC, avcodec_find_encoder_by_name)                                                         \
+  X(AVCODEC, avcodec_alloc_context3)                                                               \
+  X(AVCODEC, avcodec_open2)                                                                        \
+  X(AVCODEC, avcodec_parameters_from_context)                                                      \
+  X(AVCODEC, avcodec_send_frame)                                                                   \
+  X(AVCODEC, avcodec_receive_packet)                                                               \
+  X(AVCODEC, avcodec_free_context)                                                                 \
+  X(AVCODEC, av_packet_alloc)                                                                      \
+  X(AVCODEC, av_packet_free)                                                                       \
+  X(AVCODEC, av_packet_rescale_ts)                                                                 \
+  X(AVFORMAT, avformat_alloc_output_context2)                                                      \
+  X(AVFORMAT, avformat_new_stream)                                                                 \
+  X(AVFORMAT, avformat_write_header)                                                               \
+  X(AVFORMAT, avformat_free_context)                                                               \
+  X(AVFORMAT, av_interleaved_write_frame)                                                          \
+  X(AVFORMAT, av_write_trailer)                                                                    \
+  X(AVFORMAT, avio_alloc_context)                                                                  \
+  X(AVFORMAT, avio_flush)                                                                          \
+  X(AVFORMAT, avio_context_free)                                                                   \
+  X(SWSCALE, sws_getContext)                                                                       \
+  X(SWSCALE, sws_scale)                                                                            \
+  X(SWSCALE, sws_freeContext)
+
+enum { AVUTIL, AVCODEC, AVFORMAT, SWSCALE, NLIBS }; /* in load order: each on the ones before */
+
+/* the sonames of the headers built against, so a mismatched FFmpeg is not loaded */
+static const char *const sonames[NLIBS] = {
+    "libavutil.so." AV_STRINGIFY(LIBAVUTIL_VERSION_MAJOR),
+    "libavcodec.so." AV_STRINGIFY(LIBAVCODEC_VERSION_MAJOR),
+    "libavformat.so." AV_STRINGIFY(LIBAVFORMAT_VERSION_MAJOR),
+    "libswscale.so." AV_STRINGIFY(LIBSWSCALE_VERSION_MAJOR),
+};
+
+#define GW_AV_MEMBER(lib, f) __typeof__(f) *f;
+static struct {
+  GW_AV_FUNCS(GW_AV_MEMBER)
+} ff;
+#undef GW_AV_MEMBER
+
+static gw_status fill_ffmpeg(void)
+{
+  void *lib[NLIBS];
+  gw_status st = GW_OK;
+  for (int k = 0; k < NLIBS && st == GW_OK; k++) {
+    st = gw_dl_open(sonames[k], &lib[k]);
+  }
+#define GW_AV_FILL(L, f)                                                                           \
+  if (st == GW_OK) {                                                                               \
+    st = gw_dl_sym(lib[L], sonames[L], #f, (void **)&ff.f);                                        \
+  }
+  GW_AV_FUNCS(GW_AV_FILL)
+#undef GW_AV_FILL
+  return st;
+}
 
 struct gw_movie {
   gw_afile af;
@@ -64,7 +133,7 @@ int gw_movie_format_known(const char *path)
 static gw_status av_fail(const char *path, const char *what, int err)
 {
   char buf[AV_ERROR_MAX_STRING_SIZE] = "";
-  av_strerror(err, buf, sizeof buf);
+  ff.av_strerror(err, buf, sizeof buf);
   return gw_error_at(GW_ERR_IO, path, 0, "%s: %s", what, buf);
 }
 
@@ -88,11 +157,11 @@ static int64_t seek_cb(void *opaque, int64_t offset, int whence)
 /* the encoder: a quality that keeps thin sphere outlines, and settings that need no tuning */
 static gw_status open_codec(gw_movie *m, const movie_kind *k, const char *path, int fps)
 {
-  const AVCodec *codec = avcodec_find_encoder_by_name(k->codec);
+  const AVCodec *codec = ff.avcodec_find_encoder_by_name(k->codec);
   if (!codec) {
     return gw_error_at(GW_ERR_IO, path, 0, "this FFmpeg has no %s encoder", k->codec);
   }
-  m->cc = avcodec_alloc_context3(codec);
+  m->cc = ff.avcodec_alloc_context3(codec);
   if (!m->cc) {
     return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
   }
@@ -104,23 +173,23 @@ static gw_status open_codec(gw_movie *m, const movie_kind *k, const char *path, 
   cc->framerate = (AVRational){fps, 1};
   cc->gop_size = 2 * fps;
   if (!strcmp(k->codec, "libx264")) {
-    av_opt_set(cc->priv_data, "crf", "18", 0);
-    av_opt_set(cc->priv_data, "preset", "medium", 0);
+    ff.av_opt_set(cc->priv_data, "crf", "18", 0);
+    ff.av_opt_set(cc->priv_data, "preset", "medium", 0);
   } else if (!strcmp(k->codec, "libvpx-vp9")) {
     cc->bit_rate = 0;
-    av_opt_set(cc->priv_data, "crf", "30", 0);
-    av_opt_set(cc->priv_data, "deadline", "good", 0);
-    av_opt_set(cc->priv_data, "cpu-used", "4", 0);
+    ff.av_opt_set(cc->priv_data, "crf", "30", 0);
+    ff.av_opt_set(cc->priv_data, "deadline", "good", 0);
+    ff.av_opt_set(cc->priv_data, "cpu-used", "4", 0);
   }
   if (m->oc->oformat->flags & AVFMT_GLOBALHEADER) {
     cc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   }
-  int err = avcodec_open2(cc, codec, NULL);
+  int err = ff.avcodec_open2(cc, codec, NULL);
   if (err < 0) {
     return av_fail(path, "cannot open the encoder", err);
   }
-  m->st = avformat_new_stream(m->oc, NULL);
-  if (!m->st || (err = avcodec_parameters_from_context(m->st->codecpar, cc)) < 0) {
+  m->st = ff.avformat_new_stream(m->oc, NULL);
+  if (!m->st || (err = ff.avcodec_parameters_from_context(m->st->codecpar, cc)) < 0) {
     return m->st ? av_fail(path, "encoder parameters", err)
                  : gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
   }
@@ -132,8 +201,8 @@ static gw_status open_codec(gw_movie *m, const movie_kind *k, const char *path, 
 static gw_status open_frames(gw_movie *m, const char *path)
 {
   AVCodecContext *cc = m->cc;
-  m->frame = av_frame_alloc();
-  m->pkt = av_packet_alloc();
+  m->frame = ff.av_frame_alloc();
+  m->pkt = ff.av_packet_alloc();
   m->pad = malloc((size_t)cc->width * (size_t)cc->height * 4);
   if (!m->frame || !m->pkt || !m->pad) {
     return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
@@ -141,20 +210,20 @@ static gw_status open_frames(gw_movie *m, const char *path)
   m->frame->format = cc->pix_fmt;
   m->frame->width = cc->width;
   m->frame->height = cc->height;
-  int err = av_frame_get_buffer(m->frame, 0);
+  int err = ff.av_frame_get_buffer(m->frame, 0);
   if (err < 0) {
     return av_fail(path, "frame buffer", err);
   }
   m->sws =
-      sws_getContext(cc->width, cc->height, AV_PIX_FMT_RGBA, cc->width, cc->height, cc->pix_fmt,
-                     SWS_POINT | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, NULL, NULL, NULL);
+      ff.sws_getContext(cc->width, cc->height, AV_PIX_FMT_RGBA, cc->width, cc->height, cc->pix_fmt,
+                        SWS_POINT | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, NULL, NULL, NULL);
   return m->sws ? GW_OK : gw_error_at(GW_ERR_IO, path, 0, "no pixel format conversion");
 }
 
 /* the muxer, writing through the atomic output's FILE */
 static gw_status open_muxer(gw_movie *m, const char *path)
 {
-  int err = avformat_alloc_output_context2(&m->oc, NULL, NULL, path);
+  int err = ff.avformat_alloc_output_context2(&m->oc, NULL, NULL, path);
   if (err < 0 || !m->oc) {
     return av_fail(path, "no container for this name", err);
   }
@@ -163,10 +232,10 @@ static gw_status open_muxer(gw_movie *m, const char *path)
     return st;
   }
   enum { BUF = 1 << 16 };
-  uint8_t *buf = av_malloc(BUF);
-  m->oc->pb = buf ? avio_alloc_context(buf, BUF, 1, m->af.fp, NULL, write_cb, seek_cb) : NULL;
+  uint8_t *buf = ff.av_malloc(BUF);
+  m->oc->pb = buf ? ff.avio_alloc_context(buf, BUF, 1, m->af.fp, NULL, write_cb, seek_cb) : NULL;
   if (!m->oc->pb) {
-    av_free(buf);
+    ff.av_free(buf);
     return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
   }
   return GW_OK;
@@ -182,17 +251,22 @@ gw_status gw_movie_open(const char *path, int w, int h, int fps, gw_movie **out)
   if (w < 1 || h < 1 || fps < 1) {
     return gw_error(GW_ERR_ARG, "%s: movie size %d x %d at %d fps", path, w, h, fps);
   }
-  av_log_set_level(AV_LOG_ERROR); /* the encoders' statistics are not ours to print */
+  static atomic_int loaded;
+  gw_status st = gw_dl_once(&loaded, fill_ffmpeg);
+  if (st != GW_OK) {
+    return st;
+  }
+  ff.av_log_set_level(AV_LOG_ERROR); /* the encoders' statistics are not ours to print */
   gw_movie *m = calloc(1, sizeof *m);
   if (!m) {
     return gw_error(GW_ERR_NOMEM, "out of memory opening %s", path);
   }
   m->w = w;
   m->h = h;
-  gw_status st = open_muxer(m, path);
+  st = open_muxer(m, path);
   st = st == GW_OK ? open_codec(m, k, path, fps) : st;
   st = st == GW_OK ? open_frames(m, path) : st;
-  int err = st == GW_OK ? avformat_write_header(m->oc, NULL) : 0;
+  int err = st == GW_OK ? ff.avformat_write_header(m->oc, NULL) : 0;
   if (err < 0) {
     st = av_fail(path, "cannot start the movie", err);
   }
@@ -208,11 +282,11 @@ gw_status gw_movie_open(const char *path, int w, int h, int fps, gw_movie **out)
 static gw_status drain(gw_movie *m)
 {
   int err;
-  while ((err = avcodec_receive_packet(m->cc, m->pkt)) == 0) {
+  while ((err = ff.avcodec_receive_packet(m->cc, m->pkt)) == 0) {
     m->pkt->duration = 1; /* one frame: without it MP4's edit list cuts the last one off */
-    av_packet_rescale_ts(m->pkt, m->cc->time_base, m->st->time_base);
+    ff.av_packet_rescale_ts(m->pkt, m->cc->time_base, m->st->time_base);
     m->pkt->stream_index = m->st->index;
-    err = av_interleaved_write_frame(m->oc, m->pkt);
+    err = ff.av_interleaved_write_frame(m->oc, m->pkt);
     if (err < 0) {
       return av_fail(m->af.path ? m->af.path : "movie", "cannot write", err);
     }
@@ -242,16 +316,16 @@ gw_status gw_movie_add(gw_movie *m, const gw_image *img)
     return gw_error(GW_ERR_ARG, "movie frame %lld is %d x %d, the movie %d x %d", m->n, img->w,
                     img->h, m->w, m->h);
   }
-  int err = av_frame_make_writable(m->frame);
+  int err = ff.av_frame_make_writable(m->frame);
   if (err < 0) {
     return av_fail("movie", "frame buffer", err);
   }
   pad_image(m, img);
   const uint8_t *src[1] = {m->pad};
   const int stride[1] = {m->cc->width * 4};
-  sws_scale(m->sws, src, stride, 0, m->cc->height, m->frame->data, m->frame->linesize);
+  ff.sws_scale(m->sws, src, stride, 0, m->cc->height, m->frame->data, m->frame->linesize);
   m->frame->pts = m->n++;
-  err = avcodec_send_frame(m->cc, m->frame);
+  err = ff.avcodec_send_frame(m->cc, m->frame);
   return err < 0 ? av_fail("movie", "cannot encode", err) : drain(m);
 }
 
@@ -261,23 +335,23 @@ gw_status gw_movie_close(gw_movie *m, int ok)
     return GW_OK;
   }
   gw_status st = GW_OK;
-  if (ok && m->cc && avcodec_send_frame(m->cc, NULL) >= 0) { /* flush the encoder */
+  if (ok && m->cc && ff.avcodec_send_frame(m->cc, NULL) >= 0) { /* flush the encoder */
     st = drain(m);
   }
   if (ok && st == GW_OK) {
-    int err = av_write_trailer(m->oc);
+    int err = ff.av_write_trailer(m->oc);
     st = err < 0 ? av_fail(m->af.path, "cannot finish the movie", err) : GW_OK;
   }
   if (m->oc && m->oc->pb) {
-    avio_flush(m->oc->pb);
-    av_freep(&m->oc->pb->buffer);
-    avio_context_free(&m->oc->pb);
+    ff.avio_flush(m->oc->pb);
+    ff.av_freep(&m->oc->pb->buffer);
+    ff.avio_context_free(&m->oc->pb);
   }
-  avformat_free_context(m->oc);
-  avcodec_free_context(&m->cc);
-  av_frame_free(&m->frame);
-  av_packet_free(&m->pkt);
-  sws_freeContext(m->sws);
+  ff.avformat_free_context(m->oc);
+  ff.avcodec_free_context(&m->cc);
+  ff.av_frame_free(&m->frame);
+  ff.av_packet_free(&m->pkt);
+  ff.sws_freeContext(m->sws);
   free(m->pad);
   gw_status sf = m->af.fp ? gw_afile_finish(&m->af, ok && st == GW_OK) : GW_OK;
   free(m);
