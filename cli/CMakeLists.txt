@@ -17,8 +17,16 @@ add_executable(granwave
   ${CMAKE_CURRENT_BINARY_DIR}/figure_builtin.c)
 target_include_directories(granwave PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granwave PRIVATE gw_scene gw_sim gw_order gw_analyze gw_render gw_core
-                      PkgConfig::CJSON PkgConfig::INIH
-                      MPI::MPI_C) # cli/ranks.c, the only user of mpi.h
+                      PkgConfig::CJSON PkgConfig::INIH ${CMAKE_DL_LIBS})
+# cli/ranks.c, the only user of mpi.h, loads libmpi under a launcher only: its headers, not
+# the library, and the soname of the library found (libmpi.so.40 for Open MPI 4)
+target_include_directories(granwave SYSTEM PRIVATE ${MPI_C_INCLUDE_DIRS})
+target_compile_definitions(granwave PRIVATE ${MPI_C_COMPILE_DEFINITIONS})
+get_filename_component(gw_mpi_real "${MPI_mpi_LIBRARY}" REALPATH)
+get_filename_component(gw_mpi_real "${gw_mpi_real}" NAME)
+if(gw_mpi_real MATCHES "^(libmpi\\.so\\.[0-9]+)")
+  set_source_files_properties(ranks.c PROPERTIES COMPILE_DEFINITIONS GW_MPI_SONAME="${CMAKE_MATCH_1}")
+endif()
 set_target_properties(granwave PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # the figures' stages.ini and params.ini, built in (figure_builtin.c): `granwave figure`

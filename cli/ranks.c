@@ -4,10 +4,18 @@
  * singleton would start Open MPI's runtime for nothing (and fails in some containers), and
  * a plain `granwave` must behave as it always has.  Gathering streams goes in chunks so a
  * rank never holds more than one chunk of another's output in memory.
+ *
+ * Open MPI is not linked but loaded by gw_ranks_init, and only under a launcher: every
+ * other run of granwave neither maps libmpi, hwloc, PMIx and libevent nor pays for their
+ * start.  mpi.h gives types and constants; the functions go through the table mpi, and
+ * the predefined handles (MPI_COMM_WORLD, MPI_BYTE...), which Open MPI defines as
+ * addresses of its globals, are those globals' addresses looked up in the library.
  */
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <mpi.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -38,20 +46,89 @@ static int launched_by_mpi(void)
   return 0;
 }
 
+#ifndef OPEN_MPI
+#error "cli/ranks.c loads Open MPI at run time: its mpi.h is needed"
+#endif
+#ifndef GW_MPI_SONAME
+#define GW_MPI_SONAME "libmpi.so.40" /* Debian's Open MPI 4 */
+#endif
+
+/* X(function) for every MPI function called, through mpi */
+#define GW_MPI_FUNCS(X)                                                                            \
+  X(MPI_Init_thread)                                                                               \
+  X(MPI_Comm_rank)                                                                                 \
+  X(MPI_Comm_size)                                                                                 \
+  X(MPI_Comm_split_type)                                                                           \
+  X(MPI_Comm_free)                                                                                 \
+  X(MPI_Finalize)                                                                                  \
+  X(MPI_Allreduce)                                                                                 \
+  X(MPI_Bcast)                                                                                     \
+  X(MPI_Barrier)                                                                                   \
+  X(MPI_Abort)                                                                                     \
+  X(MPI_Send)                                                                                      \
+  X(MPI_Ssend)                                                                                     \
+  X(MPI_Probe)                                                                                     \
+  X(MPI_Get_count)                                                                                 \
+  X(MPI_Recv)
+/* X(global) for every predefined handle used (a missing one fails to compile) */
+#define GW_MPI_HANDLES(X)                                                                          \
+  X(ompi_mpi_comm_world)                                                                           \
+  X(ompi_mpi_info_null)                                                                            \
+  X(ompi_mpi_byte)                                                                                 \
+  X(ompi_mpi_int)                                                                                  \
+  X(ompi_mpi_uint64_t)                                                                             \
+  X(ompi_mpi_op_min)
+
+#define GW_MPI_FN(f) __typeof__(f) *f;
+#define GW_MPI_HANDLE(h) void *h;
+static struct {
+  GW_MPI_FUNCS(GW_MPI_FN)
+  GW_MPI_HANDLES(GW_MPI_HANDLE)
+} mpi;
+#undef GW_MPI_FN
+#undef GW_MPI_HANDLE
+
+/* mpi.h's handle macros expand through this at each use: the global's address, as loaded */
+#undef OMPI_PREDEFINED_GLOBAL
+#define OMPI_PREDEFINED_GLOBAL(type, global) ((type)mpi.global)
+
+/* libmpi into the table; global scope, for the components Open MPI itself loads */
+static int load_mpi(void)
+{
+  void *h = dlopen(GW_MPI_SONAME, RTLD_NOW | RTLD_GLOBAL);
+  const char *missing = NULL;
+#define GW_MPI_SYM(f)                                                                              \
+  if (h && !missing && !(*(void **)&mpi.f = dlsym(h, #f))) {                                       \
+    missing = #f;                                                                                  \
+  }
+  GW_MPI_FUNCS(GW_MPI_SYM)
+  GW_MPI_HANDLES(GW_MPI_SYM)
+#undef GW_MPI_SYM
+  if (!h || missing) {
+    fprintf(stderr, "granwave: cannot load %s: %s%s\n", GW_MPI_SONAME, h ? "it has no " : "",
+            h ? missing : dlerror());
+    return 0;
+  }
+  return 1;
+}
+
 void gw_ranks_init(int *argc, char ***argv)
 {
   if (joined || left || !launched_by_mpi()) { /* MPI cannot be joined twice (figure's stages) */
     return;
   }
+  if (!load_mpi()) {
+    exit(1); /* started as a rank: running alone instead would give wrong results */
+  }
   int provided;
-  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  mpi.MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
   joined = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  mpi.MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  mpi.MPI_Comm_size(MPI_COMM_WORLD, &size);
   MPI_Comm node;
-  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
-  MPI_Comm_size(node, &local_size);
-  MPI_Comm_free(&node);
+  mpi.MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+  mpi.MPI_Comm_size(node, &local_size);
+  mpi.MPI_Comm_free(&node);
   if (rank > 0) {
     int null = open("/dev/null", O_WRONLY);
     saved_stderr = null >= 0 ? dup(STDERR_FILENO) : -1;
@@ -79,7 +156,7 @@ void gw_ranks_end(void)
 {
   gw_ranks_speak();
   if (joined) {
-    MPI_Finalize();
+    mpi.MPI_Finalize();
     joined = 0;
     left = 1;
     rank = 0; /* from here on a process of its own */
@@ -109,12 +186,12 @@ int gw_ranks_agree(int code, int *who)
     return code;
   }
   int mine = code ? rank : size, first;
-  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  mpi.MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   if (first == size) {
     *who = -1;
     return 0;
   }
-  MPI_Bcast(&code, 1, MPI_INT, first, MPI_COMM_WORLD);
+  mpi.MPI_Bcast(&code, 1, MPI_INT, first, MPI_COMM_WORLD);
   *who = first;
   return code;
 }
@@ -122,7 +199,7 @@ int gw_ranks_agree(int code, int *who)
 void gw_ranks_barrier(void)
 {
   if (joined) {
-    MPI_Barrier(MPI_COMM_WORLD);
+    mpi.MPI_Barrier(MPI_COMM_WORLD);
   }
 }
 
@@ -130,7 +207,7 @@ void gw_ranks_abort(int code)
 {
   fflush(NULL);
   if (joined) {
-    MPI_Abort(MPI_COMM_WORLD, code ? code : 1);
+    mpi.MPI_Abort(MPI_COMM_WORLD, code ? code : 1);
   }
   exit(code ? code : 1);
 }
@@ -143,11 +220,11 @@ static gw_status send_stream(FILE *mine, char *buf)
     rewind(mine);
     size_t got;
     while ((got = fread(buf, 1, CHUNK, mine)) > 0) {
-      MPI_Send(buf, (int)got, MPI_BYTE, 0, TAG_DATA, MPI_COMM_WORLD);
+      mpi.MPI_Send(buf, (int)got, MPI_BYTE, 0, TAG_DATA, MPI_COMM_WORLD);
     }
     failed = ferror(mine) != 0;
   }
-  MPI_Send(buf, 0, MPI_BYTE, 0, failed ? TAG_FAILED : TAG_END, MPI_COMM_WORLD);
+  mpi.MPI_Send(buf, 0, MPI_BYTE, 0, failed ? TAG_FAILED : TAG_END, MPI_COMM_WORLD);
   return failed ? gw_error(GW_ERR_IO, "rank %d: error reading its output", rank) : GW_OK;
 }
 
@@ -158,9 +235,9 @@ static gw_status receive_stream(int k, FILE *dst, char *buf)
   for (;;) {
     MPI_Status ms;
     int n;
-    MPI_Probe(k, MPI_ANY_TAG, MPI_COMM_WORLD, &ms);
-    MPI_Get_count(&ms, MPI_BYTE, &n);
-    MPI_Recv(buf, n, MPI_BYTE, k, ms.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    mpi.MPI_Probe(k, MPI_ANY_TAG, MPI_COMM_WORLD, &ms);
+    mpi.MPI_Get_count(&ms, MPI_BYTE, &n);
+    mpi.MPI_Recv(buf, n, MPI_BYTE, k, ms.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (ms.MPI_TAG == TAG_FAILED && st == GW_OK) {
       st = gw_error(GW_ERR_IO, "rank %d could not read its output", k);
     }
@@ -204,17 +281,17 @@ gw_status gw_ranks_gather(FILE *mine, FILE *dst)
 void gw_ranks_send(int dst, const void *buf, size_t n)
 {
   uint64_t len = n;
-  MPI_Ssend(&len, 1, MPI_UINT64_T, dst, TAG_SIZE, MPI_COMM_WORLD);
+  mpi.MPI_Ssend(&len, 1, MPI_UINT64_T, dst, TAG_SIZE, MPI_COMM_WORLD);
   for (size_t at = 0; at < n; at += PART) {
     size_t part = n - at < PART ? n - at : PART;
-    MPI_Send((const char *)buf + at, (int)part, MPI_BYTE, dst, TAG_PART, MPI_COMM_WORLD);
+    mpi.MPI_Send((const char *)buf + at, (int)part, MPI_BYTE, dst, TAG_PART, MPI_COMM_WORLD);
   }
 }
 
 gw_status gw_ranks_recv(int src, char **buf, size_t *cap, size_t *n)
 {
   uint64_t len;
-  MPI_Recv(&len, 1, MPI_UINT64_T, src, TAG_SIZE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  mpi.MPI_Recv(&len, 1, MPI_UINT64_T, src, TAG_SIZE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   if (len > *cap) {
     char *b = realloc(*buf, (size_t)len);
     if (!b) { /* the sender is waiting with the bytes: nobody can go on */
@@ -227,7 +304,7 @@ gw_status gw_ranks_recv(int src, char **buf, size_t *cap, size_t *n)
   }
   for (size_t at = 0; at < len; at += PART) {
     size_t part = len - at < PART ? (size_t)len - at : PART;
-    MPI_Recv(*buf + at, (int)part, MPI_BYTE, src, TAG_PART, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    mpi.MPI_Recv(*buf + at, (int)part, MPI_BYTE, src, TAG_PART, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   }
   *n = (size_t)len;
   return GW_OK;
