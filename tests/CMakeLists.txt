@@ -106,6 +106,8 @@ set_tests_properties(cli_layers PROPERTIES TIMEOUT 300)
 # render
 gw_add_test(test_render LIBS gw_scene gw_render)
 gw_add_test(test_render_io LIBS gw_scene gw_render)
+gw_add_test(test_dynload LIBS gw_render)
+target_include_directories(test_dynload PRIVATE ${CMAKE_SOURCE_DIR}/render)
 
 # the CLI end to end
 add_test(NAME render_cli
@@ -117,9 +119,13 @@ set_tests_properties(render_cli PROPERTIES TIMEOUT 300)
 add_test(NAME movie_cli
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/movie_test.sh $<TARGET_FILE:granwave> ${GW_TEST_DATA})
 set_tests_properties(movie_cli PROPERTIES TIMEOUT 300)
+# GL back ends, FFmpeg and MPI loaded on first use only (the dynamic loader's log)
+add_test(NAME lazy_libs
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/lazy_libs_test.sh $<TARGET_FILE:granwave> ${GW_TEST_DATA})
+set_tests_properties(lazy_libs PROPERTIES TIMEOUT 120)
 
 # Mesa keeps some driver state for the life of the process
-foreach(t test_render test_render_io render_cli movie_cli)
+foreach(t test_render test_render_io render_cli movie_cli lazy_libs)
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
                "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/render/lsan.supp")
 endforeach()
