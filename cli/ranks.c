@@ -20,6 +20,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "ranks.h"
 
 enum { TAG_DATA = 1, TAG_END = 2, TAG_FAILED = 3, TAG_SIZE = 4, TAG_PART = 5, CHUNK = 1 << 20 };
@@ -105,8 +106,8 @@ static int load_mpi(void)
   GW_MPI_HANDLES(GW_MPI_SYM)
 #undef GW_MPI_SYM
   if (!h || missing) {
-    fprintf(stderr, "granwave: cannot load %s: %s%s\n", GW_MPI_SONAME, h ? "it has no " : "",
-            h ? missing : dlerror());
+    gw_cli_say(NULL, "cannot load %s: %s%s", GW_MPI_SONAME, h ? "it has no " : "",
+               h ? missing : dlerror());
     return 0;
   }
   return 1;
