@@ -106,6 +106,8 @@ set_tests_properties(cli_layers PROPERTIES TIMEOUT 300)
 # render
 gw_add_test(test_render LIBS gw_scene gw_render)
 gw_add_test(test_render_io LIBS gw_scene gw_render)
+gw_add_test(test_dynload LIBS gw_render)
+target_include_directories(test_dynload PRIVATE ${CMAKE_SOURCE_DIR}/render)
 
 # the CLI end to end
 add_test(NAME render_cli
@@ -117,9 +119,13 @@ set_tests_properties(render_cli PROPERTIES TIMEOUT 300)
 add_test(NAME movie_cli
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/movie_test.sh $<TARGET_FILE:granwave> ${GW_TEST_DATA})
 set_tests_properties(movie_cli PROPERTIES TIMEOUT 300)
+# GL back ends, FFmpeg and MPI loaded on first use only (the dynamic loader's log)
+add_test(NAME lazy_libs
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/cli/lazy_libs_test.sh $<TARGET_FILE:granwave> ${GW_TEST_DATA})
+set_tests_properties(lazy_libs PROPERTIES TIMEOUT 120)
 
 # Mesa keeps some driver state for the life of the process
-foreach(t test_render test_render_io render_cli movie_cli)
+foreach(t test_render test_render_io render_cli movie_cli lazy_libs)
   set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
                "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/render/lsan.supp")
 endforeach()
@@ -150,7 +156,7 @@ add_test(NAME figure_e2e
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/figure/figure_test.sh $<TARGET_FILE:granwave>
                  ${CMAKE_SOURCE_DIR} ${GW_SYSTEM_PYTHON})
 set_tests_properties(figure_e2e PROPERTIES TIMEOUT 2400 PROCESSORS 2)
-# one process plots (fontconfig caches) and may render (Mesa state): LeakSanitizer
+# a process may plot (fontconfig caches) and render (Mesa state): LeakSanitizer
 # takes one suppressions file, so join the stages' files
 set(gw_figure_supp ${CMAKE_CURRENT_BINARY_DIR}/figure_lsan.supp)
 file(WRITE ${gw_figure_supp} "")
@@ -158,7 +164,10 @@ foreach(stage analyze render)
   file(READ ${CMAKE_SOURCE_DIR}/${stage}/lsan.supp gw_supp_text)
   file(APPEND ${gw_figure_supp} "${gw_supp_text}")
 endforeach()
-set_property(TEST figure_e2e APPEND PROPERTY ENVIRONMENT "LSAN_OPTIONS=suppressions=${gw_figure_supp}")
+# the cli test's commands plot and render too
+foreach(t figure_e2e cli)
+  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "LSAN_OPTIONS=suppressions=${gw_figure_supp}")
+endforeach()
 
 # every one-line mutation of `make mutate` still applies to the code as it is now
 add_test(NAME mutations_apply
