@@ -12,7 +12,10 @@ DATA=$ROOT/tests/data/render
 [ -x "$G" ] || { echo "update_golden: no granwave in $BUILD (make build first)" >&2; exit 2; }
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-"$G" render strip --backend osmesa --scene "$DATA/strip.ini" -o "$T/golden_strip.png" -q
+# from the repository's root with a relative scene path: the PNG's text chunks record the scene
+# and input paths, and no path of this machine belongs in the repository
+(cd "$ROOT" && "$G" render strip --backend osmesa --scene tests/data/render/strip.ini \
+  -o "$T/golden_strip.png" -q)
 mv "$T/golden_strip.png" "$DATA/golden_strip.png"
 echo "update_golden: wrote $DATA/golden_strip.png; checking test_render against it"
 (cd "$ROOT/tests" && GW_TEST_DATA=$ROOT/tests/data "$BUILD/tests/test_render")
