@@ -166,7 +166,8 @@ foreach(stage analyze render)
 endforeach()
 # the cli test's commands plot and render too
 foreach(t figure_e2e cli)
-  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "LSAN_OPTIONS=suppressions=${gw_figure_supp}")
+  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+               "LSAN_OPTIONS=suppressions=${gw_figure_supp}:print_suppressions=0")
 endforeach()
 
 # every one-line mutation of `make mutate` still applies to the code as it is now
