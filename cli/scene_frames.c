@@ -49,7 +49,10 @@ static gw_status resolve_input(gw_scene *s, int k)
   for (int m = 0; m < ns; m++) {
     gw_scene_panel *q = &s->panel[who[m]];
     if (st == GW_OK && n[m] != 1) {
-      st = gw_error(GW_ERR_RANGE, "%s selects %ld frames in %s, not one", q->name, n[m], q->input);
+      st = gw_error(GW_ERR_RANGE,
+                    "%s selects %ld frames in %s, not one (a panel draws one frame; "
+                    "`granwave render movie` draws a selection in sequence)",
+                    q->name, n[m], q->input);
       st = gw_scene_at(s, q->sel_line, st);
     }
     q->frame_index = n[m] == 1 ? idx[m][0] : -1;
