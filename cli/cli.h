@@ -156,6 +156,10 @@ int gw_cli_source_open(const gw_cmd_info *cmd, gw_opt *opts, int npos, char **po
  * commands that must read their input more than once. */
 gw_status gw_cli_spool_stdin(const char **path);
 
+/* A new empty temporary file TMPDIR (else /tmp)/granwave-STEM.XXXXXX, its name in buf; the
+ * open descriptor (mkstemp's), or -1 with errno set. */
+int gw_cli_temp_file(char *buf, size_t size, const char *stem);
+
 /* Read every selected frame of src and hand it to fn; errors are prefixed with the frame. */
 gw_status gw_cli_stream(const gw_cli_source *src, const char *label, gw_cli_visit fn, void *ctx,
                         long *nframes);

@@ -256,7 +256,7 @@ static const gw_cmd_info deposit_cmd = {
     "the realizations run at once, exceeds the machine's is refused up front (exit 2)."};
 
 /* Realization r of the deposit (sim/run.c), reported on stderr unless quiet. */
-static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
+gw_status gw_sim_cli_deposit(long long r, FILE *traj, FILE *log, void *ctx)
 {
   (void)log;
   const sim_cli *c = ctx;
@@ -275,11 +275,6 @@ static gw_status deposit_one(long long r, FILE *traj, FILE *log, void *ctx)
   }
   gw_sim_state_free(s);
   return st;
-}
-
-gw_status gw_sim_cli_deposit(long long r, FILE *traj, FILE *log, void *ctx)
-{
-  return deposit_one(r, traj, log, ctx);
 }
 
 static int cmd_deposit(int argc, char **argv)
@@ -322,7 +317,7 @@ static int cmd_deposit(int argc, char **argv)
   }
   gw_ranks_speak();
   double t0 = gw_clock();
-  rc = run_status(&c, gw_sim_cli_ensemble(&c, deposit_one));
+  rc = run_status(&c, gw_sim_cli_ensemble(&c, gw_sim_cli_deposit));
   if (rc == GW_EXIT_OK && gw_ranks_rank() == 0) {
     gw_cli_wrote(c.cmd, c.quiet, t0, "%s (%lld realization%s, N = %zu)", gw_cli_shown(c.out),
                  c.count, c.count == 1 ? "" : "s", c.p.n);
@@ -648,7 +643,7 @@ static void free_sweep(sim_sweep *sw)
 }
 
 /* Read and check the input beds of c->in, before any run starts. */
-static gw_status load_beds(sim_cli *c)
+gw_status gw_sim_cli_load_beds(sim_cli *c)
 {
   gw_status st = read_beds(c);
   if (st == GW_OK && c->nbeds > 1 && c->r0 + c->count > c->nbeds) {
@@ -662,11 +657,6 @@ static gw_status load_beds(sim_cli *c)
     st = gw_sim_memory_check(c->beds[k]->n, held_at_once(c));
   }
   return st;
-}
-
-gw_status gw_sim_cli_load_beds(sim_cli *c)
-{
-  return load_beds(c);
 }
 
 /* A sweep's bed files, each loaded and checked (the beds it deposits only when resuming:
@@ -683,7 +673,7 @@ static gw_status load_sweep_beds(sim_cli *c)
     one.in = sw->sets[k].path;
     one.beds = NULL;
     one.nbeds = 0;
-    st = load_beds(&one);
+    st = gw_sim_cli_load_beds(&one);
     sw->sets[k].beds = one.beds;
     sw->sets[k].nbeds = one.nbeds;
   }
@@ -735,7 +725,7 @@ static int run_protocol(sim_cli *c, gw_opt *o)
     free(dlog);
     return GW_EXIT_USAGE;
   }
-  gw_status st = c->sweep ? load_sweep_beds(c) : load_beds(c);
+  gw_status st = c->sweep ? load_sweep_beds(c) : gw_sim_cli_load_beds(c);
   if (st == GW_OK) {
     st = gw_sim_cli_check(c);
   }

@@ -66,6 +66,13 @@ static void remove_spool(void)
   }
 }
 
+int gw_cli_temp_file(char *buf, size_t size, const char *stem)
+{
+  const char *dir = getenv("TMPDIR");
+  snprintf(buf, size, "%s/granwave-%s.XXXXXX", dir && *dir ? dir : "/tmp", stem);
+  return mkstemp(buf);
+}
+
 /* Standard input copied to a temporary file, for commands that read their input twice (a
  * selection is resolved on the headers first); removed when the program exits. */
 gw_status gw_cli_spool_stdin(const char **path)
@@ -74,9 +81,7 @@ gw_status gw_cli_spool_stdin(const char **path)
     *path = spool_path;
     return GW_OK;
   }
-  const char *dir = getenv("TMPDIR");
-  snprintf(spool_path, sizeof spool_path, "%s/granwave-stdin.XXXXXX", dir && *dir ? dir : "/tmp");
-  int fd = mkstemp(spool_path);
+  int fd = gw_cli_temp_file(spool_path, sizeof spool_path, "stdin");
   FILE *fp = fd >= 0 ? fdopen(fd, "wb") : NULL;
   if (!fp) {
     gw_status st =

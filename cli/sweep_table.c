@@ -151,9 +151,7 @@ typedef struct sweep_out {
 /* A fresh temporary file name for a point's output (removed by the caller). */
 static gw_status temp_name(char *buf, size_t size)
 {
-  const char *dir = getenv("TMPDIR");
-  snprintf(buf, size, "%s/granwave-sweep.XXXXXX", dir && *dir ? dir : "/tmp");
-  int fd = mkstemp(buf);
+  int fd = gw_cli_temp_file(buf, size, "sweep");
   if (fd < 0) {
     return gw_error_at(GW_ERR_IO, buf, 0, "cannot create a temporary file: %s", strerror(errno));
   }

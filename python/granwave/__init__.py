@@ -1128,14 +1128,17 @@ def _default_log(out):
     return (out[:-4] if len(out) > 4 and out.endswith(".xyz") else out) + ".csv"
 
 
-def _result(out, tmp):
-    """The frames written: a lazy Trajectory over out, or read back from the temporary file."""
-    if tmp is None:
-        return open(out)
+def _run(call, out, tmp):
+    """Run call(stop) interruptibly, then the frames it wrote: a lazy Trajectory over out, or
+    read back from the temporary folder tmp (removed either way)."""
     try:
+        _interruptible(call)
+        if tmp is None:
+            return open(out)
         return read(out, index=None)
     finally:
-        tmp.cleanup()
+        if tmp is not None:
+            tmp.cleanup()
 
 
 def _outputs(out, log):
@@ -1180,13 +1183,7 @@ def deposit(n, box=(10.0, 10.0), out=None, mode="cooperative", gas_phi=0.2, delt
         job.run.stop = stop
         _ensemble(job, ffi.addressof(lib, "gw_sim_run_deposit_task"), r0, count, nthreads, path, None)
 
-    try:
-        _interruptible(call)
-    except BaseException:
-        if tmp is not None:
-            tmp.cleanup()
-        raise
-    beds = _result(path, tmp)
+    beds = _run(call, path, tmp)
     return beds[0] if tmp is not None and count == 1 else beds
 
 
@@ -1248,13 +1245,7 @@ def _protocol(bed, sched, out, every, log, checkpoint, checkpoint_every, resume,
             return None
         _check(st)
 
-    try:
-        _interruptible(call)
-    except BaseException:
-        if tmp is not None:
-            tmp.cleanup()
-        raise
-    return _result(path, tmp)
+    return _run(call, path, tmp)
 
 
 def shake(bed, amplitude, shakes, out=None, every=1, log=None, checkpoint=None,
