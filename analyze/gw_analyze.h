@@ -345,6 +345,7 @@ typedef struct gw_table {
   char **name; /* ncol, header names */
   char **cell; /* nrow x ncol, cell text */
   double *num; /* nrow x ncol, cell values (NaN if empty or not a number) */
+  long *line;  /* nrow, the file line each row was read from (for messages) */
 } gw_table;
 
 /* Read a CSV file with a header row ("-" is standard input). */

@@ -103,7 +103,10 @@ static gw_status table_row(gw_table *t, const csv_line *l, size_t *cap, const ch
     double *num = realloc(t->num, c * nc * sizeof *num);
     if (num)
       t->num = num;
-    if (!cell || !num)
+    long *line = realloc(t->line, c * sizeof *line);
+    if (line)
+      t->line = line;
+    if (!cell || !num || !line)
       return gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
     *cap = c;
   }
@@ -116,7 +119,7 @@ static gw_status table_row(gw_table *t, const csv_line *l, size_t *cap, const ch
     t->num[t->nrow * nc + c] = gw_parse_double(s, &v) == GW_OK ? v : NAN;
   }
   gw_error_clear();
-  t->nrow++;
+  t->line[t->nrow++] = lineno;
   return GW_OK;
 }
 
@@ -175,6 +178,7 @@ void gw_table_free(gw_table *t)
   for (int c = 0; t->name && c < t->ncol; c++)
     free(t->name[c]);
   free(t->cell);
+  free(t->line);
   free(t->num);
   free(t->name);
   free(t);

@@ -16,6 +16,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli.h"
+#include "gw_analyze.h"
 
 /* One point of the table: its label and its trajectory (resolved against the table's folder). */
 typedef struct sweep_point {
@@ -36,23 +37,6 @@ static void table_free(sweep_table *t)
   free(t->pts);
 }
 
-/* The cells of a CSV line (no quoting: the sweep's labels and file names have no commas),
- * split in place; the count. */
-static int split_cells(char *line, char **cells, int max)
-{
-  int n = 0;
-  line[strcspn(line, "\r\n")] = 0;
-  for (char *p = line; n < max; p++) {
-    cells[n++] = p;
-    p = strchr(p, ',');
-    if (!p) {
-      break;
-    }
-    *p = 0;
-  }
-  return n;
-}
-
 /* path, or the table's folder joined with it when it is relative */
 static char *beside(const char *table, const char *path)
 {
@@ -66,26 +50,19 @@ static char *beside(const char *table, const char *path)
   return p;
 }
 
-enum { MAX_CELLS = 64 };
-
-/* One row of the table into t (cells as split; ip, it: the columns point and trajectory). */
-static gw_status table_add(const char *path, long line, char **cells, int n, int want, int ip,
-                           int it, sweep_table *t)
+/* Row r of the table csv (read from path) into t: its point label and its trajectory,
+ * which must be readable. */
+static gw_status table_add(const char *path, const gw_table *csv, size_t r, int ip, int it,
+                           sweep_table *t)
 {
-  if (n != want) {
-    return gw_error_at(GW_ERR_FORMAT, path, line, "%d cells, the header has %d", n, want);
-  }
-  if (!*cells[ip] || !*cells[it]) {
+  const char *label = gw_table_str(csv, r, ip), *traj = gw_table_str(csv, r, it);
+  long line = csv->line[r];
+  if (!*label || !*traj) {
     return gw_error_at(GW_ERR_FORMAT, path, line, "a point without a label or a trajectory");
   }
-  sweep_point *grown = realloc(t->pts, (size_t)(t->n + 1) * sizeof *grown);
-  if (!grown) {
-    return gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
-  }
-  t->pts = grown;
   sweep_point *p = &t->pts[t->n++];
-  p->label = strdup(cells[ip]);
-  p->traj = beside(path, cells[it]);
+  p->label = strdup(label);
+  p->traj = beside(path, traj);
   if (!p->label || !p->traj) {
     return gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
   }
@@ -96,43 +73,30 @@ static gw_status table_add(const char *path, long line, char **cells, int n, int
   return GW_OK;
 }
 
-/* The table at path: the columns point and trajectory of every row, each trajectory readable. */
+/* The table at path (analyze's CSV reader): the columns point and trajectory of every row,
+ * each trajectory readable. */
 static gw_status table_read(const char *path, sweep_table *t)
 {
   memset(t, 0, sizeof *t);
-  FILE *fp = fopen(path, "r");
-  if (!fp) {
-    return gw_error_at(GW_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+  gw_table *csv = NULL;
+  gw_status st = gw_table_read(path, &csv);
+  int ip = st == GW_OK ? gw_table_col(csv, "point") : -1;
+  int it = st == GW_OK ? gw_table_col(csv, "trajectory") : -1;
+  if (st == GW_OK && (ip < 0 || it < 0)) {
+    st = gw_error_at(GW_ERR_FORMAT, path, 1,
+                     "no point and trajectory columns: not the table of a sweep (sim sweep's "
+                     "PREFIX.csv)");
   }
-  char *line = NULL, *cells[MAX_CELLS];
-  size_t cap = 0;
-  long no = 0;
-  int ip = -1, it = -1, want = 0;
-  gw_status st = GW_OK;
-  while (st == GW_OK && getline(&line, &cap, fp) >= 0) {
-    int n = split_cells(line, cells, MAX_CELLS);
-    if (++no == 1) {
-      for (int k = 0; k < n; k++) {
-        ip = strcmp(cells[k], "point") ? ip : k;
-        it = strcmp(cells[k], "trajectory") ? it : k;
-      }
-      want = n;
-      st = ip < 0 || it < 0 ? gw_error_at(GW_ERR_FORMAT, path, 1,
-                                          "no point and trajectory columns: not the table of "
-                                          "a sweep (sim sweep's PREFIX.csv)")
-                            : GW_OK;
-    } else if (n > 1 || *cells[0]) {
-      st = table_add(path, no, cells, n, want, ip, it, t);
-    }
+  if (st == GW_OK && csv->nrow == 0) {
+    st = gw_error_at(GW_ERR_FORMAT, path, 0, "a sweep table without points");
   }
-  if (st == GW_OK && ferror(fp)) {
-    st = gw_error_at(GW_ERR_IO, path, no, "error reading");
+  if (st == GW_OK && !(t->pts = calloc(csv->nrow, sizeof *t->pts))) {
+    st = gw_error(GW_ERR_NOMEM, "out of memory reading %s", path);
   }
-  if (st == GW_OK && t->n == 0) {
-    st = gw_error_at(GW_ERR_FORMAT, path, no, "a sweep table without points");
+  for (size_t r = 0; st == GW_OK && r < csv->nrow; r++) {
+    st = table_add(path, csv, r, ip, it, t);
   }
-  free(line);
-  fclose(fp);
+  gw_table_free(csv);
   return st;
 }
 
