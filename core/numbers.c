@@ -13,8 +13,7 @@
 gw_status gw_parse_double(const char *s, double *out)
 {
   char *end;
-  errno = 0;
-  double x = strtod(s, &end);
+  double x = gw_scan_double(s, &end); /* strtod's value and end, faster on plain decimals */
   if (end == s || *end != '\0' || !isfinite(x)) {
     return GW_ERR_FORMAT;
   }
