@@ -192,10 +192,33 @@ static int scan_digits(const char **c, uint64_t *w, int *nd)
   return n;
 }
 
+#ifdef __SIZEOF_INT128__
+/* w 10^e10 correctly rounded for 2^53 < w < 2^64 (17 to 19 digits, as the simulator
+ * writes them) and -21 <= e10 <= 19, by exact integers: a product below 2^128, or w
+ * shifted to the top of 128 bits divided by 10^-e10, whose remainder is folded into the
+ * quotient's lowest bit (the quotient keeps at least 55 bits, so that bit lies below the
+ * rounding bit); the one rounding is the conversion to double, and scaling by a power of
+ * two is exact.  Returns 0 outside that range. */
+static int scale_exact(uint64_t w, int e10, double *x)
+{
+  if (e10 > 19 || e10 < -21)
+    return 0;
+  if (e10 >= 0) {
+    *x = (double)((u128)w * pow10_u128(e10));
+    return 1;
+  }
+  int sh = 64 + __builtin_clzll(w);
+  u128 n = (u128)w << sh, d = pow10_u128(-e10), q = n / d;
+  *x = ldexp((double)(q | (n - q * d != 0)), -sh);
+  return 1;
+}
+#endif
+
 /* Clinger's fast path: an integer w <= 2^53 times or divided by 10^k, k <= 22, is one
  * operation on two exact doubles, rounded once, hence strtod's correctly rounded value;
- * everything else (more digits, larger exponents, hex, inf, nan, a token not followed
- * by a separator) goes to strtod itself. */
+ * longer integers take the exact path above; everything else (more than 19 digits,
+ * larger exponents, hex, inf, nan, a token not followed by a separator) goes to strtod
+ * itself. */
 double gw_scan_double(const char *s, char **end)
 {
   static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
@@ -221,10 +244,19 @@ double gw_scan_double(const char *s, char **end)
     e10 += eneg ? -x : x;
   }
   int sep = *c == '\0' || *c == ' ' || *c == '\t' || *c == ',' || *c == '\n' || *c == '\r';
-  if (!any || !sep || nd > 19 || w > (1ULL << 53) || (w && (e10 < -22 || e10 > 22)))
+  if (!any || !sep || nd > 19)
     return strtod(s, end);
   double x = (double)w;
-  x = w == 0 ? 0.0 : e10 < 0 ? x / p10[-e10] : x * p10[e10];
+  if (w > (1ULL << 53)) {
+#ifdef __SIZEOF_INT128__
+    if (!scale_exact(w, e10, &x))
+#endif
+      return strtod(s, end);
+  } else if (w && (e10 < -22 || e10 > 22)) {
+    return strtod(s, end);
+  } else {
+    x = w == 0 ? 0.0 : e10 < 0 ? x / p10[-e10] : x * p10[e10];
+  }
   *end = (char *)(uintptr_t)c; /* strtod's signature: the end in the caller's string */
   return *s == '-' ? -x : x;
 }

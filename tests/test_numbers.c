@@ -236,6 +236,30 @@ static void test_scan_double(void **state)
     check_scan(buf);
     check(x, 1 + (int)(next_u64() % 17));
   }
+  /* 17 to 19 digits (the exact integer path): the simulator's shortest coordinates, their
+   * last digit moved by one, and random integers above 2^53 at every exponent it takes
+   * and just beyond */
+  for (long i = 0; i < n; i++) {
+    double x = ldexp((double)(next_u64() >> 11), (int)(next_u64() % 12) - 53);
+    gw_format_double(x, buf, sizeof buf);
+    check_scan(buf);
+    char *last = buf + strlen(buf) - 1;
+    if (*last >= '0' && *last <= '8') {
+      (*last)++;
+      check_scan(buf);
+    }
+    uint64_t w = (next_u64() >> (next_u64() % 11)) | (1ULL << 53);
+    int e = (int)(next_u64() % 46) - 24;
+    snprintf(buf, sizeof buf, "%llue%d", (unsigned long long)w, e);
+    check_scan(buf);
+    int point = (int)(next_u64() % 20);
+    snprintf(buf, sizeof buf, "%llu", (unsigned long long)w);
+    if (point > 0 && (size_t)point < strlen(buf)) {
+      memmove(buf + point + 1, buf + point, strlen(buf + point) + 1);
+      buf[point] = '.';
+    }
+    check_scan(buf);
+  }
 }
 
 int main(void)
