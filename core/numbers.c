@@ -170,8 +170,9 @@ char *gw_format_double(double x, char *buf, size_t size)
   /* the shortest of 15, 16, 17 digits that reads back exactly: A=0.29 stays 0.29 */
   char t[GW_FORMAT_G_SIZE];
   for (int digits = 15; digits <= 17; digits++) {
+    char *end;
     gw_format_g(x, digits, t);
-    if (strtod(t, NULL) == x)
+    if (gw_scan_double(t, &end) == x)
       break;
   }
   snprintf(buf, size, "%s", t);
