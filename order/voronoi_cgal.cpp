@@ -55,7 +55,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
-#include <iterator>
 #include <new>
 #include <string>
 #include <utility>
@@ -75,8 +74,11 @@ typedef CGAL::Delaunay_triangulation_cell_base_3<K> Dcb;
 /* A cell's circumcentre, kept in the cell: the face sums read it from the neighbours, and
  * one load from a neighbouring cell is cheaper than that plus one from a separate array. */
 struct CellCc {
-  K::Point_3 o;
-  bool on; /* o is set: the cell touches an owned vertex */
+  K::Point_3 o; /* NaN unless the cell touches an owned vertex */
+  bool on() const
+  {
+    return !std::isnan(o.x());
+  }
 };
 typedef CGAL::Triangulation_cell_base_with_info_3<CellCc, K, Dcb> Cb;
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
@@ -355,7 +357,7 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<std::pair<Point, doubl
   Halo need = {0.0, 0.0, 0.0};
   out.clear();
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
-    c->info().on = false;
+    c->info().o = Point(NAN, NAN, NAN);
     if (dt.is_infinite(c)) {
       if (touches_owned(g, c)) {
         need.side = need.base = need.top = INFINITY;
@@ -378,7 +380,7 @@ Halo circumcentres(const Geometry &g, DT &dt, std::vector<std::pair<Point, doubl
     if (dside > g.halo.side || dbase > g.halo.base || dtop > g.halo.top) {
       out.push_back(std::make_pair(o, r));
     }
-    c->info() = CellCc{o, true};
+    c->info().o = o;
   }
   return need;
 }
@@ -390,29 +392,29 @@ struct Slot {
   double area;
 };
 
-const int kSlots = 24; /* faces held per cell before it falls back to edge circulation */
-
-/* Face accumulators of a slab's own spheres; a cell with more faces than kSlots overflows. */
+/* Face accumulators of a slab's own spheres, each with room for exactly its faces: an
+ * owned vertex is inside the triangulation, the cells around it tile a sphere, and
+ * Euler's formula on that sphere gives its Delaunay edges as 2 + (its cells) / 2. */
 struct FaceSums {
-  std::vector<Slot> slot;  /* m x kSlots */
-  std::vector<int> count;  /* m, slots used; -1 once overflowed */
-  std::vector<double> vol; /* m, cell volumes: pyramids on the faces, apex at the centre */
+  std::vector<uint32_t> start; /* m + 1: sphere k's faces are slot[start[k] .. start[k + 1]) */
+  std::vector<Slot> slot;
+  std::vector<uint32_t> count; /* m, slots used */
+  std::vector<double> vol;     /* m, cell volumes: pyramids on the faces, apex at the centre */
+  bool full = false;           /* a face found no room (cannot happen; reported, not written) */
   void add(long i, uint64_t w, double a, double h)
   {
-    int &c = count[(size_t)i];
-    vol[(size_t)i] += a * h / 3.0;
-    if (c < 0) {
-      return;
-    }
-    Slot *s = &slot[(size_t)i * kSlots];
-    for (int k = 0; k < c; k++) {
-      if (s[k].w == w) {
-        s[k].area += a;
+    size_t k = (size_t)i;
+    uint32_t &c = count[k];
+    vol[k] += a * h / 3.0;
+    Slot *s = &slot[start[k]];
+    for (uint32_t j = 0; j < c; j++) {
+      if (s[j].w == w) {
+        s[j].area += a;
         return;
       }
     }
-    if (c == kSlots) {
-      c = -1;
+    if (c == start[k + 1] - start[k]) {
+      full = true;
       return;
     }
     s[c].w = w;
@@ -485,32 +487,33 @@ void cell_face_parts(const Geometry &g, const DT::Cell_handle &c, FaceSums &fs)
   }
 }
 
-/* Area of the Voronoi face dual to edge e by circulating its cells (overflowed cells). */
-double face_area(const DT &dt, const DT::Edge &e)
+/* Room for each owned sphere's faces, from the cells around it. */
+void size_faces(const Geometry &g, const DT &dt, size_t m, FaceSums &fs)
 {
-  DT::Cell_circulator c = dt.incident_cells(e), done = c;
-  const Point *p0 = nullptr, *prev = nullptr;
-  K::Vector_3 sum(0, 0, 0);
-  do {
-    const Point *p = &c->info().o;
-    if (!p0) {
-      p0 = p;
-    } else if (prev) {
-      sum = sum + CGAL::cross_product(*prev - *p0, *p - *p0);
+  std::vector<uint32_t> cells(m, 0);
+  long k0 = (long)g.slab.k0;
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
+    for (int k = 0; k < 4 && c->info().on(); k++) {
+      uint64_t code = c->vertex(k)->info();
+      if (is_owned(g, code)) {
+        cells[(size_t)(decode(code).id - k0)]++;
+      }
     }
-    prev = p;
-  } while (++c != done);
-  return 0.5 * std::sqrt(sum.squared_length());
+  }
+  fs.start.resize(m + 1);
+  fs.start[0] = 0;
+  for (size_t k = 0; k < m; k++) {
+    fs.start[k + 1] = fs.start[k] + 2 + cells[k] / 2;
+  }
+  fs.slot.resize(fs.start[m]);
+  fs.count.assign(m, 0);
+  fs.vol.assign(m, 0.0);
 }
 
-/* Sum the faces cell by cell over the tetrahedra, which walks memory in order; a sphere
- * with more than kSlots faces is redone by edge circulation into over[k]. */
-void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex_handle> &vh,
-                   FaceSums &fs, std::vector<std::vector<Slot>> &over)
+/* Sum the faces cell by cell over the tetrahedra, which walks memory in order. */
+gw_status collect_faces(const Geometry &g, const DT &dt, size_t m, FaceSums &fs)
 {
-  fs.slot.resize(vh.size() * kSlots);
-  fs.count.assign(vh.size(), 0);
-  fs.vol.assign(vh.size(), 0.0);
+  size_faces(g, dt, m, fs);
   // the neighbours' circumcentres are scattered over the cells: fetch those of the cell
   // a few ahead while this one is summed
   const int ahead = 4;
@@ -525,38 +528,21 @@ void collect_faces(const Geometry &g, const DT &dt, const std::vector<DT::Vertex
       }
       ++next;
     }
-    if (c->info().on) {
+    if (c->info().on()) {
       cell_face_parts(g, c, fs);
     }
   }
-  over.resize(vh.size());
-  for (size_t k = 0; k < vh.size(); k++) {
-    if (fs.count[k] >= 0) {
-      continue;
-    }
-    std::vector<DT::Edge> edges;
-    dt.finite_incident_edges(vh[k], std::back_inserter(edges));
-    fs.vol[k] = 0.0;
-    for (const DT::Edge &e : edges) {
-      DT::Vertex_handle a = e.first->vertex(e.second), b = e.first->vertex(e.third);
-      DT::Vertex_handle w = a == vh[k] ? b : a;
-      double area = face_area(dt, e);
-      over[k].push_back(Slot{w->info(), area});
-      fs.vol[k] += area * std::sqrt(CGAL::squared_distance(vh[k]->point(), w->point())) / 6.0;
-    }
+  if (fs.full) {
+    return gw_error(GW_ERR_NUMERIC, "voronoi: a cell has more faces than its Delaunay edges");
   }
+  return GW_OK;
 }
 
 /* The faces of owned sphere k (counted from the slab's first). */
-const Slot *faces_of(const FaceSums &fs, const std::vector<std::vector<Slot>> &over, size_t k,
-                     size_t *m)
+const Slot *faces_of(const FaceSums &fs, size_t k, size_t *m)
 {
-  if (fs.count[k] >= 0) {
-    *m = (size_t)fs.count[k];
-    return &fs.slot[k * kSlots];
-  }
-  *m = over[k].size();
-  return over[k].data();
+  *m = fs.count[k];
+  return &fs.slot[fs.start[k]];
 }
 
 /* The face towards the vertex of image code w, neighbours named by frame index. */
@@ -584,19 +570,19 @@ struct CellSum {
 /* Volumes (pyramids on the faces with apex at the centre), areas, face counts and surface
  * flags of the slab's spheres into cs, and their faces, in the slab's order, into faces
  * (nullptr: not kept). */
-void store_slab(const Geometry &g, const FaceSums &fs, const std::vector<std::vector<Slot>> &over,
-                double thr, std::vector<CellSum> &cs, std::vector<gw_vface> *faces)
+void store_slab(const Geometry &g, const FaceSums &fs, double thr, std::vector<CellSum> &cs,
+                std::vector<gw_vface> *faces)
 {
   size_t m = g.slab.k1 - g.slab.k0, nf = 0, c;
   for (size_t k = 0; faces && k < m; k++) {
-    faces_of(fs, over, k, &c);
+    faces_of(fs, k, &c);
     nf += c;
   }
   if (faces) {
     faces->reserve(nf); // exact: the cells below point into it
   }
   for (size_t k = 0; k < m; k++) {
-    const Slot *s = faces_of(fs, over, k, &c);
+    const Slot *s = faces_of(fs, k, &c);
     CellSum &o = cs[g.slab.k0 + k];
     o = CellSum{fs.vol[k], 0.0, faces ? faces->data() + faces->size() : nullptr, (uint32_t)c, 0, 0};
     for (size_t a = 0; a < c; a++) {
@@ -917,8 +903,7 @@ Halo start_halo(double h)
 }
 
 /* The face sums of the slab's own cells; its triangulation is freed on return. */
-gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &over,
-                     int *widenings, Halo *need)
+gw_status slab_faces(Geometry &g, FaceSums &fs, int *widenings, Halo *need)
 {
   DT dt;
   // the infinite vertex is never a sphere: without a code of its own, touches_owned would
@@ -926,10 +911,7 @@ gw_status slab_faces(Geometry &g, FaceSums &fs, std::vector<std::vector<Slot>> &
   dt.infinite_vertex()->info() = UINT64_MAX;
   std::vector<DT::Vertex_handle> vh;
   gw_status st = build(g, dt, vh, widenings, need);
-  if (st == GW_OK) {
-    collect_faces(g, dt, vh, fs, over);
-  }
-  return st;
+  return st == GW_OK ? collect_faces(g, dt, vh.size(), fs) : st;
 }
 
 /* Give the freed triangulations back to the system: glibc keeps the many small blocks of
@@ -958,11 +940,10 @@ gw_status run_one(const gw_voronoi_params *par, Geometry g, size_t s, const Halo
   g.own1 = encode((long)g.slab.k1, 0, 0, 0);
   g.halo = start;
   FaceSums fs;
-  std::vector<std::vector<Slot>> over;
   run->widenings = 0;
-  gw_status st = slab_faces(g, fs, over, &run->widenings, need);
+  gw_status st = slab_faces(g, fs, &run->widenings, need);
   if (st == GW_OK) {
-    store_slab(g, fs, over, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
+    store_slab(g, fs, par->face_threshold, cs, par->keep_faces ? &faces[s] : nullptr);
     run->halo = g.halo;
   }
   return st;
