@@ -2,6 +2,10 @@
 #include <stdio.h>
 #include <string.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "cli.h"
 
 int gw_cmd_sim_main(int argc, char **argv);
@@ -43,8 +47,21 @@ static void usage(FILE *fp)
               "Exit status: 0 success, 1 runtime error, 2 usage error.\n");
 }
 
+/* The commands are batch jobs whose large stages (a Voronoi slab, a frame) free tens of
+ * megabytes and allocate them again: glibc would hand the top of the heap back to the
+ * kernel after each and fault it in again page by page (a 10^6-sphere Voronoi run: 1.1 s
+ * of system time in 420 000 faults).  A 64 MB pad keeps it for reuse; untouched pad is not
+ * resident, and the measured peak grows by 1-2 %. */
+static void keep_freed_memory(void)
+{
+#if defined(__GLIBC__)
+  mallopt(M_TOP_PAD, 64 << 20);
+#endif
+}
+
 int main(int argc, char **argv)
 {
+  keep_freed_memory();
   if (argc < 2) {
     gw_cli_say(NULL, "missing command; see 'granwave --help'");
     return GW_EXIT_USAGE;
