@@ -20,6 +20,9 @@ for p in tachyon povray; do
   command -v $p >/dev/null || { echo "$p not installed: skipped"; exit 0; }
 done
 "$G" sim deposit --n 1300 --box 10x10 --seed 1 -o "$W/bed.xyz" -q
+# the floor of a granwave frame: one sphere of that bed (process, libraries, context,
+# shaders, clear, read-back and PNG), and the same at 8 x 16 pixels (no per-pixel work)
+awk 'NR == 1 { print 1; next } NR <= 3' "$W/bed.xyz" >"$W/one.xyz"
 
 # peer scenes for a PXW x PXH side view with granwave's window (render/camera.c:
 # margin 2 % of the larger extent, the base kept on the bottom edge; Tachyon's ZOOM 0.948 / wh
@@ -98,6 +101,8 @@ for r in $(seq "$RUNS"); do
   T=ge timed "$G" $FRAME $PLAIN --backend egl
   T=gc timed env MESA_SHADER_CACHE_DISABLE=true "$G" $FRAME $PLAIN
   T=pp timed povray +I"$W/frame.pov" +O"$W/p.png" +W800 +H1600 -D +FN -A -GA
+  T=g1 timed "$G" render frame --in "$W/one.xyz" -o "$W/g1.png" -W 800 -H 1600 -q $PLAIN
+  T=g0 timed "$G" render frame --in "$W/one.xyz" -o "$W/g0.png" -W 8 -H 16 -q $PLAIN
   T=gs timed "$G" render strip --scene "$W/strip.ini" -o "$W/s.png" -q
   T=ts timed sh "$W/nine.sh"
 done
@@ -113,6 +118,8 @@ row "frame 800 x 1600, plain (aa 1, no AO, no outlines)" gp
 row "the same, EGL surfaceless" ge
 row "the same, Mesa shader cache off (a first run)" gc
 row "frame 800 x 1600, granwave default (aa 2, AO, outlines) vs peers plain" gq
+row "floor: one sphere, 800 x 1600, plain" g1
+row "floor: one sphere, 8 x 16, plain" g0
 echo "| nine-panel strip (fig5-like) vs nine Tachyon PNG panels, 220 x 280 | $(cell gs) | $(cell ts) | - | - | $(ratio "$W/ts.w" "$W/gs.w") | - | - |"
 if [ -x "$B/bench/bench_render" ]; then
   echo
