@@ -724,17 +724,18 @@ int slab_axis(const gw_voronoi_params *par, double lx, double ly, double ztop)
 
 /* How many slabs: enough to keep each within par->slab_spheres, or automatically few
  * enough that the margins cost little and many enough that one slab's triangulation is
- * a fraction of the results' memory, and one per thread where slabs still pay their
- * margins.  extent: the bed's length along the cut axis. */
+ * a fraction of the results' memory, one per thread where slabs still pay their margins,
+ * and a multiple of the threads.  extent: the bed's length along the cut axis. */
 size_t slab_count(const gw_voronoi_params *par, size_t n, int axis, double extent)
 {
   if (par->slab_spheres > 0) {
     return (n + (size_t)par->slab_spheres - 1) / (size_t)par->slab_spheres;
   }
+  size_t t = (size_t)thread_count(par);
   size_t most = axis == 2 ? kAutoSlabsZ : (size_t)(extent / (kSlabWidth * par->halo));
-  size_t ns =
-      std::min(most, std::max(n / kAutoSlab, std::min((size_t)thread_count(par), n / kThreadSlab)));
-  return std::max((size_t)1, ns);
+  size_t ns = std::min(most, std::max(n / kAutoSlab, std::min(t, n / kThreadSlab)));
+  // a multiple of the threads, so that none idles through the last slab alone
+  return std::max((size_t)1, ns > t ? ns / t * t : ns);
 }
 
 /* Lower boundaries of the slabs past the first, at quantiles of the centres' coordinates
