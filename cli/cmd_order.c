@@ -101,12 +101,6 @@ static gw_status write_xyz(const order_ctx *c, const gw_frame *src, const gw_ord
   return st == GW_OK ? gw_xyz_write(c->xyz, c->copy) : st;
 }
 
-/* spheres left out of layers and summaries: surface cells, when cells exist */
-static const int *skip_mask(const gw_order_frame *o)
-{
-  return o->vor ? o->vor->surface : NULL;
-}
-
 /* one --layers row: bounds, count, class fractions, then the layer-resolved order */
 static void layer_row(FILE *fp, const gw_frame *f, long index, size_t k, const gw_layer_stats *s)
 {
@@ -143,38 +137,19 @@ static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long 
 
 /* What a frame's summary holds: global Q_l and W_l, class fractions, the front. */
 typedef struct frame_summary {
-  size_t n; /* spheres counted (surface cells left out) */
-  double Q[GW_LMAX + 1], W[GW_LMAX + 1];
-  double frac[GW_NCLASS];
-  size_t nlayer; /* layers, their mean spacing and the ordered front */
+  gw_order_summary g; /* global order and class fractions (surface cells left out) */
+  size_t nlayer;      /* layers, their mean spacing and the ordered front */
   double spacing;
   gw_ordered_front of;
 } frame_summary;
 
-/* the global order and class fractions of the non-surface spheres */
-static void summarise(const order_ctx *c, const gw_frame *f, const gw_order_frame *o,
-                      frame_summary *s)
+static gw_status summarise(const order_ctx *c, const gw_frame *f, const gw_order_frame *o,
+                           frame_summary *s)
 {
-  const int *skip = skip_mask(o);
-  int *mask = malloc((f->n ? f->n : 1) * sizeof *mask);
-  size_t cnt[GW_NCLASS] = {0};
-  s->n = 0;
-  for (size_t i = 0; mask && i < f->n; i++) {
-    mask[i] = !(skip && skip[i]);
-    s->n += (size_t)mask[i];
-    cnt[o->cls[i]] += (size_t)mask[i];
-  }
-  for (int l = GW_LMIN; l <= GW_LMAX; l++) {
-    s->Q[l] = s->W[l] = NAN;
-    if (mask && (c->plan.lmode & (1u << l)))
-      gw_qlm_global(o->q[l], mask, &s->Q[l], &s->W[l]);
-  }
-  for (int cl = 0; cl < GW_NCLASS; cl++)
-    s->frac[cl] = s->n ? (double)cnt[cl] / (double)s->n : NAN;
   s->nlayer = o->lay->nlayer;
   s->spacing = o->lay->spacing;
   s->of = o->lay->front;
-  free(mask);
+  return gw_order_frame_summary(&c->plan, f, o, &s->g);
 }
 
 /* one summary row: global Q_l / W_l, class fractions, the front */
@@ -183,15 +158,15 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index, con
 {
   FILE *fp = c->summary;
   gw_cli_frame_cells(fp, f, index);
-  gw_csv_int(fp, (long long)s->n, 0);
+  gw_csv_int(fp, (long long)s->g.n, 0);
   for (int l = GW_LMIN; l <= GW_LMAX; l++) {
     if (c->plan.lmode & (1u << l)) {
-      gw_csv_num(fp, s->Q[l], 0);
-      gw_csv_num(fp, s->W[l], 0);
+      gw_csv_num(fp, s->g.Q[l], 0);
+      gw_csv_num(fp, s->g.W[l], 0);
     }
   }
   for (int cl = 0; cl < GW_NCLASS; cl++)
-    gw_csv_num(fp, s->frac[cl], 0);
+    gw_csv_num(fp, s->g.frac[cl], 0);
   double fr[6] = {cf->h, cf->h_err, cf->w, cf->w_err, cf->h_mid, cf->fit_ok};
   for (int k = 0; k < 6; k++)
     gw_csv_num(fp, fr[k], 0);
@@ -214,20 +189,20 @@ static void summary_json(const order_ctx *c, const gw_frame *f, long index, cons
                          const gw_crystal_front *cf)
 {
   cJSON *o = gw_cli_frame_json(c->frames, f, index);
-  cJSON_AddNumberToObject(o, "counted", (double)s->n);
+  cJSON_AddNumberToObject(o, "counted", (double)s->g.n);
   cJSON *q = cJSON_AddObjectToObject(o, "global");
   for (int l = GW_LMIN; l <= GW_LMAX; l++) {
     if (c->plan.lmode & (1u << l)) {
       char key[8];
       snprintf(key, sizeof key, "Q%d", l);
-      gw_cli_json_num(q, key, s->Q[l]);
+      gw_cli_json_num(q, key, s->g.Q[l]);
       snprintf(key, sizeof key, "W%d", l);
-      gw_cli_json_num(q, key, s->W[l]);
+      gw_cli_json_num(q, key, s->g.W[l]);
     }
   }
   cJSON *cl = cJSON_AddObjectToObject(o, "class_fractions");
   for (int k = 0; k < GW_NCLASS; k++)
-    gw_cli_json_num(cl, gw_class_name((gw_class)k), s->frac[k]);
+    gw_cli_json_num(cl, gw_class_name((gw_class)k), s->g.frac[k]);
   cJSON *fr = cJSON_AddObjectToObject(o, "crystalline_front");
   gw_cli_json_num(fr, "h", cf->h);
   gw_cli_json_num(fr, "h_err", cf->h_err);
@@ -256,9 +231,8 @@ static gw_status order_visit(const gw_frame *f, long index, void *ctx)
     write_rows(c, f, index, &o);
   if (st == GW_OK && (c->layers || summaries))
     st = write_layers_front(c, f, index, &o, &cf);
-  if (st == GW_OK && summaries) {
-    frame_summary s;
-    summarise(c, f, &o, &s);
+  frame_summary s;
+  if (st == GW_OK && summaries && (st = summarise(c, f, &o, &s)) == GW_OK) {
     if (c->summary)
       write_summary(c, f, index, &s, &cf);
     if (c->frames)
@@ -322,42 +296,36 @@ typedef struct front_keys {
   const char *h, *err, *speed, *speed_err;
 } front_keys;
 
-/* A front's speed in every per-frame JSON summary: for each realization a linear fit of
- * the heights (key k->h, present where the front was found) over shakes t +- window
- * (gw_front_speed, weighted by the heights' errors), null where fewer than 3 fronts are
+/* A front's speed in every per-frame JSON summary where the front was found (key k->h):
+ * for each realization a linear fit of the heights over shakes t +- window
+ * (gw_front_speeds, weighted by the heights' errors), null where fewer than 3 fronts are
  * in the window. */
 static gw_status front_speeds_json(cJSON *frames, double window, const front_keys *key)
 {
-  int n = cJSON_GetArraySize(frames);
-  double *t = malloc(((size_t)n + 1) * 3 * sizeof *t), *h = t + n + 1, *e = h + n + 1;
-  double *v = malloc(((size_t)n + 1) * 2 * sizeof *v), *ve = v + n + 1;
-  cJSON **fr = malloc(((size_t)n + 1) * sizeof *fr);
-  gw_status st = t && v && fr ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for front speeds");
-  for (int r = 0, more = 1; st == GW_OK && more; r++) {
-    size_t m = 0;
-    more = 0;
-    for (int k = 0; k < n; k++) {
-      cJSON *o = cJSON_GetArrayItem(frames, k);
-      cJSON *cf = cJSON_GetObjectItemCaseSensitive(o, "crystalline_front");
-      double rz = json_num(o, "realization");
-      more |= rz > r;
-      if (rz == r && isfinite(json_num(cf, key->h))) {
-        t[m] = json_num(o, "shake");
-        h[m] = json_num(cf, key->h);
-        e[m] = json_num(cf, key->err);
-        fr[m++] = cf;
-      }
-    }
-    if (m > 0 && (st = gw_front_speed(m, t, h, e, window, v, ve)) == GW_OK) {
-      for (size_t a = 0; a < m; a++) {
-        gw_cli_json_num(fr[a], key->speed, v[a]);
-        gw_cli_json_num(fr[a], key->speed_err, ve[a]);
+  size_t n = (size_t)cJSON_GetArraySize(frames), m = n ? n : 1;
+  double *t = malloc(5 * m * sizeof *t), *h = t + m, *e = h + m, *v = e + m, *ve = v + m;
+  long long *real = malloc(m * sizeof *real);
+  gw_status st = t && real ? GW_OK : gw_error(GW_ERR_NOMEM, "out of memory for front speeds");
+  for (size_t k = 0; st == GW_OK && k < n; k++) {
+    cJSON *o = cJSON_GetArrayItem(frames, (int)k);
+    cJSON *cf = cJSON_GetObjectItemCaseSensitive(o, "crystalline_front");
+    real[k] = (long long)json_num(o, "realization");
+    t[k] = json_num(o, "shake");
+    h[k] = json_num(cf, key->h);
+    e[k] = json_num(cf, key->err);
+  }
+  if (st == GW_OK && (st = gw_front_speeds(n, real, t, h, e, window, v, ve)) == GW_OK) {
+    for (size_t k = 0; k < n; k++) {
+      cJSON *cf =
+          cJSON_GetObjectItemCaseSensitive(cJSON_GetArrayItem(frames, (int)k), "crystalline_front");
+      if (isfinite(h[k])) {
+        gw_cli_json_num(cf, key->speed, v[k]);
+        gw_cli_json_num(cf, key->speed_err, ve[k]);
       }
     }
   }
   free(t);
-  free(v);
-  free(fr);
+  free(real);
   return st;
 }
 

@@ -76,6 +76,32 @@ void gw_order_frame_release(gw_order_frame *o)
   memset(o, 0, sizeof *o);
 }
 
+gw_status gw_order_frame_summary(const gw_order_plan *p, const gw_frame *f, const gw_order_frame *o,
+                                 gw_order_summary *s)
+{
+  const int *skip = o->vor ? o->vor->surface : NULL;
+  int *mask = malloc((f->n ? f->n : 1) * sizeof *mask);
+  if (!mask)
+    return gw_error(GW_ERR_NOMEM, "out of memory for a summary of %zu spheres", f->n);
+  size_t cnt[GW_NCLASS] = {0};
+  s->n = 0;
+  for (size_t i = 0; i < f->n; i++) {
+    mask[i] = !(skip && skip[i]);
+    s->n += (size_t)mask[i];
+    if (o->cls)
+      cnt[o->cls[i]] += (size_t)mask[i];
+  }
+  for (int l = GW_LMIN; l <= GW_LMAX; l++) {
+    s->Q[l] = s->W[l] = NAN;
+    if (p->lmode & (1u << l))
+      gw_qlm_global(o->q[l], mask, &s->Q[l], &s->W[l]);
+  }
+  for (int c = 0; c < GW_NCLASS; c++)
+    s->frac[c] = s->n && o->cls ? (double)cnt[c] / (double)s->n : NAN;
+  free(mask);
+  return GW_OK;
+}
+
 /* q_lm of every l in mask from bonds b into q[l] */
 static gw_status qlm_set(const gw_bonds *b, unsigned mask, gw_qlm **q)
 {

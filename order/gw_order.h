@@ -414,6 +414,17 @@ gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o
 /* Free what gw_order_frame_compute allocated. */
 void gw_order_frame_release(gw_order_frame *o);
 
+/* The frame-global order of a computed frame: what analyze order --summary writes. */
+typedef struct gw_order_summary {
+  size_t n;                              /* spheres counted: all but the surface cells */
+  double Q[GW_LMAX + 1], W[GW_LMAX + 1]; /* global Q_l, W_l for the plan's lmode; NaN else */
+  double frac[GW_NCLASS];                /* class fractions of those counted; NaN if none */
+} gw_order_summary;
+
+/* Summarise frame f's computed order o (surface cells, when cells exist, left out). */
+gw_status gw_order_frame_summary(const gw_order_plan *p, const gw_frame *f, const gw_order_frame *o,
+                                 gw_order_summary *s);
+
 #ifdef __cplusplus
 }
 #endif

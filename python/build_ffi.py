@@ -183,6 +183,9 @@ void gw_order_plan_finish(gw_order_plan *p, int classes);
 gw_status gw_order_frame_compute(const gw_order_plan *p, const gw_frame *f, gw_order_frame *o);
 double gw_order_field_value(const gw_order_field *fd, const gw_order_frame *o, size_t i);
 void gw_order_frame_release(gw_order_frame *o);
+typedef struct gw_order_summary { size_t n; double Q[]; double W[]; double frac[]; ...; } gw_order_summary;
+gw_status gw_order_frame_summary(const gw_order_plan *p, const gw_frame *f,
+                                 const gw_order_frame *o, gw_order_summary *s);
 gw_status gw_order_frame_columns(const gw_order_plan *p, const gw_order_frame *o, gw_frame *f);
 int gw_order_field_parse(const char *s, gw_order_field *f);
 #define GW_CLASS_COUNT ...

@@ -425,21 +425,15 @@ def _order_row(plan, frame, index, of):
     """One --summary row of `analyze order` as a dict (its CSV columns)."""
     n = len(frame)
     lo = of.lay
-    skip = of.vor.surface if of.vor != ffi.NULL else ffi.NULL
-    mask = np.ones(n, dtype=np.intc)
-    if skip != ffi.NULL:
-        mask = (_array(skip, np.intc, (n,)) == 0).astype(np.intc)
-    cls = _array(of.cls, np.intc, (n,))
+    s = ffi.new("gw_order_summary *")
+    _check(lib.gw_order_frame_summary(plan, frame._f, of, s))
     row = {"frame": index, "shake": _frame_time(frame, index),
-           "realization": _frame_realization(frame), "n": int(mask.sum())}
-    cmask = ffi.cast("int *", ffi.from_buffer(mask))
-    ql, wl = ffi.new("double *"), ffi.new("double *")
+           "realization": _frame_realization(frame), "n": int(s.n)}
     for l in range(lib.GW_LMIN, lib.GW_LMAX + 1):
         if plan.lmode & (1 << l):
-            lib.gw_qlm_global(of.q[l], cmask, ql, wl)
-            row["Q%d" % l], row["W%d" % l] = ql[0], wl[0]
+            row["Q%d" % l], row["W%d" % l] = s.Q[l], s.W[l]
     for c, name in enumerate(class_names()):
-        row[name] = float((mask * (cls == c)).sum()) / row["n"] if row["n"] else float("nan")
+        row[name] = s.frac[c]
     surface = float(frame.positions[:, 2].max()) if n else 0.0
     cf = ffi.new("gw_crystal_front *")
     _check(lib.gw_crystal_front_layers(lo, max(surface, 0.0), cf))
@@ -457,16 +451,12 @@ def _series_speeds(real, t, h, err, window):
     """The speeds `analyze order --json` gives a front: per realization 0, 1, ... a fit of
     the frames where the front exists (gw_front_speed); NaN elsewhere."""
     n = len(t)
-    speed, speed_err = np.full(n, np.nan), np.full(n, np.nan)
-    for r in range(int(max(real, default=-1)) + 1):
-        idx = [k for k in range(n) if real[k] == r and np.isfinite(h[k])]
-        if not idx:
-            continue
-        m = len(idx)
-        v, ve = ffi.new("double[]", m), ffi.new("double[]", m)
-        _check(lib.gw_front_speed(m, [float(t[k]) for k in idx], [float(h[k]) for k in idx],
-                                  [float(err[k]) for k in idx], window, v, ve))
-        speed[idx], speed_err[idx] = list(v), list(ve)
+    v, ve = ffi.new("double[]", max(n, 1)), ffi.new("double[]", max(n, 1))
+    _check(lib.gw_front_speeds(n, [int(r) for r in real], [float(x) for x in t],
+                               [float(x) for x in h], [float(x) for x in err], window, v, ve))
+    found = np.isfinite(np.asarray(h, dtype=float))
+    speed = np.where(found, np.array(list(v)[:n], dtype=float), np.nan)
+    speed_err = np.where(found, np.array(list(ve)[:n], dtype=float), np.nan)
     return speed, speed_err
 
 
