@@ -291,6 +291,52 @@ static void test_planted_front(void **state)
   gsl_rng_free(rng);
 }
 
+/* The --summary of a frame: fcc (ABC) and hcp (AB) stacks count every sphere but the
+ * surface cells, their class fractions add up to one with the stack's own class the
+ * majority, and Q6 of the counted spheres is near the crystal's (0.5745 fcc, 0.4848 hcp;
+ * the base layer, with no neighbours below, pulls it away: 0.529 and 0.456); Q_l outside
+ * the plan is NaN. */
+static void test_frame_summary(void **state)
+{
+  (void)state;
+  const char *stacks[2] = {"ABC", "AB"};
+  const int own[2] = {GW_CLASS_FCC, GW_CLASS_HCP};
+  const double q6[2] = {0.57452, 0.48476};
+  for (int k = 0; k < 2; k++) {
+    gw_frame *f = gw_lat_stack(stacks[k], 6, 10, 10, 0.0, 0.0);
+    gw_order_plan p;
+    memset(&p, 0, sizeof p);
+    p.bp = gw_bond_params_default();
+    p.sp = gw_solid_params_default();
+    p.vp = gw_voronoi_params_default();
+    p.lop = gw_layer_order_params_default();
+    assert_int_equal(gw_order_plan_add(&p, "q4,q6,phi"), GW_OK); // phi: cells, so surface flags
+    gw_order_plan_finish(&p, 1);
+    gw_order_frame o;
+    assert_int_equal(gw_order_frame_compute(&p, f, &o), GW_OK);
+    assert_true((p.lmode & (1u << 6)) && o.vor);
+    assert_false(p.lmode & (1u << 8));
+    gw_order_summary s;
+    assert_int_equal(gw_order_frame_summary(&p, f, &o, &s), GW_OK);
+    size_t surface = 0;
+    for (size_t i = 0; i < f->n; i++)
+      surface += o.vor->surface[i] != 0;
+    assert_true(surface > 0 && surface < f->n);
+    assert_int_equal(s.n, f->n - surface);
+    double sum = 0.0;
+    for (int c = 0; c < GW_NCLASS; c++)
+      sum += s.frac[c];
+    assert_near(sum, 1.0, 1e-12);
+    assert_true(s.frac[own[k]] > 0.5);
+    print_message("%s stack: counted %zu of %zu, Q6 %.4f, Q4 %.4f, own class %.3f\n", stacks[k],
+                  s.n, f->n, s.Q[6], s.Q[4], s.frac[own[k]]);
+    assert_true(fabs(s.Q[6] - q6[k]) < 0.06);
+    assert_true(isnan(s.Q[8]) && isnan(s.W[8]));
+    gw_order_frame_release(&o);
+    gw_frame_free(f);
+  }
+}
+
 /* Bad parameters fail with GW_ERR_ARG and nothing allocated; odd frames work. */
 static void test_layer_errors(void **state)
 {
@@ -341,6 +387,7 @@ int main(void)
       cmocka_unit_test(test_triangular_layer), cmocka_unit_test(test_square_layer),
       cmocka_unit_test(test_random_layer),     cmocka_unit_test(test_auto_fcc),
       cmocka_unit_test(test_planted_front),    cmocka_unit_test(test_layer_errors),
+      cmocka_unit_test(test_frame_summary),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
