@@ -135,20 +135,17 @@ static gw_status write_layers_front(const order_ctx *c, const gw_frame *f, long 
   return c->summary || c->frames ? gw_crystal_front_layers(lo, surface, cf) : GW_OK;
 }
 
-/* What a frame's summary holds: global Q_l and W_l, class fractions, the front. */
+/* What a frame's summary holds: global Q_l and W_l, class fractions (surface cells left
+ * out), and the layers with their ordered front. */
 typedef struct frame_summary {
-  gw_order_summary g; /* global order and class fractions (surface cells left out) */
-  size_t nlayer;      /* layers, their mean spacing and the ordered front */
-  double spacing;
-  gw_ordered_front of;
+  gw_order_summary g;
+  const gw_layer_order *lay;
 } frame_summary;
 
 static gw_status summarise(const order_ctx *c, const gw_frame *f, const gw_order_frame *o,
                            frame_summary *s)
 {
-  s->nlayer = o->lay->nlayer;
-  s->spacing = o->lay->spacing;
-  s->of = o->lay->front;
+  s->lay = o->lay;
   return gw_order_frame_summary(&c->plan, f, o, &s->g);
 }
 
@@ -171,12 +168,12 @@ static void write_summary(const order_ctx *c, const gw_frame *f, long index, con
   for (int k = 0; k < 6; k++)
     gw_csv_num(fp, fr[k], 0);
   gw_csv_str(fp, cf->why, 0);
-  gw_csv_int(fp, (long long)s->nlayer, 0);
-  gw_csv_num(fp, s->spacing, 0);
-  gw_csv_num(fp, s->of.h, 0);
-  gw_csv_num(fp, s->of.h_err, 0);
-  gw_csv_int(fp, s->of.nordered, 0);
-  gw_csv_str(fp, s->of.why, 0);
+  gw_csv_int(fp, (long long)s->lay->nlayer, 0);
+  gw_csv_num(fp, s->lay->spacing, 0);
+  gw_csv_num(fp, s->lay->front.h, 0);
+  gw_csv_num(fp, s->lay->front.h_err, 0);
+  gw_csv_int(fp, s->lay->front.nordered, 0);
+  gw_csv_str(fp, s->lay->front.why, 0);
   // where the frame lies on the schedule, so the front can be plotted against A per ramp
   gw_csv_num(fp, (f->meta.set & GW_META_A) ? f->meta.amplitude : NAN, 0);
   gw_csv_str(fp, f->meta.branch, 0);
@@ -212,12 +209,12 @@ static void summary_json(const order_ctx *c, const gw_frame *f, long index, cons
   cJSON_AddBoolToObject(fr, "fit_ok", cf->fit_ok);
   cJSON_AddStringToObject(fr, "why", cf->why);
   // the model-free ordered front beside the fit, on the same layers
-  gw_cli_json_num(fr, "ordered_h", s->of.h);
-  gw_cli_json_num(fr, "ordered_h_err", s->of.h_err);
-  cJSON_AddNumberToObject(fr, "ordered_layers", s->of.nordered);
-  cJSON_AddStringToObject(fr, "ordered_why", s->of.why);
-  cJSON_AddNumberToObject(o, "layers", (double)s->nlayer);
-  gw_cli_json_num(o, "layer_spacing", s->spacing);
+  gw_cli_json_num(fr, "ordered_h", s->lay->front.h);
+  gw_cli_json_num(fr, "ordered_h_err", s->lay->front.h_err);
+  cJSON_AddNumberToObject(fr, "ordered_layers", s->lay->front.nordered);
+  cJSON_AddStringToObject(fr, "ordered_why", s->lay->front.why);
+  cJSON_AddNumberToObject(o, "layers", (double)s->lay->nlayer);
+  gw_cli_json_num(o, "layer_spacing", s->lay->spacing);
 }
 
 static gw_status order_visit(const gw_frame *f, long index, void *ctx)

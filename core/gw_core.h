@@ -611,8 +611,8 @@ gw_status gw_parse_double(const char *s, double *out);
 /* Parse a whole string as a long long; GW_ERR_FORMAT otherwise. */
 gw_status gw_parse_ll(const char *s, long long *out);
 
-/* strtod(s, end), the same value and end, with a fast exact path for plain decimals of
- * up to 15-16 significant digits and exponents up to 22 (the XYZ columns). */
+/* strtod(s, end), the same value and end, with fast exact paths for plain decimals of up
+ * to 19 significant digits and small exponents (the XYZ columns, the simulator's own). */
 double gw_scan_double(const char *s, char **end);
 
 /* Shortest %.{15,16,17}g text that reads back to exactly x; returns buf. */

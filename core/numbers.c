@@ -213,6 +213,12 @@ static int scale_exact(uint64_t w, int e10, double *x)
   *x = ldexp((double)(q | (n - q * d != 0)), -sh);
   return 1;
 }
+#else
+static int scale_exact(uint64_t w, int e10, double *x)
+{
+  (void)w, (void)e10, (void)x;
+  return 0;
+}
 #endif
 
 /* Clinger's fast path: an integer w <= 2^53 times or divided by 10^k, k <= 22, is one
@@ -247,17 +253,13 @@ double gw_scan_double(const char *s, char **end)
   int sep = *c == '\0' || *c == ' ' || *c == '\t' || *c == ',' || *c == '\n' || *c == '\r';
   if (!any || !sep || nd > 19)
     return strtod(s, end);
-  double x = (double)w;
-  if (w > (1ULL << 53)) {
-#ifdef __SIZEOF_INT128__
-    if (!scale_exact(w, e10, &x))
-#endif
-      return strtod(s, end);
-  } else if (w && (e10 < -22 || e10 > 22)) {
+  double x;
+  if (w == 0)
+    x = 0.0;
+  else if (w <= (1ULL << 53) && e10 >= -22 && e10 <= 22)
+    x = e10 < 0 ? (double)w / p10[-e10] : (double)w * p10[e10];
+  else if (w <= (1ULL << 53) || !scale_exact(w, e10, &x))
     return strtod(s, end);
-  } else {
-    x = w == 0 ? 0.0 : e10 < 0 ? x / p10[-e10] : x * p10[e10];
-  }
   *end = (char *)(uintptr_t)c; /* strtod's signature: the end in the caller's string */
   return *s == '-' ? -x : x;
 }

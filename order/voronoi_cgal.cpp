@@ -493,7 +493,10 @@ void size_faces(const Geometry &g, const DT &dt, size_t m, FaceSums &fs)
   std::vector<uint32_t> cells(m, 0);
   long k0 = (long)g.slab.k0;
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
-    for (int k = 0; k < 4 && c->info().on(); k++) {
+    if (!c->info().on()) {
+      continue;
+    }
+    for (int k = 0; k < 4; k++) {
       uint64_t code = c->vertex(k)->info();
       if (is_owned(g, code)) {
         cells[(size_t)(decode(code).id - k0)]++;

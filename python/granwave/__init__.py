@@ -449,14 +449,14 @@ def _order_row(plan, frame, index, of):
 
 def _series_speeds(real, t, h, err, window):
     """The speeds `analyze order --json` gives a front: per realization 0, 1, ... a fit of
-    the frames where the front exists (gw_front_speed); NaN elsewhere."""
+    the frames where the front exists (gw_front_speeds); NaN elsewhere."""
     n = len(t)
     v, ve = ffi.new("double[]", max(n, 1)), ffi.new("double[]", max(n, 1))
     _check(lib.gw_front_speeds(n, [int(r) for r in real], [float(x) for x in t],
                                [float(x) for x in h], [float(x) for x in err], window, v, ve))
     found = np.isfinite(np.asarray(h, dtype=float))
-    speed = np.where(found, np.array(list(v)[:n], dtype=float), np.nan)
-    speed_err = np.where(found, np.array(list(ve)[:n], dtype=float), np.nan)
+    speed = np.where(found, np.array(ffi.unpack(v, n), dtype=float), np.nan)
+    speed_err = np.where(found, np.array(ffi.unpack(ve, n), dtype=float), np.nan)
     return speed, speed_err
 
 
